@@ -1,0 +1,131 @@
+// `gaitsweep run`: the main job. So far it runs the stages that exist: load and validate
+// the config and robot, build the spline and its cyclic subspace, then the nominal scan
+// (nominal step per grid point, fitted, sampled with inverse dynamics, summarized).
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "gaitsweep/config/config.hpp"
+#include "gaitsweep/gait/nominal_scan.hpp"
+#include "gaitsweep/model/model.hpp"
+#include "progress.hpp"
+
+namespace gaitsweep::cli {
+namespace {
+
+nlohmann::json toJson(const gait::ScanRow& r) {
+  nlohmann::json j{{"ks", r.task.ks_m}, {"kt", r.task.kt_s}, {"ok", r.ok}};
+  if (!r.ok) {
+    j["error"] = r.error;
+    return j;
+  }
+  const gait::TrajectorySummary& s = r.summary;
+  j.update({{"fit_rms_rad", r.fit_rms},
+            {"cyclic_error", r.cyclic_error},
+            {"max_torque_ratio", s.max_torque_ratio},
+            {"max_velocity_ratio", s.max_velocity_ratio},
+            {"max_position_excess_rad", s.max_position_excess},
+            {"min_normal_force_N", s.min_normal_force},
+            {"min_zmp_margin_m", s.min_zmp_margin},
+            {"max_friction_ratio", s.max_friction_ratio},
+            {"min_swing_clearance_m", s.min_swing_clearance},
+            {"max_placement_error_m", s.max_placement_error}});
+  return j;
+}
+
+}  // namespace
+
+void addRunCommand(CLI::App& app) {
+  struct Args {
+    std::string config = "configs/default.toml";
+    std::string out;
+    double dt = 0.001;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "run", "Run the pipeline on a config (so far: robot and spline set-up, then the nominal "
+             "scan of every grid point with inverse dynamics)");
+  cmd->add_option("--config", args->config, "Config file")
+      ->capture_default_str()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", args->out, "Write the scan as CSV to this file");
+  cmd->add_option("--dt", args->dt, "Sampling step of the dense evaluation, s")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-5, 0.1));
+  cmd->add_flag("--json", args->json, "Print the scan as a JSON array");
+  cmd->callback([args] {
+    const config::Config cfg = config::loadConfig(args->config);
+    const model::Model m = model::loadModel(cfg.robot.urdf, cfg.robot.gravity);
+    const spline::SplineTrajectory traj(
+        spline::BSpline(cfg.spline.degree, cfg.spline.control_points), model::kNumJoints);
+    const spline::CyclicSubspace cyclic(
+        traj, std::vector<int>(m.leg_swap.begin(), m.leg_swap.end()), cfg.spline.cyclic_orders);
+    gait::NominalOptions options;
+    options.single_support_ratio = cfg.problem.single_support_ratio;
+    options.base_height = cfg.start.base_height;
+    options.swing_apex = cfg.start.swing_apex;
+    options.fit_samples = cfg.start.fit_samples;
+
+    if (!args->json)
+      std::printf("gaitsweep run: robot '%s' (%.1f kg), spline %d x %d (N_SPLINE %d, N_CYCLIC "
+                  "%d), grid %d x %d, r_p %.2f\n",
+                  m.name.c_str(), m.total_mass, model::kNumJoints, cfg.spline.control_points,
+                  traj.numParams(), cyclic.dimension(), cfg.grid.ks.points, cfg.grid.kt.points,
+                  options.single_support_ratio);
+    Progress progress("nominal scan");
+    const std::vector<gait::ScanRow> rows = gait::scanNominal(
+        m, traj, cyclic, cfg.grid.ks.values(), cfg.grid.kt.values(), options, args->dt,
+        [&](int done, int total) { progress.update(done, total); });
+
+    nlohmann::json all = nlohmann::json::array();
+    for (const gait::ScanRow& r : rows) all.push_back(toJson(r));
+    if (!args->out.empty()) {
+      std::ofstream csv(args->out);
+      if (!csv) throw std::invalid_argument("--out: cannot write '" + args->out + "'");
+      const char* keys[] = {"ks", "kt", "ok", "fit_rms_rad", "cyclic_error", "max_torque_ratio",
+                            "max_velocity_ratio", "max_position_excess_rad",
+                            "min_normal_force_N", "min_zmp_margin_m", "max_friction_ratio",
+                            "min_swing_clearance_m", "max_placement_error_m"};
+      for (std::size_t i = 0; i < std::size(keys); ++i) csv << (i ? "," : "") << keys[i];
+      csv << "\n";
+      for (const nlohmann::json& r : all) {
+        for (std::size_t i = 0; i < std::size(keys); ++i)
+          csv << (i ? "," : "") << (r.contains(keys[i]) ? r[keys[i]].dump() : "");
+        csv << "\n";
+      }
+    }
+    if (args->json) {
+      std::cout << all.dump(2) << "\n";
+      return;
+    }
+    std::printf("%6s %6s %9s %7s %7s %8s %8s %7s %8s  %s\n", "ks_m", "kt_s", "fit_rad", "tau/max",
+                "qd/max", "minFz_N", "zmp_m", "|Fx/Fz|", "clear_m", "within limits");
+    int within = 0;
+    for (const gait::ScanRow& r : rows) {
+      if (!r.ok) {
+        std::printf("%6.3f %6.3f  %s\n", r.task.ks_m, r.task.kt_s, r.error.c_str());
+        continue;
+      }
+      const gait::TrajectorySummary& s = r.summary;
+      const bool ok = s.max_torque_ratio <= 1 && s.max_velocity_ratio <= 1 &&
+                      s.max_position_excess <= 0 && s.min_normal_force > 0 &&
+                      s.min_zmp_margin >= 0;
+      within += ok;
+      std::printf("%6.3f %6.3f %9.2e %7.3f %7.3f %8.1f %8.4f %7.3f %8.4f  %s\n", r.task.ks_m,
+                  r.task.kt_s, r.fit_rms, s.max_torque_ratio, s.max_velocity_ratio,
+                  s.min_normal_force, s.min_zmp_margin, s.max_friction_ratio,
+                  s.min_swing_clearance, ok ? "yes" : "no");
+    }
+    std::printf("%d of %zu nominal steps are within the torque, velocity, position, contact "
+                "and ZMP limits%s\n",
+                within, rows.size(),
+                args->out.empty() ? "" : (", scan written to " + args->out).c_str());
+  });
+}
+
+}  // namespace gaitsweep::cli

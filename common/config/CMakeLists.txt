@@ -1,0 +1,3 @@
+gaitsweep_add_library(config
+  SOURCES src/config.cpp
+  PRIVATE_DEPS tomlplusplus::tomlplusplus)

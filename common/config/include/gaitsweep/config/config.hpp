@@ -1,0 +1,70 @@
+#pragma once
+/// \file
+/// The TOML configuration: one place that parses it into typed option structs and
+/// validates every value once, with errors that name the table, key, value and the
+/// allowed range.
+
+#include <string>
+#include <vector>
+
+namespace gaitsweep::config {
+
+/// [robot]
+struct RobotOptions {
+  std::string urdf;        //!< path to the URDF, resolved relative to the config file
+  double gravity = 9.81;   //!< m/s²
+};
+
+/// [spline]
+struct SplineOptions {
+  int degree = 5;          //!< B-spline degree d
+  int control_points = 32; //!< n per joint (N_SPLINE = 6 n)
+  int cyclic_orders = 3;   //!< derivatives matched across the leg swap (3: q, q̇, q̈)
+};
+
+/// [problem] (the part that exists so far)
+struct ProblemOptions {
+  double single_support_ratio = 0.8;  //!< r_p: single support is [0, r_p k_t]
+};
+
+/// [start]: the kinematic nominal step that seeds the optimizer (and the nominal scan).
+struct StartOptions {
+  double base_height = 0.0;   //!< hip height above the ground, m; 0 picks it from the stride
+  double swing_apex = 0.08;   //!< swing sole height at mid-swing, m
+  int fit_samples = 200;      //!< samples of the nominal step fitted by the spline
+};
+
+/// One axis of the task grid: `points` values evenly spaced in [min, max].
+struct GridAxis {
+  double min = 0.0;
+  double max = 0.0;
+  int points = 1;
+  std::vector<double> values() const;
+};
+
+/// [sweep.grid]
+struct GridOptions {
+  GridAxis ks{0.0, 1.2, 4};   //!< stride length k_s, m
+  GridAxis kt{0.5, 1.08, 3};  //!< step time k_t, s
+};
+
+struct Config {
+  std::string path;        //!< file it was read from ("" for text)
+  std::string text;        //!< the TOML text as read
+  RobotOptions robot;
+  SplineOptions spline;
+  ProblemOptions problem;
+  StartOptions start;
+  GridOptions grid;
+};
+
+/// Parses and validates TOML text; relative paths resolve against `base_dir`.
+/// Throws std::invalid_argument with "<source>:<line>:<col>" for syntax errors and
+/// "[table] key = value: <what is allowed>" for bad values or unknown keys.
+Config parseConfig(const std::string& text, const std::string& base_dir,
+                   const std::string& source_name = "config");
+
+/// Reads a file and calls parseConfig() with the file's directory as base.
+Config loadConfig(const std::string& path);
+
+}  // namespace gaitsweep::config

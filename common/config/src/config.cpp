@@ -1,0 +1,200 @@
+#include "gaitsweep/config/config.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <toml++/toml.h>
+
+namespace gaitsweep::config {
+namespace {
+
+/// Reads typed values from one TOML table, remembering which keys were used so that
+/// unknown (misspelt) keys can be reported.
+class Table {
+ public:
+  Table(const toml::table* t, std::string name, std::string source)
+      : table_(t), name_(std::move(name)), source_(std::move(source)) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& value,
+                         const std::string& allowed) const {
+    throw std::invalid_argument(source_ + ": [" + name_ + "] " + key + " = " + value + ": " +
+                                allowed);
+  }
+
+  double number(const std::string& key, double fallback, double lo, double hi,
+                const std::string& allowed) {
+    used_.insert(key);
+    if (!table_) return fallback;
+    const toml::node* node = table_->get(key);
+    if (!node) return fallback;
+    const auto v = node->value<double>();
+    if (!v) fail(key, describe(*node), "must be a number; " + allowed);
+    if (!std::isfinite(*v) || *v < lo || *v > hi) fail(key, format(*v), allowed);
+    return *v;
+  }
+
+  int integer(const std::string& key, int fallback, int lo, int hi) {
+    used_.insert(key);
+    if (!table_) return fallback;
+    const toml::node* node = table_->get(key);
+    if (!node) return fallback;
+    const auto v = node->value_exact<int64_t>();
+    const std::string allowed =
+        "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    if (!v) fail(key, describe(*node), allowed);
+    if (*v < lo || *v > hi) fail(key, std::to_string(*v), allowed);
+    return static_cast<int>(*v);
+  }
+
+  std::string string(const std::string& key, const std::string& fallback) {
+    used_.insert(key);
+    if (!table_) return fallback;
+    const toml::node* node = table_->get(key);
+    if (!node) return fallback;
+    const auto v = node->value_exact<std::string>();
+    if (!v) fail(key, describe(*node), "must be a string");
+    return *v;
+  }
+
+  const toml::table* subtable(const std::string& key) {
+    used_.insert(key);
+    if (!table_) return nullptr;
+    const toml::node* node = table_->get(key);
+    if (!node) return nullptr;
+    if (!node->is_table()) fail(key, describe(*node), "must be a table");
+    return node->as_table();
+  }
+
+  /// Fails on any key that was never asked for.
+  void rejectUnknown() const {
+    if (!table_) return;
+    for (const auto& [key, node] : *table_) {
+      const std::string k(key.str());
+      if (!used_.count(k)) {
+        std::string known;
+        for (const auto& u : used_) known += (known.empty() ? "" : ", ") + u;
+        fail(k, describe(node), "unknown key; known keys: " + known);
+      }
+    }
+  }
+
+  static std::string format(double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+  }
+  static std::string describe(const toml::node& node) {
+    std::ostringstream s;
+    node.visit([&s](auto&& v) { s << v; });
+    return s.str();
+  }
+
+ private:
+  const toml::table* table_;
+  std::string name_;
+  std::string source_;
+  std::set<std::string> used_;
+};
+
+GridAxis readAxis(Table& grid, const std::string& key, GridAxis fallback, double lo, double hi,
+                  const std::string& source) {
+  Table axis(grid.subtable(key), "sweep.grid." + key, source);
+  const std::string range = "must be in [" + Table::format(lo) + ", " + Table::format(hi) + "]";
+  GridAxis a;
+  a.min = axis.number("min", fallback.min, lo, hi, range);
+  a.max = axis.number("max", fallback.max, lo, hi, range);
+  a.points = axis.integer("points", fallback.points, 1, 10000);
+  axis.rejectUnknown();
+  if (a.max < a.min) axis.fail("max", Table::format(a.max), "must be >= min = " + Table::format(a.min));
+  if (a.points > 1 && a.max == a.min)
+    axis.fail("points", std::to_string(a.points), "must be 1 when min == max");
+  return a;
+}
+
+}  // namespace
+
+std::vector<double> GridAxis::values() const {
+  std::vector<double> v(points);
+  for (int i = 0; i < points; ++i)
+    v[i] = points == 1 ? min : min + (max - min) * static_cast<double>(i) / (points - 1);
+  return v;
+}
+
+Config parseConfig(const std::string& text, const std::string& base_dir,
+                   const std::string& source_name) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source_name);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream s;
+    s << source_name << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
+      << e.description();
+    throw std::invalid_argument(s.str());
+  }
+  Config c;
+  c.text = text;
+  Table top(&root, "", source_name);
+
+  Table robot(top.subtable("robot"), "robot", source_name);
+  const std::string urdf = robot.string("urdf", "");
+  if (urdf.empty()) robot.fail("urdf", "\"\"", "the robot's URDF file is required");
+  const std::filesystem::path urdf_path(urdf);
+  c.robot.urdf = urdf_path.is_absolute() ? urdf
+                                         : (std::filesystem::path(base_dir) / urdf_path)
+                                               .lexically_normal()
+                                               .string();
+  c.robot.gravity = robot.number("gravity", 9.81, 0.1, 100.0, "must be in [0.1, 100] m/s^2");
+  robot.rejectUnknown();
+
+  Table spline(top.subtable("spline"), "spline", source_name);
+  c.spline.degree = spline.integer("degree", 5, 3, 9);
+  c.spline.control_points = spline.integer("control_points", 32, 8, 200);
+  c.spline.cyclic_orders = spline.integer("cyclic_orders", 3, 3, 5);
+  spline.rejectUnknown();
+  if (c.spline.cyclic_orders > c.spline.degree)
+    spline.fail("cyclic_orders", std::to_string(c.spline.cyclic_orders),
+                "must not exceed degree = " + std::to_string(c.spline.degree));
+  if (c.spline.control_points < 2 * c.spline.cyclic_orders + 1 ||
+      c.spline.control_points < c.spline.degree + 1)
+    spline.fail("control_points", std::to_string(c.spline.control_points),
+                "must be at least degree + 1 and 2 * cyclic_orders + 1");
+
+  Table problem(top.subtable("problem"), "problem", source_name);
+  c.problem.single_support_ratio =
+      problem.number("single_support_ratio", 0.8, 0.05, 0.95, "must be in [0.05, 0.95]");
+  problem.rejectUnknown();
+
+  Table start(top.subtable("start"), "start", source_name);
+  c.start.base_height = start.number("base_height", 0.0, 0.0, 2.0,
+                                     "must be in [0, 2] m (0 chooses it from the stride)");
+  c.start.swing_apex = start.number("swing_apex", 0.08, 0.0, 0.5, "must be in [0, 0.5] m");
+  c.start.fit_samples = start.integer("fit_samples", 200, 50, 100000);
+  start.rejectUnknown();
+
+  Table sweep(top.subtable("sweep"), "sweep", source_name);
+  Table grid(sweep.subtable("grid"), "sweep.grid", source_name);
+  c.grid.ks = readAxis(grid, "ks", c.grid.ks, 0.0, 3.0, source_name);
+  c.grid.kt = readAxis(grid, "kt", c.grid.kt, 0.1, 5.0, source_name);
+  grid.rejectUnknown();
+  sweep.rejectUnknown();
+
+  top.rejectUnknown();
+  return c;
+}
+
+Config loadConfig(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument("config: cannot read file '" + path + "'");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  Config c = parseConfig(text.str(), dir.empty() ? "." : dir, path);
+  c.path = path;
+  return c;
+}
+
+}  // namespace gaitsweep::config

@@ -1,0 +1,23 @@
+#pragma once
+/// \file
+/// The task point and the phase timing of one step.
+
+namespace gaitsweep::gait {
+
+/// A task point k = (k_s, k_t): the swing foot moves from −k_s/2 to +k_s/2 relative to the
+/// stance foot (paper eq. 2) within the step time k_t.
+struct Task {
+  double ks_m = 0.0;  //!< stride length k_s, m
+  double kt_s = 1.0;  //!< step time k_t, s
+};
+
+/// Smooth double-support load share: 0 at touchdown (s = r_p), 1 at the end of the step,
+/// with zero slope at both ends (C¹ smoothstep 3u² − 2u³). Zero in single support.
+inline double smoothLoadShare(double s, double single_support_ratio) {
+  if (s <= single_support_ratio) return 0.0;
+  const double u = (s - single_support_ratio) / (1.0 - single_support_ratio);
+  const double c = u >= 1.0 ? 1.0 : u;
+  return c * c * (3.0 - 2.0 * c);
+}
+
+}  // namespace gaitsweep::gait

@@ -1,0 +1,69 @@
+#pragma once
+/// \file
+/// Dense sampling of a spline trajectory with inverse dynamics: the rows of the trajectory
+/// CSV and the summary figures (peak torque and velocity ratios, contact and ZMP margins,
+/// foot placement, cyclicity) that tell whether a step is physically plausible.
+
+#include <functional>
+#include <iosfwd>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "gaitsweep/gait/task.hpp"
+#include "gaitsweep/model/dynamics.hpp"
+#include "gaitsweep/spline/bspline.hpp"
+
+namespace gaitsweep::gait {
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+/// One instant of a step.
+struct TrajectorySample {
+  double t = 0.0;                 //!< s
+  model::Phase phase = model::Phase::kSingleSupport;
+  double load_share = 0.0;        //!< front (swing) foot share λ = ρ in double support
+  Vec6 q, qd, qdd, tau;           //!< rad, rad/s, rad/s², N·m (q order)
+  model::WrenchT<double> wrench_stance, wrench_swing;  //!< about each sole reference point
+  double zmp_stance = 0.0, zmp_swing = 0.0;            //!< m (meaningful where loaded)
+  Eigen::Vector3d base;           //!< base (x, z, pitch), m, m, rad
+  Eigen::Vector3d swing;          //!< swing sole reference point (x, z) and foot pitch
+  Eigen::Vector2d swing_heel, swing_toe;  //!< swing sole corners (x, z), m
+};
+
+/// Front-foot load share as a function of normalized time (double support only).
+using LoadShareProfile = std::function<double(double s)>;
+
+/// Samples every dt from 0 to k_t (inclusive). Double support uses the load-share split
+/// with λ = ρ = profile(s); by default smoothLoadShare().
+std::vector<TrajectorySample> sampleTrajectory(const model::Model& model,
+                                               const spline::SplineTrajectory& traj,
+                                               const Eigen::VectorXd& p, const Task& task,
+                                               double single_support_ratio, double dt,
+                                               const LoadShareProfile& profile = {});
+
+/// Writes the samples as CSV with a header row (columns named with their units).
+void writeTrajectoryCsv(std::ostream& out, const model::Model& model,
+                        const std::vector<TrajectorySample>& samples);
+
+/// Worst-case figures over the samples. Ratios are |value| / limit (≤ 1 is within limits).
+struct TrajectorySummary {
+  double max_torque_ratio = 0.0;      //!< max_j |τ_j| / effort_j
+  double max_velocity_ratio = 0.0;    //!< max_j |q̇_j| / velocity_j
+  double max_position_excess = 0.0;   //!< rad beyond [lower, upper] (0 inside)
+  double min_normal_force = 0.0;      //!< N, the loaded feet's F_z
+  double min_zmp_margin = 0.0;        //!< m, centre of pressure to the nearer sole edge
+  double max_friction_ratio = 0.0;    //!< |F_x| / F_z of the total ground force
+  double min_swing_clearance = 0.0;   //!< m, lowest swing sole corner in single support
+  double max_placement_error = 0.0;   //!< m, front foot from (k_s/2, 0) in double support
+  double max_front_pitch = 0.0;       //!< rad, |front foot pitch| in double support
+};
+
+TrajectorySummary summarize(const model::Model& model, const Task& task,
+                            const std::vector<TrajectorySample>& samples);
+
+/// max_k |q⁽ᵏ⁾(k_t) − S q⁽ᵏ⁾(0)| over k < orders: 0 for a cyclic p (up to rounding).
+double cyclicError(const model::Model& model, const spline::SplineTrajectory& traj,
+                   const Eigen::VectorXd& p, double kt, int orders);
+
+}  // namespace gaitsweep::gait

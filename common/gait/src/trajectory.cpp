@@ -1,0 +1,128 @@
+#include "gaitsweep/gait/trajectory.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <ostream>
+
+namespace gaitsweep::gait {
+
+std::vector<TrajectorySample> sampleTrajectory(const model::Model& model,
+                                               const spline::SplineTrajectory& traj,
+                                               const Eigen::VectorXd& p, const Task& task,
+                                               double single_support_ratio, double dt,
+                                               const LoadShareProfile& profile) {
+  const double kt = task.kt_s;
+  const int steps = std::max(1, static_cast<int>(std::ceil(kt / dt - 1e-9)));
+  std::vector<TrajectorySample> out;
+  out.reserve(steps + 1);
+  model::Data data(model);
+  Eigen::Matrix<double, 4, 6> derivs;
+  for (int i = 0; i <= steps; ++i) {
+    TrajectorySample x;
+    x.t = std::min(kt, i * dt);
+    const double s = x.t / kt;
+    traj.evaluate(p, x.t, kt, 2, derivs);
+    x.q = derivs.row(0).transpose();
+    x.qd = derivs.row(1).transpose();
+    x.qdd = derivs.row(2).transpose();
+    model::ContactT<double> contact = model::ContactT<double>::single();
+    if (s > single_support_ratio) {
+      x.phase = model::Phase::kDoubleSupport;
+      x.load_share = profile ? profile(s) : smoothLoadShare(s, single_support_ratio);
+      contact = model::ContactT<double>::loadShare(x.load_share, x.load_share);
+    }
+    x.tau = model::inverseDynamics(model, data, x.q, x.qd, x.qdd, contact);
+    x.wrench_stance = data.wrench_stance;
+    x.wrench_swing = data.wrench_swing;
+    x.zmp_stance = data.zmp_stance;
+    x.zmp_swing = data.zmp_swing;
+    const int b = model::body::kBase, f = model::body::kSwingFoot;
+    x.base = Eigen::Vector3d(data.p[b].x(), data.p[b].y(), data.theta[b]);
+    x.swing = Eigen::Vector3d(data.swing_ref.x(), data.swing_ref.y(), data.theta[f]);
+    x.swing_heel = data.swing_heel;
+    x.swing_toe = data.swing_toe;
+    out.push_back(x);
+  }
+  return out;
+}
+
+void writeTrajectoryCsv(std::ostream& out, const model::Model& model,
+                        const std::vector<TrajectorySample>& samples) {
+  out << "t_s,phase,load_share";
+  for (const char* prefix : {"q_", "qd_", "qdd_", "tau_"})
+    for (const std::string& name : model.joint_names) out << ',' << prefix << name;
+  out << ",stance_fx_N,stance_fz_N,stance_my_Nm,swing_fx_N,swing_fz_N,swing_my_Nm"
+         ",zmp_stance_x_m,zmp_swing_x_m,base_x_m,base_z_m,base_pitch_rad"
+         ",swing_x_m,swing_z_m,swing_pitch_rad,swing_heel_z_m,swing_toe_z_m\n";
+  out.precision(10);
+  for (const TrajectorySample& x : samples) {
+    const bool ds = x.phase == model::Phase::kDoubleSupport;
+    out << x.t << ',' << (ds ? "double" : "single") << ',' << x.load_share;
+    for (const Vec6* v : {&x.q, &x.qd, &x.qdd, &x.tau})
+      for (int j = 0; j < 6; ++j) out << ',' << (*v)[j];
+    out << ',' << x.wrench_stance.force.x() << ',' << x.wrench_stance.force.y() << ','
+        << x.wrench_stance.moment << ',' << x.wrench_swing.force.x() << ','
+        << x.wrench_swing.force.y() << ',' << x.wrench_swing.moment << ',' << x.zmp_stance << ','
+        << (ds ? x.zmp_swing : 0.0) << ',' << x.base[0] << ',' << x.base[1] << ',' << x.base[2]
+        << ',' << x.swing[0] << ',' << x.swing[1] << ',' << x.swing[2] << ',' << x.swing_heel.y()
+        << ',' << x.swing_toe.y() << '\n';
+  }
+}
+
+TrajectorySummary summarize(const model::Model& model, const Task& task,
+                            const std::vector<TrajectorySample>& samples) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  TrajectorySummary r;
+  r.min_normal_force = kInf;
+  r.min_zmp_margin = kInf;
+  r.min_swing_clearance = kInf;
+  const model::Sole& sole = model.sole;
+  const auto margin = [&](double zmp_rel) {
+    return std::min(zmp_rel - sole.heel_x, sole.toe_x - zmp_rel);
+  };
+  for (const TrajectorySample& x : samples) {
+    for (int j = 0; j < 6; ++j) {
+      const model::JointLimits& l = model.limits[j];
+      r.max_torque_ratio = std::max(r.max_torque_ratio, std::abs(x.tau[j]) / l.effort);
+      r.max_velocity_ratio = std::max(r.max_velocity_ratio, std::abs(x.qd[j]) / l.velocity);
+      r.max_position_excess =
+          std::max({r.max_position_excess, l.lower - x.q[j], x.q[j] - l.upper});
+    }
+    const double fz = x.wrench_stance.force.y() + x.wrench_swing.force.y();
+    const double fx = x.wrench_stance.force.x() + x.wrench_swing.force.x();
+    r.max_friction_ratio = std::max(r.max_friction_ratio, fz > 0 ? std::abs(fx) / fz : kInf);
+    if (x.phase == model::Phase::kSingleSupport) {
+      r.min_normal_force = std::min(r.min_normal_force, x.wrench_stance.force.y());
+      r.min_zmp_margin = std::min(r.min_zmp_margin, margin(x.zmp_stance));
+      r.min_swing_clearance =
+          std::min({r.min_swing_clearance, x.swing_heel.y(), x.swing_toe.y()});
+    } else {
+      // With λ = ρ both feet share one centre-of-pressure offset; read it from the foot
+      // that carries more of the load, where it is well defined.
+      const bool front = x.load_share >= 0.5;
+      const double rel = front ? x.zmp_swing - x.swing[0] : x.zmp_stance;
+      r.min_zmp_margin = std::min(r.min_zmp_margin, margin(rel));
+      r.min_normal_force = std::min(r.min_normal_force, fz);
+      r.max_placement_error = std::max(
+          r.max_placement_error, std::hypot(x.swing[0] - 0.5 * task.ks_m, x.swing[1]));
+      r.max_front_pitch = std::max(r.max_front_pitch, std::abs(x.swing[2]));
+    }
+  }
+  if (r.min_swing_clearance == kInf) r.min_swing_clearance = 0.0;
+  return r;
+}
+
+double cyclicError(const model::Model& model, const spline::SplineTrajectory& traj,
+                   const Eigen::VectorXd& p, double kt, int orders) {
+  Eigen::Matrix<double, 4, 6> start, end;
+  traj.evaluate(p, 0.0, kt, orders - 1, start);
+  traj.evaluate(p, kt, kt, orders - 1, end);
+  double err = 0.0;
+  for (int k = 0; k < orders; ++k)
+    for (int j = 0; j < 6; ++j)
+      err = std::max(err, std::abs(end(k, j) - start(k, model.leg_swap[j])));
+  return err;
+}
+
+}  // namespace gaitsweep::gait

@@ -1,0 +1,4 @@
+gaitsweep_add_library(model
+  SOURCES src/urdf_loader.cpp src/dynamics.cpp
+  DEPS Eigen3::Eigen
+  PRIVATE_DEPS urdfdom::urdfdom_model console_bridge)
