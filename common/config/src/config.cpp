@@ -21,6 +21,8 @@ class Table {
 
   [[noreturn]] void fail(const std::string& key, const std::string& value,
                          const std::string& allowed) const {
+    if (name_.empty())  // top level: a table or key outside the known tables
+      throw std::invalid_argument(source_ + ": [" + key + "]: " + allowed);
     throw std::invalid_argument(source_ + ": [" + name_ + "] " + key + " = " + value + ": " +
                                 allowed);
   }

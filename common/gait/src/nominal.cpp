@@ -1,5 +1,6 @@
 #include "gaitsweep/gait/nominal.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -29,7 +30,8 @@ LegGeometry legGeometry(const model::Model& m) {
 /// Planar two-link inverse kinematics of one leg with the knee bending forward (q_knee > 0
 /// for the default robot). Writes hip, knee, ankle angles for chain joints `hip_k`, ...
 void legIK(const model::Model& m, const LegGeometry& g, const Vec2& base, const Vec2& ankle,
-           int hip_chain, int knee_chain, int ankle_chain, Eigen::Matrix<double, 6, 1>& q) {
+           int hip_chain, int knee_chain, int ankle_chain, bool clamp_ankle,
+           Eigen::Matrix<double, 6, 1>& q) {
   const Vec2 hip = base + g.hip;  // base upright
   const Vec2 d = ankle - hip;
   const double D = d.norm();
@@ -54,6 +56,12 @@ void legIK(const model::Model& m, const LegGeometry& g, const Vec2& base, const 
   angle(hip_chain, thigh, 0.0);
   angle(knee_chain, shank, thigh);
   angle(ankle_chain, foot, shank);
+  if (clamp_ankle) {  // a swinging foot may pitch rather than leave the ankle's range
+    const int i = m.chain[ankle_chain].q_index;
+    const model::JointLimits& l = m.limits[i];
+    const double margin = 0.05 * (l.upper - l.lower);
+    q[i] = std::clamp(q[i], l.lower + margin, l.upper - margin);
+  }
 }
 
 double minimumJerk(double x) { return x * x * x * (10.0 + x * (-15.0 + 6.0 * x)); }
@@ -91,8 +99,8 @@ Eigen::Matrix<double, 6, 1> nominalJointAngles(const model::Model& model, const 
   }
   const Vec2 ankle_offset(0.0, -model.sole.z);  // foot frame origin above its sole point
   Eigen::Matrix<double, 6, 1> q;
-  legIK(model, g, base, ankle_offset, 2, 1, 0, q);
-  legIK(model, g, base, swing_ref + ankle_offset, 3, 4, 5, q);
+  legIK(model, g, base, ankle_offset, 2, 1, 0, false, q);
+  legIK(model, g, base, swing_ref + ankle_offset, 3, 4, 5, s > 0.0 && s < r, q);
   return q;
 }
 

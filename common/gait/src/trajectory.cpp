@@ -115,13 +115,29 @@ TrajectorySummary summarize(const model::Model& model, const Task& task,
 
 double cyclicError(const model::Model& model, const spline::SplineTrajectory& traj,
                    const Eigen::VectorXd& p, double kt, int orders) {
-  Eigen::Matrix<double, 4, 6> start, end;
-  traj.evaluate(p, 0.0, kt, orders - 1, start);
-  traj.evaluate(p, kt, kt, orders - 1, end);
+  (void)kt;  // the conditions are the same in normalized and in real time
+  const int n = traj.spline().size();
+  spline::BasisRow start, end;
+  traj.spline().basis(0.0, orders - 1, start);
+  traj.spline().basis(1.0, orders - 1, end);
   double err = 0.0;
-  for (int k = 0; k < orders; ++k)
-    for (int j = 0; j < 6; ++j)
-      err = std::max(err, std::abs(end(k, j) - start(k, model.leg_swap[j])));
+  for (int k = 0; k < orders; ++k) {
+    for (int j = 0; j < 6; ++j) {
+      const int sj = model.leg_swap[j];
+      double at_end = 0.0, at_start = 0.0, terms = 0.0;
+      for (int i = 0; i < end.count; ++i) {
+        const double c = p[j * n + end.first + i];
+        at_end += end.value[k][i] * c;
+        terms += std::abs(end.value[k][i] * c);
+      }
+      for (int i = 0; i < start.count; ++i) {
+        const double c = p[sj * n + start.first + i];
+        at_start += start.value[k][i] * c;
+        terms += std::abs(start.value[k][i] * c);
+      }
+      err = std::max(err, std::abs(at_end - at_start) / std::max(terms, 1e-300));
+    }
+  }
   return err;
 }
 

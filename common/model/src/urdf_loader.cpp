@@ -221,6 +221,9 @@ Model parseModel(const std::string& urdf_text, double gravity) {
                 b.parent_to_joint_origin_transform.position.x, a.name, b.name);
     requireSame("origin z", a.parent_to_joint_origin_transform.position.z,
                 b.parent_to_joint_origin_transform.position.z, a.name, b.name);
+    requireSame("origin pitch", pitchOnly(a.parent_to_joint_origin_transform.rotation, "joint '" + a.name + "'"),
+                pitchOnly(b.parent_to_joint_origin_transform.rotation, "joint '" + b.name + "'"),
+                a.name, b.name);
     requireSame("axis y", a.axis.y, b.axis.y, a.name, b.name);
     requireSame("lower limit", a.limits->lower, b.limits->lower, a.name, b.name);
     requireSame("upper limit", a.limits->upper, b.limits->upper, a.name, b.name);

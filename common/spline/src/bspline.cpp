@@ -36,6 +36,9 @@ int BSpline::span(double s) const {
 
 void BSpline::basis(double s, int order, BasisRow& row) const {
   // The NURBS Book (Piegl & Tiller), algorithm A2.3, on fixed-size stack arrays.
+  if (order < 0 || order > kMaxDerivative)
+    throw std::invalid_argument("basis derivative order " + std::to_string(order) +
+                                " must be in [0, " + std::to_string(kMaxDerivative) + "]");
   s = std::clamp(s, 0.0, 1.0);
   const int p = degree_;
   const int i = span(s);
@@ -58,7 +61,7 @@ void BSpline::basis(double s, int order, BasisRow& row) const {
   }
   row.first = i - p;
   row.count = p + 1;
-  for (auto& v : row.value) v.fill(0.0);
+  for (int k = 0; k <= order; ++k) row.value[k].fill(0.0);
   for (int j = 0; j <= p; ++j) row.value[0][j] = ndu[j][p];
   double a[2][kMaxDegree + 1];
   for (int r = 0; r <= p; ++r) {
@@ -101,6 +104,11 @@ SplineTrajectory::SplineTrajectory(BSpline spline, int num_joints)
 
 void SplineTrajectory::evaluate(const Eigen::Ref<const Eigen::VectorXd>& p, double t, double kt,
                                 int order, Eigen::Ref<Eigen::MatrixXd> out) const {
+  if (out.rows() <= order || out.cols() < num_joints_)
+    throw std::invalid_argument("trajectory output has " + std::to_string(out.rows()) + " x " +
+                                std::to_string(out.cols()) + " entries; order " +
+                                std::to_string(order) + " needs at least " +
+                                std::to_string(order + 1) + " x " + std::to_string(num_joints_));
   BasisRow row;
   spline_.basis(t / kt, order, row);
   const int n = spline_.size();

@@ -62,7 +62,10 @@ struct TrajectorySummary {
 TrajectorySummary summarize(const model::Model& model, const Task& task,
                             const std::vector<TrajectorySample>& samples);
 
-/// max_k |q⁽ᵏ⁾(k_t) − S q⁽ᵏ⁾(0)| over k < orders: 0 for a cyclic p (up to rounding).
+/// Relative cyclicity error over k < orders: max_{k,j} |q_j⁽ᵏ⁾(k_t) − q_{S(j)}⁽ᵏ⁾(0)| divided by
+/// the magnitude Σᵢ |N_i⁽ᵏ⁾| |c_i| of the terms that make up that derivative (the scale of its
+/// rounding error; the basis derivatives grow like (n − d)ᵏ). 0 for a cyclic p up to
+/// rounding (~1e-15); an O(1) value for a trajectory that is not cyclic.
 double cyclicError(const model::Model& model, const spline::SplineTrajectory& traj,
                    const Eigen::VectorXd& p, double kt, int orders);
 

@@ -12,7 +12,7 @@
 namespace gaitsweep::spline {
 
 constexpr int kMaxDegree = 9;     //!< compile-time bound that keeps basis rows on the stack
-constexpr int kMaxDerivative = 3; //!< highest derivative order evaluated (jerk)
+constexpr int kMaxDerivative = kMaxDegree;  //!< highest derivative order a basis row holds
 
 /// The d + 1 basis functions that are non-zero at one s, and their derivatives:
 /// value(k, i) = dᵏ N_{first + i}(s) / dsᵏ for k ≤ order.
@@ -33,8 +33,9 @@ class BSpline {
   int size() const { return n_; }
   const std::vector<double>& knots() const { return knots_; }
 
-  /// Fills the non-zero basis values and derivatives up to `order` (≤ kMaxDerivative) at
-  /// s ∈ [0, 1] (clamped outside). No allocation.
+  /// Fills the non-zero basis values and derivatives up to `order` at s ∈ [0, 1] (clamped
+  /// outside); rows above `order` are left unset. Throws std::invalid_argument unless
+  /// 0 ≤ order ≤ kMaxDerivative. No allocation.
   void basis(double s, int order, BasisRow& row) const;
 
  private:

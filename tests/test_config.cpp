@@ -1,0 +1,283 @@
+// The TOML configuration: the shipped default, the built-in defaults, grid axes, and
+// rejection of bad input with messages naming the table, key and value.
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "gaitsweep/config/config.hpp"
+
+namespace gaitsweep {
+namespace {
+
+using config::Config;
+using config::GridAxis;
+using config::loadConfig;
+using config::parseConfig;
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+/// The smallest valid configuration.
+const char* const kMinimal = "[robot]\nurdf = \"models/biped6.urdf\"\n";
+
+/// The message of the std::invalid_argument that parseConfig() throws for `text` (with
+/// source name "test.toml"); records a test failure when it does not throw, or throws
+/// something else.
+std::string configError(const std::string& text) {
+  try {
+    parseConfig(text, "/base", "test.toml");
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "parseConfig threw a non-invalid_argument exception: " << e.what();
+    return "<wrong exception type>";
+  } catch (...) {
+    ADD_FAILURE() << "parseConfig threw a non-std exception";
+    return "<wrong exception type>";
+  }
+  ADD_FAILURE() << "parseConfig did not throw";
+  return "<no exception>";
+}
+
+// ---------------------------------------------------------------------------------------
+// Valid configurations.
+
+TEST(Config, DefaultTomlHasTheDocumentedValues) {
+  const Config c = loadConfig("configs/default.toml");
+  EXPECT_EQ(c.path, "configs/default.toml");
+  EXPECT_FALSE(c.text.empty());
+
+  // The URDF path resolves relative to the config file, to an existing file.
+  EXPECT_EQ(std::filesystem::path(c.robot.urdf), std::filesystem::path("models/biped6.urdf"));
+  EXPECT_TRUE(std::filesystem::is_regular_file(c.robot.urdf)) << c.robot.urdf;
+  EXPECT_DOUBLE_EQ(c.robot.gravity, 9.81);
+
+  EXPECT_EQ(c.spline.degree, 5);
+  EXPECT_EQ(c.spline.control_points, 32);
+  EXPECT_EQ(c.spline.cyclic_orders, 3);
+  EXPECT_DOUBLE_EQ(c.problem.single_support_ratio, 0.8);
+  EXPECT_DOUBLE_EQ(c.start.base_height, 0.0);
+  EXPECT_DOUBLE_EQ(c.start.swing_apex, 0.08);
+  EXPECT_EQ(c.start.fit_samples, 200);
+
+  // Grid 4 x 3.
+  EXPECT_DOUBLE_EQ(c.grid.ks.min, 0.0);
+  EXPECT_DOUBLE_EQ(c.grid.ks.max, 1.2);
+  EXPECT_EQ(c.grid.ks.points, 4);
+  EXPECT_DOUBLE_EQ(c.grid.kt.min, 0.5);
+  EXPECT_DOUBLE_EQ(c.grid.kt.max, 1.08);
+  EXPECT_EQ(c.grid.kt.points, 3);
+  EXPECT_EQ(c.grid.ks.values().size(), 4u);
+  EXPECT_EQ(c.grid.kt.values().size(), 3u);
+}
+
+TEST(Config, AbsoluteConfigPathGivesAnAbsoluteUrdfPath) {
+  const std::string dir = GAITSWEEP_SOURCE_DIR;
+  const Config c = loadConfig(dir + "/configs/default.toml");
+  const std::filesystem::path urdf(c.robot.urdf);
+  EXPECT_TRUE(urdf.is_absolute()) << c.robot.urdf;
+  EXPECT_EQ(urdf, std::filesystem::path(dir + "/models/biped6.urdf").lexically_normal());
+  EXPECT_TRUE(std::filesystem::is_regular_file(urdf)) << c.robot.urdf;
+}
+
+TEST(Config, UrdfPathResolution) {
+  EXPECT_EQ(parseConfig(kMinimal, "/base/configs").robot.urdf,
+            "/base/configs/models/biped6.urdf");
+  EXPECT_EQ(parseConfig("[robot]\nurdf = \"../m.urdf\"\n", "/base/configs").robot.urdf,
+            "/base/m.urdf");
+  EXPECT_EQ(parseConfig("[robot]\nurdf = \"/abs/m.urdf\"\n", "/base/configs").robot.urdf,
+            "/abs/m.urdf");
+}
+
+TEST(Config, MissingTablesTakeTheDefaults) {
+  const Config c = parseConfig(kMinimal, "/base");
+  EXPECT_EQ(c.path, "");
+  EXPECT_EQ(c.text, kMinimal);
+  EXPECT_EQ(c.robot.urdf, "/base/models/biped6.urdf");
+  EXPECT_DOUBLE_EQ(c.robot.gravity, 9.81);
+  EXPECT_EQ(c.spline.degree, 5);
+  EXPECT_EQ(c.spline.control_points, 32);
+  EXPECT_EQ(c.spline.cyclic_orders, 3);
+  EXPECT_DOUBLE_EQ(c.problem.single_support_ratio, 0.8);
+  EXPECT_DOUBLE_EQ(c.start.base_height, 0.0);
+  EXPECT_DOUBLE_EQ(c.start.swing_apex, 0.08);
+  EXPECT_EQ(c.start.fit_samples, 200);
+  EXPECT_DOUBLE_EQ(c.grid.ks.min, 0.0);
+  EXPECT_DOUBLE_EQ(c.grid.ks.max, 1.2);
+  EXPECT_EQ(c.grid.ks.points, 4);
+  EXPECT_DOUBLE_EQ(c.grid.kt.min, 0.5);
+  EXPECT_DOUBLE_EQ(c.grid.kt.max, 1.08);
+  EXPECT_EQ(c.grid.kt.points, 3);
+}
+
+TEST(Config, PartialTablesKeepTheOtherDefaults) {
+  const Config c = parseConfig(std::string(kMinimal) +
+                                   "[spline]\ndegree = 7\n"
+                                   "[sweep.grid]\nkt = { points = 1, min = 0.9, max = 0.9 }\n",
+                               "/base");
+  EXPECT_EQ(c.spline.degree, 7);
+  EXPECT_EQ(c.spline.control_points, 32);
+  EXPECT_EQ(c.spline.cyclic_orders, 3);
+  EXPECT_EQ(c.grid.ks.points, 4);
+  EXPECT_DOUBLE_EQ(c.grid.kt.min, 0.9);
+  EXPECT_EQ(c.grid.kt.points, 1);
+}
+
+TEST(Config, IntegerIsAcceptedForAFloatKey) {
+  const Config c = parseConfig(std::string(kMinimal) + "gravity = 10\n", "/base");
+  EXPECT_DOUBLE_EQ(c.robot.gravity, 10.0);
+}
+
+// ---------------------------------------------------------------------------------------
+// GridAxis::values().
+
+TEST(GridAxis, ValuesAreEvenlySpacedIncludingTheEndpoints) {
+  const std::vector<double> v = GridAxis{0.0, 1.2, 4}.values();
+  ASSERT_EQ(v.size(), 4u);
+  EXPECT_DOUBLE_EQ(v[0], 0.0);
+  EXPECT_DOUBLE_EQ(v[1], 0.4);
+  EXPECT_DOUBLE_EQ(v[2], 0.8);
+  EXPECT_DOUBLE_EQ(v[3], 1.2);
+
+  const std::vector<double> w = GridAxis{0.5, 1.08, 3}.values();
+  ASSERT_EQ(w.size(), 3u);
+  EXPECT_DOUBLE_EQ(w[0], 0.5);
+  EXPECT_DOUBLE_EQ(w[1], 0.79);
+  EXPECT_DOUBLE_EQ(w[2], 1.08);
+
+  const std::vector<double> two = GridAxis{-1.0, 3.0, 2}.values();
+  EXPECT_EQ(two, (std::vector<double>{-1.0, 3.0}));
+}
+
+TEST(GridAxis, SinglePointIsTheMinimum) {
+  EXPECT_EQ((GridAxis{0.7, 0.7, 1}.values()), std::vector<double>{0.7});
+  EXPECT_EQ((GridAxis{0.3, 0.9, 1}.values()), std::vector<double>{0.3});
+}
+
+// ---------------------------------------------------------------------------------------
+// Rejections.
+
+TEST(Config, UnknownKeyNamesTableAndKey) {
+  EXPECT_THAT(configError(std::string(kMinimal) + "[spline]\ndegre = 5\n"),
+              AllOf(StartsWith("test.toml: "), HasSubstr("[spline] degre = 5"),
+                    HasSubstr("unknown key"), HasSubstr("degree")));
+}
+
+TEST(Config, UnknownKeyInAGridAxisNamesTheAxis) {
+  EXPECT_THAT(configError(std::string(kMinimal) +
+                          "[sweep.grid]\nks = { min = 0.0, max = 1.0, point = 3 }\n"),
+              AllOf(HasSubstr("[sweep.grid.ks] point = 3"), HasSubstr("unknown key")));
+}
+
+TEST(Config, UnknownTableIsRejected) {
+  EXPECT_THAT(configError(std::string(kMinimal) + "[splines]\ndegree = 5\n"),
+              AllOf(HasSubstr("splines"), HasSubstr("unknown key")));
+}
+
+TEST(Config, OutOfRangeValueNamesTableKeyAndValue) {
+  EXPECT_THAT(configError(std::string(kMinimal) + "[problem]\nsingle_support_ratio = 1.5\n"),
+              AllOf(StartsWith("test.toml: "), HasSubstr("[problem] single_support_ratio = 1.5"),
+                    HasSubstr("must be in [0.05, 0.95]")));
+}
+
+TEST(Config, OutOfRangeIntegerNamesTheRange) {
+  EXPECT_THAT(configError(std::string(kMinimal) + "[spline]\ndegree = 12\n"),
+              AllOf(HasSubstr("[spline] degree = 12"), HasSubstr("must be an integer in [3, 9]")));
+}
+
+TEST(Config, WrongTypeIsRejected) {
+  EXPECT_THAT(configError(std::string(kMinimal) + "[spline]\ndegree = \"five\"\n"),
+              AllOf(HasSubstr("[spline] degree = "), HasSubstr("five"),
+                    HasSubstr("must be an integer")));
+}
+
+TEST(Config, FloatForAnIntegerKeyIsRejected) {
+  EXPECT_THAT(configError(std::string(kMinimal) + "[spline]\ndegree = 5.0\n"),
+              AllOf(HasSubstr("[spline] degree = 5"), HasSubstr("must be an integer")));
+}
+
+TEST(Config, StringForANumberKeyIsRejected) {
+  EXPECT_THAT(configError(std::string(kMinimal) + "[problem]\nsingle_support_ratio = \"high\"\n"),
+              AllOf(HasSubstr("[problem] single_support_ratio = "), HasSubstr("high"),
+                    HasSubstr("must be a number")));
+}
+
+TEST(Config, GridAxisMaxBelowMinIsRejected) {
+  EXPECT_THAT(configError(std::string(kMinimal) +
+                          "[sweep.grid]\nks = { min = 1.0, max = 0.5, points = 3 }\n"),
+              AllOf(HasSubstr("[sweep.grid.ks] max = 0.5"), HasSubstr("must be >= min = 1")));
+}
+
+TEST(Config, GridAxisWithSeveralPointsOnAnEmptyRangeIsRejected) {
+  EXPECT_THAT(configError(std::string(kMinimal) +
+                          "[sweep.grid]\nkt = { min = 0.8, max = 0.8, points = 3 }\n"),
+              AllOf(HasSubstr("[sweep.grid.kt] points = 3"), HasSubstr("min == max")));
+}
+
+TEST(Config, GridAxisOutOfRangeIsRejected) {
+  EXPECT_THAT(configError(std::string(kMinimal) +
+                          "[sweep.grid]\nkt = { min = 0.0, max = 1.0, points = 3 }\n"),
+              AllOf(HasSubstr("[sweep.grid.kt] min = 0"), HasSubstr("must be in [0.1, 5]")));
+}
+
+TEST(Config, SyntaxErrorReportsSourceLineAndColumn) {
+  // Line 4, "degree = = 5": the second '=' (column 10) is where a value was expected.
+  const std::string text = std::string(kMinimal) + "[spline]\ndegree = = 5\n";
+  const std::string message = configError(text);
+  EXPECT_THAT(message, StartsWith("test.toml:4:"));
+  EXPECT_THAT(message, StartsWith("test.toml:4:10: "));
+}
+
+TEST(Config, SyntaxErrorInAFileNamesTheFile) {
+  const std::filesystem::path file =
+      std::filesystem::temp_directory_path() / "gaitsweep_test_config_syntax.toml";
+  {
+    std::ofstream out(file);
+    out << "[robot\nurdf = \"x.urdf\"\n";
+  }
+  try {
+    loadConfig(file.string());
+    ADD_FAILURE() << "loadConfig did not throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), StartsWith(file.string() + ":1:"));
+  }
+  std::filesystem::remove(file);
+}
+
+TEST(Config, CyclicOrdersAboveDegreeIsRejected) {
+  EXPECT_THAT(configError(std::string(kMinimal) + "[spline]\ndegree = 3\ncyclic_orders = 4\n"),
+              AllOf(HasSubstr("[spline] cyclic_orders = 4"),
+                    HasSubstr("must not exceed degree = 3")));
+}
+
+TEST(Config, TooFewControlPointsIsRejected) {
+  EXPECT_THAT(configError(std::string(kMinimal) +
+                          "[spline]\ndegree = 9\ncyclic_orders = 5\ncontrol_points = 9\n"),
+              AllOf(HasSubstr("[spline] control_points = 9"), HasSubstr("at least degree + 1")));
+}
+
+TEST(Config, MissingRobotUrdfIsRejected) {
+  EXPECT_THAT(configError("[spline]\ndegree = 5\n"),
+              AllOf(HasSubstr("[robot] urdf"), HasSubstr("URDF file is required")));
+  EXPECT_THAT(configError("[robot]\ngravity = 9.81\n"),
+              AllOf(HasSubstr("[robot] urdf"), HasSubstr("URDF file is required")));
+  EXPECT_THAT(configError("[robot]\nurdf = \"\"\n"), HasSubstr("[robot] urdf"));
+}
+
+TEST(Config, MissingFileNamesThePath) {
+  try {
+    loadConfig("does/not/exist.toml");
+    FAIL() << "loadConfig did not throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("does/not/exist.toml"), HasSubstr("cannot read")));
+  }
+}
+
+}  // namespace
+}  // namespace gaitsweep
