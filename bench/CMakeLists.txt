@@ -1,0 +1,4 @@
+add_executable(gaitsweep-bench bench_dynamics.cpp)
+target_compile_options(gaitsweep-bench PRIVATE ${GAITSWEEP_WARNINGS})
+target_compile_definitions(gaitsweep-bench PRIVATE GAITSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(gaitsweep-bench PRIVATE gaitsweep::model gaitsweep::spline benchmark::benchmark)

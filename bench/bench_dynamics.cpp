@@ -1,0 +1,87 @@
+// Google Benchmark: inverse dynamics (double and 18-direction AD) and spline evaluation,
+// the inner loop of every NLP evaluation. Build Release; run on one core, e.g.
+//   taskset -c 1 build/bench/gaitsweep-bench --benchmark_repetitions=5
+
+#include <random>
+
+#include <benchmark/benchmark.h>
+
+#include "gaitsweep/model/dynamics.hpp"
+#include "gaitsweep/spline/bspline.hpp"
+
+namespace {
+
+using namespace gaitsweep;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+const model::Model& robot() {
+  static const model::Model m = model::loadModel(GAITSWEEP_SOURCE_DIR "/models/biped6.urdf");
+  return m;
+}
+
+struct States {
+  static constexpr int kCount = 64;
+  std::array<Vec6, kCount> q, v, a;
+  States() {
+    std::mt19937_64 rng(1);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int i = 0; i < kCount; ++i)
+      for (int j = 0; j < 6; ++j) {
+        q[i][j] = 0.5 * u(rng) + (j % 3 == 1 ? 0.8 : 0.0);
+        v[i][j] = 3.0 * u(rng);
+        a[i][j] = 20.0 * u(rng);
+      }
+  }
+};
+
+template <typename S>
+model::ContactT<S> contactFor(int phase) {
+  if (phase == 0) return model::ContactT<S>::single();
+  if (phase == 1) return model::ContactT<S>::leastSquares();
+  return model::ContactT<S>::loadShare(S(0.4), S(0.4));
+}
+
+void BM_InverseDynamics(benchmark::State& state) {
+  const model::Model& m = robot();
+  model::Data d(m);
+  const States x;
+  const auto contact = contactFor<double>(static_cast<int>(state.range(0)));
+  int i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(model::inverseDynamics(m, d, x.q[i], x.v[i], x.a[i], contact));
+    i = (i + 1) % States::kCount;
+  }
+}
+BENCHMARK(BM_InverseDynamics)->ArgName("phase")->Arg(0)->Arg(1)->Arg(2);
+
+void BM_InverseDynamicsAD(benchmark::State& state) {
+  const model::Model& m = robot();
+  model::DataAD d(m);
+  const States x;
+  const auto contact = contactFor<model::AD18>(static_cast<int>(state.range(0)));
+  std::array<Eigen::Matrix<model::AD18, 6, 1>, 3> in[States::kCount];
+  for (int i = 0; i < States::kCount; ++i) model::seedAD(x.q[i], x.v[i], x.a[i], in[i][0], in[i][1], in[i][2]);
+  int i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(model::inverseDynamics(m, d, in[i][0], in[i][1], in[i][2], contact));
+    i = (i + 1) % States::kCount;
+  }
+}
+BENCHMARK(BM_InverseDynamicsAD)->ArgName("phase")->Arg(0)->Arg(1)->Arg(2);
+
+void BM_SplineEvaluate(benchmark::State& state) {
+  const spline::SplineTrajectory traj(spline::BSpline(5, 32), 6);
+  const Eigen::VectorXd p = Eigen::VectorXd::LinSpaced(traj.numParams(), -0.5, 0.5);
+  Eigen::Matrix<double, 4, 6> out;
+  double t = 0.0;
+  for (auto _ : state) {
+    traj.evaluate(p, t, 1.0, 2, out);
+    benchmark::DoNotOptimize(out.data());
+    t = t < 0.99 ? t + 0.0123 : 0.0;
+  }
+}
+BENCHMARK(BM_SplineEvaluate);
+
+}  // namespace
+
+BENCHMARK_MAIN();
