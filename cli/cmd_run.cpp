@@ -65,21 +65,17 @@ void addRunCommand(CLI::App& app) {
         spline::BSpline(cfg.spline.degree, cfg.spline.control_points), model::kNumJoints);
     const spline::CyclicSubspace cyclic(
         traj, std::vector<int>(m.leg_swap.begin(), m.leg_swap.end()), cfg.spline.cyclic_orders);
-    gait::NominalOptions options;
-    options.single_support_ratio = cfg.problem.single_support_ratio;
-    options.base_height = cfg.start.base_height;
-    options.swing_apex = cfg.start.swing_apex;
-    options.fit_samples = cfg.start.fit_samples;
+    const double rp = cfg.problem.single_support_ratio;
 
     if (!args->json)
       std::printf("gaitsweep run: robot '%s' (%.1f kg), spline %d x %d (N_SPLINE %d, N_CYCLIC "
                   "%d), grid %d x %d, r_p %.2f\n",
                   m.name.c_str(), m.total_mass, model::kNumJoints, cfg.spline.control_points,
                   traj.numParams(), cyclic.dimension(), cfg.grid.ks.points, cfg.grid.kt.points,
-                  options.single_support_ratio);
+                  rp);
     Progress progress("nominal scan");
     const std::vector<gait::ScanRow> rows = gait::scanNominal(
-        m, traj, cyclic, cfg.grid.ks.values(), cfg.grid.kt.values(), options, args->dt,
+        m, traj, cyclic, cfg.grid.ks.values(), cfg.grid.kt.values(), rp, cfg.start, args->dt,
         [&](int done, int total) { progress.update(done, total); });
 
     nlohmann::json all = nlohmann::json::array();

@@ -1,3 +1,4 @@
 gaitsweep_add_library(config
   SOURCES src/config.cpp
+  DEPS gaitsweep::gait
   PRIVATE_DEPS tomlplusplus::tomlplusplus)

@@ -1,3 +1,3 @@
 gaitsweep_add_library(gait
-  SOURCES src/nominal.cpp src/trajectory.cpp src/nominal_scan.cpp
+  SOURCES src/options.cpp src/nominal.cpp src/trajectory.cpp src/nominal_scan.cpp
   DEPS gaitsweep::model gaitsweep::spline)

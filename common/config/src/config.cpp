@@ -62,6 +62,16 @@ class Table {
     return *v;
   }
 
+  bool boolean(const std::string& key, bool fallback) {
+    used_.insert(key);
+    if (!table_) return fallback;
+    const toml::node* node = table_->get(key);
+    if (!node) return fallback;
+    const auto v = node->value_exact<bool>();
+    if (!v) fail(key, describe(*node), "must be true or false");
+    return *v;
+  }
+
   const toml::table* subtable(const std::string& key) {
     used_.insert(key);
     if (!table_) return nullptr;
@@ -166,15 +176,53 @@ Config parseConfig(const std::string& text, const std::string& base_dir,
                 "must be at least degree + 1 and 2 * cyclic_orders + 1");
 
   Table problem(top.subtable("problem"), "problem", source_name);
-  c.problem.single_support_ratio =
-      problem.number("single_support_ratio", 0.8, 0.05, 0.95, "must be in [0.05, 0.95]");
+  gait::ProblemOptions& p = c.problem;
+  const gait::ProblemOptions d;
+  p.single_support_ratio = problem.number("single_support_ratio", d.single_support_ratio, 0.05,
+                                          0.95, "must be in [0.05, 0.95]");
+  p.collocation_single = problem.integer("collocation_single", d.collocation_single, 4, 1000);
+  p.collocation_double = problem.integer("collocation_double", d.collocation_double, 1, 1000);
+  {
+    const std::string split = problem.string("split", gait::splitName(d.split));
+    try {
+      p.split = gait::parseSplit(split);
+    } catch (const std::invalid_argument&) {
+      problem.fail("split", "\"" + split + "\"", "allowed: load_share, least_squares");
+    }
+  }
+  p.load_share_points = problem.integer("load_share_points", d.load_share_points, 3, 50);
+  p.friction = problem.number("friction", d.friction, 0.01, 5.0, "must be in [0.01, 5]");
+  p.zmp_margin = problem.number("zmp_margin", d.zmp_margin, 0.0, 0.1, "must be in [0, 0.1] m");
+  p.min_normal_force =
+      problem.number("min_normal_force", d.min_normal_force, 0.0, 1e4, "must be in [0, 1e4] N");
+  p.limit_margin =
+      problem.number("limit_margin", d.limit_margin, 0.0, 0.45, "must be in [0, 0.45]");
+  p.max_base_pitch =
+      problem.number("max_base_pitch", d.max_base_pitch, 0.0, 1.5, "must be in [0, 1.5] rad");
+  p.min_base_height = problem.number("min_base_height", d.min_base_height, 0.0, 3.0,
+                                     "must be in [0, 3] m (0: no bound)");
+  p.clearance_height =
+      problem.number("clearance_height", d.clearance_height, 0.0, 0.5, "must be in [0, 0.5] m");
+  p.clearance_window =
+      problem.number("clearance_window", d.clearance_window, 0.0, 1.0, "must be in [0, 1]");
+  p.tol = problem.number("tol", d.tol, 1e-12, 1e-2, "must be in [1e-12, 1e-2]");
+  p.constr_viol_tol =
+      problem.number("constr_viol_tol", d.constr_viol_tol, 1e-12, 1e-2, "must be in [1e-12, 1e-2]");
+  p.refine_tol = problem.number("refine_tol", d.refine_tol, 1e-14, 1e-2, "must be in [1e-14, 1e-2]");
+  p.max_iter = problem.integer("max_iter", d.max_iter, 1, 100000);
+  p.max_seconds =
+      problem.number("max_seconds", d.max_seconds, 0.01, 1e6, "must be in [0.01, 1e6] s");
+  p.dense_dt = problem.number("dense_dt", d.dense_dt, 1e-5, 0.05, "must be in [1e-5, 0.05] s");
   problem.rejectUnknown();
 
   Table start(top.subtable("start"), "start", source_name);
-  c.start.base_height = start.number("base_height", 0.0, 0.0, 2.0,
+  const gait::StartOptions ds;
+  c.start.base_height = start.number("base_height", ds.base_height, 0.0, 2.0,
                                      "must be in [0, 2] m (0 chooses it from the stride)");
-  c.start.swing_apex = start.number("swing_apex", 0.08, 0.0, 0.5, "must be in [0, 0.5] m");
-  c.start.fit_samples = start.integer("fit_samples", 200, 50, 100000);
+  c.start.swing_apex = start.number("swing_apex", ds.swing_apex, 0.0, 0.5, "must be in [0, 0.5] m");
+  c.start.fit_samples = start.integer("fit_samples", ds.fit_samples, 50, 100000);
+  c.start.noise = start.number("noise", ds.noise, 0.0, 1.0, "must be in [0, 1] rad");
+  c.start.noise_modes = start.integer("noise_modes", ds.noise_modes, 1, 20);
   start.rejectUnknown();
 
   Table sweep(top.subtable("sweep"), "sweep", source_name);

@@ -69,9 +69,9 @@ double minimumJerk(double x) { return x * x * x * (10.0 + x * (-15.0 + 6.0 * x))
 }  // namespace
 
 double nominalBaseHeight(const model::Model& model, const Task& task,
-                         const NominalOptions& options) {
+                         double single_support_ratio, const StartOptions& options) {
   if (options.base_height > 0.0) return options.base_height;
-  const double r = options.single_support_ratio;
+  const double r = single_support_ratio;
   const double dx = 0.5 * task.ks_m * (1.0 - 0.5 * r);
   const double reach = 0.93 * legGeometry(model).length();
   if (dx >= reach) {
@@ -84,11 +84,12 @@ double nominalBaseHeight(const model::Model& model, const Task& task,
 }
 
 Eigen::Matrix<double, 6, 1> nominalJointAngles(const model::Model& model, const Task& task,
-                                               const NominalOptions& options, double s) {
-  const double r = options.single_support_ratio;
+                                               double single_support_ratio,
+                                               const StartOptions& options, double s) {
+  const double r = single_support_ratio;
   const double ks = task.ks_m;
   const LegGeometry g = legGeometry(model);
-  const double hip_z = nominalBaseHeight(model, task, options);
+  const double hip_z = nominalBaseHeight(model, task, r, options);
   const Vec2 base(0.5 * ks * (s - 0.5 * r) - g.hip.x(), hip_z - g.hip.y());
 
   Vec2 swing_ref(0.5 * ks, 0.0);
@@ -106,7 +107,7 @@ Eigen::Matrix<double, 6, 1> nominalJointAngles(const model::Model& model, const 
 
 Eigen::VectorXd fitNominalStep(const model::Model& model, const spline::SplineTrajectory& traj,
                                const spline::CyclicSubspace& cyclic, const Task& task,
-                               const NominalOptions& options) {
+                               double single_support_ratio, const StartOptions& options) {
   const int J = traj.numJoints();
   const int n = traj.spline().size();
   const int samples = options.fit_samples;
@@ -116,7 +117,8 @@ Eigen::VectorXd fitNominalStep(const model::Model& model, const spline::SplineTr
   for (int i = 0; i < samples; ++i) {
     const double s = static_cast<double>(i) / (samples - 1);
     traj.spline().basis(s, 0, row);
-    const Eigen::Matrix<double, 6, 1> q = nominalJointAngles(model, task, options, s);
+    const Eigen::Matrix<double, 6, 1> q =
+        nominalJointAngles(model, task, single_support_ratio, options, s);
     for (int j = 0; j < J; ++j) {
       for (int b = 0; b < row.count; ++b) basis(i * J + j, j * n + row.first + b) = row.value[0][b];
       target[i * J + j] = q[j];

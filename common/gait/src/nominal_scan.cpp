@@ -8,7 +8,8 @@ namespace gaitsweep::gait {
 std::vector<ScanRow> scanNominal(const model::Model& model, const spline::SplineTrajectory& traj,
                                  const spline::CyclicSubspace& cyclic,
                                  const std::vector<double>& ks, const std::vector<double>& kt,
-                                 const NominalOptions& options, double dt,
+                                 double single_support_ratio, const StartOptions& options,
+                                 double dt,
                                  const std::function<void(int, int)>& progress) {
   std::vector<ScanRow> rows;
   const int total = static_cast<int>(ks.size() * kt.size());
@@ -17,13 +18,13 @@ std::vector<ScanRow> scanNominal(const model::Model& model, const spline::Spline
       ScanRow row;
       row.task = {s, t};
       try {
-        const Eigen::VectorXd z = fitNominalStep(model, traj, cyclic, row.task, options);
+        const Eigen::VectorXd z = fitNominalStep(model, traj, cyclic, row.task, single_support_ratio, options);
         const Eigen::VectorXd p = cyclic.toP(z);
         const std::vector<TrajectorySample> samples =
-            sampleTrajectory(model, traj, p, row.task, options.single_support_ratio, dt);
+            sampleTrajectory(model, traj, p, row.task, single_support_ratio, dt);
         double sq = 0.0;
         for (const TrajectorySample& x : samples) {
-          const Vec6 q = nominalJointAngles(model, row.task, options, x.t / t);
+          const Vec6 q = nominalJointAngles(model, row.task, single_support_ratio, options, x.t / t);
           sq += (x.q - q).squaredNorm();
         }
         row.fit_rms = std::sqrt(sq / (6.0 * samples.size()));

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "gaitsweep/gait/options.hpp"
+
 namespace gaitsweep::config {
 
 /// [robot]
@@ -20,18 +22,6 @@ struct SplineOptions {
   int degree = 5;          //!< B-spline degree d
   int control_points = 32; //!< n per joint (N_SPLINE = 6 n)
   int cyclic_orders = 3;   //!< derivatives matched across the leg swap (3: q, q̇, q̈)
-};
-
-/// [problem] (the part that exists so far)
-struct ProblemOptions {
-  double single_support_ratio = 0.8;  //!< r_p: single support is [0, r_p k_t]
-};
-
-/// [start]: the kinematic nominal step that seeds the optimizer (and the nominal scan).
-struct StartOptions {
-  double base_height = 0.0;   //!< hip height above the ground, m; 0 picks it from the stride
-  double swing_apex = 0.08;   //!< swing sole height at mid-swing, m
-  int fit_samples = 200;      //!< samples of the nominal step fitted by the spline
 };
 
 /// One axis of the task grid: `points` values evenly spaced in [min, max].
@@ -53,8 +43,8 @@ struct Config {
   std::string text;        //!< the TOML text as read
   RobotOptions robot;
   SplineOptions spline;
-  ProblemOptions problem;
-  StartOptions start;
+  gait::ProblemOptions problem;
+  gait::StartOptions start;
   GridOptions grid;
 };
 

@@ -16,31 +16,26 @@
 
 #include <Eigen/Core>
 
+#include "gaitsweep/gait/options.hpp"
 #include "gaitsweep/gait/task.hpp"
 #include "gaitsweep/model/model.hpp"
 #include "gaitsweep/spline/bspline.hpp"
 
 namespace gaitsweep::gait {
 
-struct NominalOptions {
-  double single_support_ratio = 0.8;  //!< r_p
-  double base_height = 0.0;           //!< hip height above ground, m; 0: automatic
-  double swing_apex = 0.08;           //!< swing sole height at mid-swing, m
-  int fit_samples = 200;              //!< samples fitted by least squares
-};
-
 /// Hip height above the ground used for a task (the automatic rule or the option).
 double nominalBaseHeight(const model::Model& model, const Task& task,
-                         const NominalOptions& options);
+                         double single_support_ratio, const StartOptions& options);
 
 /// Joint angles (q order) of the nominal step at normalized time s. Throws
 /// std::invalid_argument if a foot is out of the leg's reach.
 Eigen::Matrix<double, 6, 1> nominalJointAngles(const model::Model& model, const Task& task,
-                                               const NominalOptions& options, double s);
+                                               double single_support_ratio,
+                                               const StartOptions& options, double s);
 
 /// Least-squares fit of the nominal step in the cyclic subspace: returns z.
 Eigen::VectorXd fitNominalStep(const model::Model& model, const spline::SplineTrajectory& traj,
                                const spline::CyclicSubspace& cyclic, const Task& task,
-                               const NominalOptions& options);
+                               double single_support_ratio, const StartOptions& options);
 
 }  // namespace gaitsweep::gait

@@ -28,7 +28,8 @@ struct ScanRow {
 std::vector<ScanRow> scanNominal(const model::Model& model, const spline::SplineTrajectory& traj,
                                  const spline::CyclicSubspace& cyclic,
                                  const std::vector<double>& ks, const std::vector<double>& kt,
-                                 const NominalOptions& options, double dt,
+                                 double single_support_ratio, const StartOptions& options,
+                                 double dt,
                                  const std::function<void(int, int)>& progress = {});
 
 }  // namespace gaitsweep::gait

@@ -1,0 +1,60 @@
+#pragma once
+/// \file
+/// Typed options of the gait NLP and of its starts. Filled from the `[problem]` and
+/// `[start]` tables of the TOML config by gaitsweep::config, which validates every value.
+
+#include <string>
+
+namespace gaitsweep::gait {
+
+/// The cost Γ of a step.
+enum class Cost {
+  kVelocity,  //!< Γ = ∫₀^{k_t} |q̇|² dt
+  kTorque,    //!< Γ = ∫₀^{k_t} |τ|² dt
+};
+
+/// How the double-support wrench is split between the feet.
+enum class Split {
+  kLoadShare,     //!< optimized load shares λ(u), ρ(u) (spline coefficients are NLP variables)
+  kLeastSquares,  //!< the paper's minimum-norm split (no extra variables)
+};
+
+/// Parses "velocity" / "torque"; throws std::invalid_argument naming the allowed values.
+Cost parseCost(const std::string& name);
+const char* costName(Cost cost);
+Split parseSplit(const std::string& name);
+const char* splitName(Split split);
+
+/// [problem]: the NLP of one step. Defaults in brackets.
+struct ProblemOptions {
+  double single_support_ratio = 0.8;  //!< r_p [0.8]: single support is [0, r_p k_t]
+  int collocation_single = 32;        //!< collocation intervals in single support [32]
+  int collocation_double = 4;         //!< collocation intervals in double support [4]
+  Split split = Split::kLoadShare;    //!< double-support split [load_share]
+  int load_share_points = 6;          //!< control points of λ(u) and ρ(u), ends fixed [6]
+  double friction = 0.6;              //!< Coulomb coefficient μ [0.6]
+  double zmp_margin = 0.02;           //!< m kept between the centre of pressure and the sole edges [0.02]
+  double min_normal_force = 20.0;     //!< N, unilateral contact threshold [20]
+  double limit_margin = 0.0;          //!< fraction by which position, velocity and torque ranges shrink [0]
+  double max_base_pitch = 0.3;        //!< rad, |base pitch| bound [0.3]
+  double min_base_height = 0.0;       //!< m, hip height lower bound, 0 = none [0]
+  double clearance_height = 0.05;     //!< m, both swing sole corners above this around mid-swing [0.05]
+  double clearance_window = 0.4;      //!< fraction of single support, centred at mid-swing [0.4]
+  double tol = 1e-6;                  //!< Ipopt tol [1e-6]
+  double constr_viol_tol = 1e-6;      //!< Ipopt constr_viol_tol [1e-6]
+  double refine_tol = 1e-9;           //!< tol of refine() [1e-9]
+  int max_iter = 1000;                //!< Ipopt max_iter [1000]
+  double max_seconds = 60.0;          //!< Ipopt max_cpu_time [60]
+  double dense_dt = 0.001;            //!< s, time step of max_violation_dense [0.001]
+};
+
+/// [start]: the kinematic nominal step and the seeded perturbation around it.
+struct StartOptions {
+  double base_height = 0.0;  //!< hip height above ground, m; 0 chooses it from the stride [0]
+  double swing_apex = 0.08;  //!< swing sole height at mid-swing, m [0.08]
+  int fit_samples = 200;     //!< samples of the nominal step fitted by the spline [200]
+  double noise = 0.1;        //!< rad, amplitude of the seeded smooth perturbation [0.1]
+  int noise_modes = 4;       //!< sine modes per joint in the perturbation [4]
+};
+
+}  // namespace gaitsweep::gait

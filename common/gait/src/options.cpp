@@ -1,0 +1,25 @@
+#include "gaitsweep/gait/options.hpp"
+
+#include <stdexcept>
+
+namespace gaitsweep::gait {
+
+Cost parseCost(const std::string& name) {
+  if (name == "velocity") return Cost::kVelocity;
+  if (name == "torque") return Cost::kTorque;
+  throw std::invalid_argument("cost '" + name + "' is unknown; allowed: velocity, torque");
+}
+
+const char* costName(Cost cost) { return cost == Cost::kVelocity ? "velocity" : "torque"; }
+
+Split parseSplit(const std::string& name) {
+  if (name == "load_share") return Split::kLoadShare;
+  if (name == "least_squares") return Split::kLeastSquares;
+  throw std::invalid_argument("split '" + name + "' is unknown; allowed: load_share, least_squares");
+}
+
+const char* splitName(Split split) {
+  return split == Split::kLoadShare ? "load_share" : "least_squares";
+}
+
+}  // namespace gaitsweep::gait
