@@ -11,7 +11,14 @@ struct UsageError : std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+/// Thrown after a command printed its result, to end with a non-zero exit status (e.g. 3
+/// when a solve did not converge) without an error message.
+struct ExitCode {
+  int code;
+};
+
 void addRunCommand(CLI::App& app);
+void addSolveCommand(CLI::App& app);
 void addRobotCommand(CLI::App& app);
 
 }  // namespace gaitsweep::cli

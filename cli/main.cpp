@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   app.fallthrough(false);
   gaitsweep::cli::addRunCommand(app);
   gaitsweep::cli::addRobotCommand(app);
+  gaitsweep::cli::addSolveCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -28,6 +29,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return 2;
+  } catch (const gaitsweep::cli::ExitCode& e) {
+    return e.code;
   } catch (const std::invalid_argument& e) {
     std::cerr << "gaitsweep: error: " << e.what() << "\n";
     return 2;

@@ -1,3 +1,8 @@
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+
 gaitsweep_add_library(gait
   SOURCES src/options.cpp src/nominal.cpp src/trajectory.cpp src/nominal_scan.cpp
-  DEPS gaitsweep::model gaitsweep::spline)
+          src/problem.cpp src/solver.cpp
+  DEPS gaitsweep::model gaitsweep::spline
+  PRIVATE_DEPS PkgConfig::IPOPT)

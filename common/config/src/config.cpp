@@ -182,6 +182,10 @@ Config parseConfig(const std::string& text, const std::string& base_dir,
                                           0.95, "must be in [0.05, 0.95]");
   p.collocation_single = problem.integer("collocation_single", d.collocation_single, 4, 1000);
   p.collocation_double = problem.integer("collocation_double", d.collocation_double, 1, 1000);
+  p.planted_every = problem.integer("planted_every", d.planted_every, 1, 1000);
+  if (p.collocation_double % p.planted_every != 0)
+    problem.fail("planted_every", std::to_string(p.planted_every),
+                 "must divide collocation_double = " + std::to_string(p.collocation_double));
   {
     const std::string split = problem.string("split", gait::splitName(d.split));
     try {
@@ -210,8 +214,18 @@ Config parseConfig(const std::string& text, const std::string& base_dir,
       problem.number("constr_viol_tol", d.constr_viol_tol, 1e-12, 1e-2, "must be in [1e-12, 1e-2]");
   p.refine_tol = problem.number("refine_tol", d.refine_tol, 1e-14, 1e-2, "must be in [1e-14, 1e-2]");
   p.max_iter = problem.integer("max_iter", d.max_iter, 1, 100000);
+  p.lbfgs_memory = problem.integer("lbfgs_memory", d.lbfgs_memory, 1, 500);
+  {
+    const std::string hessian = problem.string("hessian", gait::hessianName(d.hessian));
+    try {
+      p.hessian = gait::parseHessian(hessian);
+    } catch (const std::invalid_argument&) {
+      problem.fail("hessian", "\"" + hessian + "\"", "allowed: limited-memory, finite-difference");
+    }
+  }
   p.max_seconds =
       problem.number("max_seconds", d.max_seconds, 0.01, 1e6, "must be in [0.01, 1e6] s");
+  p.print_level = problem.integer("print_level", d.print_level, 0, 12);
   p.dense_dt = problem.number("dense_dt", d.dense_dt, 1e-5, 0.05, "must be in [1e-5, 0.05] s");
   problem.rejectUnknown();
 

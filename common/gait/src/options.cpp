@@ -22,4 +22,15 @@ const char* splitName(Split split) {
   return split == Split::kLoadShare ? "load_share" : "least_squares";
 }
 
+Hessian parseHessian(const std::string& name) {
+  if (name == "limited-memory") return Hessian::kLimitedMemory;
+  if (name == "finite-difference") return Hessian::kFiniteDifference;
+  throw std::invalid_argument("hessian '" + name +
+                              "' is unknown; allowed: limited-memory, finite-difference");
+}
+
+const char* hessianName(Hessian hessian) {
+  return hessian == Hessian::kLimitedMemory ? "limited-memory" : "finite-difference";
+}
+
 }  // namespace gaitsweep::gait

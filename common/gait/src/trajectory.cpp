@@ -11,7 +11,7 @@ std::vector<TrajectorySample> sampleTrajectory(const model::Model& model,
                                                const spline::SplineTrajectory& traj,
                                                const Eigen::VectorXd& p, const Task& task,
                                                double single_support_ratio, double dt,
-                                               const LoadShareProfile& profile) {
+                                               const ContactSchedule& schedule) {
   const double kt = task.kt_s;
   const int steps = std::max(1, static_cast<int>(std::ceil(kt / dt - 1e-9)));
   std::vector<TrajectorySample> out;
@@ -29,8 +29,14 @@ std::vector<TrajectorySample> sampleTrajectory(const model::Model& model,
     model::ContactT<double> contact = model::ContactT<double>::single();
     if (s > single_support_ratio) {
       x.phase = model::Phase::kDoubleSupport;
-      x.load_share = profile ? profile(s) : smoothLoadShare(s, single_support_ratio);
-      contact = model::ContactT<double>::loadShare(x.load_share, x.load_share);
+      if (schedule) {
+        contact = schedule(s);
+      } else {
+        const double share = smoothLoadShare(s, single_support_ratio);
+        contact = model::ContactT<double>::loadShare(share, share);
+      }
+      x.load_share = contact.force_share;
+      x.moment_share = contact.moment_share;
     }
     x.tau = model::inverseDynamics(model, data, x.q, x.qd, x.qdd, contact);
     x.wrench_stance = data.wrench_stance;
@@ -49,7 +55,7 @@ std::vector<TrajectorySample> sampleTrajectory(const model::Model& model,
 
 void writeTrajectoryCsv(std::ostream& out, const model::Model& model,
                         const std::vector<TrajectorySample>& samples) {
-  out << "t_s,phase,load_share";
+  out << "t_s,phase,force_share,moment_share";
   for (const char* prefix : {"q_", "qd_", "qdd_", "tau_"})
     for (const std::string& name : model.joint_names) out << ',' << prefix << name;
   out << ",stance_fx_N,stance_fz_N,stance_my_Nm,swing_fx_N,swing_fz_N,swing_my_Nm"
@@ -58,7 +64,8 @@ void writeTrajectoryCsv(std::ostream& out, const model::Model& model,
   out.precision(10);
   for (const TrajectorySample& x : samples) {
     const bool ds = x.phase == model::Phase::kDoubleSupport;
-    out << x.t << ',' << (ds ? "double" : "single") << ',' << x.load_share;
+    out << x.t << ',' << (ds ? "double" : "single") << ',' << x.load_share << ','
+        << x.moment_share;
     for (const Vec6* v : {&x.q, &x.qd, &x.qdd, &x.tau})
       for (int j = 0; j < 6; ++j) out << ',' << (*v)[j];
     out << ',' << x.wrench_stance.force.x() << ',' << x.wrench_stance.force.y() << ','
@@ -98,11 +105,11 @@ TrajectorySummary summarize(const model::Model& model, const Task& task,
       r.min_swing_clearance =
           std::min({r.min_swing_clearance, x.swing_heel.y(), x.swing_toe.y()});
     } else {
-      // With λ = ρ both feet share one centre-of-pressure offset; read it from the foot
-      // that carries more of the load, where it is well defined.
-      const bool front = x.load_share >= 0.5;
-      const double rel = front ? x.zmp_swing - x.swing[0] : x.zmp_stance;
-      r.min_zmp_margin = std::min(r.min_zmp_margin, margin(rel));
+      // Each foot's centre of pressure where that foot carries load.
+      if (x.wrench_stance.force.y() > 1e-3 * fz)
+        r.min_zmp_margin = std::min(r.min_zmp_margin, margin(x.zmp_stance));
+      if (x.wrench_swing.force.y() > 1e-3 * fz)
+        r.min_zmp_margin = std::min(r.min_zmp_margin, margin(x.zmp_swing - x.swing[0]));
       r.min_normal_force = std::min(r.min_normal_force, fz);
       r.max_placement_error = std::max(
           r.max_placement_error, std::hypot(x.swing[0] - 0.5 * task.ks_m, x.swing[1]));

@@ -25,11 +25,20 @@ const char* costName(Cost cost);
 Split parseSplit(const std::string& name);
 const char* splitName(Split split);
 
+/// How Ipopt gets second derivatives.
+enum class Hessian {
+  kLimitedMemory,     //!< Ipopt's L-BFGS approximation
+  kFiniteDifference,  //!< per-knot forward differences of the exact AD gradients
+};
+Hessian parseHessian(const std::string& name);
+const char* hessianName(Hessian hessian);
+
 /// [problem]: the NLP of one step. Defaults in brackets.
 struct ProblemOptions {
   double single_support_ratio = 0.8;  //!< r_p [0.8]: single support is [0, r_p k_t]
-  int collocation_single = 32;        //!< collocation intervals in single support [32]
-  int collocation_double = 4;         //!< collocation intervals in double support [4]
+  int collocation_single = 48;        //!< collocation intervals in single support [48]
+  int collocation_double = 24;        //!< collocation intervals in double support [24]
+  int planted_every = 8;              //!< planted-foot equalities at every n-th double-support knot [8]
   Split split = Split::kLoadShare;    //!< double-support split [load_share]
   int load_share_points = 6;          //!< control points of λ(u) and ρ(u), ends fixed [6]
   double friction = 0.6;              //!< Coulomb coefficient μ [0.6]
@@ -44,8 +53,11 @@ struct ProblemOptions {
   double constr_viol_tol = 1e-6;      //!< Ipopt constr_viol_tol [1e-6]
   double refine_tol = 1e-9;           //!< tol of refine() [1e-9]
   int max_iter = 1000;                //!< Ipopt max_iter [1000]
+  Hessian hessian = Hessian::kFiniteDifference;  //!< second derivatives [finite-difference]
+  int lbfgs_memory = 6;               //!< Ipopt limited_memory_max_history [6]
   double max_seconds = 60.0;          //!< Ipopt max_cpu_time [60]
   double dense_dt = 0.001;            //!< s, time step of max_violation_dense [0.001]
+  int print_level = 0;                //!< Ipopt print_level, 0 = silent [0]
 };
 
 /// [start]: the kinematic nominal step and the seeded perturbation around it.

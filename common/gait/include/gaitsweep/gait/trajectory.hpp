@@ -22,7 +22,8 @@ using Vec6 = Eigen::Matrix<double, 6, 1>;
 struct TrajectorySample {
   double t = 0.0;                 //!< s
   model::Phase phase = model::Phase::kSingleSupport;
-  double load_share = 0.0;        //!< front (swing) foot share λ = ρ in double support
+  double load_share = 0.0;        //!< front (swing) foot force share λ in double support
+  double moment_share = 0.0;      //!< front (swing) foot moment share ρ in double support
   Vec6 q, qd, qdd, tau;           //!< rad, rad/s, rad/s², N·m (q order)
   model::WrenchT<double> wrench_stance, wrench_swing;  //!< about each sole reference point
   double zmp_stance = 0.0, zmp_swing = 0.0;            //!< m (meaningful where loaded)
@@ -31,16 +32,16 @@ struct TrajectorySample {
   Eigen::Vector2d swing_heel, swing_toe;  //!< swing sole corners (x, z), m
 };
 
-/// Front-foot load share as a function of normalized time (double support only).
-using LoadShareProfile = std::function<double(double s)>;
+/// The contact (phase and split) at normalized time s ∈ (r_p, 1] of double support.
+using ContactSchedule = std::function<model::ContactT<double>(double s)>;
 
-/// Samples every dt from 0 to k_t (inclusive). Double support uses the load-share split
-/// with λ = ρ = profile(s); by default smoothLoadShare().
+/// Samples every dt from 0 to k_t (inclusive). Single support for s ≤ r_p; in double
+/// support the schedule's contact, by default the load share λ = ρ = smoothLoadShare(s).
 std::vector<TrajectorySample> sampleTrajectory(const model::Model& model,
                                                const spline::SplineTrajectory& traj,
                                                const Eigen::VectorXd& p, const Task& task,
                                                double single_support_ratio, double dt,
-                                               const LoadShareProfile& profile = {});
+                                               const ContactSchedule& schedule = {});
 
 /// Writes the samples as CSV with a header row (columns named with their units).
 void writeTrajectoryCsv(std::ostream& out, const model::Model& model,

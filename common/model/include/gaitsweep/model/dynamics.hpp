@@ -20,6 +20,8 @@ namespace gaitsweep::model {
 
 /// Forward-mode AD scalar over the local inputs [q; q̇; q̈] (18 directions).
 using AD18 = Eigen::AutoDiffScalar<Eigen::Matrix<double, 18, 1>>;
+/// AD over [q; q̇; q̈; λ] (19 directions): the gait NLP also differentiates the load share.
+using AD19 = Eigen::AutoDiffScalar<Eigen::Matrix<double, 19, 1>>;
 
 template <typename S>
 using Vec6T = Eigen::Matrix<S, kNumJoints, 1>;

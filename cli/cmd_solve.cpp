@@ -1,0 +1,115 @@
+// `gaitsweep solve`: one optimal cyclic step for a task point, from one seeded start.
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "gaitsweep/config/config.hpp"
+#include "gaitsweep/gait/solver.hpp"
+#include "gaitsweep/gait/trajectory.hpp"
+#include "gaitsweep/model/model.hpp"
+
+namespace gaitsweep::cli {
+namespace {
+
+nlohmann::json resultJson(const gait::SolveResult& r, const gait::GaitProblem& problem,
+                          const std::string& stage) {
+  nlohmann::json j{{"stage", stage},
+                   {"status", gait::statusName(r.status)},
+                   {"cost", r.score.cost},
+                   {"max_violation", r.score.max_violation},
+                   {"max_violation_dense", r.score.max_violation_dense},
+                   {"worst_constraint", r.score.worst.worst_block},
+                   {"worst_constraint_t", r.score.worst.worst_t},
+                   {"iterations", r.iterations},
+                   {"seconds", r.seconds},
+                   {"ks", problem.task().ks_m},
+                   {"kt", problem.task().kt_s},
+                   {"cost_function", gait::costName(problem.cost())},
+                   {"split", gait::splitName(problem.options().split)}};
+  j["p"] = std::vector<double>(r.p.data(), r.p.data() + r.p.size());
+  j["z"] = std::vector<double>(r.z.data(), r.z.data() + r.z.size());
+  j["w"] = std::vector<double>(r.w.data(), r.w.data() + r.w.size());
+  return j;
+}
+
+void printResult(const gait::SolveResult& r, const std::string& stage) {
+  std::printf("%-7s %-12s cost %.6g  max_violation %.3g (dense %.3g, %s at t = %.3f s)  "
+              "%d iterations  %.3f s\n",
+              stage.c_str(), gait::statusName(r.status), r.score.cost, r.score.max_violation,
+              r.score.max_violation_dense,
+              r.score.worst.worst_block.empty() ? "-" : r.score.worst.worst_block.c_str(),
+              r.score.worst.worst_t, r.iterations, r.seconds);
+}
+
+}  // namespace
+
+void addSolveCommand(CLI::App& app) {
+  struct Args {
+    double ks = 0.6, kt = 0.8;
+    std::string cost = "velocity";
+    std::uint64_t seed = 1;
+    std::string config = "configs/default.toml";
+    std::string trajectory;
+    bool refine = false, json = false;
+    double dt = 0.001;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "solve", "Solve the gait NLP for one task point from one seeded start (Ipopt)");
+  cmd->add_option("--ks", args->ks, "Stride length k_s, m")->capture_default_str();
+  cmd->add_option("--kt", args->kt, "Step time k_t, s")->capture_default_str();
+  cmd->add_option("--cost", args->cost, "Cost: velocity or torque")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "Seed of the random start")->capture_default_str();
+  cmd->add_option("--config", args->config, "Config file ([problem] and [start] tables)")
+      ->capture_default_str()
+      ->check(CLI::ExistingFile);
+  cmd->add_flag("--refine", args->refine, "Re-solve the result with refine_tol");
+  cmd->add_flag("--json", args->json, "Print one JSON object");
+  cmd->add_option("--trajectory", args->trajectory, "Write the trajectory as CSV to this file");
+  cmd->add_option("--dt", args->dt, "Time step of the trajectory CSV, s")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-5, 0.1));
+  cmd->callback([args] {
+    const gait::Cost cost = gait::parseCost(args->cost);
+    const config::Config cfg = config::loadConfig(args->config);
+    const model::Model m = model::loadModel(cfg.robot.urdf, cfg.robot.gravity);
+    const spline::SplineTrajectory traj(
+        spline::BSpline(cfg.spline.degree, cfg.spline.control_points), model::kNumJoints);
+    const spline::CyclicSubspace cyclic(
+        traj, std::vector<int>(m.leg_swap.begin(), m.leg_swap.end()), cfg.spline.cyclic_orders);
+    const gait::GaitProblem problem(m, traj, cyclic, cfg.problem, {args->ks, args->kt}, cost);
+
+    gait::SolveResult result = gait::solve(problem, cfg.start, args->seed);
+    nlohmann::json out = resultJson(result, problem, "solve");
+    if (!args->json) printResult(result, "solve");
+    if (args->refine) {
+      const gait::SolveResult refined = gait::refine(problem, result.x);
+      if (!args->json) printResult(refined, "refine");
+      nlohmann::json r = resultJson(refined, problem, "refine");
+      r["solve"] = out;
+      r["solve"].erase("p");
+      r["solve"].erase("z");
+      r["solve"].erase("w");
+      out = r;
+      result = refined;
+    }
+    out["seed"] = args->seed;
+    if (!args->trajectory.empty()) {
+      std::ofstream csv(args->trajectory);
+      if (!csv) throw std::invalid_argument("--trajectory: cannot write '" + args->trajectory + "'");
+      const gait::ContactSchedule schedule = [&](double s) { return problem.contactAt(result.x, s); };
+      gait::writeTrajectoryCsv(
+          csv, m,
+          gait::sampleTrajectory(m, traj, result.p, problem.task(),
+                                 cfg.problem.single_support_ratio, args->dt, schedule));
+    }
+    if (args->json) std::cout << out.dump() << "\n";
+    if (!result.converged()) throw ExitCode{3};
+  });
+}
+
+}  // namespace gaitsweep::cli

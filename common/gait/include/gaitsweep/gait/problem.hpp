@@ -1,0 +1,180 @@
+#pragma once
+/// \file
+/// The gait NLP of one step (paper Sec. IV), built from blocks.
+///
+/// Variables x = [z; w]: z the cyclic-subspace spline coordinates (p = P z + p0) and, with
+/// the load-share split, w the interior control points of the double-support load share
+/// λ(u), a clamped cubic B-spline over u ∈ [0, 1] with λ(0) = 0 at touchdown and λ(1) = 1
+/// when the rear foot lifts off, bounds [0, 1]. The front foot carries λ of the force and
+/// of the remaining moment (ρ = λ in model::ContactT): both feet then keep the same
+/// centre-of-pressure offset, so neither foot's ZMP degenerates when its load vanishes at
+/// either end of double support (a separate moment share lets the unloading foot's centre
+/// of pressure run off its sole between collocation times). The control points are
+/// non-decreasing (linear rows after the knots' rows), so the load moves from the rear foot
+/// to the front foot monotonically.
+///
+/// At every collocation time (a knot) the joint state comes from the spline basis row, the
+/// dynamics from inverse dynamics, and each constraint block writes its rows. Derivatives:
+/// forward-mode AD over the 19 local inputs (q, q̇, q̈, λ) chained with the basis row and
+/// P, written into a sparsity pattern fixed at construction.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "gaitsweep/gait/options.hpp"
+#include "gaitsweep/gait/task.hpp"
+#include "gaitsweep/model/dynamics.hpp"
+#include "gaitsweep/spline/bspline.hpp"
+
+namespace gaitsweep::gait {
+
+using model::AD19;
+constexpr int kLocalInputs = 19;  //!< q (0..5), q̇ (6..11), q̈ (12..17), λ (18)
+
+/// One collocation time.
+struct Knot {
+  double t = 0.0;       //!< s
+  double s = 0.0;       //!< t / k_t
+  double u = 0.0;       //!< double-support progress in [0, 1] (0 in single support)
+  model::Phase phase = model::Phase::kSingleSupport;
+  double weight = 0.0;  //!< trapezoid weight of the cost quadrature, s
+  bool constrained = true;  //!< false for t = k_t: its constraints equal those at t = 0
+  bool liftoff = false;     //!< t = 0
+  bool planted = false;     //!< double-support knot that carries the planted-foot equalities
+};
+
+/// The state and dynamics at a knot, in scalar S.
+template <typename S>
+struct KnotEval {
+  explicit KnotEval(const model::Model& m) : data(m) {}
+  const Knot* knot = nullptr;
+  model::Vec6T<S> q, v, a;
+  S lambda = S(0);
+  model::DataTpl<S> data;
+};
+
+class Block;
+
+/// Whole-problem values (and derivatives) at one x.
+struct Evaluation {
+  double cost = 0.0;
+  Eigen::VectorXd gradient;  //!< dΓ/dx
+  Eigen::VectorXd g;         //!< constraint values, in row order
+  Eigen::VectorXd jacobian;  //!< values in the order of jacobianPattern()
+};
+
+/// Normalized constraint violation (paper Sec. VII-C): two-sided inequalities divided by
+/// the interval width, other rows in their own units; the max norm over all rows.
+struct Violation {
+  double max = 0.0;
+  std::string worst_block;  //!< name of the block with the largest violation
+  double worst_t = 0.0;     //!< time of that row, s
+  int worst_row = -1;       //!< row within the block at that knot
+};
+
+class GaitProblem {
+ public:
+  /// Collocation with `options.collocation_single` / `collocation_double` intervals.
+  GaitProblem(const model::Model& model, const spline::SplineTrajectory& traj,
+              const spline::CyclicSubspace& cyclic, const ProblemOptions& options, Task task,
+              Cost cost);
+  /// The same problem on a uniform grid of step `dt` (for dense violation checks).
+  GaitProblem(const model::Model& model, const spline::SplineTrajectory& traj,
+              const spline::CyclicSubspace& cyclic, const ProblemOptions& options, Task task,
+              Cost cost, double dt);
+  ~GaitProblem();
+  GaitProblem(const GaitProblem&) = delete;
+  GaitProblem& operator=(const GaitProblem&) = delete;
+
+  int numVariables() const { return nz_ + nw_; }
+  int numZ() const { return nz_; }
+  int numW() const { return nw_; }  //!< distribution parameters (0 for least squares)
+  int numConstraints() const { return num_rows_; }
+  const std::vector<Knot>& knots() const { return knots_; }
+  const Task& task() const { return task_; }
+  Cost cost() const { return cost_; }
+  const ProblemOptions& options() const { return options_; }
+  const model::Model& model() const { return model_; }
+  const spline::SplineTrajectory& trajectory() const { return traj_; }
+  const spline::CyclicSubspace& cyclic() const { return cyclic_; }
+
+  void variableBounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const;
+  void constraintBounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const;
+  /// Row and column of every Jacobian entry (fixed; independent of x).
+  void jacobianPattern(std::vector<int>& rows, std::vector<int>& cols) const;
+  int jacobianNonZeros() const { return jac_nnz_; }
+  /// Factor Ipopt applies to the cost so that it is of order one.
+  double objectiveScale() const;
+
+  /// Values, and with `derivatives` also the gradient and Jacobian, at x.
+  void evaluate(const Eigen::VectorXd& x, bool derivatives, Evaluation& out) const;
+  /// Lower-triangle pattern of the Lagrangian Hessian (fixed; built on first use).
+  void hessianPattern(std::vector<int>& rows, std::vector<int>& cols) const;
+  int hessianNonZeros() const;
+  /// Hessian of σ Γ + Σ λ_r g_r at x: per knot, forward differences (step `h` relative)
+  /// of the exact AD gradient over the 19 local inputs, symmetrized, then Bᵀ H B with the
+  /// constant local-to-x map B. Values in the order of hessianPattern().
+  void hessian(const Eigen::VectorXd& x, double sigma, const double* multipliers,
+               Eigen::VectorXd& values, double h = 1e-7) const;
+
+  /// Normalized constraint violation at x.
+  Violation violation(const Eigen::VectorXd& x) const;
+
+  /// Split x into p (spline parameters) and w.
+  Eigen::VectorXd splineParameters(const Eigen::VectorXd& x) const;
+  /// The double-support load share λ at progress u for distribution parameters w.
+  double loadShare(const Eigen::VectorXd& w, double u) const;
+  /// The double-support contact at normalized time s for the distribution in x.
+  model::ContactT<double> contactAt(const Eigen::VectorXd& x, double s) const;
+  /// The initial distribution parameters: λ = u (a linear ramp).
+  Eigen::VectorXd defaultDistribution() const;
+
+  /// Which block and knot a constraint row belongs to.
+  struct RowInfo {
+    std::string block;
+    int knot = 0;
+    int row_in_block = 0;
+  };
+  RowInfo rowInfo(int row) const;
+
+  /// Names of the blocks in row order within a knot.
+  std::vector<std::string> blockNames() const;
+
+ private:
+  struct KnotLayout;
+  using Local = Eigen::Matrix<double, kLocalInputs, 1>;
+  void build(std::vector<Knot> knots);
+  void buildHessianPattern() const;
+  void shareRows(const Eigen::VectorXd& x, Evaluation& out, bool derivatives) const;
+  Local localInputs(const KnotLayout& layout, const Eigen::VectorXd& p, const Eigen::VectorXd& x,
+                    const Knot& knot) const;
+  template <typename S>
+  void setInputs(const Local& u, KnotEval<S>& e) const;
+  template <typename S>
+  void fillKnot(const KnotLayout& layout, const Eigen::VectorXd& p, const Eigen::VectorXd& x,
+                KnotEval<S>& e) const;
+  template <typename S>
+  void knotRows(const KnotLayout& layout, const KnotEval<S>& e, S* rows) const;
+
+  const model::Model& model_;
+  const spline::SplineTrajectory& traj_;
+  const spline::CyclicSubspace& cyclic_;
+  ProblemOptions options_;
+  Task task_;
+  Cost cost_;
+  int nz_ = 0, nw_ = 0, num_rows_ = 0, jac_nnz_ = 0;
+  int share_row_begin_ = 0, share_rows_ = 0, share_jac_begin_ = 0;  //!< λ non-decreasing
+  std::vector<Knot> knots_;
+  std::vector<KnotLayout> layouts_;
+  std::vector<std::unique_ptr<Block>> blocks_;
+  spline::BSpline share_basis_;
+  // Hessian of the Lagrangian (built on first use): lower-triangle pattern and, per knot,
+  // the value index of each (a ≥ b) pair of its support.
+  mutable std::vector<int> hess_rows_, hess_cols_;
+  mutable std::vector<std::vector<int>> hess_index_;
+};
+
+}  // namespace gaitsweep::gait

@@ -1,0 +1,83 @@
+#pragma once
+/// \file
+/// Solving the gait NLP with Ipopt: seeded starts (global search), refinement, and the
+/// typed result. Also the evaluation of any trajectory with the NLP's own cost and
+/// constraints (used later to score predicted trajectories).
+
+#include <cstdint>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "gaitsweep/gait/options.hpp"
+#include "gaitsweep/gait/problem.hpp"
+
+namespace gaitsweep::gait {
+
+/// Every Ipopt ApplicationReturnStatus maps to one of these.
+enum class SolveStatus {
+  kSuccess,             //!< Solve_Succeeded
+  kAcceptable,          //!< Solved_To_Acceptable_Level
+  kInfeasible,          //!< Infeasible_Problem_Detected
+  kSmallStep,           //!< Search_Direction_Becomes_Too_Small
+  kDiverging,           //!< Diverging_Iterates
+  kStopped,             //!< User_Requested_Stop
+  kFeasiblePoint,       //!< Feasible_Point_Found
+  kMaxIterations,       //!< Maximum_Iterations_Exceeded
+  kRestorationFailed,   //!< Restoration_Failed
+  kStepError,           //!< Error_In_Step_Computation
+  kMaxTime,             //!< Maximum_CpuTime_Exceeded
+  kTooFewDegrees,       //!< Not_Enough_Degrees_Of_Freedom
+  kInvalidProblem,      //!< Invalid_Problem_Definition
+  kInvalidOption,       //!< Invalid_Option
+  kInvalidNumber,       //!< Invalid_Number_Detected
+  kException,           //!< Unrecoverable_Exception, NonIpopt_Exception_Thrown
+  kOutOfMemory,         //!< Insufficient_Memory
+  kInternalError,       //!< Internal_Error and anything unknown
+};
+
+/// "success", "acceptable", "infeasible", ... (stable names for JSON and the database).
+const char* statusName(SolveStatus status);
+/// Maps an Ipopt ApplicationReturnStatus value (an int, so that this header needs no Ipopt).
+SolveStatus statusFromIpopt(int application_return_status);
+
+/// Cost and normalized constraint violation of a trajectory x = [z; w].
+struct Score {
+  double cost = 0.0;
+  double max_violation = 0.0;        //!< at the collocation times
+  double max_violation_dense = 0.0;  //!< on the dense grid (options.dense_dt)
+  Violation worst;                   //!< where the dense maximum sits
+};
+
+/// Scores any x with the problem's cost and constraints (at its knots and on a dense grid).
+Score score(const GaitProblem& problem, const Eigen::VectorXd& x);
+
+struct SolveResult {
+  SolveStatus status = SolveStatus::kInternalError;
+  bool converged() const { return status == SolveStatus::kSuccess; }
+  Score score;
+  int iterations = 0;
+  double seconds = 0.0;      //!< wall time of the Ipopt call
+  Eigen::VectorXd x;         //!< [z; w]
+  Eigen::VectorXd z;         //!< cyclic-subspace coordinates
+  Eigen::VectorXd w;         //!< double-support distribution parameters (may be empty)
+  Eigen::VectorXd p;         //!< spline parameters P z + p0
+};
+
+/// The seeded start: the nominal step for the task plus a smooth perturbation drawn from
+/// std::mt19937_64(seed): for each joint, Σ_k a_k sin(π k ξ) over the control points'
+/// Greville abscissae ξ with a_k ~ N(0, (noise / k)²), k = 1..noise_modes (zero at both
+/// ends, so the cyclic end conditions stay consistent). Same seed, same start.
+Eigen::VectorXd drawStart(const GaitProblem& problem, const StartOptions& start,
+                          std::uint64_t seed);
+
+/// Ipopt from x0 with tolerance `tol` (options().tol for a solve, refine_tol to refine).
+SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, double tol);
+
+/// solveFrom(drawStart(seed), options().tol).
+SolveResult solve(const GaitProblem& problem, const StartOptions& start, std::uint64_t seed);
+
+/// Re-solves from a solution with options().refine_tol (paper Sec. V).
+SolveResult refine(const GaitProblem& problem, const Eigen::VectorXd& x);
+
+}  // namespace gaitsweep::gait

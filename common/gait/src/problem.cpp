@@ -1,0 +1,575 @@
+#include "gaitsweep/gait/problem.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <unordered_map>
+#include <stdexcept>
+
+#include <Eigen/SparseCore>
+
+#include "blocks.hpp"
+
+namespace gaitsweep::gait {
+namespace {
+
+constexpr int kShareDegree = 3;
+
+std::vector<Knot> uniformKnots(double kt, double rp, int n_single, int n_double,
+                               int planted_every) {
+  std::vector<Knot> knots;
+  const double t_switch = rp * kt;
+  const double hs = t_switch / n_single, hd = (kt - t_switch) / n_double;
+  for (int i = 0; i <= n_single; ++i) {
+    Knot k;
+    k.t = i == n_single ? t_switch : i * hs;
+    k.s = k.t / kt;
+    k.phase = model::Phase::kSingleSupport;
+    k.weight = (i == 0 || i == n_single ? 0.5 : 1.0) * hs;
+    k.liftoff = i == 0;
+    knots.push_back(k);
+  }
+  for (int i = 0; i <= n_double; ++i) {
+    Knot k;
+    k.t = i == n_double ? kt : t_switch + i * hd;
+    k.s = i == n_double ? 1.0 : k.t / kt;
+    k.u = static_cast<double>(i) / n_double;
+    k.phase = model::Phase::kDoubleSupport;
+    k.weight = (i == 0 || i == n_double ? 0.5 : 1.0) * hd;
+    k.constrained = i < n_double;
+    k.planted = k.constrained && i % planted_every == 0;
+    knots.push_back(k);
+  }
+  return knots;
+}
+
+void checkTask(const Task& task) {
+  if (!(task.ks_m >= 0.0 && task.ks_m <= 1.5))
+    throw std::invalid_argument("task ks = " + std::to_string(task.ks_m) +
+                                " m is out of range; allowed [0, 1.5] m");
+  if (!(task.kt_s >= 0.3 && task.kt_s <= 2.0))
+    throw std::invalid_argument("task kt = " + std::to_string(task.kt_s) +
+                                " s is out of range; allowed [0.3, 2.0] s");
+}
+
+}  // namespace
+
+struct GaitProblem::KnotLayout {
+  spline::BasisRow basis;                //!< spline basis at the knot (orders 0..2)
+  std::array<double, 3> time_scale{};    //!< 1, 1/k_t, 1/k_t²
+  std::vector<int> support;              //!< x indices the knot's rows depend on (sorted)
+  /// For joint j and basis function b (index j·(d+1) + b): (position in support, P entry).
+  std::vector<std::vector<std::pair<int, double>>> pmap;
+  std::vector<std::pair<int, double>> lambda_map;  //!< (position in support, N_m(u))
+  int row_begin = 0;
+  int rows = 0;
+  int jac_begin = 0;
+  std::vector<int> block_rows;
+  std::vector<double> row_scale;  //!< factor applied to each row for Ipopt
+  Eigen::MatrixXd B;              //!< local inputs = B · x[support] (constant)
+  /// Per row: the positions in `support` of its Jacobian entries (shared per joint mask).
+  std::vector<const std::vector<int>*> row_columns;
+  std::map<unsigned, std::vector<int>> columns_by_mask;
+};
+
+GaitProblem::GaitProblem(const model::Model& model, const spline::SplineTrajectory& traj,
+                         const spline::CyclicSubspace& cyclic, const ProblemOptions& options,
+                         Task task, Cost cost)
+    : model_(model), traj_(traj), cyclic_(cyclic), options_(options), task_(task), cost_(cost),
+      share_basis_(kShareDegree, std::max(options.load_share_points, kShareDegree + 1)) {
+  checkTask(task);
+  build(uniformKnots(task.kt_s, options.single_support_ratio, options.collocation_single,
+                     options.collocation_double, options.planted_every));
+}
+
+GaitProblem::GaitProblem(const model::Model& model, const spline::SplineTrajectory& traj,
+                         const spline::CyclicSubspace& cyclic, const ProblemOptions& options,
+                         Task task, Cost cost, double dt)
+    : model_(model), traj_(traj), cyclic_(cyclic), options_(options), task_(task), cost_(cost),
+      share_basis_(kShareDegree, std::max(options.load_share_points, kShareDegree + 1)) {
+  checkTask(task);
+  const double ts = options.single_support_ratio * task.kt_s;
+  const int ns = std::max(1, static_cast<int>(std::ceil(ts / dt - 1e-9)));
+  const int nd = std::max(1, static_cast<int>(std::ceil((task.kt_s - ts) / dt - 1e-9)));
+  // Dense check: the planted-foot equalities at every knot.
+  build(uniformKnots(task.kt_s, options.single_support_ratio, ns, nd, 1));
+}
+
+GaitProblem::~GaitProblem() = default;
+
+void GaitProblem::build(std::vector<Knot> knots) {
+  knots_ = std::move(knots);
+  nz_ = cyclic_.dimension();
+  const bool shares = options_.split == Split::kLoadShare;
+  const int n_share = share_basis_.size();
+  nw_ = shares ? n_share - 2 : 0;
+
+  const BlockContext ctx{model_, options_, task_};
+  blocks_.clear();
+  blocks_.push_back(std::make_unique<JointPositionBlock>(ctx));
+  blocks_.push_back(std::make_unique<JointVelocityBlock>(ctx));
+  blocks_.push_back(std::make_unique<PostureBlock>(ctx));
+  blocks_.push_back(std::make_unique<TorqueBlock>(ctx));
+  blocks_.push_back(std::make_unique<ContactBlock>(ctx));
+  blocks_.push_back(std::make_unique<ClearanceBlock>(ctx));
+  blocks_.push_back(std::make_unique<LiftOffBlock>(ctx));
+  blocks_.push_back(std::make_unique<PlantedBlock>(ctx));
+
+  // Rows of P, for the chain rule p → z.
+  const Eigen::SparseMatrix<double, Eigen::RowMajor> P = cyclic_.P();
+  const int n = traj_.spline().size();
+  const double kt = task_.kt_s;
+
+  layouts_.assign(knots_.size(), KnotLayout{});
+  num_rows_ = 0;
+  jac_nnz_ = 0;
+  for (std::size_t i = 0; i < knots_.size(); ++i) {
+    const Knot& k = knots_[i];
+    KnotLayout& L = layouts_[i];
+    traj_.spline().basis(k.s, 2, L.basis);
+    L.time_scale = {1.0, 1.0 / kt, 1.0 / (kt * kt)};
+    std::map<int, int> position;  // x index → position in support
+    std::vector<std::vector<std::pair<int, double>>> raw(6 * L.basis.count);
+    for (int j = 0; j < 6; ++j)
+      for (int b = 0; b < L.basis.count; ++b) {
+        const int pi = j * n + L.basis.first + b;
+        for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(P, pi); it; ++it) {
+          raw[j * L.basis.count + b].emplace_back(static_cast<int>(it.col()), it.value());
+          position[static_cast<int>(it.col())] = 0;
+        }
+      }
+    const bool ds_shares = shares && k.phase == model::Phase::kDoubleSupport;
+    if (ds_shares)
+      for (int m = 0; m < n_share - 2; ++m) position[nz_ + m] = 0;
+    L.support.clear();
+    for (auto& [index, pos] : position) {
+      pos = static_cast<int>(L.support.size());
+      L.support.push_back(index);
+    }
+    L.pmap.resize(raw.size());
+    for (std::size_t r = 0; r < raw.size(); ++r)
+      for (const auto& [col, value] : raw[r]) L.pmap[r].emplace_back(position[col], value);
+    if (ds_shares) {
+      spline::BasisRow share;
+      share_basis_.basis(k.u, 0, share);
+      std::vector<double> value(n_share, 0.0);
+      for (int b = 0; b < share.count; ++b) value[share.first + b] = share.value[0][b];
+      for (int m = 0; m < n_share - 2; ++m)
+        L.lambda_map.emplace_back(position[nz_ + m], value[m + 1]);
+    }
+    L.B.setZero(kLocalInputs, static_cast<int>(L.support.size()));
+    for (int j = 0; j < 6; ++j)
+      for (int b = 0; b < L.basis.count; ++b)
+        for (const auto& [pos, value] : L.pmap[j * L.basis.count + b])
+          for (int o = 0; o < 3; ++o)
+            L.B(6 * o + j, pos) += L.basis.value[o][b] * L.time_scale[o] * value;
+    for (const auto& [pos, value] : L.lambda_map) L.B(18, pos) = value;
+    L.row_begin = num_rows_;
+    L.jac_begin = jac_nnz_;
+    L.block_rows.clear();
+    L.row_columns.clear();
+    L.row_scale.clear();
+    for (const auto& block : blocks_) {
+      const int nr = block->rows(k);
+      L.block_rows.push_back(nr);
+      for (int r = 0; r < nr; ++r) {
+        L.row_scale.push_back(block->scale(k, r));
+        const unsigned mask = block->jointMask(k, r);
+        auto [it, fresh] = L.columns_by_mask.try_emplace(mask);
+        if (fresh) {
+          std::vector<char> used(L.support.size(), 0);
+          for (int j = 0; j < 6; ++j) {
+            if (!(mask & (1u << j))) continue;
+            for (int b = 0; b < L.basis.count; ++b)
+              for (const auto& [pos, value] : L.pmap[j * L.basis.count + b]) used[pos] = 1;
+          }
+          if (mask == 0x3fu)
+            for (const auto& [pos, value] : L.lambda_map) used[pos] = 1;
+          for (std::size_t c = 0; c < used.size(); ++c)
+            if (used[c]) it->second.push_back(static_cast<int>(c));
+        }
+        L.row_columns.push_back(&it->second);
+        jac_nnz_ += static_cast<int>(it->second.size());
+      }
+    }
+    L.rows = static_cast<int>(L.row_columns.size());
+    num_rows_ += L.rows;
+  }
+  // Load share non-decreasing: w_m − w_{m−1} ≥ 0 (the ends are the bounds 0 ≤ w ≤ 1).
+  share_row_begin_ = num_rows_;
+  share_rows_ = nw_ >= 2 ? nw_ - 1 : 0;
+  num_rows_ += share_rows_;
+  share_jac_begin_ = jac_nnz_;
+  jac_nnz_ += 2 * share_rows_;
+}
+
+GaitProblem::RowInfo GaitProblem::rowInfo(int row) const {
+  for (std::size_t i = 0; i < layouts_.size(); ++i) {
+    const KnotLayout& L = layouts_[i];
+    if (row < L.row_begin || row >= L.row_begin + L.rows) continue;
+    int r = row - L.row_begin;
+    for (std::size_t b = 0; b < blocks_.size(); ++b) {
+      if (r < L.block_rows[b]) return {blocks_[b]->name(), static_cast<int>(i), r};
+      r -= L.block_rows[b];
+    }
+  }
+  if (row >= share_row_begin_ && row < share_row_begin_ + share_rows_)
+    return {"load_share", -1, row - share_row_begin_};
+  throw std::out_of_range("constraint row " + std::to_string(row) + " does not exist");
+}
+
+std::vector<std::string> GaitProblem::blockNames() const {
+  std::vector<std::string> names;
+  for (const auto& b : blocks_) names.push_back(b->name());
+  return names;
+}
+
+void GaitProblem::variableBounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const {
+  lower.setConstant(numVariables(), -kInf);
+  upper.setConstant(numVariables(), kInf);
+  lower.tail(nw_).setZero();
+  upper.tail(nw_).setOnes();
+}
+
+void GaitProblem::constraintBounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const {
+  lower.resize(num_rows_);
+  upper.resize(num_rows_);
+  for (std::size_t i = 0; i < knots_.size(); ++i) {
+    const KnotLayout& L = layouts_[i];
+    int row = L.row_begin;
+    for (std::size_t b = 0; b < blocks_.size(); ++b) {
+      if (L.block_rows[b] == 0) continue;
+      blocks_[b]->bounds(knots_[i], lower.data() + row, upper.data() + row);
+      row += L.block_rows[b];
+    }
+    for (int r = 0; r < L.rows; ++r) {
+      lower[L.row_begin + r] *= L.row_scale[r];
+      upper[L.row_begin + r] *= L.row_scale[r];
+    }
+  }
+  for (int r = 0; r < share_rows_; ++r) {
+    lower[share_row_begin_ + r] = 0.0;
+    upper[share_row_begin_ + r] = kInf;
+  }
+}
+
+double GaitProblem::objectiveScale() const {
+  if (cost_ == Cost::kVelocity) return 1.0;
+  double sum = 0.0;
+  for (const model::JointLimits& l : model_.limits) sum += l.effort * l.effort;
+  return 6.0 / sum;
+}
+
+void GaitProblem::jacobianPattern(std::vector<int>& rows, std::vector<int>& cols) const {
+  rows.clear();
+  cols.clear();
+  rows.reserve(jac_nnz_);
+  cols.reserve(jac_nnz_);
+  for (const KnotLayout& L : layouts_)
+    for (int r = 0; r < L.rows; ++r)
+      for (const int c : *L.row_columns[r]) {
+        rows.push_back(L.row_begin + r);
+        cols.push_back(L.support[c]);
+      }
+  for (int r = 0; r < share_rows_; ++r) {
+    rows.push_back(share_row_begin_ + r);
+    cols.push_back(nz_ + r + 1);
+    rows.push_back(share_row_begin_ + r);
+    cols.push_back(nz_ + r);
+  }
+}
+
+Eigen::VectorXd GaitProblem::splineParameters(const Eigen::VectorXd& x) const {
+  return cyclic_.toP(x.head(nz_));
+}
+
+double GaitProblem::loadShare(const Eigen::VectorXd& w, double u) const {
+  const int n_share = share_basis_.size();
+  spline::BasisRow row;
+  share_basis_.basis(u, 0, row);
+  double lambda = 0.0;
+  for (int b = 0; b < row.count; ++b) {
+    const int m = row.first + b;
+    lambda += row.value[0][b] * (m == 0 ? 0.0 : m == n_share - 1 ? 1.0 : w[m - 1]);
+  }
+  return lambda;
+}
+
+model::ContactT<double> GaitProblem::contactAt(const Eigen::VectorXd& x, double s) const {
+  const double rp = options_.single_support_ratio;
+  if (s <= rp) return model::ContactT<double>::single();
+  if (options_.split == Split::kLeastSquares) return model::ContactT<double>::leastSquares();
+  const double lambda = loadShare(x.tail(nw_), std::min(1.0, (s - rp) / (1.0 - rp)));
+  return model::ContactT<double>::loadShare(lambda, lambda);
+}
+
+Eigen::VectorXd GaitProblem::defaultDistribution() const {
+  // Control points at the Greville abscissae give the linear ramp λ = ρ = u.
+  const int n_share = share_basis_.size();
+  Eigen::VectorXd w(nw_);
+  if (nw_ == 0) return w;
+  const std::vector<double>& knots = share_basis_.knots();
+  for (int m = 1; m < n_share - 1; ++m) {
+    double greville = 0.0;
+    for (int i = 1; i <= kShareDegree; ++i) greville += knots[m + i];
+    w[m - 1] = greville / kShareDegree;
+  }
+  return w;
+}
+
+GaitProblem::Local GaitProblem::localInputs(const KnotLayout& L, const Eigen::VectorXd& p,
+                                            const Eigen::VectorXd& x, const Knot& k) const {
+  const int n = traj_.spline().size();
+  Local u = Local::Zero();
+  for (int j = 0; j < 6; ++j)
+    for (int b = 0; b < L.basis.count; ++b) {
+      const double c = p[j * n + L.basis.first + b];
+      for (int o = 0; o < 3; ++o) u[6 * o + j] += L.basis.value[o][b] * c * L.time_scale[o];
+    }
+  if (options_.split == Split::kLoadShare && k.phase == model::Phase::kDoubleSupport)
+    u[18] = loadShare(x.tail(nw_), k.u);
+  return u;
+}
+
+template <typename S>
+void GaitProblem::setInputs(const Local& u, KnotEval<S>& e) const {
+  for (int j = 0; j < 6; ++j) {
+    if constexpr (std::is_same_v<S, double>) {
+      e.q[j] = u[j];
+      e.v[j] = u[6 + j];
+      e.a[j] = u[12 + j];
+    } else {
+      using D = typename S::DerType;
+      e.q[j] = S(u[j], D::Unit(j));
+      e.v[j] = S(u[6 + j], D::Unit(6 + j));
+      e.a[j] = S(u[12 + j], D::Unit(12 + j));
+    }
+  }
+  if constexpr (std::is_same_v<S, double>) {
+    e.lambda = u[18];
+  } else {
+    e.lambda = S(u[18], S::DerType::Unit(18));
+  }
+  model::ContactT<S> contact = model::ContactT<S>::single();
+  if (e.knot->phase == model::Phase::kDoubleSupport)
+    contact = options_.split == Split::kLeastSquares
+                  ? model::ContactT<S>::leastSquares()
+                  : model::ContactT<S>::loadShare(e.lambda, e.lambda);
+  model::inverseDynamics(model_, e.data, e.q, e.v, e.a, contact);
+}
+
+template <typename S>
+void GaitProblem::fillKnot(const KnotLayout& L, const Eigen::VectorXd& p,
+                           const Eigen::VectorXd& x, KnotEval<S>& e) const {
+  setInputs(localInputs(L, p, x, *e.knot), e);
+}
+
+template <typename S>
+void GaitProblem::knotRows(const KnotLayout& L, const KnotEval<S>& e, S* rows) const {
+  int row = 0;
+  for (std::size_t b = 0; b < blocks_.size(); ++b) {
+    if (L.block_rows[b] == 0) continue;
+    blocks_[b]->eval(e, rows + row);
+    row += L.block_rows[b];
+  }
+}
+
+namespace {
+
+/// Chain rule: derivatives over the local inputs → entries over the knot's support.
+template <typename Layout>
+void chain(const Layout& L, const Eigen::Matrix<double, kLocalInputs, 1>& d, double* out) {
+  std::fill(out, out + L.support.size(), 0.0);
+  const int count = L.basis.count;
+  for (int j = 0; j < 6; ++j) {
+    const double dq = d[j] * L.time_scale[0], dv = d[6 + j] * L.time_scale[1],
+                 da = d[12 + j] * L.time_scale[2];
+    if (dq == 0.0 && dv == 0.0 && da == 0.0) continue;
+    for (int b = 0; b < count; ++b) {
+      const double c = dq * L.basis.value[0][b] + dv * L.basis.value[1][b] + da * L.basis.value[2][b];
+      for (const auto& [pos, value] : L.pmap[j * count + b]) out[pos] += c * value;
+    }
+  }
+  for (const auto& [pos, value] : L.lambda_map) out[pos] += d[18] * value;
+}
+
+}  // namespace
+
+void GaitProblem::evaluate(const Eigen::VectorXd& x, bool derivatives, Evaluation& out) const {
+  if (x.size() != numVariables())
+    throw std::invalid_argument("x has " + std::to_string(x.size()) + " entries; expected " +
+                                std::to_string(numVariables()));
+  const Eigen::VectorXd p = splineParameters(x);
+  out.cost = 0.0;
+  out.g.resize(num_rows_);
+  if (derivatives) {
+    out.gradient.setZero(numVariables());
+    out.jacobian.resize(jac_nnz_);
+  }
+  std::vector<double> buffer;
+  if (!derivatives) {
+    KnotEval<double> e(model_);
+    for (std::size_t i = 0; i < knots_.size(); ++i) {
+      const KnotLayout& L = layouts_[i];
+      e.knot = &knots_[i];
+      fillKnot(L, p, x, e);
+      out.cost += knots_[i].weight * costIntegrand(cost_, e);
+      knotRows(L, e, out.g.data() + L.row_begin);
+      for (int r = 0; r < L.rows; ++r) out.g[L.row_begin + r] *= L.row_scale[r];
+    }
+    shareRows(x, out, false);
+    return;
+  }
+  KnotEval<AD19> e(model_);
+  std::vector<AD19> rows;
+  for (std::size_t i = 0; i < knots_.size(); ++i) {
+    const KnotLayout& L = layouts_[i];
+    e.knot = &knots_[i];
+    fillKnot(L, p, x, e);
+    buffer.resize(L.support.size());
+    const AD19 integrand = costIntegrand(cost_, e);
+    out.cost += knots_[i].weight * integrand.value();
+    chain(L, integrand.derivatives(), buffer.data());
+    for (std::size_t c = 0; c < L.support.size(); ++c)
+      out.gradient[L.support[c]] += knots_[i].weight * buffer[c];
+    rows.resize(L.rows);
+    knotRows(L, e, rows.data());
+    double* jac = out.jacobian.data() + L.jac_begin;
+    for (int r = 0; r < L.rows; ++r) {
+      const double scale = L.row_scale[r];
+      out.g[L.row_begin + r] = scale * rows[r].value();
+      chain(L, rows[r].derivatives(), buffer.data());
+      for (const int c : *L.row_columns[r]) *jac++ = scale * buffer[c];
+    }
+  }
+  shareRows(x, out, true);
+}
+
+void GaitProblem::buildHessianPattern() const {
+  if (!hess_index_.empty()) return;
+  std::unordered_map<long long, int> index;
+  const long long n = numVariables();
+  hess_index_.resize(knots_.size());
+  for (std::size_t i = 0; i < knots_.size(); ++i) {
+    const std::vector<int>& S = layouts_[i].support;
+    for (std::size_t a = 0; a < S.size(); ++a)
+      for (std::size_t b = 0; b <= a; ++b) {
+        const int r = std::max(S[a], S[b]), c = std::min(S[a], S[b]);
+        const auto [it, fresh] = index.try_emplace(r * n + c, static_cast<int>(hess_rows_.size()));
+        if (fresh) {
+          hess_rows_.push_back(r);
+          hess_cols_.push_back(c);
+        }
+        hess_index_[i].push_back(it->second);
+      }
+  }
+}
+
+void GaitProblem::hessianPattern(std::vector<int>& rows, std::vector<int>& cols) const {
+  buildHessianPattern();
+  rows = hess_rows_;
+  cols = hess_cols_;
+}
+
+int GaitProblem::hessianNonZeros() const {
+  buildHessianPattern();
+  return static_cast<int>(hess_rows_.size());
+}
+
+void GaitProblem::hessian(const Eigen::VectorXd& x, double sigma, const double* multipliers,
+                          Eigen::VectorXd& values, double h) const {
+  buildHessianPattern();
+  values.setZero(static_cast<int>(hess_rows_.size()));
+  const Eigen::VectorXd p = splineParameters(x);
+  KnotEval<AD19> e(model_);
+  std::vector<AD19> rows;
+  using Matrix = Eigen::Matrix<double, kLocalInputs, kLocalInputs>;
+  for (std::size_t i = 0; i < knots_.size(); ++i) {
+    const KnotLayout& L = layouts_[i];
+    const Knot& k = knots_[i];
+    e.knot = &k;
+    rows.resize(L.rows);
+    const auto gradient = [&](const Local& u) {
+      setInputs(u, e);
+      Local g = sigma * k.weight * costIntegrand(cost_, e).derivatives();
+      knotRows(L, e, rows.data());
+      for (int r = 0; r < L.rows; ++r)
+        g += multipliers[L.row_begin + r] * L.row_scale[r] * rows[r].derivatives();
+      return g;
+    };
+    const Local u0 = localInputs(L, p, x, k);
+    const Local g0 = gradient(u0);
+    Matrix H = Matrix::Zero();
+    const int directions = L.lambda_map.empty() ? kLocalInputs - 1 : kLocalInputs;
+    for (int d = 0; d < directions; ++d) {
+      Local u = u0;
+      const double step = h * std::max(1.0, std::abs(u0[d]));
+      u[d] += step;
+      H.col(d) = (gradient(u) - g0) / step;
+    }
+    const Matrix Hs = 0.5 * (H + H.transpose());
+    const Eigen::MatrixXd Hx = L.B.transpose() * Hs * L.B;
+    const std::vector<int>& S = L.support;
+    int idx = 0;
+    for (std::size_t a = 0; a < S.size(); ++a)
+      for (std::size_t b = 0; b <= a; ++b) values[hess_index_[i][idx++]] += Hx(a, b);
+  }
+}
+
+void GaitProblem::shareRows(const Eigen::VectorXd& x, Evaluation& out, bool derivatives) const {
+  for (int r = 0; r < share_rows_; ++r) {
+    out.g[share_row_begin_ + r] = x[nz_ + r + 1] - x[nz_ + r];
+    if (derivatives) {
+      out.jacobian[share_jac_begin_ + 2 * r] = 1.0;
+      out.jacobian[share_jac_begin_ + 2 * r + 1] = -1.0;
+    }
+  }
+}
+
+Violation GaitProblem::violation(const Eigen::VectorXd& x) const {
+  const Eigen::VectorXd p = splineParameters(x);
+  Eigen::VectorXd lo, up;
+  constraintBounds(lo, up);
+  for (std::size_t i = 0; i < knots_.size(); ++i)
+    for (int r = 0; r < layouts_[i].rows; ++r) {
+      lo[layouts_[i].row_begin + r] /= layouts_[i].row_scale[r];
+      up[layouts_[i].row_begin + r] /= layouts_[i].row_scale[r];
+    }
+  Violation v;
+  KnotEval<double> e(model_);
+  std::vector<double> g;
+  for (std::size_t i = 0; i < knots_.size(); ++i) {
+    const KnotLayout& L = layouts_[i];
+    e.knot = &knots_[i];
+    fillKnot(L, p, x, e);
+    int row = L.row_begin;
+    for (std::size_t b = 0; b < blocks_.size(); ++b) {
+      const int nr = L.block_rows[b];
+      if (nr == 0) continue;
+      g.resize(nr);
+      blocks_[b]->eval(e, g.data());
+      for (int r = 0; r < nr; ++r) {
+        const double viol = blocks_[b]->violation(e, r, g[r], lo[row + r], up[row + r]);
+        if (!(viol <= v.max)) {  // also catches NaN
+          v.max = std::isnan(viol) ? kInf : viol;
+          v.worst_block = blocks_[b]->name();
+          v.worst_t = knots_[i].t;
+          v.worst_row = r;
+        }
+      }
+      row += nr;
+    }
+  }
+  for (int r = 0; r < share_rows_; ++r) {
+    const double viol = std::max(0.0, x[nz_ + r] - x[nz_ + r + 1]);
+    if (viol > v.max) {
+      v.max = viol;
+      v.worst_block = "load_share";
+      v.worst_t = task_.kt_s;
+      v.worst_row = r;
+    }
+  }
+  return v;
+}
+
+}  // namespace gaitsweep::gait

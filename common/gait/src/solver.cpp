@@ -1,0 +1,290 @@
+#include "gaitsweep/gait/solver.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <random>
+
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
+#include <IpTNLP.hpp>
+
+#include "gaitsweep/gait/nominal.hpp"
+
+namespace gaitsweep::gait {
+namespace {
+
+/// Translates between Ipopt and GaitProblem; holds no modelling logic.
+class GaitTNLP : public Ipopt::TNLP {
+ public:
+  GaitTNLP(const GaitProblem& problem, Eigen::VectorXd x0)
+      : problem_(problem), x0_(std::move(x0)),
+        exact_(problem.options().hessian == Hessian::kFiniteDifference) {
+    problem_.jacobianPattern(jac_rows_, jac_cols_);
+    if (exact_) problem_.hessianPattern(hess_rows_, hess_cols_);
+  }
+
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac,
+                    Ipopt::Index& nnz_h, IndexStyleEnum& style) override {
+    n = problem_.numVariables();
+    m = problem_.numConstraints();
+    nnz_jac = problem_.jacobianNonZeros();
+    nnz_h = exact_ ? problem_.hessianNonZeros() : 0;
+    style = C_STYLE;
+    return true;
+  }
+
+  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index m,
+                       Ipopt::Number* g_l, Ipopt::Number* g_u) override {
+    Eigen::VectorXd lo, up;
+    problem_.variableBounds(lo, up);
+    for (int i = 0; i < n; ++i) {
+      x_l[i] = std::isfinite(lo[i]) ? lo[i] : -2e19;
+      x_u[i] = std::isfinite(up[i]) ? up[i] : 2e19;
+    }
+    problem_.constraintBounds(lo, up);
+    for (int i = 0; i < m; ++i) {
+      g_l[i] = std::isfinite(lo[i]) ? lo[i] : -2e19;
+      g_u[i] = std::isfinite(up[i]) ? up[i] : 2e19;
+    }
+    return true;
+  }
+
+  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z,
+                          Ipopt::Number*, Ipopt::Number*, Ipopt::Index, bool init_lambda,
+                          Ipopt::Number*) override {
+    if (!init_x || init_z || init_lambda) return false;
+    for (int i = 0; i < n; ++i) x[i] = x0_[i];
+    return true;
+  }
+
+  bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number& f) override {
+    if (!update(n, x, new_x, false)) return false;
+    f = eval_.cost;
+    return std::isfinite(f);
+  }
+  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x,
+                   Ipopt::Number* grad) override {
+    if (!update(n, x, new_x, true)) return false;
+    for (int i = 0; i < n; ++i) grad[i] = eval_.gradient[i];
+    return true;
+  }
+  bool eval_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index m,
+              Ipopt::Number* g) override {
+    if (!update(n, x, new_x, false)) return false;
+    for (int i = 0; i < m; ++i) g[i] = eval_.g[i];
+    return eval_.g.allFinite();
+  }
+  bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index,
+                  Ipopt::Index nele, Ipopt::Index* rows, Ipopt::Index* cols,
+                  Ipopt::Number* values) override {
+    if (values == nullptr) {
+      for (int i = 0; i < nele; ++i) {
+        rows[i] = jac_rows_[i];
+        cols[i] = jac_cols_[i];
+      }
+      return true;
+    }
+    if (!update(n, x, new_x, true)) return false;
+    for (int i = 0; i < nele; ++i) values[i] = eval_.jacobian[i];
+    return eval_.jacobian.allFinite();
+  }
+
+  bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number obj_factor,
+              Ipopt::Index, const Ipopt::Number* lambda, bool, Ipopt::Index nele,
+              Ipopt::Index* rows, Ipopt::Index* cols, Ipopt::Number* values) override {
+    if (!exact_) return false;
+    if (values == nullptr) {
+      for (int i = 0; i < nele; ++i) {
+        rows[i] = hess_rows_[i];
+        cols[i] = hess_cols_[i];
+      }
+      return true;
+    }
+    try {
+      problem_.hessian(Eigen::Map<const Eigen::VectorXd>(x, n), obj_factor, lambda, hess_);
+    } catch (const std::exception&) {
+      return false;
+    }
+    for (int i = 0; i < nele; ++i) values[i] = hess_[i];
+    return hess_.allFinite();
+  }
+
+  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
+                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
+                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    solution_ = Eigen::Map<const Eigen::VectorXd>(x, n);
+  }
+
+  const Eigen::VectorXd& solution() const { return solution_; }
+
+ private:
+  /// Evaluates at x once per new point; derivatives only when asked for.
+  bool update(int n, const Ipopt::Number* x, bool new_x, bool derivatives) {
+    if (new_x || x_.size() != n) {
+      x_ = Eigen::Map<const Eigen::VectorXd>(x, n);
+      have_values_ = have_derivatives_ = false;
+    }
+    if (derivatives ? have_derivatives_ : have_values_) return true;
+    try {
+      problem_.evaluate(x_, derivatives, eval_);
+    } catch (const std::exception&) {
+      return false;
+    }
+    have_values_ = true;
+    have_derivatives_ = have_derivatives_ || derivatives;
+    return true;
+  }
+
+  const GaitProblem& problem_;
+  Eigen::VectorXd x0_;
+  Eigen::VectorXd x_;
+  Evaluation eval_;
+  bool have_values_ = false, have_derivatives_ = false;
+  bool exact_;
+  std::vector<int> jac_rows_, jac_cols_, hess_rows_, hess_cols_;
+  Eigen::VectorXd hess_;
+  Eigen::VectorXd solution_;
+};
+
+}  // namespace
+
+const char* statusName(SolveStatus s) {
+  switch (s) {
+    case SolveStatus::kSuccess: return "success";
+    case SolveStatus::kAcceptable: return "acceptable";
+    case SolveStatus::kInfeasible: return "infeasible";
+    case SolveStatus::kSmallStep: return "small_step";
+    case SolveStatus::kDiverging: return "diverging";
+    case SolveStatus::kStopped: return "stopped";
+    case SolveStatus::kFeasiblePoint: return "feasible_point";
+    case SolveStatus::kMaxIterations: return "max_iterations";
+    case SolveStatus::kRestorationFailed: return "restoration_failed";
+    case SolveStatus::kStepError: return "step_error";
+    case SolveStatus::kMaxTime: return "max_time";
+    case SolveStatus::kTooFewDegrees: return "too_few_degrees_of_freedom";
+    case SolveStatus::kInvalidProblem: return "invalid_problem";
+    case SolveStatus::kInvalidOption: return "invalid_option";
+    case SolveStatus::kInvalidNumber: return "invalid_number";
+    case SolveStatus::kException: return "exception";
+    case SolveStatus::kOutOfMemory: return "out_of_memory";
+    case SolveStatus::kInternalError: return "internal_error";
+  }
+  return "internal_error";
+}
+
+SolveStatus statusFromIpopt(int code) {
+  switch (static_cast<Ipopt::ApplicationReturnStatus>(code)) {
+    case Ipopt::Solve_Succeeded: return SolveStatus::kSuccess;
+    case Ipopt::Solved_To_Acceptable_Level: return SolveStatus::kAcceptable;
+    case Ipopt::Infeasible_Problem_Detected: return SolveStatus::kInfeasible;
+    case Ipopt::Search_Direction_Becomes_Too_Small: return SolveStatus::kSmallStep;
+    case Ipopt::Diverging_Iterates: return SolveStatus::kDiverging;
+    case Ipopt::User_Requested_Stop: return SolveStatus::kStopped;
+    case Ipopt::Feasible_Point_Found: return SolveStatus::kFeasiblePoint;
+    case Ipopt::Maximum_Iterations_Exceeded: return SolveStatus::kMaxIterations;
+    case Ipopt::Restoration_Failed: return SolveStatus::kRestorationFailed;
+    case Ipopt::Error_In_Step_Computation: return SolveStatus::kStepError;
+    case Ipopt::Maximum_CpuTime_Exceeded: return SolveStatus::kMaxTime;
+    case Ipopt::Not_Enough_Degrees_Of_Freedom: return SolveStatus::kTooFewDegrees;
+    case Ipopt::Invalid_Problem_Definition: return SolveStatus::kInvalidProblem;
+    case Ipopt::Invalid_Option: return SolveStatus::kInvalidOption;
+    case Ipopt::Invalid_Number_Detected: return SolveStatus::kInvalidNumber;
+    case Ipopt::Unrecoverable_Exception:
+    case Ipopt::NonIpopt_Exception_Thrown: return SolveStatus::kException;
+    case Ipopt::Insufficient_Memory: return SolveStatus::kOutOfMemory;
+    case Ipopt::Internal_Error: return SolveStatus::kInternalError;
+  }
+  return SolveStatus::kInternalError;
+}
+
+Score score(const GaitProblem& problem, const Eigen::VectorXd& x) {
+  Score s;
+  Evaluation e;
+  problem.evaluate(x, false, e);
+  s.cost = e.cost;
+  s.max_violation = problem.violation(x).max;
+  const GaitProblem dense(problem.model(), problem.trajectory(), problem.cyclic(),
+                          problem.options(), problem.task(), problem.cost(),
+                          problem.options().dense_dt);
+  s.worst = dense.violation(x);
+  s.max_violation_dense = s.worst.max;
+  return s;
+}
+
+Eigen::VectorXd drawStart(const GaitProblem& problem, const StartOptions& start,
+                          std::uint64_t seed) {
+  const spline::CyclicSubspace& cyclic = problem.cyclic();
+  const spline::SplineTrajectory& traj = problem.trajectory();
+  const Eigen::VectorXd z0 =
+      fitNominalStep(problem.model(), traj, cyclic, problem.task(),
+                     problem.options().single_support_ratio, start);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  const int n = traj.spline().size(), d = traj.spline().degree();
+  const std::vector<double>& knots = traj.spline().knots();
+  const std::vector<int>& free = cyclic.freeIndices();
+  Eigen::VectorXd z = z0;
+  for (int j = 0; j < traj.numJoints(); ++j) {
+    std::vector<double> amp(start.noise_modes);
+    for (int k = 0; k < start.noise_modes; ++k) amp[k] = start.noise / (k + 1) * gauss(rng);
+    for (int i = 0; i < z.size(); ++i) {
+      const int pi = free[i];
+      if (pi / n != j) continue;
+      const int c = pi % n;
+      double xi = 0.0;  // Greville abscissa of control point c
+      for (int m = 1; m <= d; ++m) xi += knots[c + m];
+      xi /= d;
+      for (int k = 0; k < start.noise_modes; ++k) z[i] += amp[k] * std::sin(M_PI * (k + 1) * xi);
+    }
+  }
+  Eigen::VectorXd x(problem.numVariables());
+  x << z, problem.defaultDistribution();
+  return x;
+}
+
+SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, double tol) {
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  const ProblemOptions& o = problem.options();
+  app->Options()->SetIntegerValue("print_level", o.print_level);
+  if (o.print_level >= 3) app->Options()->SetStringValue("print_timing_statistics", "yes");
+  app->Options()->SetStringValue("sb", "yes");
+  app->Options()->SetStringValue("hessian_approximation",
+                                 o.hessian == Hessian::kLimitedMemory ? "limited-memory" : "exact");
+  app->Options()->SetStringValue("linear_solver", "mumps");
+  app->Options()->SetStringValue("mu_strategy", "adaptive");
+  app->Options()->SetNumericValue("tol", tol);
+  app->Options()->SetNumericValue("constr_viol_tol", std::min(o.constr_viol_tol, 100 * tol));
+  app->Options()->SetIntegerValue("max_iter", o.max_iter);
+  app->Options()->SetIntegerValue("limited_memory_max_history", o.lbfgs_memory);
+  app->Options()->SetNumericValue("obj_scaling_factor", problem.objectiveScale());
+  app->Options()->SetNumericValue("max_cpu_time", o.max_seconds);
+  SolveResult r;
+  if (app->Initialize() != Ipopt::Solve_Succeeded) {
+    r.status = SolveStatus::kInvalidOption;
+    return r;
+  }
+  Ipopt::SmartPtr<GaitTNLP> nlp = new GaitTNLP(problem, x0);
+  const auto t0 = std::chrono::steady_clock::now();
+  const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.status = statusFromIpopt(status);
+  if (Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = app->Statistics(); IsValid(stats))
+    r.iterations = stats->IterationCount();
+  r.x = nlp->solution().size() == problem.numVariables() ? nlp->solution() : x0;
+  r.z = r.x.head(problem.numZ());
+  r.w = r.x.tail(problem.numW());
+  r.p = problem.splineParameters(r.x);
+  if (r.x.allFinite()) r.score = score(problem, r.x);
+  return r;
+}
+
+SolveResult solve(const GaitProblem& problem, const StartOptions& start, std::uint64_t seed) {
+  return solveFrom(problem, drawStart(problem, start, seed), problem.options().tol);
+}
+
+SolveResult refine(const GaitProblem& problem, const Eigen::VectorXd& x) {
+  return solveFrom(problem, x, problem.options().refine_tol);
+}
+
+}  // namespace gaitsweep::gait
