@@ -27,3 +27,6 @@ set_tests_properties(cli_bad_flag PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_bad_urdf COMMAND ${GS} robot --urdf tests/CMakeLists.txt
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_bad_urdf PROPERTIES WILL_FAIL TRUE)
+
+gaitsweep_add_test(test_gait_problem SOURCES test_gait_problem.cpp DEPS gaitsweep::gait)
+gaitsweep_add_test(test_gait_solve SOURCES test_gait_solve.cpp DEPS gaitsweep::gait)

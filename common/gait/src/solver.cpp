@@ -2,7 +2,13 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <random>
+#include <sstream>
+#include <stdexcept>
+
+#include <unistd.h>
 
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
@@ -277,6 +283,45 @@ SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, dou
   r.p = problem.splineParameters(r.x);
   if (r.x.allFinite()) r.score = score(problem, r.x);
   return r;
+}
+
+int ipoptDerivativeCheck(const GaitProblem& problem, const Eigen::VectorXd& x, bool second_order,
+                         double perturbation, double tol, std::string* report) {
+  char path[] = "/tmp/gaitsweep-derivative-check-XXXXXX";
+  const int fd = mkstemp(path);
+  if (fd < 0) throw std::runtime_error("derivative check: cannot create a temporary file");
+  close(fd);
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  app->Options()->SetIntegerValue("print_level", 0);
+  app->Options()->SetStringValue("sb", "yes");
+  app->Options()->SetStringValue("output_file", path);
+  app->Options()->SetIntegerValue("file_print_level", 4);
+  app->Options()->SetStringValue("derivative_test", second_order ? "second-order" : "first-order");
+  app->Options()->SetNumericValue("derivative_test_perturbation", perturbation);
+  app->Options()->SetNumericValue("derivative_test_tol", tol);
+  app->Options()->SetNumericValue("point_perturbation_radius", 0.0);
+  app->Options()->SetIntegerValue("max_iter", 0);
+  app->Options()->SetStringValue("hessian_approximation",
+                                 problem.options().hessian == Hessian::kLimitedMemory
+                                     ? "limited-memory"
+                                     : "exact");
+  if (app->Initialize() != Ipopt::Solve_Succeeded)
+    throw std::runtime_error("derivative check: Ipopt did not initialize");
+  Ipopt::SmartPtr<GaitTNLP> nlp = new GaitTNLP(problem, x);
+  app->OptimizeTNLP(nlp);
+  app = nullptr;  // closes the output file
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::remove(path);
+  const std::string out = text.str();
+  if (report) *report = out;
+  if (out.find("No errors detected by derivative checker") != std::string::npos) return 0;
+  const std::string key = "Derivative checker detected ";
+  const std::size_t at = out.find(key);
+  if (at == std::string::npos)
+    throw std::runtime_error("derivative check: Ipopt printed no checker summary");
+  return std::stoi(out.substr(at + key.size()));
 }
 
 SolveResult solve(const GaitProblem& problem, const StartOptions& start, std::uint64_t seed) {

@@ -43,7 +43,7 @@ struct ProblemOptions {
   int load_share_points = 6;          //!< control points of λ(u) and ρ(u), ends fixed [6]
   double friction = 0.6;              //!< Coulomb coefficient μ [0.6]
   double zmp_margin = 0.02;           //!< m kept between the centre of pressure and the sole edges [0.02]
-  double min_normal_force = 20.0;     //!< N, unilateral contact threshold [20]
+  double min_normal_force = 50.0;     //!< N, unilateral contact threshold (about 10 % of the weight) [50]
   double limit_margin = 0.0;          //!< fraction by which position, velocity and torque ranges shrink [0]
   double max_base_pitch = 0.3;        //!< rad, |base pitch| bound [0.3]
   double min_base_height = 0.0;       //!< m, hip height lower bound, 0 = none [0]

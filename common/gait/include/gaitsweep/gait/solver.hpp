@@ -80,4 +80,10 @@ SolveResult solve(const GaitProblem& problem, const StartOptions& start, std::ui
 /// Re-solves from a solution with options().refine_tol (paper Sec. V).
 SolveResult refine(const GaitProblem& problem, const Eigen::VectorXd& x);
 
+/// Runs Ipopt's own derivative checker (derivative_test, forward differences of relative
+/// step `perturbation`, tolerance `tol`) at x without iterating; `second_order` also checks
+/// the Hessian. Returns the number of entries Ipopt flags; its report goes to `report`.
+int ipoptDerivativeCheck(const GaitProblem& problem, const Eigen::VectorXd& x, bool second_order,
+                         double perturbation, double tol, std::string* report = nullptr);
+
 }  // namespace gaitsweep::gait

@@ -1,0 +1,194 @@
+// The gait NLP: every block's Jacobian against central differences, the fixed sparsity
+// pattern, Ipopt's own derivative checker, status mapping and input checks.
+
+#include <cmath>
+#include <map>
+#include <set>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "gaitsweep/gait/solver.hpp"
+#include "test_helpers.hpp"
+
+namespace gaitsweep::gait {
+namespace {
+
+struct Fixture {
+  const model::Model& m = testing::defaultRobot();
+  spline::SplineTrajectory traj{spline::BSpline(5, 32), 6};
+  spline::CyclicSubspace cyclic{traj, {3, 4, 5, 0, 1, 2}, 3};
+  ProblemOptions options;
+  StartOptions start;
+};
+
+/// Dense Jacobian from the sparse pattern.
+Eigen::MatrixXd denseJacobian(const GaitProblem& p, const Evaluation& e) {
+  std::vector<int> rows, cols;
+  p.jacobianPattern(rows, cols);
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(p.numConstraints(), p.numVariables());
+  for (std::size_t k = 0; k < rows.size(); ++k) J(rows[k], cols[k]) += e.jacobian[k];
+  return J;
+}
+
+struct FdCase {
+  Split split;
+  Cost cost;
+  double ks, kt;
+};
+
+class BlockDerivatives : public ::testing::TestWithParam<FdCase> {};
+
+TEST_P(BlockDerivatives, JacobianAndGradientEqualCentralDifferences) {
+  Fixture s;
+  s.options.split = GetParam().split;
+  const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {GetParam().ks, GetParam().kt},
+                      GetParam().cost);
+  for (const std::uint64_t seed : {3u, 17u}) {
+    Eigen::VectorXd x = drawStart(p, s.start, seed);
+    // Move the load share off its ramp so that its derivatives are exercised too.
+    for (int i = 0; i < p.numW(); ++i) x[p.numZ() + i] = 0.1 + 0.8 * (i + 1.0) / (p.numW() + 1);
+    Evaluation e, plus, minus;
+    p.evaluate(x, true, e);
+    const Eigen::MatrixXd J = denseJacobian(p, e);
+    Eigen::MatrixXd F(p.numConstraints(), p.numVariables());
+    Eigen::VectorXd grad(p.numVariables());
+    const double h = 6e-6;  // ≈ ε^(1/3)
+    for (int c = 0; c < p.numVariables(); ++c) {
+      Eigen::VectorXd xp = x, xm = x;
+      xp[c] += h;
+      xm[c] -= h;
+      p.evaluate(xp, false, plus);
+      p.evaluate(xm, false, minus);
+      F.col(c) = (plus.g - minus.g) / (2 * h);
+      grad[c] = (plus.cost - minus.cost) / (2 * h);
+    }
+    // Per block: the worst relative error over its rows.
+    std::map<std::string, double> worst;
+    for (int r = 0; r < p.numConstraints(); ++r) {
+      const double scale = 1.0 + F.row(r).cwiseAbs().maxCoeff();
+      const double err = (J.row(r) - F.row(r)).cwiseAbs().maxCoeff() / scale;
+      const std::string block = p.rowInfo(r).block;
+      worst[block] = std::max(worst[block], err);
+    }
+    std::set<std::string> expected{"joint_position", "joint_velocity", "posture", "torque",
+                                   "contact", "clearance", "liftoff", "planted"};
+    if (p.numW() >= 2) expected.insert("load_share");
+    for (const std::string& block : expected) {
+      ASSERT_TRUE(worst.count(block)) << "block " << block << " wrote no rows";
+      EXPECT_LT(worst[block], 1e-6) << "block " << block << " seed " << seed;
+    }
+    EXPECT_LT((e.gradient - grad).cwiseAbs().maxCoeff() / (1.0 + grad.cwiseAbs().maxCoeff()),
+              1e-6)
+        << "cost gradient";
+    // The pattern covers every structurally non-zero entry.
+    EXPECT_LT(((F - J).cwiseAbs().array() > 1e-6 * (1.0 + F.cwiseAbs().maxCoeff())).count(), 1);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BlockDerivatives,
+    ::testing::Values(FdCase{Split::kLoadShare, Cost::kVelocity, 0.6, 0.8},
+                      FdCase{Split::kLoadShare, Cost::kTorque, 1.0, 0.6},
+                      FdCase{Split::kLeastSquares, Cost::kTorque, 0.3, 1.0}));
+
+TEST(GaitProblem, SparsityPatternIsIndependentOfX) {
+  Fixture s;
+  const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, Cost::kVelocity);
+  std::vector<int> rows0, cols0, rows1, cols1;
+  p.jacobianPattern(rows0, cols0);
+  ASSERT_EQ(static_cast<int>(rows0.size()), p.jacobianNonZeros());
+  Evaluation e;
+  for (const std::uint64_t seed : {1u, 2u, 3u}) {
+    p.evaluate(drawStart(p, s.start, seed), true, e);
+    ASSERT_EQ(e.jacobian.size(), p.jacobianNonZeros());
+    p.jacobianPattern(rows1, cols1);
+    EXPECT_EQ(rows0, rows1);
+    EXPECT_EQ(cols0, cols1);
+  }
+  // Sparse indeed: far fewer entries than a dense Jacobian.
+  EXPECT_LT(p.jacobianNonZeros(), p.numConstraints() * p.numVariables() / 4);
+}
+
+TEST(GaitProblem, IpoptDerivativeCheckerFindsNoErrors) {
+  Fixture s;
+  const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, Cost::kVelocity);
+  const Eigen::VectorXd x = drawStart(p, s.start, 5);
+  std::string report;
+  // First order (Ipopt's forward differences; its second-order check is slow on 182
+  // variables, and HessianEqualsDifferencesOfTheLagrangianGradient covers the Hessian).
+  EXPECT_EQ(ipoptDerivativeCheck(p, x, false, 1e-8, 1e-4, &report), 0) << report.substr(0, 4000);
+  // The checker is not blind: a tolerance below forward-difference noise flags entries.
+  EXPECT_GT(ipoptDerivativeCheck(p, x, false, 1e-8, 1e-12), 0);
+}
+
+TEST(GaitProblem, HessianEqualsDifferencesOfTheLagrangianGradient) {
+  Fixture s;
+  const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.5, 0.9}, Cost::kTorque);
+  const Eigen::VectorXd x = drawStart(p, s.start, 9);
+  Eigen::VectorXd lambda = Eigen::VectorXd::LinSpaced(p.numConstraints(), -1.0, 1.0);
+  const double sigma = 0.7;
+  Eigen::VectorXd values;
+  p.hessian(x, sigma, lambda.data(), values);
+  std::vector<int> rows, cols;
+  p.hessianPattern(rows, cols);
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(p.numVariables(), p.numVariables());
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    H(rows[k], cols[k]) += values[k];
+    if (rows[k] != cols[k]) H(cols[k], rows[k]) += values[k];
+  }
+  // Central differences of ∇(σΓ + λᵀg) from the AD Jacobian.
+  const auto gradL = [&](const Eigen::VectorXd& xx) {
+    Evaluation e;
+    p.evaluate(xx, true, e);
+    Eigen::VectorXd g = sigma * e.gradient;
+    std::vector<int> r, c;
+    p.jacobianPattern(r, c);
+    for (std::size_t k = 0; k < r.size(); ++k) g[c[k]] += lambda[r[k]] * e.jacobian[k];
+    return g;
+  };
+  const double h = 1e-5;
+  double worst = 0.0;
+  for (int c = 0; c < p.numVariables(); c += 7) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp[c] += h;
+    xm[c] -= h;
+    const Eigen::VectorXd col = (gradL(xp) - gradL(xm)) / (2 * h);
+    worst = std::max(worst, (H.col(c) - col).cwiseAbs().maxCoeff() / (1.0 + col.cwiseAbs().maxCoeff()));
+  }
+  EXPECT_LT(worst, 1e-4);
+}
+
+TEST(SolveStatus, EveryIpoptReturnCodeMapsToANamedStatus) {
+  const int codes[] = {0, 1, 2, 3, 4, 5, 6, -1, -2, -3, -4, -10, -11, -12, -13, -100, -101, -102, -199};
+  std::set<std::string> names;
+  for (const int c : codes) names.insert(statusName(statusFromIpopt(c)));
+  EXPECT_EQ(std::string(statusName(statusFromIpopt(0))), "success");
+  EXPECT_EQ(std::string(statusName(statusFromIpopt(-1))), "max_iterations");
+  EXPECT_EQ(std::string(statusName(statusFromIpopt(2))), "infeasible");
+  EXPECT_EQ(names.size(), 18u);  // Unrecoverable and NonIpopt exceptions share "exception"
+  EXPECT_EQ(std::string(statusName(statusFromIpopt(12345))), "internal_error");
+}
+
+TEST(GaitProblem, RejectsOutOfRangeTasksAndBadNames) {
+  Fixture s;
+  EXPECT_THAT([&] { GaitProblem(s.m, s.traj, s.cyclic, s.options, {-0.1, 0.8}, Cost::kVelocity); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("ks")));
+  EXPECT_THAT([&] { GaitProblem(s.m, s.traj, s.cyclic, s.options, {0.5, 5.0}, Cost::kVelocity); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("kt")));
+  EXPECT_THAT([] { parseCost("energy"); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("velocity, torque")));
+  EXPECT_THROW(parseSplit("magic"), std::invalid_argument);
+  EXPECT_THROW(parseHessian("bfgs"), std::invalid_argument);
+}
+
+TEST(GaitProblem, TheNominalStartViolatesWhatTheOptimizerMustFix) {
+  Fixture s;
+  const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.8, 0.7}, Cost::kVelocity);
+  const Score start = score(p, drawStart(p, s.start, 1));
+  EXPECT_GT(start.max_violation, 1e-3);
+  EXPECT_GE(start.max_violation_dense, start.max_violation * 0.5);
+}
+
+}  // namespace
+}  // namespace gaitsweep::gait

@@ -1,0 +1,209 @@
+// Solving the gait NLP: convergence from seeded starts, the solution checked on its dumped
+// trajectory (not only on Ipopt's word), the torque cost, the corners of the task range,
+// refinement and bit-for-bit reproducibility.
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "gaitsweep/gait/solver.hpp"
+#include "gaitsweep/gait/trajectory.hpp"
+#include "test_helpers.hpp"
+
+namespace gaitsweep::gait {
+namespace {
+
+struct Fixture {
+  const model::Model& m = testing::defaultRobot();
+  spline::SplineTrajectory traj{spline::BSpline(5, 32), 6};
+  spline::CyclicSubspace cyclic{traj, {3, 4, 5, 0, 1, 2}, 3};
+  ProblemOptions options;
+  StartOptions start;
+};
+
+/// The trajectory CSV as written by writeTrajectoryCsv, read back by column name.
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  double get(std::size_t row, const std::string& column) const {
+    for (std::size_t c = 0; c < header.size(); ++c)
+      if (header[c] == column) return std::stod(rows[row][c]);
+    throw std::invalid_argument("no column " + column);
+  }
+};
+
+Csv dumpAndRead(const GaitProblem& p, const SolveResult& r, double dt) {
+  std::stringstream out;
+  writeTrajectoryCsv(out, p.model(),
+                     sampleTrajectory(p.model(), p.trajectory(), r.p, p.task(),
+                                      p.options().single_support_ratio, dt,
+                                      [&](double s) { return p.contactAt(r.x, s); }));
+  Csv csv;
+  std::string line;
+  const auto split = [](const std::string& l) {
+    std::vector<std::string> cells;
+    std::stringstream ss(l);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) cells.push_back(cell);
+    return cells;
+  };
+  std::getline(out, line);
+  csv.header = split(line);
+  while (std::getline(out, line)) csv.rows.push_back(split(line));
+  return csv;
+}
+
+/// Checks at every collocation time (the CSV is sampled at the double-support knot spacing,
+/// which also hits every single-support knot) that the trajectory meets the constraints.
+void checkDumpedTrajectory(const GaitProblem& p, const SolveResult& r) {
+  const ProblemOptions& o = p.options();
+  const double kt = p.task().kt_s, ks = p.task().ks_m, rp = o.single_support_ratio;
+  const double h = (1.0 - rp) * kt / o.collocation_double;
+  ASSERT_NEAR(rp * kt / o.collocation_single, 2 * h, 1e-12) << "test assumes SS spacing 2 h";
+  const Csv csv = dumpAndRead(p, r, h);
+  const model::Model& m = p.model();
+  const double tol = 1e-6;
+  // Cyclicity on the dump: q, q̇, q̈ at k_t are the leg-swapped values at 0 (CSV precision).
+  const std::size_t last = csv.rows.size() - 1;
+  ASSERT_NEAR(csv.get(last, "t_s"), kt, 1e-9);
+  for (const char* prefix : {"q_", "qd_", "qdd_"})
+    for (int j = 0; j < 6; ++j) {
+      const double end = csv.get(last, prefix + m.joint_names[j]);
+      const double start = csv.get(0, prefix + m.joint_names[m.leg_swap[j]]);
+      EXPECT_NEAR(end, start, 1e-7 * std::max(1.0, std::abs(start))) << prefix << j;
+    }
+  // Lift-off at −k_s/2.
+  EXPECT_NEAR(csv.get(0, "swing_x_m"), -0.5 * ks, tol);
+  EXPECT_NEAR(csv.get(0, "swing_z_m"), 0.0, tol);
+  for (std::size_t i = 0; i < last; ++i) {
+    const double t = csv.get(i, "t_s");
+    const bool ds = t > rp * kt + 1e-9;
+    if (!ds && i % 2 == 1) continue;  // between single-support knots
+    const double fz = csv.get(i, "stance_fz_N") + csv.get(i, "swing_fz_N");
+    const double fx = csv.get(i, "stance_fx_N") + csv.get(i, "swing_fx_N");
+    // Rows are scaled by the weight and by the effort limits for Ipopt, whose tolerance
+    // applies to the scaled rows.
+    const double weight = m.total_mass * m.gravity;
+    EXPECT_GE(fz, o.min_normal_force - tol * weight) << "t " << t;
+    EXPECT_LE(std::abs(fx), o.friction * fz + tol * weight) << "t " << t;
+    for (int j = 0; j < 6; ++j)
+      EXPECT_LE(std::abs(csv.get(i, "tau_" + m.joint_names[j])),
+                m.limits[j].effort * (1 + tol));
+    // Centre of pressure of each loaded foot inside its sole with the margin.
+    const double sole = m.sole.toe_x - m.sole.heel_x;
+    const auto cop = [&](const char* foot) {
+      const double f = csv.get(i, std::string(foot) + "_fz_N");
+      if (f < 1e-3 * fz) return;
+      const double offset = -csv.get(i, std::string(foot) + "_my_Nm") / f;
+      const double slack = tol * weight * sole / f;
+      EXPECT_GE(offset, m.sole.heel_x + o.zmp_margin - slack) << foot << " t " << t;
+      EXPECT_LE(offset, m.sole.toe_x - o.zmp_margin + slack) << foot << " t " << t;
+    };
+    cop("stance");
+    if (ds) {
+      cop("swing");
+      const int k = static_cast<int>(std::lround((t - rp * kt) / h));
+      if (k % o.planted_every == 0) {  // a planted knot
+        EXPECT_NEAR(csv.get(i, "swing_x_m"), 0.5 * ks, tol) << "t " << t;
+        EXPECT_NEAR(csv.get(i, "swing_z_m"), 0.0, tol) << "t " << t;
+        EXPECT_NEAR(csv.get(i, "swing_pitch_rad"), 0.0, tol) << "t " << t;
+      }
+    }
+  }
+}
+
+TEST(Solve, ConvergesFromMostSeedsAndTheDumpedTrajectoryHolds) {
+  Fixture s;
+  const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, Cost::kVelocity);
+  int converged = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    const SolveResult r = solve(p, s.start, seed);
+    if (!r.converged()) continue;
+    ++converged;
+    best = std::min(best, r.score.cost);
+    EXPECT_LT(r.score.max_violation, 1e-6) << "seed " << seed;
+    EXPECT_LT(r.score.max_violation_dense, 0.1) << "seed " << seed;
+    if (seed <= 2) checkDumpedTrajectory(p, r);
+  }
+  EXPECT_GE(converged, 4);
+  EXPECT_GT(best, 0.0);
+}
+
+TEST(Solve, TorqueCostConverges) {
+  Fixture s;
+  const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, Cost::kTorque);
+  int converged = 0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const SolveResult r = solve(p, s.start, seed);
+    if (r.status == SolveStatus::kSuccess || r.status == SolveStatus::kAcceptable) {
+      ++converged;
+      EXPECT_LT(r.score.max_violation, 1e-5);
+      // The torque cost is ∫|τ|² dt: at least standing still's ∫ τ_gravity².
+      EXPECT_GT(r.score.cost, 100.0);
+    }
+  }
+  EXPECT_GE(converged, 2);
+}
+
+struct Corner {
+  double ks, kt;
+};
+
+class TaskRangeCorners : public ::testing::TestWithParam<Corner> {};
+
+TEST_P(TaskRangeCorners, VelocityCostConverges) {
+  Fixture s;
+  const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {GetParam().ks, GetParam().kt},
+                      Cost::kVelocity);
+  bool any = false;
+  for (std::uint64_t seed = 1; seed <= 3 && !any; ++seed) {
+    const SolveResult r = solve(p, s.start, seed);
+    any = r.converged() && r.score.max_violation < 1e-5;
+  }
+  EXPECT_TRUE(any) << "ks " << GetParam().ks << " kt " << GetParam().kt;
+}
+
+INSTANTIATE_TEST_SUITE_P(Paper, TaskRangeCorners,
+                         ::testing::Values(Corner{0.0, 0.5}, Corner{0.0, 1.08}, Corner{1.2, 0.5},
+                                           Corner{1.2, 1.08}));
+
+TEST(Solve, SameSeedReproducesBitForBit) {
+  Fixture s;
+  const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.4, 0.9}, Cost::kVelocity);
+  const SolveResult a = solve(p, s.start, 11), b = solve(p, s.start, 11);
+  ASSERT_EQ(a.x.size(), b.x.size());
+  EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), sizeof(double) * a.x.size()), 0);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.score.cost, b.score.cost);
+  const Eigen::VectorXd s11 = drawStart(p, s.start, 11), s12 = drawStart(p, s.start, 12);
+  EXPECT_GT((s11 - s12).norm(), 1e-3);  // different seeds, different starts
+}
+
+TEST(Solve, RefineKeepsTheSolutionAndTightensIt) {
+  Fixture s;
+  const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, Cost::kVelocity);
+  const SolveResult r = solve(p, s.start, 1);
+  ASSERT_TRUE(r.converged());
+  const SolveResult f = refine(p, r.x);
+  EXPECT_TRUE(f.status == SolveStatus::kSuccess || f.status == SolveStatus::kAcceptable)
+      << statusName(f.status);
+  EXPECT_NEAR(f.score.cost, r.score.cost, 1e-3 * r.score.cost);
+  EXPECT_LT(f.score.max_violation, 1e-7);
+}
+
+TEST(Solve, LeastSquaresSplitIsSelectable) {
+  Fixture s;
+  s.options.split = Split::kLeastSquares;
+  const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.4, 0.8}, Cost::kVelocity);
+  EXPECT_EQ(p.numW(), 0);
+  const SolveResult r = solve(p, s.start, 1);
+  EXPECT_EQ(r.w.size(), 0);
+  EXPECT_TRUE(r.converged() || r.status == SolveStatus::kAcceptable) << statusName(r.status);
+}
+
+}  // namespace
+}  // namespace gaitsweep::gait
