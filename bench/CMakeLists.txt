@@ -2,3 +2,8 @@ add_executable(gaitsweep-bench bench_dynamics.cpp)
 target_compile_options(gaitsweep-bench PRIVATE ${GAITSWEEP_WARNINGS})
 target_compile_definitions(gaitsweep-bench PRIVATE GAITSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(gaitsweep-bench PRIVATE gaitsweep::model gaitsweep::spline benchmark::benchmark)
+
+add_executable(gaitsweep-solve-bench bench_solve.cpp)
+target_compile_options(gaitsweep-solve-bench PRIVATE ${GAITSWEEP_WARNINGS})
+target_compile_definitions(gaitsweep-solve-bench PRIVATE GAITSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(gaitsweep-solve-bench PRIVATE gaitsweep::config gaitsweep::gait nlohmann_json::nlohmann_json)

@@ -11,7 +11,7 @@ gaitsweep_add_test(test_config SOURCES test_config.cpp DEPS gaitsweep::config)
 # The command-line interface as users call it.
 set(GS $<TARGET_FILE:gaitsweep>)
 add_test(NAME cli_help COMMAND ${GS} --help)
-set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION "run.*robot|robot.*run")
+set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION "run.*robot.*solve")
 add_test(NAME cli_run_default COMMAND ${GS} run --config configs/default.toml
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_run_default PROPERTIES
@@ -30,3 +30,28 @@ set_tests_properties(cli_bad_urdf PROPERTIES WILL_FAIL TRUE)
 
 gaitsweep_add_test(test_gait_problem SOURCES test_gait_problem.cpp DEPS gaitsweep::gait)
 gaitsweep_add_test(test_gait_solve SOURCES test_gait_solve.cpp DEPS gaitsweep::gait)
+
+# gaitsweep solve: JSON interface, trajectory file, and clear errors with exit code 2.
+add_test(NAME cli_solve_json COMMAND ${GS} solve --ks 0.6 --kt 0.8 --cost velocity --seed 1
+         --json --trajectory ${CMAKE_CURRENT_BINARY_DIR}/solve_trajectory.csv
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_solve_json PROPERTIES PASS_REGULAR_EXPRESSION
+  "\"status\":\"success\".*\"cost\":.*\"max_violation\":.*\"max_violation_dense\":.*\"iterations\":.*\"seconds\":|\"cost\":.*\"status\":\"success\"")
+add_test(NAME cli_solve_trajectory_header COMMAND head -c 200 ${CMAKE_CURRENT_BINARY_DIR}/solve_trajectory.csv)
+set_tests_properties(cli_solve_trajectory_header PROPERTIES DEPENDS cli_solve_json
+                     PASS_REGULAR_EXPRESSION "^t_s,phase,force_share,moment_share,q_left_hip")
+add_test(NAME cli_solve_bad_cost COMMAND ${GS} solve --cost energy WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME cli_solve_bad_ks COMMAND ${GS} solve --ks 3.0 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME cli_solve_bad_flag COMMAND ${GS} solve --kt abc WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+foreach(t cli_solve_bad_cost cli_solve_bad_ks cli_solve_bad_flag)
+  # Exit code 2 with a message: run through sh to check the code itself.
+  set_tests_properties(${t} PROPERTIES WILL_FAIL TRUE)
+endforeach()
+add_test(NAME cli_solve_exit_code_2
+         COMMAND sh -c "$<TARGET_FILE:gaitsweep> solve --cost energy; test $? -eq 2"
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME cli_solve_error_names_allowed
+         COMMAND sh -c "$<TARGET_FILE:gaitsweep> solve --ks 3.0 2>&1"
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_solve_error_names_allowed PROPERTIES
+                     PASS_REGULAR_EXPRESSION "ks = 3.* out of range; allowed \\[0, 1.5\\] m")

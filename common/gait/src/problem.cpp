@@ -91,7 +91,9 @@ GaitProblem::GaitProblem(const model::Model& model, const spline::SplineTrajecto
   const double ts = options.single_support_ratio * task.kt_s;
   const int ns = std::max(1, static_cast<int>(std::ceil(ts / dt - 1e-9)));
   const int nd = std::max(1, static_cast<int>(std::ceil((task.kt_s - ts) / dt - 1e-9)));
-  // Dense check: the planted-foot equalities at every knot.
+  // Dense check: the planted-foot equalities at every knot, joint limits on q(t), q̇(t)
+  // themselves rather than on the control points.
+  limits_on_control_points_ = false;
   build(uniformKnots(task.kt_s, options.single_support_ratio, ns, nd, 1));
 }
 
@@ -106,8 +108,10 @@ void GaitProblem::build(std::vector<Knot> knots) {
 
   const BlockContext ctx{model_, options_, task_};
   blocks_.clear();
-  blocks_.push_back(std::make_unique<JointPositionBlock>(ctx));
-  blocks_.push_back(std::make_unique<JointVelocityBlock>(ctx));
+  if (!limits_on_control_points_) {
+    blocks_.push_back(std::make_unique<JointPositionBlock>(ctx));
+    blocks_.push_back(std::make_unique<JointVelocityBlock>(ctx));
+  }
   blocks_.push_back(std::make_unique<PostureBlock>(ctx));
   blocks_.push_back(std::make_unique<TorqueBlock>(ctx));
   blocks_.push_back(std::make_unique<ContactBlock>(ctx));
@@ -195,12 +199,58 @@ void GaitProblem::build(std::vector<Knot> knots) {
     L.rows = static_cast<int>(L.row_columns.size());
     num_rows_ += L.rows;
   }
+  buildLinearRows();
+  linear_row_begin_ = num_rows_;
+  num_rows_ += static_cast<int>(linear_.size());
+  linear_jac_begin_ = jac_nnz_;
+  for (const LinearRow& row : linear_) jac_nnz_ += static_cast<int>(row.entries.size());
+}
+
+void GaitProblem::buildLinearRows() {
+  linear_.clear();
   // Load share non-decreasing: w_m − w_{m−1} ≥ 0 (the ends are the bounds 0 ≤ w ≤ 1).
-  share_row_begin_ = num_rows_;
-  share_rows_ = nw_ >= 2 ? nw_ - 1 : 0;
-  num_rows_ += share_rows_;
-  share_jac_begin_ = jac_nnz_;
-  jac_nnz_ += 2 * share_rows_;
+  for (int m = 1; m < nw_; ++m)
+    linear_.push_back({"load_share", 0.0, kInf, {{nz_ + m, 1.0}, {nz_ + m - 1, -1.0}}});
+  if (!limits_on_control_points_) return;
+  // Joint limits on the control points: by the convex-hull property of B-splines they then
+  // hold at every t, not only at the collocation times. Positions of the free control points
+  // are variable bounds; the eliminated ones (cyclic end conditions) are rows here.
+  // Velocities: q̇_j is a spline of degree d − 1 with control points
+  // d (c_{i+1} − c_i) / (t_{i+d+1} − t_{i+1}) / k_t.
+  const Eigen::SparseMatrix<double, Eigen::RowMajor> P = cyclic_.P();
+  const int n = traj_.spline().size(), d = traj_.spline().degree();
+  const std::vector<double>& knots = traj_.spline().knots();
+  const double shrink = 1.0 - options_.limit_margin;
+  const auto prow = [&](int pi) {
+    std::map<int, double> e;
+    for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(P, pi); it; ++it)
+      e[static_cast<int>(it.col())] += it.value();
+    return e;
+  };
+  const std::vector<int>& free = cyclic_.freeIndices();
+  std::vector<char> is_free(traj_.numParams(), 0);
+  for (const int f : free) is_free[f] = 1;
+  for (int j = 0; j < 6; ++j) {
+    const model::JointLimits& l = model_.limits[j];
+    const double half = 0.5 * (l.upper - l.lower) * shrink, mid = 0.5 * (l.upper + l.lower);
+    for (int i = 0; i < n; ++i) {
+      if (is_free[j * n + i]) continue;
+      LinearRow row{"joint_position", mid - half, mid + half, {}};
+      for (const auto& [col, v] : prow(j * n + i)) row.entries.emplace_back(col, v);
+      linear_.push_back(row);
+    }
+    const double vmax = l.velocity * shrink;
+    for (int i = 0; i + 1 < n; ++i) {
+      const double f = d / (knots[i + d + 1] - knots[i + 1]) / task_.kt_s;
+      std::map<int, double> e;
+      for (const auto& [col, v] : prow(j * n + i + 1)) e[col] += f * v;
+      for (const auto& [col, v] : prow(j * n + i)) e[col] -= f * v;
+      LinearRow row{"joint_velocity", -vmax, vmax, {}};
+      for (const auto& [col, v] : e)
+        if (v != 0.0) row.entries.emplace_back(col, v);
+      linear_.push_back(row);
+    }
+  }
 }
 
 GaitProblem::RowInfo GaitProblem::rowInfo(int row) const {
@@ -213,8 +263,8 @@ GaitProblem::RowInfo GaitProblem::rowInfo(int row) const {
       r -= L.block_rows[b];
     }
   }
-  if (row >= share_row_begin_ && row < share_row_begin_ + share_rows_)
-    return {"load_share", -1, row - share_row_begin_};
+  if (row >= linear_row_begin_ && row < num_rows_)
+    return {linear_[row - linear_row_begin_].block, -1, row - linear_row_begin_};
   throw std::out_of_range("constraint row " + std::to_string(row) + " does not exist");
 }
 
@@ -229,6 +279,16 @@ void GaitProblem::variableBounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper)
   upper.setConstant(numVariables(), kInf);
   lower.tail(nw_).setZero();
   upper.tail(nw_).setOnes();
+  if (!limits_on_control_points_) return;
+  const int n = traj_.spline().size();
+  const double shrink = 1.0 - options_.limit_margin;
+  const std::vector<int>& free = cyclic_.freeIndices();
+  for (int i = 0; i < nz_; ++i) {
+    const model::JointLimits& l = model_.limits[free[i] / n];
+    const double half = 0.5 * (l.upper - l.lower) * shrink, mid = 0.5 * (l.upper + l.lower);
+    lower[i] = mid - half;
+    upper[i] = mid + half;
+  }
 }
 
 void GaitProblem::constraintBounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const {
@@ -247,9 +307,9 @@ void GaitProblem::constraintBounds(Eigen::VectorXd& lower, Eigen::VectorXd& uppe
       upper[L.row_begin + r] *= L.row_scale[r];
     }
   }
-  for (int r = 0; r < share_rows_; ++r) {
-    lower[share_row_begin_ + r] = 0.0;
-    upper[share_row_begin_ + r] = kInf;
+  for (std::size_t r = 0; r < linear_.size(); ++r) {
+    lower[linear_row_begin_ + r] = linear_[r].lower;
+    upper[linear_row_begin_ + r] = linear_[r].upper;
   }
 }
 
@@ -271,12 +331,11 @@ void GaitProblem::jacobianPattern(std::vector<int>& rows, std::vector<int>& cols
         rows.push_back(L.row_begin + r);
         cols.push_back(L.support[c]);
       }
-  for (int r = 0; r < share_rows_; ++r) {
-    rows.push_back(share_row_begin_ + r);
-    cols.push_back(nz_ + r + 1);
-    rows.push_back(share_row_begin_ + r);
-    cols.push_back(nz_ + r);
-  }
+  for (std::size_t r = 0; r < linear_.size(); ++r)
+    for (const auto& [col, v] : linear_[r].entries) {
+      rows.push_back(linear_row_begin_ + static_cast<int>(r));
+      cols.push_back(col);
+    }
 }
 
 Eigen::VectorXd GaitProblem::splineParameters(const Eigen::VectorXd& x) const {
@@ -417,7 +476,7 @@ void GaitProblem::evaluate(const Eigen::VectorXd& x, bool derivatives, Evaluatio
       knotRows(L, e, out.g.data() + L.row_begin);
       for (int r = 0; r < L.rows; ++r) out.g[L.row_begin + r] *= L.row_scale[r];
     }
-    shareRows(x, out, false);
+    linearRows(x, out, false);
     return;
   }
   KnotEval<AD19> e(model_);
@@ -442,7 +501,7 @@ void GaitProblem::evaluate(const Eigen::VectorXd& x, bool derivatives, Evaluatio
       for (const int c : *L.row_columns[r]) *jac++ = scale * buffer[c];
     }
   }
-  shareRows(x, out, true);
+  linearRows(x, out, true);
 }
 
 void GaitProblem::buildHessianPattern() const {
@@ -500,12 +559,26 @@ void GaitProblem::hessian(const Eigen::VectorXd& x, double sigma, const double* 
     const Local u0 = localInputs(L, p, x, k);
     const Local g0 = gradient(u0);
     Matrix H = Matrix::Zero();
-    const int directions = L.lambda_map.empty() ? kLocalInputs - 1 : kLocalInputs;
-    for (int d = 0; d < directions; ++d) {
+    // Every row is affine in q̈ (inverse dynamics is linear in it, the foot acceleration
+    // too), so differences are taken along q, q̇ and λ only; the q̈ columns follow by
+    // symmetry, and the q̈–q̈ block is the cost's own: 0 for |q̇|², 2 Jᵀ J for |τ|² with
+    // J = ∂τ/∂q̈, exact from the AD derivatives.
+    const bool has_share = !L.lambda_map.empty();
+    for (int d = 0; d < kLocalInputs; ++d) {
+      if (d >= 12 && d < 18) continue;
+      if (d == 18 && !has_share) continue;
       Local u = u0;
       const double step = h * std::max(1.0, std::abs(u0[d]));
       u[d] += step;
       H.col(d) = (gradient(u) - g0) / step;
+    }
+    for (int d = 12; d < 18; ++d) H.col(d) = H.row(d).transpose();
+    H.block<6, 6>(12, 12).setZero();
+    if (cost_ == Cost::kTorque) {
+      setInputs(u0, e);
+      Eigen::Matrix<double, 6, 6> J;
+      for (int j = 0; j < 6; ++j) J.row(j) = e.data.tau[j].derivatives().segment<6>(12).transpose();
+      H.block<6, 6>(12, 12) = 2.0 * sigma * k.weight * J.transpose() * J;
     }
     const Matrix Hs = 0.5 * (H + H.transpose());
     const Eigen::MatrixXd Hx = L.B.transpose() * Hs * L.B;
@@ -516,13 +589,15 @@ void GaitProblem::hessian(const Eigen::VectorXd& x, double sigma, const double* 
   }
 }
 
-void GaitProblem::shareRows(const Eigen::VectorXd& x, Evaluation& out, bool derivatives) const {
-  for (int r = 0; r < share_rows_; ++r) {
-    out.g[share_row_begin_ + r] = x[nz_ + r + 1] - x[nz_ + r];
-    if (derivatives) {
-      out.jacobian[share_jac_begin_ + 2 * r] = 1.0;
-      out.jacobian[share_jac_begin_ + 2 * r + 1] = -1.0;
+void GaitProblem::linearRows(const Eigen::VectorXd& x, Evaluation& out, bool derivatives) const {
+  int k = linear_jac_begin_;
+  for (std::size_t r = 0; r < linear_.size(); ++r) {
+    double g = 0.0;
+    for (const auto& [col, v] : linear_[r].entries) {
+      g += v * x[col];
+      if (derivatives) out.jacobian[k++] = v;
     }
+    out.g[linear_row_begin_ + r] = g;
   }
 }
 
@@ -560,13 +635,33 @@ Violation GaitProblem::violation(const Eigen::VectorXd& x) const {
       row += nr;
     }
   }
-  for (int r = 0; r < share_rows_; ++r) {
-    const double viol = std::max(0.0, x[nz_ + r] - x[nz_ + r + 1]);
+  Evaluation lin;
+  lin.g.resize(num_rows_);
+  linearRows(x, lin, false);
+  for (std::size_t r = 0; r < linear_.size(); ++r) {
+    const LinearRow& row = linear_[r];
+    const double g = lin.g[linear_row_begin_ + r];
+    const double exceed = std::max({0.0, row.lower - g, g - row.upper});
+    const bool two_sided = std::isfinite(row.lower) && std::isfinite(row.upper);
+    const double viol = two_sided ? exceed / (row.upper - row.lower) : exceed;
     if (viol > v.max) {
       v.max = viol;
-      v.worst_block = "load_share";
-      v.worst_t = task_.kt_s;
-      v.worst_row = r;
+      v.worst_block = row.block;
+      v.worst_t = -1.0;  // not tied to a time
+      v.worst_row = static_cast<int>(r);
+    }
+  }
+  // Variable bounds (the free control points' positions, the load share in [0, 1]).
+  Eigen::VectorXd xl, xu;
+  variableBounds(xl, xu);
+  for (int i = 0; i < numVariables(); ++i) {
+    const double exceed = std::max({0.0, xl[i] - x[i], x[i] - xu[i]});
+    const double viol = exceed / (xu[i] - xl[i]);
+    if (viol > v.max) {
+      v.max = viol;
+      v.worst_block = i < nz_ ? "joint_position" : "load_share";
+      v.worst_t = -1.0;
+      v.worst_row = i;
     }
   }
   return v;

@@ -14,7 +14,10 @@
 /// to the front foot monotonically.
 ///
 /// At every collocation time (a knot) the joint state comes from the spline basis row, the
-/// dynamics from inverse dynamics, and each constraint block writes its rows. Derivatives:
+/// dynamics from inverse dynamics, and each constraint block writes its rows. Joint
+/// position and velocity limits are linear in z: they are imposed on the spline's control
+/// points (variable bounds and linear rows after the knots' rows), which by the convex-hull
+/// property bounds q(t) and q̇(t) at every t; the dense check evaluates them knot-wise. Derivatives:
 /// forward-mode AD over the 19 local inputs (q, q̇, q̈, λ) chained with the basis row and
 /// P, written into a sparsity pattern fixed at construction.
 
@@ -148,7 +151,14 @@ class GaitProblem {
   using Local = Eigen::Matrix<double, kLocalInputs, 1>;
   void build(std::vector<Knot> knots);
   void buildHessianPattern() const;
-  void shareRows(const Eigen::VectorXd& x, Evaluation& out, bool derivatives) const;
+  void buildLinearRows();
+  void linearRows(const Eigen::VectorXd& x, Evaluation& out, bool derivatives) const;
+  /// A constraint row linear in x, not tied to a knot.
+  struct LinearRow {
+    std::string block;
+    double lower, upper;
+    std::vector<std::pair<int, double>> entries;  //!< (x index, coefficient)
+  };
   Local localInputs(const KnotLayout& layout, const Eigen::VectorXd& p, const Eigen::VectorXd& x,
                     const Knot& knot) const;
   template <typename S>
@@ -166,7 +176,11 @@ class GaitProblem {
   Task task_;
   Cost cost_;
   int nz_ = 0, nw_ = 0, num_rows_ = 0, jac_nnz_ = 0;
-  int share_row_begin_ = 0, share_rows_ = 0, share_jac_begin_ = 0;  //!< λ non-decreasing
+  /// Joint limits as bounds and rows on the spline control points (the NLP), or as rows at
+  /// every knot (the dense check, which measures q(t) and q̇(t) themselves).
+  bool limits_on_control_points_ = true;
+  std::vector<LinearRow> linear_;
+  int linear_row_begin_ = 0, linear_jac_begin_ = 0;
   std::vector<Knot> knots_;
   std::vector<KnotLayout> layouts_;
   std::vector<std::unique_ptr<Block>> blocks_;
