@@ -240,6 +240,16 @@ Config parseConfig(const std::string& text, const std::string& base_dir,
   start.rejectUnknown();
 
   Table sweep(top.subtable("sweep"), "sweep", source_name);
+  {
+    const std::string cost = sweep.string("cost", "velocity");
+    try {
+      c.sweep.cost = gait::parseCost(cost);
+    } catch (const std::invalid_argument&) {
+      sweep.fail("cost", "\"" + cost + "\"", "allowed: velocity, torque");
+    }
+  }
+  c.sweep.starts_per_point = sweep.integer("starts_per_point", 2, 1, 10000);
+  c.sweep.seed = static_cast<std::uint64_t>(sweep.integer("seed", 1, 0, 2147483647));
   Table grid(sweep.subtable("grid"), "sweep.grid", source_name);
   c.grid.ks = readAxis(grid, "ks", c.grid.ks, 0.0, 3.0, source_name);
   c.grid.kt = readAxis(grid, "kt", c.grid.kt, 0.1, 5.0, source_name);

@@ -30,7 +30,7 @@ LegGeometry legGeometry(const model::Model& m) {
 /// Planar two-link inverse kinematics of one leg with the knee bending forward (q_knee > 0
 /// for the default robot). Writes hip, knee, ankle angles for chain joints `hip_k`, ...
 void legIK(const model::Model& m, const LegGeometry& g, const Vec2& base, const Vec2& ankle,
-           int hip_chain, int knee_chain, int ankle_chain, bool clamp_ankle,
+           int hip_chain, int knee_chain, int ankle_chain, double ankle_softness,
            Eigen::Matrix<double, 6, 1>& q) {
   const Vec2 hip = base + g.hip;  // base upright
   const Vec2 d = ankle - hip;
@@ -56,11 +56,15 @@ void legIK(const model::Model& m, const LegGeometry& g, const Vec2& base, const 
   angle(hip_chain, thigh, 0.0);
   angle(knee_chain, shank, thigh);
   angle(ankle_chain, foot, shank);
-  if (clamp_ankle) {  // a swinging foot may pitch rather than leave the ankle's range
+  if (ankle_softness > 0.0) {
+    // A swinging foot may pitch rather than leave the ankle's range: blend towards a smooth
+    // saturation c + h tanh((q − c) / h) inside the range's central 90 %, with weight
+    // ankle_softness (zero at lift-off and touchdown, so the foot is flat there).
     const int i = m.chain[ankle_chain].q_index;
     const model::JointLimits& l = m.limits[i];
-    const double margin = 0.05 * (l.upper - l.lower);
-    q[i] = std::clamp(q[i], l.lower + margin, l.upper - margin);
+    const double c = 0.5 * (l.upper + l.lower), h = 0.45 * (l.upper - l.lower);
+    const double saturated = c + h * std::tanh((q[i] - c) / h);
+    q[i] += ankle_softness * (saturated - q[i]);
   }
 }
 
@@ -100,8 +104,9 @@ Eigen::Matrix<double, 6, 1> nominalJointAngles(const model::Model& model, const 
   }
   const Vec2 ankle_offset(0.0, -model.sole.z);  // foot frame origin above its sole point
   Eigen::Matrix<double, 6, 1> q;
-  legIK(model, g, base, ankle_offset, 2, 1, 0, false, q);
-  legIK(model, g, base, swing_ref + ankle_offset, 3, 4, 5, s > 0.0 && s < r, q);
+  const double bump = s < r ? std::pow(std::sin(M_PI * s / r), 2) : 0.0;
+  legIK(model, g, base, ankle_offset, 2, 1, 0, 0.0, q);
+  legIK(model, g, base, swing_ref + ankle_offset, 3, 4, 5, bump, q);
   return q;
 }
 

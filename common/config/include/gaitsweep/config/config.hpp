@@ -4,6 +4,7 @@
 /// validates every value once, with errors that name the table, key, value and the
 /// allowed range.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,13 @@ struct GridOptions {
   GridAxis kt{0.5, 1.08, 3};  //!< step time k_t, s
 };
 
+/// [sweep] (the keys that exist so far).
+struct SweepOptions {
+  gait::Cost cost = gait::Cost::kVelocity;  //!< cost of every solve
+  int starts_per_point = 2;                 //!< seeded starts per grid point (global search)
+  std::uint64_t seed = 1;                   //!< sweep seed; start seeds derive from it
+};
+
 struct Config {
   std::string path;        //!< file it was read from ("" for text)
   std::string text;        //!< the TOML text as read
@@ -46,6 +54,7 @@ struct Config {
   gait::ProblemOptions problem;
   gait::StartOptions start;
   GridOptions grid;
+  SweepOptions sweep;
 };
 
 /// Parses and validates TOML text; relative paths resolve against `base_dir`.

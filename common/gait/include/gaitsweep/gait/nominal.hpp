@@ -9,8 +9,9 @@
 ///  - swing sole point in single support: x = −k_s/2 + k_s m(σ), z = a · 64 σ³(1 − σ)³ with
 ///    σ = s / r and m the minimum-jerk profile 10σ³ − 15σ⁴ + 6σ⁵ (zero velocity and
 ///    acceleration at lift-off and touchdown); planted at (k_s/2, 0) in double support;
-///  - both feet flat, except that a swinging foot pitches where keeping it flat would take
-///    the ankle to within 5 % of its range limits (the ankle angle is clamped there).
+///  - both feet flat, except that mid-swing the swing ankle is blended (weight sin²(πσ))
+///    towards a smooth saturation inside the central 90 % of its range, so that a long
+///    stride pitches the swinging foot instead of leaving the ankle's range.
 /// When h is not given it is chosen so that the longest hip–ankle distance of the step is
 /// 93 % of the leg length.
 
