@@ -236,12 +236,13 @@ class ContactBlock : public BlockT<ContactBlock> {
     }
   }
   /// Friction rows as the ratio F_x / F_z in [−μ, μ] and ZMP rows as the centre of pressure
-  /// in [x_heel + m, x_toe − m], both divided by their interval width; normal forces in N.
+  /// in [x_heel + m, x_toe − m], both divided by their interval width; normal forces in
+  /// units of the robot's weight (in N they would dwarf every other row).
   double violation(const KnotEval<double>& e, int r, double g, double lo,
                    double up) const override {
     const double exceed = std::max({0.0, lo - g, g - up});
     const int row = footRow(*e.knot, r);
-    if (row <= 0) return exceed;  // normal force rows, N
+    if (row <= 0) return exceed / (ctx_.model.total_mass * ctx_.model.gravity);
     const model::DataTpl<double>& d = e.data;
     double fz = d.wrench_stance.force.y();
     if (perFoot(*e.knot) && r >= 6) fz = d.wrench_swing.force.y();
