@@ -67,6 +67,8 @@ struct GaitProblem::KnotLayout {
   std::vector<int> block_rows;
   std::vector<double> row_scale;  //!< factor applied to each row for Ipopt
   Eigen::MatrixXd B;              //!< local inputs = B · x[support] (constant)
+  /// The non-zeros of each row of B: (position in support, value).
+  std::array<std::vector<std::pair<int, double>>, kLocalInputs> B_rows;
   /// Per row: the positions in `support` of its Jacobian entries (shared per joint mask).
   std::vector<const std::vector<int>*> row_columns;
   std::map<unsigned, std::vector<int>> columns_by_mask;
@@ -168,6 +170,11 @@ void GaitProblem::build(std::vector<Knot> knots) {
           for (int o = 0; o < 3; ++o)
             L.B(6 * o + j, pos) += L.basis.value[o][b] * L.time_scale[o] * value;
     for (const auto& [pos, value] : L.lambda_map) L.B(18, pos) = value;
+    for (int r = 0; r < kLocalInputs; ++r) {
+      L.B_rows[r].clear();
+      for (int c = 0; c < L.B.cols(); ++c)
+        if (L.B(r, c) != 0.0) L.B_rows[r].emplace_back(c, L.B(r, c));
+    }
     L.row_begin = num_rows_;
     L.jac_begin = jac_nnz_;
     L.block_rows.clear();
@@ -543,6 +550,7 @@ void GaitProblem::hessian(const Eigen::VectorXd& x, double sigma, const double* 
   KnotEval<AD19> e(model_);
   std::vector<AD19> rows;
   using Matrix = Eigen::Matrix<double, kLocalInputs, kLocalInputs>;
+  Eigen::MatrixXd T, Hx;
   for (std::size_t i = 0; i < knots_.size(); ++i) {
     const KnotLayout& L = layouts_[i];
     const Knot& k = knots_[i];
@@ -581,7 +589,14 @@ void GaitProblem::hessian(const Eigen::VectorXd& x, double sigma, const double* 
       H.block<6, 6>(12, 12) = 2.0 * sigma * k.weight * J.transpose() * J;
     }
     const Matrix Hs = 0.5 * (H + H.transpose());
-    const Eigen::MatrixXd Hx = L.B.transpose() * Hs * L.B;
+    // Hx = Bᵀ Hs B with B's sparsity: T = Hs B, then Hx = Bᵀ T.
+    const int ns = static_cast<int>(L.support.size());
+    T.setZero(kLocalInputs, ns);
+    for (int l = 0; l < kLocalInputs; ++l)
+      for (const auto& [b, coef] : L.B_rows[l]) T.col(b) += coef * Hs.col(l);
+    Hx.setZero(ns, ns);
+    for (int r = 0; r < kLocalInputs; ++r)
+      for (const auto& [a, coef] : L.B_rows[r]) Hx.row(a) += coef * T.row(r);
     const std::vector<int>& S = L.support;
     int idx = 0;
     for (std::size_t a = 0; a < S.size(); ++a)
