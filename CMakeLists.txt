@@ -28,6 +28,8 @@ add_subdirectory(common/model)
 add_subdirectory(common/config)
 add_subdirectory(common/sim)
 add_subdirectory(common/gait)
+add_subdirectory(common/store)
+add_subdirectory(proto)
 add_subdirectory(cli)
 
 if(GAITSWEEP_BUILD_TESTS)

@@ -55,3 +55,7 @@ add_test(NAME cli_solve_error_names_allowed
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_solve_error_names_allowed PROPERTIES
                      PASS_REGULAR_EXPRESSION "ks = 3.* out of range; allowed \\[0, 1.5\\] m")
+
+find_package(SQLite3 REQUIRED)
+gaitsweep_add_test(test_store SOURCES test_store.cpp DEPS gaitsweep::store SQLite::SQLite3)
+gaitsweep_add_test(test_wire SOURCES test_wire.cpp DEPS gaitsweep::proto)
