@@ -30,6 +30,8 @@ add_subdirectory(common/sim)
 add_subdirectory(common/gait)
 add_subdirectory(common/store)
 add_subdirectory(proto)
+add_subdirectory(coordinator)
+add_subdirectory(worker)
 add_subdirectory(cli)
 
 if(GAITSWEEP_BUILD_TESTS)

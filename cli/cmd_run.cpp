@@ -11,7 +11,7 @@
 
 #include "commands.hpp"
 #include "gaitsweep/config/config.hpp"
-#include "gaitsweep/gait/global_search.hpp"
+#include "gaitsweep/store/store.hpp"
 #include "gaitsweep/gait/nominal_scan.hpp"
 #include "gaitsweep/model/model.hpp"
 #include "progress.hpp"
@@ -39,66 +39,6 @@ nlohmann::json toJson(const gait::ScanRow& r) {
   return j;
 }
 
-/// Global search over the grid: starts_per_point seeded solves per point, best refined.
-nlohmann::json globalSearch(const config::Config& cfg, const model::Model& m,
-                            const spline::SplineTrajectory& traj,
-                            const spline::CyclicSubspace& cyclic, bool quiet) {
-  const std::vector<double> ks = cfg.grid.ks.values(), kt = cfg.grid.kt.values();
-  const int total = static_cast<int>(ks.size() * kt.size());
-  Progress progress("global search");
-  nlohmann::json out = nlohmann::json::array();
-  if (!quiet)
-    std::printf("\nglobal search: %s cost, %d start(s) per point, sweep seed %llu\n"
-                "%6s %6s %-12s %12s %10s %10s %6s %8s\n",
-                gait::costName(cfg.sweep.cost), cfg.sweep.starts_per_point,
-                static_cast<unsigned long long>(cfg.sweep.seed), "ks_m", "kt_s", "status", "cost",
-                "max_viol", "dense", "conv", "seconds");
-  int index = 0, solved = 0;
-  for (const double s : ks)
-    for (const double t : kt) {
-      const gait::GaitProblem problem(m, traj, cyclic, cfg.problem, {s, t}, cfg.sweep.cost);
-      std::vector<std::uint64_t> seeds;
-      for (int k = 0; k < cfg.sweep.starts_per_point; ++k)
-        seeds.push_back(gait::startSeed(cfg.sweep.seed, index, k));
-      const gait::PointSearch search = gait::searchPoint(problem, cfg.start, seeds);
-      int converged = 0;
-      double seconds = search.refined.seconds;
-      for (const gait::SolveResult& r : search.starts) {
-        converged += r.converged();
-        seconds += r.seconds;
-      }
-      const gait::SolveResult* best = search.result();
-      nlohmann::json j{{"ks", s}, {"kt", t}, {"starts", search.starts.size()},
-                       {"converged_starts", converged}, {"seconds", seconds}};
-      if (best) {
-        ++solved;
-        j.update({{"status", gait::statusName(best->status)},
-                  {"refined", best == &search.refined},
-                  {"cost", best->score.cost},
-                  {"max_violation", best->score.max_violation},
-                  {"max_violation_dense", best->score.max_violation_dense},
-                  {"p", std::vector<double>(best->p.data(), best->p.data() + best->p.size())},
-                  {"w", std::vector<double>(best->w.data(), best->w.data() + best->w.size())}});
-      } else {
-        j["status"] = "no_converged_start";
-      }
-      out.push_back(j);
-      if (!quiet) {
-        if (best)
-          std::printf("%6.3f %6.3f %-12s %12.6g %10.2e %10.2e %3d/%-2zu %8.2f\n", s, t,
-                      gait::statusName(best->status), best->score.cost,
-                      best->score.max_violation, best->score.max_violation_dense, converged,
-                      search.starts.size(), seconds);
-        else
-          std::printf("%6.3f %6.3f %-12s %12s %10s %10s %3d/%-2zu %8.2f\n", s, t, "none", "-",
-                      "-", "-", converged, search.starts.size(), seconds);
-      }
-      progress.update(++index, total);
-    }
-  if (!quiet) std::printf("%d of %d grid points have an optimal step\n", solved, total);
-  return out;
-}
-
 }  // namespace
 
 void addRunCommand(CLI::App& app) {
@@ -108,12 +48,14 @@ void addRunCommand(CLI::App& app) {
     double dt = 0.001;
     bool json = false;
     bool scan_only = false;
+    std::string db = "gaitsweep.db";
+    int workers = 2;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
-      "run", "Run the pipeline on a config (so far: robot and spline set-up, the nominal scan "
-             "of every grid point, then the global search: seeded solves per point, the best "
-             "refined)");
+      "run", "Run the pipeline on a config: robot and spline set-up, the nominal scan of every "
+             "grid point, then the sweep (embedded coordinator and local workers: seeded "
+             "starts per point, the best refined, everything stored in --db)");
   cmd->add_option("--config", args->config, "Config file")
       ->capture_default_str()
       ->check(CLI::ExistingFile);
@@ -124,6 +66,11 @@ void addRunCommand(CLI::App& app) {
   cmd->add_flag("--json", args->json,
                 "Print one JSON object: {\"nominal_scan\": [...], \"optimal\": [...]}");
   cmd->add_flag("--scan-only", args->scan_only, "Stop after the nominal scan");
+  cmd->add_option("--db", args->db, "Sweep database (created, or resumed when it exists)")
+      ->capture_default_str();
+  cmd->add_option("--workers", args->workers, "Local worker processes")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
   cmd->callback([args] {
     const config::Config cfg = config::loadConfig(args->config);
     const model::Model m = model::loadModel(cfg.robot.urdf, cfg.robot.gravity);
@@ -162,9 +109,17 @@ void addRunCommand(CLI::App& app) {
       }
     }
     if (args->json) {
-      nlohmann::json optimal = nlohmann::json::array();
-      if (!args->scan_only) optimal = globalSearch(cfg, m, traj, cyclic, true);
-      std::cout << nlohmann::json{{"nominal_scan", all}, {"optimal", optimal}}.dump(2) << "\n";
+      nlohmann::json best = nlohmann::json::array();
+      if (!args->scan_only) {
+        if (runEmbeddedSweep(cfg, args->db, args->workers, true) != 0) throw ExitCode{130};
+        store::Store db(args->db);
+        for (const store::BestRow& b : db.bestPerPoint())
+          best.push_back({{"ks", b.ks}, {"kt", b.kt}, {"cost", b.cost},
+                          {"max_violation", b.max_violation},
+                          {"max_violation_dense", b.max_violation_dense}, {"kind", b.kind},
+                          {"result_id", b.result_id}});
+      }
+      std::cout << nlohmann::json{{"nominal_scan", all}, {"best", best}}.dump(2) << "\n";
       return;
     }
     std::printf("%6s %6s %9s %7s %7s %8s %8s %7s %8s  %s\n", "ks_m", "kt_s", "fit_rad", "tau/max",
@@ -189,7 +144,8 @@ void addRunCommand(CLI::App& app) {
                 "and ZMP limits%s\n",
                 within, rows.size(),
                 args->out.empty() ? "" : (", scan written to " + args->out).c_str());
-    if (!args->scan_only) globalSearch(cfg, m, traj, cyclic, false);
+    if (!args->scan_only && runEmbeddedSweep(cfg, args->db, args->workers, false) != 0)
+      throw ExitCode{130};
   });
 }
 

@@ -19,6 +19,16 @@ struct ExitCode {
 
 void addRunCommand(CLI::App& app);
 void addSolveCommand(CLI::App& app);
+void addSweepCommands(CLI::App& app);
+
+}  // namespace gaitsweep::cli
+
+#include "gaitsweep/config/config.hpp"
+
+namespace gaitsweep::cli {
+/// An embedded coordinator on an ephemeral loopback port with `workers` local worker
+/// processes, until the sweep completes (0) or a signal stops it (130).
+int runEmbeddedSweep(const config::Config& cfg, const std::string& db_path, int workers, bool quiet);
 void addRobotCommand(CLI::App& app);
 
 }  // namespace gaitsweep::cli

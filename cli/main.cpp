@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   gaitsweep::cli::addRunCommand(app);
   gaitsweep::cli::addRobotCommand(app);
   gaitsweep::cli::addSolveCommand(app);
+  gaitsweep::cli::addSweepCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

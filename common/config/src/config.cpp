@@ -250,6 +250,15 @@ Config parseConfig(const std::string& text, const std::string& base_dir,
   }
   c.sweep.starts_per_point = sweep.integer("starts_per_point", 2, 1, 10000);
   c.sweep.seed = static_cast<std::uint64_t>(sweep.integer("seed", 1, 0, 2147483647));
+  c.sweep.max_attempts = sweep.integer("max_attempts", 3, 1, 1000);
+  c.sweep.solver = sweep.string("solver", "ipopt");
+  if (c.sweep.solver != "ipopt" && c.sweep.solver != "synthetic")
+    sweep.fail("solver", "\"" + c.sweep.solver + "\"", "allowed: ipopt, synthetic");
+  c.sweep.synthetic_seconds =
+      sweep.number("synthetic_seconds", 0.0, 0.0, 3600.0, "must be in [0, 3600] s");
+  c.sweep.heartbeat_seconds =
+      sweep.number("heartbeat_seconds", 1.0, 0.01, 60.0, "must be in [0.01, 60] s");
+  c.sweep.liveness = sweep.integer("liveness", 3, 1, 100);
   Table grid(sweep.subtable("grid"), "sweep.grid", source_name);
   c.grid.ks = readAxis(grid, "ks", c.grid.ks, 0.0, 3.0, source_name);
   c.grid.kt = readAxis(grid, "kt", c.grid.kt, 0.1, 5.0, source_name);

@@ -445,6 +445,12 @@ Progress Store::progress() const {
   return p;
 }
 
+int Store::resultsSince(double since) const {
+  Stmt s(db_, "SELECT COUNT(*) FROM result WHERE counted = 1 AND received_at >= ?1");
+  s.bind(1, since).step();
+  return static_cast<int>(s.integer(0));
+}
+
 std::vector<BestRow> Store::bestPerPoint() const {
   std::vector<BestRow> rows;
   Stmt s(db_,

@@ -44,6 +44,11 @@ struct SweepOptions {
   gait::Cost cost = gait::Cost::kVelocity;  //!< cost of every solve
   int starts_per_point = 2;                 //!< seeded starts per grid point (global search)
   std::uint64_t seed = 1;                   //!< sweep seed; start seeds derive from it
+  int max_attempts = 3;                     //!< expired leases before a task fails
+  std::string solver = "ipopt";             //!< "ipopt", or "synthetic" (benchmarks, fault tests)
+  double synthetic_seconds = 0.0;           //!< duration of a synthetic solve
+  double heartbeat_seconds = 1.0;           //!< Paranoid Pirate heartbeat interval
+  int liveness = 3;                         //!< missed heartbeats before a peer counts as lost
 };
 
 struct Config {

@@ -112,6 +112,8 @@ class Store {
   int workersSeenSince(double since) const;
 
   Progress progress() const;
+  /// Counted results received at or after `since` (throughput).
+  int resultsSince(double since) const;
   std::vector<BestRow> bestPerPoint() const;
   /// True when no task is pending or leased.
   bool complete() const;

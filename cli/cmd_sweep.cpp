@@ -1,0 +1,267 @@
+// The sweep service commands: `coordinator`, `worker`, `status`, `best`, and the sweep part
+// of `run` (an embedded coordinator with local worker processes).
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "gaitsweep/config/config.hpp"
+#include "gaitsweep/coordinator/coordinator.hpp"
+#include "gaitsweep/store/store.hpp"
+#include "gaitsweep/worker/worker.hpp"
+#include "progress.hpp"
+
+namespace gaitsweep::cli {
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+void onSignal(int) { g_stop.store(true); }
+
+void installSignalHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = onSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+coordinator::CoordinatorOptions coordinatorOptions(const config::Config& cfg, const std::string& bind) {
+  coordinator::CoordinatorOptions o;
+  o.bind = bind;
+  o.heartbeat_seconds = cfg.sweep.heartbeat_seconds;
+  o.liveness = cfg.sweep.liveness;
+  o.max_attempts = cfg.sweep.max_attempts;
+  return o;
+}
+
+nlohmann::json statusJson(const store::Store& s) {
+  const store::Progress p = s.progress();
+  const double t = coordinator::now();
+  const int recent = s.resultsSince(t - 60.0);
+  const double throughput = recent / 60.0;
+  const int remaining = p.tasks_pending + p.tasks_leased;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  const std::vector<store::BestRow> best = s.bestPerPoint();
+  for (const store::BestRow& b : best) {
+    lo = std::min(lo, b.cost);
+    hi = std::max(hi, b.cost);
+  }
+  nlohmann::json j{{"points_total", p.points_total},
+                   {"points_with_best", best.size()},
+                   {"tasks_total", p.tasks_total},
+                   {"tasks_pending", p.tasks_pending},
+                   {"tasks_leased", p.tasks_leased},
+                   {"tasks_done", p.tasks_done},
+                   {"tasks_failed", p.tasks_failed},
+                   {"results_total", p.results_total},
+                   {"converged_fraction",
+                    p.results_total ? double(p.results_converged) / p.results_total : 0.0},
+                   {"workers_total", p.workers_total},
+                   {"workers_alive", s.workersSeenSince(t - 10.0)},
+                   {"throughput_per_second", throughput},
+                   {"eta_seconds", remaining == 0 ? 0.0 : throughput > 0 ? remaining / throughput : -1.0},
+                   {"complete", s.complete()}};
+  if (!best.empty()) j["best_cost_range"] = {lo, hi};
+  return j;
+}
+
+void printBestTable(const std::vector<store::BestRow>& rows) {
+  std::printf("%6s %6s %-8s %12s %10s %10s %9s\n", "ks_m", "kt_s", "kind", "cost", "max_viol",
+              "dense", "result_id");
+  for (const store::BestRow& b : rows)
+    std::printf("%6.3f %6.3f %-8s %12.6g %10.2e %10.2e %9lld\n", b.ks, b.kt, b.kind.c_str(), b.cost,
+                b.max_violation, b.max_violation_dense, static_cast<long long>(b.result_id));
+}
+
+}  // namespace
+
+int runEmbeddedSweep(const config::Config& cfg, const std::string& db_path, int workers, bool quiet) {
+  installSignalHandlers();
+  store::Store db(db_path);
+  coordinator::Coordinator coord(db, cfg, coordinatorOptions(cfg, "tcp://127.0.0.1:*"));
+  const std::string endpoint = coord.bind();
+  std::vector<pid_t> children;
+  for (int i = 0; i < workers; ++i) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const std::string id = "local-" + std::to_string(i);
+      execl("/proc/self/exe", "gaitsweep", "worker", "--connect", endpoint.c_str(), "--id", id.c_str(),
+            "--give-up", "30", static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    if (pid > 0) children.push_back(pid);
+  }
+  Progress bar("sweep");
+  const int expected = cfg.grid.ks.points * cfg.grid.kt.points * (cfg.sweep.starts_per_point + 1);
+  if (!quiet)
+    std::printf("\nsweep: %s cost, %d start(s) per point, %s solver, %d local worker(s), database %s\n",
+                gait::costName(cfg.sweep.cost), cfg.sweep.starts_per_point, cfg.sweep.solver.c_str(),
+                workers, db_path.c_str());
+  const bool complete = coord.serve(g_stop, [&](const store::Progress& p) {
+    if (!quiet) bar.update(p.tasks_done + p.tasks_failed, std::max(expected, p.tasks_total));
+  });
+  for (const pid_t pid : children) {
+    if (!complete) kill(pid, SIGTERM);
+    int status = 0;
+    for (int k = 0; k < 50 && waitpid(pid, &status, WNOHANG) == 0; ++k)
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (waitpid(pid, &status, WNOHANG) == 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+    }
+  }
+  if (!quiet) {
+    const store::Progress p = db.progress();
+    std::printf("sweep %s: %d tasks done, %d failed, %d results (%d converged)\n",
+                complete ? "complete" : "stopped", p.tasks_done, p.tasks_failed, p.results_total,
+                p.results_converged);
+    printBestTable(db.bestPerPoint());
+  }
+  return complete ? 0 : 130;
+}
+
+void addSweepCommands(CLI::App& app) {
+  {
+    struct Args {
+      std::string config = "configs/default.toml", db = "gaitsweep.db", bind = "tcp://0.0.0.0:5555";
+    };
+    auto a = std::make_shared<Args>();
+    CLI::App* cmd = app.add_subcommand("coordinator", "Serve a sweep to remote workers over ZeroMQ");
+    cmd->add_option("--config", a->config, "Config file")->capture_default_str()->check(CLI::ExistingFile);
+    cmd->add_option("--db", a->db, "Sweep database (created or resumed)")->capture_default_str();
+    cmd->add_option("--bind", a->bind, "ZeroMQ endpoint to bind, tcp://ADDR:PORT")->capture_default_str();
+    cmd->callback([a] {
+      installSignalHandlers();
+      const config::Config cfg = config::loadConfig(a->config);
+      store::Store db(a->db);
+      coordinator::Coordinator coord(db, cfg, coordinatorOptions(cfg, a->bind));
+      std::fprintf(stderr, "coordinator: serving %s on %s\n", a->db.c_str(), coord.bind().c_str());
+      const bool complete = coord.serve(g_stop);
+      std::fprintf(stderr, "coordinator: %s\n", complete ? "sweep complete" : "stopped");
+      if (!complete) throw ExitCode{130};
+    });
+  }
+  {
+    struct Args {
+      worker::WorkerOptions o;
+    };
+    auto a = std::make_shared<Args>();
+    CLI::App* cmd = app.add_subcommand("worker", "Solve tasks for a coordinator (needs no files)");
+    cmd->add_option("--connect", a->o.connect, "Coordinator endpoint, tcp://HOST:PORT")->required();
+    cmd->add_option("--id", a->o.id, "Worker id (default host:pid)");
+    cmd->add_option("--give-up", a->o.give_up_seconds,
+                    "Exit after this many seconds without a coordinator (0: never)")
+        ->capture_default_str();
+    cmd->callback([a] {
+      installSignalHandlers();
+      const int sent = worker::runWorker(a->o, g_stop);
+      std::fprintf(stderr, "worker: %d result(s) sent\n", sent);
+    });
+  }
+  {
+    struct Args {
+      std::string db = "gaitsweep.db";
+      bool json = false, watch = false;
+    };
+    auto a = std::make_shared<Args>();
+    CLI::App* cmd = app.add_subcommand("status", "Progress of a sweep (readable while it runs)");
+    cmd->add_option("--db", a->db, "Sweep database")->capture_default_str()->check(CLI::ExistingFile);
+    cmd->add_flag("--json", a->json, "Print one JSON object");
+    cmd->add_flag("--watch", a->watch, "Refresh every 2 s until the sweep completes");
+    cmd->callback([a] {
+      installSignalHandlers();
+      store::Store db(a->db);
+      do {
+        const nlohmann::json j = statusJson(db);
+        if (a->json) {
+          std::cout << j.dump() << std::endl;
+        } else {
+          std::printf("points %d (%zu with a best result)  tasks %d: %d pending, %d leased, %d done, %d failed\n"
+                      "results %d, converged %.0f %%  workers alive %d of %d  throughput %.2f/s  ETA %s\n",
+                      j["points_total"].get<int>(), j["points_with_best"].get<std::size_t>(),
+                      j["tasks_total"].get<int>(), j["tasks_pending"].get<int>(), j["tasks_leased"].get<int>(),
+                      j["tasks_done"].get<int>(), j["tasks_failed"].get<int>(), j["results_total"].get<int>(),
+                      100 * j["converged_fraction"].get<double>(), j["workers_alive"].get<int>(),
+                      j["workers_total"].get<int>(), j["throughput_per_second"].get<double>(),
+                      j["eta_seconds"].get<double>() < 0 ? "unknown"
+                          : (std::to_string(static_cast<int>(j["eta_seconds"].get<double>())) + " s").c_str());
+          if (j.contains("best_cost_range"))
+            std::printf("best cost range [%g, %g]\n", j["best_cost_range"][0].get<double>(),
+                        j["best_cost_range"][1].get<double>());
+        }
+        if (!a->watch || j["complete"].get<bool>()) break;
+        for (int i = 0; i < 20 && !g_stop.load(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      } while (!g_stop.load());
+    });
+  }
+  {
+    struct Args {
+      std::string db = "gaitsweep.db";
+      std::optional<double> ks, kt;
+      bool json = false, csv = false;
+    };
+    auto a = std::make_shared<Args>();
+    CLI::App* cmd = app.add_subcommand("best", "Best solution per grid point (or of the nearest point)");
+    cmd->add_option("--db", a->db, "Sweep database")->capture_default_str()->check(CLI::ExistingFile);
+    cmd->add_option("--ks", a->ks, "Stride length of the point wanted, m");
+    cmd->add_option("--kt", a->kt, "Step time of the point wanted, s");
+    auto* json = cmd->add_flag("--json", a->json, "Print a JSON list of objects");
+    cmd->add_flag("--csv", a->csv, "Print CSV")->excludes(json);
+    cmd->callback([a] {
+      if (a->ks.has_value() != a->kt.has_value())
+        throw UsageError("--ks and --kt go together");
+      store::Store db(a->db);
+      std::vector<store::BestRow> rows = db.bestPerPoint();
+      if (a->ks) {
+        if (rows.empty()) throw UsageError("database '" + a->db + "' has no converged result yet");
+        std::size_t k = 0;
+        double best = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < rows.size(); ++i) {
+          const double d = std::hypot(rows[i].ks - *a->ks, rows[i].kt - *a->kt);
+          if (d < best) best = d, k = i;
+        }
+        if (best > 1e-9)
+          std::fprintf(stderr, "best: (%g, %g) is not a grid point; the nearest is (%g, %g)\n", *a->ks,
+                       *a->kt, rows[k].ks, rows[k].kt);
+        rows = {rows[k]};
+      }
+      if (a->json) {
+        nlohmann::json out = nlohmann::json::array();
+        for (const store::BestRow& b : rows)
+          out.push_back({{"ks", b.ks}, {"kt", b.kt}, {"cost", b.cost}, {"max_violation", b.max_violation},
+                         {"max_violation_dense", b.max_violation_dense}, {"kind", b.kind},
+                         {"result_id", b.result_id}, {"p", b.p}, {"w", b.w}});
+        std::cout << out.dump() << "\n";
+      } else if (a->csv) {
+        std::printf("ks,kt,cost,max_violation,max_violation_dense,kind,result_id");
+        const std::size_t np = rows.empty() ? 0 : rows[0].p.size(), nw = rows.empty() ? 0 : rows[0].w.size();
+        for (std::size_t i = 0; i < np; ++i) std::printf(",p%zu", i);
+        for (std::size_t i = 0; i < nw; ++i) std::printf(",w%zu", i);
+        std::printf("\n");
+        for (const store::BestRow& b : rows) {
+          std::printf("%.17g,%.17g,%.17g,%.17g,%.17g,%s,%lld", b.ks, b.kt, b.cost, b.max_violation,
+                      b.max_violation_dense, b.kind.c_str(), static_cast<long long>(b.result_id));
+          for (const double v : b.p) std::printf(",%.17g", v);
+          for (const double v : b.w) std::printf(",%.17g", v);
+          std::printf("\n");
+        }
+      } else {
+        printBestTable(rows);
+      }
+    });
+  }
+}
+
+}  // namespace gaitsweep::cli

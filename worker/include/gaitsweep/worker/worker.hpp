@@ -1,0 +1,25 @@
+#pragma once
+/// \file
+/// A sweep worker: a ZeroMQ DEALER that says hello, receives the problem definition (no
+/// files needed), then asks for tasks, solves them while heartbeating, and reports results.
+/// It reconnects with exponential back-off when the coordinator goes silent and stops on
+/// Shutdown or when `stop` is set (an abandoned task's lease simply expires).
+
+#include <atomic>
+#include <string>
+
+namespace gaitsweep::worker {
+
+struct WorkerOptions {
+  std::string connect;               //!< coordinator endpoint, tcp://HOST:PORT
+  std::string id;                    //!< worker id; default host:pid
+  double reconnect_initial = 0.25;   //!< s, first back-off
+  double reconnect_max = 8.0;        //!< s, back-off ceiling
+  double give_up_seconds = 0.0;      //!< stop after this long without a coordinator (0: never)
+};
+
+/// Runs until Shutdown, `stop`, or give_up_seconds without a coordinator. Returns the number
+/// of results sent.
+int runWorker(const WorkerOptions& options, const std::atomic<bool>& stop);
+
+}  // namespace gaitsweep::worker
