@@ -59,3 +59,9 @@ set_tests_properties(cli_solve_error_names_allowed PROPERTIES
 find_package(SQLite3 REQUIRED)
 gaitsweep_add_test(test_store SOURCES test_store.cpp DEPS gaitsweep::store SQLite::SQLite3)
 gaitsweep_add_test(test_wire SOURCES test_wire.cpp DEPS gaitsweep::proto)
+
+find_package(cppzmq REQUIRED)
+gaitsweep_add_test(test_service SOURCES test_service.cpp
+                   DEPS gaitsweep::coordinator gaitsweep::store gaitsweep::proto cppzmq SQLite::SQLite3)
+target_compile_definitions(test_service PRIVATE GAITSWEEP_BINARY="$<TARGET_FILE:gaitsweep>")
+add_dependencies(test_service gaitsweep)
