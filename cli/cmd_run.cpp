@@ -1,7 +1,6 @@
-// `gaitsweep run`: the main job. So far it runs the stages that exist: load and validate
-// the config and robot, build the spline and its cyclic subspace, the nominal scan (nominal
-// step per grid point, fitted, sampled with inverse dynamics, summarized), then the global
-// search (seeded starts per grid point, the best converged one refined).
+// `gaitsweep scan`: the nominal scan (nominal step per grid point, fitted, sampled with
+// inverse dynamics, summarized), and `gaitsweep run`: the main job, the sweep with an
+// embedded coordinator and local workers.
 
 #include <cstdio>
 #include <fstream>
@@ -42,20 +41,50 @@ nlohmann::json toJson(const gait::ScanRow& r) {
 }  // namespace
 
 void addRunCommand(CLI::App& app) {
+  struct RunArgs {
+    std::string config = "configs/default.toml";
+    std::string db = "gaitsweep.db";
+    int workers = 2;
+    bool json = false;
+  };
+  auto run = std::make_shared<RunArgs>();
+  CLI::App* rcmd = app.add_subcommand(
+      "run", "The main job: the sweep of a config with an embedded coordinator and local "
+             "worker processes (seeded starts per grid point, each point's best refined, "
+             "every result stored in --db; resumes an interrupted sweep), then its best table");
+  rcmd->add_option("--config", run->config, "Config file")
+      ->capture_default_str()
+      ->check(CLI::ExistingFile);
+  rcmd->add_option("--db", run->db, "Sweep database (created, or resumed when it exists)")
+      ->capture_default_str();
+  rcmd->add_option("--workers", run->workers, "Local worker processes")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
+  rcmd->add_flag("--json", run->json, "Print the best result per point as a JSON list");
+  rcmd->callback([run] {
+    const config::Config cfg = config::loadConfig(run->config);
+    if (runEmbeddedSweep(cfg, run->db, run->workers, run->json) != 0) throw ExitCode{130};
+    if (!run->json) return;
+    nlohmann::json best = nlohmann::json::array();
+    store::Store db(run->db);
+    for (const store::BestRow& b : db.bestPerPoint())
+      best.push_back({{"ks", b.ks}, {"kt", b.kt}, {"cost", b.cost},
+                      {"max_violation", b.max_violation},
+                      {"max_violation_dense", b.max_violation_dense}, {"kind", b.kind},
+                      {"result_id", b.result_id}, {"p", b.p}, {"w", b.w}});
+    std::cout << best.dump() << "\n";
+  });
+
   struct Args {
     std::string config = "configs/default.toml";
     std::string out;
     double dt = 0.001;
     bool json = false;
-    bool scan_only = false;
-    std::string db = "gaitsweep.db";
-    int workers = 2;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
-      "run", "Run the pipeline on a config: robot and spline set-up, the nominal scan of every "
-             "grid point, then the sweep (embedded coordinator and local workers: seeded "
-             "starts per point, the best refined, everything stored in --db)");
+      "scan", "The nominal scan: for every grid point the kinematic nominal step (the "
+              "optimizer's seed) fitted by the spline and evaluated with inverse dynamics");
   cmd->add_option("--config", args->config, "Config file")
       ->capture_default_str()
       ->check(CLI::ExistingFile);
@@ -63,14 +92,7 @@ void addRunCommand(CLI::App& app) {
   cmd->add_option("--dt", args->dt, "Sampling step of the dense evaluation, s")
       ->capture_default_str()
       ->check(CLI::Range(1e-5, 0.1));
-  cmd->add_flag("--json", args->json,
-                "Print one JSON object: {\"nominal_scan\": [...], \"optimal\": [...]}");
-  cmd->add_flag("--scan-only", args->scan_only, "Stop after the nominal scan");
-  cmd->add_option("--db", args->db, "Sweep database (created, or resumed when it exists)")
-      ->capture_default_str();
-  cmd->add_option("--workers", args->workers, "Local worker processes")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 256));
+  cmd->add_flag("--json", args->json, "Print the scan as a JSON array");
   cmd->callback([args] {
     const config::Config cfg = config::loadConfig(args->config);
     const model::Model m = model::loadModel(cfg.robot.urdf, cfg.robot.gravity);
@@ -81,7 +103,7 @@ void addRunCommand(CLI::App& app) {
     const double rp = cfg.problem.single_support_ratio;
 
     if (!args->json)
-      std::printf("gaitsweep run: robot '%s' (%.1f kg), spline %d x %d (N_SPLINE %d, N_CYCLIC "
+      std::printf("gaitsweep scan: robot '%s' (%.1f kg), spline %d x %d (N_SPLINE %d, N_CYCLIC "
                   "%d), grid %d x %d, r_p %.2f\n",
                   m.name.c_str(), m.total_mass, model::kNumJoints, cfg.spline.control_points,
                   traj.numParams(), cyclic.dimension(), cfg.grid.ks.points, cfg.grid.kt.points,
@@ -109,17 +131,7 @@ void addRunCommand(CLI::App& app) {
       }
     }
     if (args->json) {
-      nlohmann::json best = nlohmann::json::array();
-      if (!args->scan_only) {
-        if (runEmbeddedSweep(cfg, args->db, args->workers, true) != 0) throw ExitCode{130};
-        store::Store db(args->db);
-        for (const store::BestRow& b : db.bestPerPoint())
-          best.push_back({{"ks", b.ks}, {"kt", b.kt}, {"cost", b.cost},
-                          {"max_violation", b.max_violation},
-                          {"max_violation_dense", b.max_violation_dense}, {"kind", b.kind},
-                          {"result_id", b.result_id}});
-      }
-      std::cout << nlohmann::json{{"nominal_scan", all}, {"best", best}}.dump(2) << "\n";
+      std::cout << all.dump(2) << "\n";
       return;
     }
     std::printf("%6s %6s %9s %7s %7s %8s %8s %7s %8s  %s\n", "ks_m", "kt_s", "fit_rad", "tau/max",
@@ -144,8 +156,6 @@ void addRunCommand(CLI::App& app) {
                 "and ZMP limits%s\n",
                 within, rows.size(),
                 args->out.empty() ? "" : (", scan written to " + args->out).c_str());
-    if (!args->scan_only && runEmbeddedSweep(cfg, args->db, args->workers, false) != 0)
-      throw ExitCode{130};
   });
 }
 

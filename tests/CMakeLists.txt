@@ -11,14 +11,33 @@ gaitsweep_add_test(test_config SOURCES test_config.cpp DEPS gaitsweep::config)
 # The command-line interface as users call it.
 set(GS $<TARGET_FILE:gaitsweep>)
 add_test(NAME cli_help COMMAND ${GS} --help)
-set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION "run.*robot.*solve")
-add_test(NAME cli_run_default COMMAND ${GS} run --config configs/default.toml
+set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION
+                     "run.*scan.*robot.*solve.*coordinator.*worker.*status.*best")
+add_test(NAME cli_scan_default COMMAND ${GS} scan --config configs/default.toml
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli_run_default PROPERTIES
+set_tests_properties(cli_scan_default PROPERTIES
                      PASS_REGULAR_EXPRESSION "of 12 nominal steps are within")
-add_test(NAME cli_run_json COMMAND ${GS} run --config configs/default.toml --json
+add_test(NAME cli_scan_json COMMAND ${GS} scan --config configs/default.toml --json
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli_run_json PROPERTIES PASS_REGULAR_EXPRESSION "\"max_torque_ratio\"")
+set_tests_properties(cli_scan_json PROPERTIES PASS_REGULAR_EXPRESSION "\"max_torque_ratio\"")
+# The README's main job on the default config, into a fresh database, then status and best.
+add_test(NAME cli_run_default
+         COMMAND sh -c "rm -f run_default.db*; $<TARGET_FILE:gaitsweep> run --config ${PROJECT_SOURCE_DIR}/configs/default.toml --db run_default.db"
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli_run_default PROPERTIES PASS_REGULAR_EXPRESSION "sweep complete: 36 tasks done, 0 failed"
+                     FIXTURES_SETUP run_db TIMEOUT 600)
+add_test(NAME cli_status_json COMMAND ${GS} status --db run_default.db --json
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli_status_json PROPERTIES FIXTURES_REQUIRED run_db PASS_REGULAR_EXPRESSION
+  "\"eta_seconds\":0.*\"points_total\":12.*\"tasks_done\":36.*\"tasks_failed\":0.*\"tasks_leased\":0.*\"tasks_pending\":0.*\"tasks_total\":36.*\"workers_alive\"")
+add_test(NAME cli_best_nearest COMMAND sh -c "$<TARGET_FILE:gaitsweep> best --db run_default.db --ks 0.5 --kt 0.8 --json 2>&1"
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli_best_nearest PROPERTIES FIXTURES_REQUIRED run_db PASS_REGULAR_EXPRESSION
+  "nearest is \\(0.4, 0.79\\).*\"ks\":0[.](4|39).*\"max_violation\".*\"p\":\\[")
+add_test(NAME cli_best_csv COMMAND ${GS} best --db run_default.db --csv
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli_best_csv PROPERTIES FIXTURES_REQUIRED run_db PASS_REGULAR_EXPRESSION
+                     "^ks,kt,cost,max_violation,max_violation_dense,kind,result_id,p0,")
 add_test(NAME cli_robot_json COMMAND ${GS} robot --urdf models/biped6.urdf --json
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_robot_json PROPERTIES PASS_REGULAR_EXPRESSION "\"n_cyclic\": 174")

@@ -50,12 +50,28 @@ struct Coordinator::Impl {
     bool idle = false;  // sent Ready and waits for a task
   };
   std::map<std::string, Peer> peers;  // by ZeroMQ routing id
+  /// Messages queued while a store transaction is open; sent after its commit, so that no
+  /// acknowledgement or assignment leaves before the state it reports is durable.
+  std::vector<std::pair<std::string, std::string>> outbox;
+  bool batching = false;
 
   Impl(store::Store& s, const config::Config& c, CoordinatorOptions o)
       : store(s), config(c), options(o) {}
 
   void send(const std::string& to, const wire::Envelope& e) {
-    const std::string bytes = proto::encode(e);
+    if (batching) {
+      outbox.emplace_back(to, proto::encode(e));
+      return;
+    }
+    sendBytes(to, proto::encode(e));
+  }
+
+  void flush() {
+    for (const auto& [to, bytes] : outbox) sendBytes(to, bytes);
+    outbox.clear();
+  }
+
+  void sendBytes(const std::string& to, const std::string& bytes) {
     try {
       socket.send(zmq::buffer(to), zmq::send_flags::sndmore);
       socket.send(zmq::buffer(bytes), zmq::send_flags::none);
@@ -213,10 +229,11 @@ bool Coordinator::serve(const std::atomic<bool>& stop,
   while (!stop.load()) {
     zmq::pollitem_t items[] = {{m.socket.handle(), 0, ZMQ_POLLIN, 0}};
     zmq::poll(items, 1, std::chrono::milliseconds(static_cast<int>(m.options.heartbeat_seconds * 250)));
-    // Drain everything that arrived, in one transaction: results are committed before the
-    // acknowledgements (which are sent as each is recorded, inside the batch, but delivered
-    // by ZeroMQ only after send returns; the commit below happens before the next poll).
-    while (items[0].revents & ZMQ_POLLIN) {
+    // Drain everything that arrived in one transaction (batched commits); replies wait in
+    // the outbox until the commit, so results are committed before they are acknowledged.
+    m.store.begin();
+    m.batching = true;
+    for (int drained = 0; (items[0].revents & ZMQ_POLLIN) && drained < 10000; ++drained) {
       std::vector<zmq::message_t> parts;
       const auto n = zmq::recv_multipart(m.socket, std::back_inserter(parts), zmq::recv_flags::dontwait);
       if (!n) break;
@@ -240,6 +257,9 @@ bool Coordinator::serve(const std::atomic<bool>& stop,
     m.store.expireLeases(t, m.options.max_attempts);
     for (auto& [id, peer] : m.peers)
       if (peer.idle) m.assign(id);
+    m.store.commit();
+    m.batching = false;
+    m.flush();
     if (t - last_beat >= m.options.heartbeat_seconds) {
       last_beat = t;
       wire::Envelope beat;
