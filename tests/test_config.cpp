@@ -281,3 +281,29 @@ TEST(Config, MissingFileNamesThePath) {
 
 }  // namespace
 }  // namespace gaitsweep
+
+namespace {
+
+TEST(ShippedConfigs, PaperGridsHave242PointsForBothCosts) {
+  for (const char* name : {"configs/paper.toml", "configs/paper-torque.toml"}) {
+    const gaitsweep::config::Config c =
+        gaitsweep::config::loadConfig(std::string(GAITSWEEP_SOURCE_DIR) + "/" + name);
+    EXPECT_EQ(c.grid.ks.points * c.grid.kt.points, 242) << name;
+    EXPECT_DOUBLE_EQ(c.grid.ks.max, 1.2) << name;
+    EXPECT_DOUBLE_EQ(c.grid.kt.min, 0.5) << name;
+    EXPECT_DOUBLE_EQ(c.grid.kt.max, 1.08) << name;
+  }
+  EXPECT_EQ(gaitsweep::config::loadConfig(std::string(GAITSWEEP_SOURCE_DIR) + "/configs/paper-torque.toml")
+                .sweep.cost,
+            gaitsweep::gait::Cost::kTorque);
+}
+
+TEST(ShippedConfigs, SweepKeysAreValidated) {
+  const std::string base = "[robot]\nurdf = \"x.urdf\"\n[sweep]\n";
+  EXPECT_THROW(gaitsweep::config::parseConfig(base + "solver = \"magic\"\n", "."), std::invalid_argument);
+  EXPECT_THROW(gaitsweep::config::parseConfig(base + "max_attempts = 0\n", "."), std::invalid_argument);
+  EXPECT_THROW(gaitsweep::config::parseConfig(base + "cost = \"energy\"\n", "."), std::invalid_argument);
+  EXPECT_EQ(gaitsweep::config::parseConfig(base + "solver = \"synthetic\"\n", ".").sweep.solver, "synthetic");
+}
+
+}  // namespace
