@@ -18,6 +18,7 @@
 #include "commands.hpp"
 #include "gaitsweep/config/config.hpp"
 #include "gaitsweep/coordinator/coordinator.hpp"
+#include "gaitsweep/keys/keys.hpp"
 #include "gaitsweep/store/store.hpp"
 #include "gaitsweep/worker/worker.hpp"
 #include "progress.hpp"
@@ -136,17 +137,22 @@ void addSweepCommands(CLI::App& app) {
   {
     struct Args {
       std::string config = "configs/default.toml", db = "gaitsweep.db", bind = "tcp://0.0.0.0:5555";
+      std::string curve_dir;
     };
     auto a = std::make_shared<Args>();
     CLI::App* cmd = app.add_subcommand("coordinator", "Serve a sweep to remote workers over ZeroMQ");
     cmd->add_option("--config", a->config, "Config file")->capture_default_str()->check(CLI::ExistingFile);
     cmd->add_option("--db", a->db, "Sweep database (created or resumed)")->capture_default_str();
     cmd->add_option("--bind", a->bind, "ZeroMQ endpoint to bind, tcp://ADDR:PORT")->capture_default_str();
+    cmd->add_option("--curve-dir", a->curve_dir,
+                    "CURVE keys: coordinator.key, and the allowed workers' *.pub (see keygen)");
     cmd->callback([a] {
       installSignalHandlers();
       const config::Config cfg = config::loadConfig(a->config);
       store::Store db(a->db);
-      coordinator::Coordinator coord(db, cfg, coordinatorOptions(cfg, a->bind));
+      coordinator::CoordinatorOptions o = coordinatorOptions(cfg, a->bind);
+      o.curve_dir = a->curve_dir;
+      coordinator::Coordinator coord(db, cfg, o);
       std::fprintf(stderr, "coordinator: serving %s on %s\n", a->db.c_str(), coord.bind().c_str());
       const bool complete = coord.serve(g_stop);
       std::fprintf(stderr, "coordinator: %s\n", complete ? "sweep complete" : "stopped");
@@ -161,6 +167,10 @@ void addSweepCommands(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand("worker", "Solve tasks for a coordinator (needs no files)");
     cmd->add_option("--connect", a->o.connect, "Coordinator endpoint, tcp://HOST:PORT")->required();
     cmd->add_option("--id", a->o.id, "Worker id (default host:pid)");
+    cmd->add_option("--curve-dir", a->o.curve_dir,
+                    "CURVE keys: coordinator.pub and this worker's KEY.key / KEY.pub");
+    cmd->add_option("--key", a->o.curve_key, "Name of this worker's key pair in --curve-dir")
+        ->capture_default_str();
     cmd->add_option("--give-up", a->o.give_up_seconds,
                     "Exit after this many seconds without a coordinator (0: never)")
         ->capture_default_str();
@@ -168,6 +178,24 @@ void addSweepCommands(CLI::App& app) {
       installSignalHandlers();
       const int sent = worker::runWorker(a->o, g_stop);
       std::fprintf(stderr, "worker: %d result(s) sent\n", sent);
+    });
+  }
+  {
+    struct Args {
+      std::string out;
+      std::vector<std::string> names{"coordinator", "worker"};
+    };
+    auto a = std::make_shared<Args>();
+    CLI::App* cmd = app.add_subcommand(
+        "keygen", "Create CURVE key pairs (NAME.pub, NAME.key) for coordinator and workers");
+    cmd->add_option("--out", a->out, "Folder for the keys")->required();
+    cmd->add_option("--name", a->names, "Key pair names")->capture_default_str();
+    cmd->callback([a] {
+      for (const std::string& name : a->names) {
+        const auto [pub, sec] = coordinator::generateKeyPair();
+        keys::writeKeyPair(a->out, name, pub, sec);
+        std::printf("%s/%s.pub  %s\n", a->out.c_str(), name.c_str(), pub.c_str());
+      }
     });
   }
   {

@@ -99,16 +99,18 @@ struct InProcessCoordinator {
   std::atomic<bool> stop{false};
   std::atomic<bool> complete{false};
   std::thread thread;
-  InProcessCoordinator(const std::string& db_path, const config::Config& cfg)
-      : db(db_path), coord(db, cfg, options(cfg)), endpoint(coord.bind()) {
+  InProcessCoordinator(const std::string& db_path, const config::Config& cfg,
+                       const std::string& curve_dir = "")
+      : db(db_path), coord(db, cfg, options(cfg, curve_dir)), endpoint(coord.bind()) {
     thread = std::thread([this] { complete = coord.serve(stop); });
   }
   ~InProcessCoordinator() {
     stop = true;
     if (thread.joinable()) thread.join();
   }
-  static coordinator::CoordinatorOptions options(const config::Config& cfg) {
+  static coordinator::CoordinatorOptions options(const config::Config& cfg, const std::string& curve) {
     coordinator::CoordinatorOptions o;
+    o.curve_dir = curve;
     o.heartbeat_seconds = cfg.sweep.heartbeat_seconds;
     o.liveness = cfg.sweep.liveness;
     o.max_attempts = cfg.sweep.max_attempts;
@@ -255,6 +257,37 @@ TEST_F(ServiceTest, NaNAndWrongSizeResultsAreRejectedAndRecorded) {
   EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM result WHERE rejected_reason IS NOT NULL"), 2);
   EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM task WHERE status = 'done'"), 0);
   EXPECT_EQ(c.coord.counters().results_rejected, 2);
+}
+
+TEST_F(ServiceTest, CurveAdmitsOnlyWorkersWithAnAllowedKey) {
+  const std::string keys = dir + "/keys", rogue = dir + "/rogue";
+  int status = 0;
+  const pid_t k1 = spawn({"gaitsweep", "keygen", "--out", keys, "--name", "coordinator", "--name", "worker"});
+  waitpid(k1, &status, 0);
+  ASSERT_EQ(WEXITSTATUS(status), 0);
+  const pid_t k2 = spawn({"gaitsweep", "keygen", "--out", rogue, "--name", "rogue"});
+  waitpid(k2, &status, 0);
+  ASSERT_EQ(WEXITSTATUS(status), 0);
+  std::filesystem::copy_file(keys + "/coordinator.pub", rogue + "/coordinator.pub");
+  EXPECT_EQ(std::filesystem::status(keys + "/worker.key").permissions() & std::filesystem::perms::others_read,
+            std::filesystem::perms::none);
+
+  const config::Config cfg = config::loadConfig(writeConfig("solver = \"synthetic\"\nstarts_per_point = 1", 2, 1));
+  const std::string db = dir + "/sweep.db";
+  InProcessCoordinator c(db, cfg, keys);
+  const pid_t intruder = spawn({"gaitsweep", "worker", "--connect", c.endpoint, "--id", "intruder",
+                                "--curve-dir", rogue, "--key", "rogue", "--give-up", "3"});
+  std::this_thread::sleep_for(1500ms);
+  EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM result"), 0) << "no task for a worker without an allowed key";
+  EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM worker"), 0);
+  EXPECT_GT(c.coord.counters().handshakes_refused, 0);
+  const pid_t honest = spawn({"gaitsweep", "worker", "--connect", c.endpoint, "--id", "honest",
+                              "--curve-dir", keys, "--give-up", "20"});
+  EXPECT_TRUE(c.waitComplete(60s));
+  reap(honest);
+  reap(intruder);
+  expectEveryTaskOnce(db);
+  EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM worker WHERE id = 'honest'"), 1);
 }
 
 TEST_F(ServiceTest, RealSolverSweepOfATinyGridHasOneBestRowPerPoint) {

@@ -10,11 +10,22 @@
 #include <zmq.hpp>
 #include <zmq_addon.hpp>
 
+#include <set>
+#include <thread>
+
 #include "gaitsweep/gait/global_search.hpp"
+#include "gaitsweep/keys/keys.hpp"
 #include "gaitsweep/model/model.hpp"
 #include "gaitsweep/proto/wire.hpp"
 
 namespace gaitsweep::coordinator {
+
+std::pair<std::string, std::string> generateKeyPair() {
+  char pub[41] = {0}, sec[41] = {0};
+  if (zmq_curve_keypair(pub, sec) != 0)
+    throw std::runtime_error("CURVE is not available in this libzmq");
+  return {pub, sec};
+}
 
 double now() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -55,8 +66,49 @@ struct Coordinator::Impl {
   std::vector<std::pair<std::string, std::string>> outbox;
   bool batching = false;
 
+  // ZAP (ZeroMQ authentication): a REP socket on inproc://zeromq.zap.01 of this context
+  // that admits CURVE clients whose public key is allowed.
+  std::set<std::string> allowed;  // Z85 public keys
+  std::thread zap;
+  std::atomic<bool> zap_stop{false};
+  std::atomic<long> refused{0};
+
   Impl(store::Store& s, const config::Config& c, CoordinatorOptions o)
       : store(s), config(c), options(o) {}
+  ~Impl() {
+    zap_stop = true;
+    if (zap.joinable()) zap.join();
+  }
+
+  void startZap() {
+    zmq::socket_t rep(context, zmq::socket_type::rep);
+    rep.set(zmq::sockopt::linger, 0);
+    rep.bind("inproc://zeromq.zap.01");
+    zap = std::thread([this, sock = std::move(rep)]() mutable {
+      while (!zap_stop) {
+        zmq::pollitem_t items[] = {{sock.handle(), 0, ZMQ_POLLIN, 0}};
+        zmq::poll(items, 1, std::chrono::milliseconds(100));
+        if (!(items[0].revents & ZMQ_POLLIN)) continue;
+        std::vector<zmq::message_t> req;
+        if (!zmq::recv_multipart(sock, std::back_inserter(req))) continue;
+        // version, request id, domain, address, identity, mechanism, credentials...
+        bool ok = false;
+        if (req.size() >= 7 && req[5].to_string() == "CURVE" && req[6].size() == 32) {
+          char z85[41] = {0};
+          zmq_z85_encode(z85, static_cast<const uint8_t*>(req[6].data()), 32);
+          ok = allowed.count(z85) > 0;
+        }
+        if (!ok) ++refused;
+        const std::string id = req.size() > 1 ? req[1].to_string() : "";
+        sock.send(zmq::str_buffer("1.0"), zmq::send_flags::sndmore);
+        sock.send(zmq::buffer(id), zmq::send_flags::sndmore);
+        sock.send(zmq::buffer(std::string(ok ? "200" : "400")), zmq::send_flags::sndmore);
+        sock.send(zmq::buffer(std::string(ok ? "OK" : "key not allowed")), zmq::send_flags::sndmore);
+        sock.send(zmq::str_buffer(""), zmq::send_flags::sndmore);
+        sock.send(zmq::str_buffer(""), zmq::send_flags::none);
+      }
+    });
+  }
 
   void send(const std::string& to, const wire::Envelope& e) {
     if (batching) {
@@ -218,6 +270,17 @@ std::string Coordinator::bind() {
   m.socket.set(zmq::sockopt::linger, 0);
   m.socket.set(zmq::sockopt::router_mandatory, 1);
   m.socket.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(proto::kMaxMessageBytes));
+  if (!m.options.curve_dir.empty()) {
+    const std::string secret = keys::readKey(m.options.curve_dir + "/coordinator.key");
+    for (const std::string& k : keys::publicKeys(m.options.curve_dir, "coordinator")) m.allowed.insert(k);
+    if (m.allowed.empty())
+      throw std::invalid_argument("CURVE folder '" + m.options.curve_dir +
+                                  "' has no worker public key (*.pub besides coordinator.pub)");
+    m.startZap();
+    m.socket.set(zmq::sockopt::curve_server, 1);
+    m.socket.set(zmq::sockopt::curve_secretkey, secret);
+    m.socket.set(zmq::sockopt::zap_domain, std::string("gaitsweep"));
+  }
   m.socket.bind(m.options.bind);
   return m.socket.get(zmq::sockopt::last_endpoint);
 }
@@ -227,6 +290,7 @@ bool Coordinator::serve(const std::atomic<bool>& stop,
   Impl& m = *impl_;
   double last_beat = 0.0;
   while (!stop.load()) {
+    counters_.handshakes_refused = m.refused.load();
     zmq::pollitem_t items[] = {{m.socket.handle(), 0, ZMQ_POLLIN, 0}};
     zmq::poll(items, 1, std::chrono::milliseconds(static_cast<int>(m.options.heartbeat_seconds * 250)));
     // Drain everything that arrived in one transaction (batched commits); replies wait in

@@ -15,6 +15,7 @@
 
 #include "gaitsweep/config/config.hpp"
 #include "gaitsweep/gait/solver.hpp"
+#include "gaitsweep/keys/keys.hpp"
 #include "gaitsweep/model/model.hpp"
 #include "gaitsweep/proto/wire.hpp"
 
@@ -101,6 +102,11 @@ class Session {
     socket_.set(zmq::sockopt::linger, 0);
     socket_.set(zmq::sockopt::routing_id, id);
     socket_.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(proto::kMaxMessageBytes));
+    if (!o.curve_dir.empty()) {
+      socket_.set(zmq::sockopt::curve_serverkey, keys::readKey(o.curve_dir + "/coordinator.pub"));
+      socket_.set(zmq::sockopt::curve_publickey, keys::readKey(o.curve_dir + "/" + o.curve_key + ".pub"));
+      socket_.set(zmq::sockopt::curve_secretkey, keys::readKey(o.curve_dir + "/" + o.curve_key + ".key"));
+    }
     socket_.connect(o.connect);
   }
   void send(const wire::Envelope& e) {

@@ -19,11 +19,16 @@ struct CoordinatorOptions {
   double heartbeat_seconds = 1.0;          //!< Paranoid Pirate interval
   int liveness = 3;                        //!< missed heartbeats before a lease expires
   int max_attempts = 3;                    //!< expired leases before a task fails
+  std::string curve_dir;                   //!< CURVE keys (see gaitsweep::keys); empty: plain TCP
 };
+
+/// A new CURVE key pair (Z85 public, Z85 secret).
+std::pair<std::string, std::string> generateKeyPair();
 
 /// Counters of what the coordinator dropped or rejected (for logs and tests).
 struct Counters {
   long messages = 0, dropped = 0, results_counted = 0, results_stale = 0, results_rejected = 0;
+  long handshakes_refused = 0;  //!< CURVE clients whose key is not allowed
 };
 
 class Coordinator {

@@ -16,6 +16,8 @@ struct WorkerOptions {
   double reconnect_initial = 0.25;   //!< s, first back-off
   double reconnect_max = 8.0;        //!< s, back-off ceiling
   double give_up_seconds = 0.0;      //!< stop after this long without a coordinator (0: never)
+  std::string curve_dir;             //!< CURVE keys: KEY.key, KEY.pub and coordinator.pub
+  std::string curve_key = "worker";  //!< name of this worker's key pair in curve_dir
 };
 
 /// Runs until Shutdown, `stop`, or give_up_seconds without a coordinator. Returns the number

@@ -1,0 +1,1 @@
+gaitsweep_add_library(keys SOURCES src/keys.cpp)
