@@ -84,3 +84,8 @@ gaitsweep_add_test(test_service SOURCES test_service.cpp
                    DEPS gaitsweep::coordinator gaitsweep::store gaitsweep::proto cppzmq SQLite::SQLite3)
 target_compile_definitions(test_service PRIVATE GAITSWEEP_BINARY="$<TARGET_FILE:gaitsweep>")
 add_dependencies(test_service gaitsweep)
+
+# Separate hosts on veth links (network namespaces); skipped where they cannot be made.
+add_test(NAME service_netns_cut_link
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_sweep.sh $<TARGET_FILE:gaitsweep> ${PROJECT_SOURCE_DIR})
+set_tests_properties(service_netns_cut_link PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
