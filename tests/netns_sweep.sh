@@ -13,9 +13,12 @@ if ! ip netns add "${tag}c" 2>/dev/null; then echo "SKIP: cannot create network 
 tmp=$(mktemp -d)
 pids=()
 cleanup() {
+  local rc=$?
+  set +e
   for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done
   for n in c w1 w2; do ip netns del "${tag}$n" 2>/dev/null; done
   rm -rf "$tmp"
+  exit "$rc"
 }
 trap cleanup EXIT
 set -e
