@@ -1,7 +1,9 @@
 #include "gaitsweep/store/store.hpp"
 
 #include <cstring>
+#include <mutex>
 #include <stdexcept>
+#include <unordered_map>
 
 #include <sqlite3.h>
 
@@ -88,14 +90,48 @@ CREATE VIEW IF NOT EXISTS best_per_point AS
   JOIN task t ON t.id = r.task_id;
 )sql";
 
-/// A prepared statement with positional binds; finalized on destruction.
+/// Prepared statements are kept per connection and SQL text (the text literals of this file),
+/// so that the hot path does not parse SQL again.
+struct StatementCache {
+  std::unordered_map<const char*, sqlite3_stmt*> statements;
+  ~StatementCache() {
+    for (auto& [sql, stmt] : statements) sqlite3_finalize(stmt);
+  }
+};
+/// Connections live in different threads (one Store per thread): the map of caches is
+/// guarded; each connection's own cache is used by its thread only.
+std::mutex& cachesMutex() {
+  static std::mutex m;
+  return m;
+}
+std::unordered_map<sqlite3*, StatementCache>& caches() {
+  static std::unordered_map<sqlite3*, StatementCache> c;
+  return c;
+}
+StatementCache& cacheOf(sqlite3* db) {
+  const std::lock_guard<std::mutex> lock(cachesMutex());
+  return caches()[db];
+}
+void dropCache(sqlite3* db) {
+  const std::lock_guard<std::mutex> lock(cachesMutex());
+  caches().erase(db);
+}
+
+/// A prepared statement with positional binds; reset (not finalized) on destruction.
 class Stmt {
  public:
   Stmt(sqlite3* db, const char* sql) : db_(db) {
-    if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK)
+    sqlite3_stmt*& cached = cacheOf(db).statements[sql];
+    if (!cached && sqlite3_prepare_v2(db, sql, -1, &cached, nullptr) != SQLITE_OK) {
+      cached = nullptr;
       throw std::runtime_error(std::string("store: ") + sqlite3_errmsg(db) + " in: " + sql);
+    }
+    stmt_ = cached;
   }
-  ~Stmt() { sqlite3_finalize(stmt_); }
+  ~Stmt() {
+    sqlite3_reset(stmt_);
+    sqlite3_clear_bindings(stmt_);
+  }
   Stmt(const Stmt&) = delete;
   Stmt& operator=(const Stmt&) = delete;
 
@@ -222,6 +258,7 @@ Store::Store(const std::string& path) : path_(path) {
     }
     exec("COMMIT");
   } catch (const std::exception& e) {
+    dropCache(db_);
     sqlite3_close(db_);
     db_ = nullptr;
     const std::string what = e.what();
@@ -231,7 +268,9 @@ Store::Store(const std::string& path) : path_(path) {
 }
 
 Store::~Store() {
-  if (db_) sqlite3_close(db_);
+  if (!db_) return;
+  dropCache(db_);  // finalizes the cached statements
+  sqlite3_close(db_);
 }
 
 void Store::exec(const char* sql) {
@@ -320,9 +359,12 @@ std::optional<Lease> Store::leaseNext(const std::string& worker, double now, dou
       l.warm_w = warm.doubles(1);
     }
   }
-  Stmt max_lease(db_, "SELECT COALESCE(MAX(lease_id), 0) + 1 FROM task");
-  max_lease.step();
-  l.lease_id = max_lease.integer(0);
+  if (next_lease_ == 0) {
+    Stmt max_lease(db_, "SELECT COALESCE(MAX(lease_id), 0) + 1 FROM task");
+    max_lease.step();
+    next_lease_ = max_lease.integer(0);
+  }
+  l.lease_id = next_lease_++;
   Stmt update(db_,
               "UPDATE task SET status = 'leased', lease_id = ?1, lease_owner = ?2, "
               "lease_expiry = ?3 WHERE id = ?4");
@@ -475,11 +517,12 @@ std::vector<BestRow> Store::bestPerPoint() const {
 }
 
 bool Store::complete() const {
-  Stmt s(db_, "SELECT COUNT(*) FROM task WHERE status IN ('pending', 'leased')");
+  // EXISTS stops at the first row: constant time however many tasks wait.
+  Stmt s(db_,
+         "SELECT EXISTS (SELECT 1 FROM task WHERE status = 'pending') OR "
+         "EXISTS (SELECT 1 FROM task WHERE status = 'leased'), EXISTS (SELECT 1 FROM task)");
   s.step();
-  Stmt t(db_, "SELECT COUNT(*) FROM task");
-  t.step();
-  return t.integer(0) > 0 && s.integer(0) == 0;
+  return s.integer(1) != 0 && s.integer(0) == 0;
 }
 
 void Store::markComplete(std::int64_t sweep_id, double now) {

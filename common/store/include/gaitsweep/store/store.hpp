@@ -128,6 +128,7 @@ class Store {
   sqlite3* db_ = nullptr;
   std::string path_;
   int depth_ = 0;
+  std::int64_t next_lease_ = 0;  //!< next lease id (read from the database on first use)
 };
 
 }  // namespace gaitsweep::store
