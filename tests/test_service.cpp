@@ -170,6 +170,32 @@ TEST_F(ServiceTest, KilledCoordinatorResumesWithNothingLostOrDuplicated) {
   EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM best_per_point"), 9);
 }
 
+TEST_F(ServiceTest, SigtermStopsCoordinatorAndWorkerGracefully) {
+  const std::string config = writeConfig("solver = \"synthetic\"\nsynthetic_seconds = 0.2\nstarts_per_point = 4", 2, 2);
+  const std::string db = dir + "/sweep.db";
+  std::string endpoint;
+  {
+    zmq::context_t ctx;
+    zmq::socket_t probe(ctx, zmq::socket_type::router);
+    probe.bind("tcp://127.0.0.1:*");
+    endpoint = probe.get(zmq::sockopt::last_endpoint);
+  }
+  const pid_t coord = spawn({"gaitsweep", "coordinator", "--config", config, "--db", db, "--bind", endpoint});
+  const pid_t worker = spawnWorker(endpoint, "w");
+  std::this_thread::sleep_for(800ms);
+  kill(coord, SIGTERM);
+  kill(worker, SIGTERM);
+  int cs = 0, ws = 0;
+  for (int i = 0; i < 50 && waitpid(coord, &cs, WNOHANG) == 0; ++i) std::this_thread::sleep_for(100ms);
+  for (int i = 0; i < 50 && waitpid(worker, &ws, WNOHANG) == 0; ++i) std::this_thread::sleep_for(100ms);
+  ASSERT_TRUE(WIFEXITED(cs)) << "the coordinator exits on SIGTERM";
+  EXPECT_EQ(WEXITSTATUS(cs), 130) << "stopped, not complete";
+  ASSERT_TRUE(WIFEXITED(ws)) << "the worker exits on SIGTERM";
+  EXPECT_EQ(WEXITSTATUS(ws), 0);
+  EXPECT_GT(scalar(db, "SELECT COUNT(*) FROM result WHERE counted = 1"), 0);
+  EXPECT_GT(scalar(db, "SELECT COUNT(*) FROM task WHERE status != 'done'"), 0) << "stopped mid-sweep";
+}
+
 TEST_F(ServiceTest, HostileBytesLeaveTheCoordinatorServing) {
   const config::Config cfg = config::loadConfig(writeConfig("solver = \"synthetic\"\nstarts_per_point = 1", 2, 1));
   const std::string db = dir + "/sweep.db";

@@ -87,10 +87,18 @@ struct Coordinator::Impl {
     zap = std::thread([this, sock = std::move(rep)]() mutable {
       while (!zap_stop) {
         zmq::pollitem_t items[] = {{sock.handle(), 0, ZMQ_POLLIN, 0}};
-        zmq::poll(items, 1, std::chrono::milliseconds(100));
+        try {
+          zmq::poll(items, 1, std::chrono::milliseconds(100));
+        } catch (const zmq::error_t&) {
+          continue;  // interrupted by a signal
+        }
         if (!(items[0].revents & ZMQ_POLLIN)) continue;
         std::vector<zmq::message_t> req;
-        if (!zmq::recv_multipart(sock, std::back_inserter(req))) continue;
+        try {
+          if (!zmq::recv_multipart(sock, std::back_inserter(req))) continue;
+        } catch (const zmq::error_t&) {
+          continue;
+        }
         // version, request id, domain, address, identity, mechanism, credentials...
         bool ok = false;
         if (req.size() >= 7 && req[5].to_string() == "CURVE" && req[6].size() == 32) {
@@ -292,7 +300,12 @@ bool Coordinator::serve(const std::atomic<bool>& stop,
   while (!stop.load()) {
     counters_.handshakes_refused = m.refused.load();
     zmq::pollitem_t items[] = {{m.socket.handle(), 0, ZMQ_POLLIN, 0}};
-    zmq::poll(items, 1, std::chrono::milliseconds(static_cast<int>(m.options.heartbeat_seconds * 250)));
+    try {
+      zmq::poll(items, 1, std::chrono::milliseconds(static_cast<int>(m.options.heartbeat_seconds * 250)));
+    } catch (const zmq::error_t& e) {
+      if (e.num() != EINTR) throw;  // a signal: the loop checks `stop`
+      continue;
+    }
     // Drain everything that arrived in one transaction (batched commits); replies wait in
     // the outbox until the commit, so results are committed before they are acknowledged.
     m.store.begin();

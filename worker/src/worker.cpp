@@ -116,7 +116,12 @@ class Session {
   /// Waits up to `seconds` for one valid envelope.
   std::optional<wire::Envelope> receive(double seconds) {
     zmq::pollitem_t items[] = {{socket_.handle(), 0, ZMQ_POLLIN, 0}};
-    zmq::poll(items, 1, std::chrono::milliseconds(static_cast<int>(seconds * 1000)));
+    try {
+      zmq::poll(items, 1, std::chrono::milliseconds(static_cast<int>(seconds * 1000)));
+    } catch (const zmq::error_t& e) {
+      if (e.num() != EINTR) throw;  // a signal: the caller checks its stop flag
+      return std::nullopt;
+    }
     if (!(items[0].revents & ZMQ_POLLIN)) return std::nullopt;
     zmq::message_t msg;
     if (!socket_.recv(msg, zmq::recv_flags::dontwait)) return std::nullopt;
