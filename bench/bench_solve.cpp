@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gaitsweep/config/config.hpp"
+#include "gaitsweep/config/setup.hpp"
 #include "gaitsweep/gait/solver.hpp"
 
 using namespace gaitsweep;
@@ -44,11 +45,7 @@ int main(int argc, char** argv) {
   }
   const gait::Cost cost = gait::parseCost(cost_name);
   const config::Config cfg = config::loadConfig(config_path);
-  const model::Model m = model::loadModel(cfg.robot.urdf, cfg.robot.gravity);
-  const spline::SplineTrajectory traj(spline::BSpline(cfg.spline.degree, cfg.spline.control_points),
-                                      model::kNumJoints);
-  const spline::CyclicSubspace cyclic(traj, std::vector<int>(m.leg_swap.begin(), m.leg_swap.end()),
-                                      cfg.spline.cyclic_orders);
+  const std::unique_ptr<const config::Setup> setup = config::makeSetup(cfg);
 
   const double ks[] = {0.0, 0.3, 0.6, 0.9, 1.2};
   const double kt[] = {0.5, 0.7, 0.9, 1.08};
@@ -58,7 +55,7 @@ int main(int argc, char** argv) {
   for (int a = 0; a < 5; ++a)
     for (int b = 0; b < 4; ++b) {
       const std::uint64_t seed = 1 + (a * 4 + b) % 3;
-      const gait::GaitProblem problem(m, traj, cyclic, cfg.problem, {ks[a], kt[b]}, cost);
+      const gait::GaitProblem problem(setup->model, setup->trajectory, setup->cyclic, cfg.problem, {ks[a], kt[b]}, cost);
       const gait::SolveResult r = gait::solve(problem, cfg.start, seed);
       ++total;
       success += r.status == gait::SolveStatus::kSuccess;

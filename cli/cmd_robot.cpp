@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "gaitsweep/config/config.hpp"
+#include "gaitsweep/config/setup.hpp"
 #include "gaitsweep/model/model.hpp"
 #include "gaitsweep/spline/bspline.hpp"
 
@@ -28,11 +29,11 @@ void addRobotCommand(CLI::App& app) {
     if (!args->config.empty()) cfg = config::loadConfig(args->config);
     std::string urdf = args->urdf;
     if (urdf.empty()) urdf = args->config.empty() ? "models/biped6.urdf" : cfg.robot.urdf;
-    const model::Model m = model::loadModel(urdf, cfg.robot.gravity);
-    const spline::SplineTrajectory traj(
-        spline::BSpline(cfg.spline.degree, cfg.spline.control_points), model::kNumJoints);
-    const spline::CyclicSubspace cyclic(
-        traj, std::vector<int>(m.leg_swap.begin(), m.leg_swap.end()), cfg.spline.cyclic_orders);
+    cfg.robot.urdf = urdf;
+    const std::unique_ptr<const config::Setup> setup = config::makeSetup(cfg);
+    const model::Model& m = setup->model;
+    const spline::SplineTrajectory& traj = setup->trajectory;
+    const spline::CyclicSubspace& cyclic = setup->cyclic;
 
     nlohmann::json j;
     j["name"] = m.name;

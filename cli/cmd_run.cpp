@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "gaitsweep/config/config.hpp"
+#include "gaitsweep/config/setup.hpp"
 #include "gaitsweep/store/store.hpp"
 #include "gaitsweep/gait/nominal_scan.hpp"
 #include "gaitsweep/model/model.hpp"
@@ -95,11 +96,10 @@ void addRunCommand(CLI::App& app) {
   cmd->add_flag("--json", args->json, "Print the scan as a JSON array");
   cmd->callback([args] {
     const config::Config cfg = config::loadConfig(args->config);
-    const model::Model m = model::loadModel(cfg.robot.urdf, cfg.robot.gravity);
-    const spline::SplineTrajectory traj(
-        spline::BSpline(cfg.spline.degree, cfg.spline.control_points), model::kNumJoints);
-    const spline::CyclicSubspace cyclic(
-        traj, std::vector<int>(m.leg_swap.begin(), m.leg_swap.end()), cfg.spline.cyclic_orders);
+    const std::unique_ptr<const config::Setup> setup = config::makeSetup(cfg);
+    const model::Model& m = setup->model;
+    const spline::SplineTrajectory& traj = setup->trajectory;
+    const spline::CyclicSubspace& cyclic = setup->cyclic;
     const double rp = cfg.problem.single_support_ratio;
 
     if (!args->json)

@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "gaitsweep/config/config.hpp"
+#include "gaitsweep/config/setup.hpp"
 #include "gaitsweep/gait/solver.hpp"
 #include "gaitsweep/gait/trajectory.hpp"
 #include "gaitsweep/model/model.hpp"
@@ -76,11 +77,10 @@ void addSolveCommand(CLI::App& app) {
   cmd->callback([args] {
     const gait::Cost cost = gait::parseCost(args->cost);
     const config::Config cfg = config::loadConfig(args->config);
-    const model::Model m = model::loadModel(cfg.robot.urdf, cfg.robot.gravity);
-    const spline::SplineTrajectory traj(
-        spline::BSpline(cfg.spline.degree, cfg.spline.control_points), model::kNumJoints);
-    const spline::CyclicSubspace cyclic(
-        traj, std::vector<int>(m.leg_swap.begin(), m.leg_swap.end()), cfg.spline.cyclic_orders);
+    const std::unique_ptr<const config::Setup> setup = config::makeSetup(cfg);
+    const model::Model& m = setup->model;
+    const spline::SplineTrajectory& traj = setup->trajectory;
+    const spline::CyclicSubspace& cyclic = setup->cyclic;
     const gait::GaitProblem problem(m, traj, cyclic, cfg.problem, {args->ks, args->kt}, cost);
 
     gait::SolveResult result = gait::solve(problem, cfg.start, args->seed);

@@ -46,6 +46,14 @@ struct ServiceTest : ::testing::Test {
     return path;
   }
 
+  /// A loopback endpoint with a port that was free a moment ago (bind ":*", read it back).
+  static std::string freeEndpoint() {
+    zmq::context_t ctx;
+    zmq::socket_t probe(ctx, zmq::socket_type::router);
+    probe.bind("tcp://127.0.0.1:*");
+    return probe.get(zmq::sockopt::last_endpoint);
+  }
+
   static pid_t spawn(const std::vector<std::string>& args) {
     const pid_t pid = fork();
     if (pid == 0) {
@@ -144,14 +152,7 @@ TEST_F(ServiceTest, KilledWorkerStillCompletesEveryTaskExactlyOnce) {
 TEST_F(ServiceTest, KilledCoordinatorResumesWithNothingLostOrDuplicated) {
   const std::string config = writeConfig("solver = \"synthetic\"\nsynthetic_seconds = 0.1\nstarts_per_point = 3", 3, 3);
   const std::string db = dir + "/sweep.db";
-  // A fixed port for both coordinator runs, picked free by binding ":*" once.
-  std::string endpoint;
-  {
-    zmq::context_t ctx;
-    zmq::socket_t probe(ctx, zmq::socket_type::router);
-    probe.bind("tcp://127.0.0.1:*");
-    endpoint = probe.get(zmq::sockopt::last_endpoint);
-  }
+  const std::string endpoint = freeEndpoint();  // the same port for both coordinator runs
   const pid_t first = spawn({"gaitsweep", "coordinator", "--config", config, "--db", db, "--bind", endpoint});
   const pid_t w1 = spawnWorker(endpoint, "w1"), w2 = spawnWorker(endpoint, "w2");
   std::this_thread::sleep_for(1200ms);
@@ -173,13 +174,7 @@ TEST_F(ServiceTest, KilledCoordinatorResumesWithNothingLostOrDuplicated) {
 TEST_F(ServiceTest, SigtermStopsCoordinatorAndWorkerGracefully) {
   const std::string config = writeConfig("solver = \"synthetic\"\nsynthetic_seconds = 0.2\nstarts_per_point = 4", 2, 2);
   const std::string db = dir + "/sweep.db";
-  std::string endpoint;
-  {
-    zmq::context_t ctx;
-    zmq::socket_t probe(ctx, zmq::socket_type::router);
-    probe.bind("tcp://127.0.0.1:*");
-    endpoint = probe.get(zmq::sockopt::last_endpoint);
-  }
+  const std::string endpoint = freeEndpoint();
   const pid_t coord = spawn({"gaitsweep", "coordinator", "--config", config, "--db", db, "--bind", endpoint});
   const pid_t worker = spawnWorker(endpoint, "w");
   std::this_thread::sleep_for(800ms);

@@ -14,6 +14,7 @@
 #include <zmq_addon.hpp>
 
 #include "gaitsweep/config/config.hpp"
+#include "gaitsweep/config/setup.hpp"
 #include "gaitsweep/gait/solver.hpp"
 #include "gaitsweep/keys/keys.hpp"
 #include "gaitsweep/model/model.hpp"
@@ -29,9 +30,7 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 /// The problem definition received in Welcome, ready to solve.
 struct Problem {
   config::Config config;
-  model::Model model;
-  std::unique_ptr<spline::SplineTrajectory> traj;
-  std::unique_ptr<spline::CyclicSubspace> cyclic;
+  std::unique_ptr<const config::Setup> setup;
   bool synthetic = false;
   double synthetic_seconds = 0.0;
 };
@@ -39,12 +38,7 @@ struct Problem {
 std::unique_ptr<Problem> makeProblem(const wire::Welcome& w) {
   auto p = std::make_unique<Problem>();
   p->config = config::parseConfig(w.config_toml(), ".", "welcome");
-  p->model = model::parseModel(w.urdf_text(), p->config.robot.gravity);
-  p->traj = std::make_unique<spline::SplineTrajectory>(
-      spline::BSpline(p->config.spline.degree, p->config.spline.control_points), model::kNumJoints);
-  p->cyclic = std::make_unique<spline::CyclicSubspace>(
-      *p->traj, std::vector<int>(p->model.leg_swap.begin(), p->model.leg_swap.end()),
-      p->config.spline.cyclic_orders);
+  p->setup = config::makeSetup(p->config, &w.urdf_text());
   p->synthetic = w.solver() == "synthetic";
   p->synthetic_seconds = w.synthetic_seconds();
   return p;
@@ -61,23 +55,24 @@ wire::Result syntheticSolve(const Problem& p, const wire::Assignment& a) {
   r.set_cost(a.kind() == wire::REFINE ? base : base + jitter);
   r.set_iterations(1);
   r.set_synthetic(true);
-  const int n = p.traj->numParams();
+  const int n = p.setup->trajectory.numParams();
   for (int i = 0; i < n; ++i) r.add_p(std::sin(0.1 * i + a.ks()) * a.kt());
   return r;
 }
 
 wire::Result realSolve(const Problem& p, const wire::Assignment& a) {
-  const gait::GaitProblem problem(p.model, *p.traj, *p.cyclic, p.config.problem, {a.ks(), a.kt()},
+  const config::Setup& s0 = *p.setup;
+  const gait::GaitProblem problem(s0.model, s0.trajectory, s0.cyclic, p.config.problem, {a.ks(), a.kt()},
                                   gait::parseCost(a.cost()));
   gait::SolveResult s;
   if (a.kind() == wire::REFINE) {
-    const int np = p.traj->numParams();
+    const int np = s0.trajectory.numParams();
     if (a.warm_start_size() != np + problem.numW())
       throw std::invalid_argument("refine warm start has " + std::to_string(a.warm_start_size()) +
                                   " entries; expected " + std::to_string(np + problem.numW()));
     const Eigen::VectorXd pvec = Eigen::Map<const Eigen::VectorXd>(a.warm_start().data(), np);
     Eigen::VectorXd x(problem.numVariables());
-    x << p.cyclic->toZ(pvec),
+    x << s0.cyclic.toZ(pvec),
         Eigen::Map<const Eigen::VectorXd>(a.warm_start().data() + np, problem.numW());
     s = gait::refine(problem, x);
   } else {
