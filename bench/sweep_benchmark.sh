@@ -24,11 +24,11 @@ ks = { min = 0.0, max = 1.2, points = 100 }
 kt = { min = 0.5, max = 1.08, points = 50 }
 TOML
 
-echo "throughput (synthetic solver, 0 s per task, 5000 points x (1 start + 1 refine) = 10000 tasks)"
+echo "throughput (synthetic solver, 0 s per task, prefetch 32, 5000 points x (1 start + 1 refine) = 10000 tasks)"
 for n in "${workers[@]}"; do
   rm -f "$tmp/t.db"*
   start=$(date +%s.%N)
-  "$gs" run --config "$tmp/synthetic.toml" --db "$tmp/t.db" --workers "$n" > /dev/null
+  "$gs" run --config "$tmp/synthetic.toml" --db "$tmp/t.db" --workers "$n" --prefetch 32 > /dev/null 2>&1
   end=$(date +%s.%N)
   results=$(sqlite3 "$tmp/t.db" "SELECT COUNT(*) FROM result WHERE counted = 1")
   span=$(sqlite3 "$tmp/t.db" "SELECT MAX(received_at) - MIN(received_at) FROM result")

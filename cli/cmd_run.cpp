@@ -46,6 +46,7 @@ void addRunCommand(CLI::App& app) {
     std::string config = "configs/default.toml";
     std::string db = "gaitsweep.db";
     int workers = 2;
+    int prefetch = 1;
     bool json = false;
   };
   auto run = std::make_shared<RunArgs>();
@@ -61,10 +62,15 @@ void addRunCommand(CLI::App& app) {
   rcmd->add_option("--workers", run->workers, "Local worker processes")
       ->capture_default_str()
       ->check(CLI::Range(1, 256));
+  rcmd->add_option("--prefetch", run->prefetch,
+                   "Tasks each worker holds at once (for very short tasks, e.g. synthetic)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1024));
   rcmd->add_flag("--json", run->json, "Print the best result per point as a JSON list");
   rcmd->callback([run] {
     const config::Config cfg = config::loadConfig(run->config);
-    if (runEmbeddedSweep(cfg, run->db, run->workers, run->json) != 0) throw ExitCode{130};
+    if (runEmbeddedSweep(cfg, run->db, run->workers, run->json, run->prefetch) != 0)
+      throw ExitCode{130};
     if (!run->json) return;
     nlohmann::json best = nlohmann::json::array();
     store::Store db(run->db);

@@ -88,7 +88,8 @@ void printBestTable(const std::vector<store::BestRow>& rows) {
 
 }  // namespace
 
-int runEmbeddedSweep(const config::Config& cfg, const std::string& db_path, int workers, bool quiet) {
+int runEmbeddedSweep(const config::Config& cfg, const std::string& db_path, int workers, bool quiet,
+                     int prefetch) {
   installSignalHandlers();
   store::Store db(db_path);
   coordinator::Coordinator coord(db, cfg, coordinatorOptions(cfg, "tcp://127.0.0.1:*"));
@@ -98,8 +99,9 @@ int runEmbeddedSweep(const config::Config& cfg, const std::string& db_path, int 
     const pid_t pid = fork();
     if (pid == 0) {
       const std::string id = "local-" + std::to_string(i);
+      const std::string pre = std::to_string(prefetch);
       execl("/proc/self/exe", "gaitsweep", "worker", "--connect", endpoint.c_str(), "--id", id.c_str(),
-            "--give-up", "30", static_cast<char*>(nullptr));
+            "--give-up", "30", "--prefetch", pre.c_str(), static_cast<char*>(nullptr));
       _exit(127);
     }
     if (pid > 0) children.push_back(pid);
@@ -171,6 +173,10 @@ void addSweepCommands(CLI::App& app) {
                     "CURVE keys: coordinator.pub and this worker's KEY.key / KEY.pub");
     cmd->add_option("--key", a->o.curve_key, "Name of this worker's key pair in --curve-dir")
         ->capture_default_str();
+    cmd->add_option("--prefetch", a->o.prefetch,
+                    "Tasks held at once (more hides the round trip of very short tasks)")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 1024));
     cmd->add_option("--give-up", a->o.give_up_seconds,
                     "Exit after this many seconds without a coordinator (0: never)")
         ->capture_default_str();

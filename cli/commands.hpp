@@ -28,7 +28,8 @@ void addSweepCommands(CLI::App& app);
 namespace gaitsweep::cli {
 /// An embedded coordinator on an ephemeral loopback port with `workers` local worker
 /// processes, until the sweep completes (0) or a signal stops it (130).
-int runEmbeddedSweep(const config::Config& cfg, const std::string& db_path, int workers, bool quiet);
+int runEmbeddedSweep(const config::Config& cfg, const std::string& db_path, int workers, bool quiet,
+                     int prefetch = 1);
 void addRobotCommand(CLI::App& app);
 
 }  // namespace gaitsweep::cli

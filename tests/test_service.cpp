@@ -149,6 +149,22 @@ TEST_F(ServiceTest, KilledWorkerStillCompletesEveryTaskExactlyOnce) {
   EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM best_per_point"), 6);
 }
 
+TEST_F(ServiceTest, PrefetchedLeasesStayAliveWhileQueued) {
+  // Lease = 0.1 s × 3; each task takes 0.25 s, so the fourth held task waits 0.75 s: it
+  // survives only because the worker's heartbeats renew every lease it holds.
+  const config::Config cfg = config::loadConfig(
+      writeConfig("solver = \"synthetic\"\nsynthetic_seconds = 0.25\nstarts_per_point = 3", 2, 1));
+  const std::string db = dir + "/sweep.db";
+  InProcessCoordinator c(db, cfg);
+  const pid_t w = spawn({"gaitsweep", "worker", "--connect", c.endpoint, "--id", "prefetcher",
+                         "--prefetch", "4", "--give-up", "20"});
+  ASSERT_TRUE(c.waitComplete(60s));
+  reap(w);
+  expectEveryTaskOnce(db);
+  EXPECT_EQ(scalar(db, "SELECT MAX(attempts) FROM task"), 0) << "no held lease expired";
+  EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM result"), 8) << "6 starts + 2 refines, no duplicates";
+}
+
 TEST_F(ServiceTest, KilledCoordinatorResumesWithNothingLostOrDuplicated) {
   const std::string config = writeConfig("solver = \"synthetic\"\nsynthetic_seconds = 0.1\nstarts_per_point = 3", 3, 3);
   const std::string db = dir + "/sweep.db";

@@ -58,7 +58,7 @@ struct Coordinator::Impl {
   zmq::socket_t socket{context, zmq::socket_type::router};
   struct Peer {
     double last_seen = 0.0;
-    bool idle = false;  // sent Ready and waits for a task
+    int want = 0;  // tasks the peer asked for and has not received
   };
   std::map<std::string, Peer> peers;  // by ZeroMQ routing id
   /// Messages queued while a store transaction is open; sent after its commit, so that no
@@ -158,7 +158,7 @@ struct Coordinator::Impl {
     a->set_cost(gait::costName(config.sweep.cost));
     for (const double v : lease->warm_p) a->add_warm_start(v);
     for (const double v : lease->warm_w) a->add_warm_start(v);
-    peers[to].idle = false;
+    --peers[to].want;
     send(to, e);
     return true;
   }
@@ -196,14 +196,21 @@ struct Coordinator::Impl {
         break;
       }
       case wire::Envelope::kReady:
-        peer.idle = true;
-        if (!assign(from) && store.complete()) sendShutdown(from, "sweep complete");
+        peer.want += std::max(1u, std::min(e.ready().capacity(), 1024u));
+        while (peer.want > 0 && assign(from)) {
+        }
+        if (peer.want > 0 && store.complete()) sendShutdown(from, "sweep complete");
         break;
-      case wire::Envelope::kHeartbeat:
-        if (e.heartbeat().task_id() != 0)
-          store.renewLease(static_cast<std::int64_t>(e.heartbeat().task_id()),
-                           static_cast<std::int64_t>(e.heartbeat().lease_id()), t + leaseSeconds());
+      case wire::Envelope::kHeartbeat: {
+        const wire::Heartbeat& h = e.heartbeat();
+        if (h.task_id() != 0)
+          store.renewLease(static_cast<std::int64_t>(h.task_id()),
+                           static_cast<std::int64_t>(h.lease_id()), t + leaseSeconds());
+        for (int i = 0; i < std::min(h.held_task_ids_size(), h.held_lease_ids_size()); ++i)
+          store.renewLease(static_cast<std::int64_t>(h.held_task_ids(i)),
+                           static_cast<std::int64_t>(h.held_lease_ids(i)), t + leaseSeconds());
         break;
+      }
       case wire::Envelope::kResult: {
         const wire::Result& r = e.result();
         store::ResultRecord rec;
@@ -332,8 +339,12 @@ bool Coordinator::serve(const std::atomic<bool>& stop,
     }
     const double t = now();
     m.store.expireLeases(t, m.options.max_attempts);
-    for (auto& [id, peer] : m.peers)
-      if (peer.idle) m.assign(id);
+    std::vector<std::string> waiting;
+    for (const auto& [id, peer] : m.peers)
+      if (peer.want > 0) waiting.push_back(id);
+    for (const std::string& id : waiting)
+      while (m.peers.count(id) && m.peers[id].want > 0 && m.assign(id)) {
+      }
     m.store.commit();
     m.batching = false;
     m.flush();

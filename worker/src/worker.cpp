@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <cstdio>
 #include <future>
 #include <memory>
@@ -157,7 +158,69 @@ int runWorker(const WorkerOptions& options, const std::atomic<bool>& stop) {
     auto last_heard = Clock::now();
     bool welcomed = false;
     bool shutdown = false;
+    std::deque<wire::Assignment> queue;  // held leases, solved in order
+    const auto ready = [&](int capacity) {
+      wire::Envelope r;
+      r.mutable_ready()->set_capacity(static_cast<unsigned>(capacity));
+      session.send(r);
+    };
+    // Handles one message; returns false when it was not for the worker loop.
+    const auto handle = [&](const wire::Envelope& e) {
+      switch (e.body_case()) {
+        case wire::Envelope::kWelcome:
+          problem = makeProblem(e.welcome());
+          interval = e.welcome().heartbeat_interval_ms() / 1000.0;
+          liveness = static_cast<int>(e.welcome().liveness());
+          welcomed = true;
+          queue.clear();
+          ready(std::max(1, options.prefetch));
+          break;
+        case wire::Envelope::kAssignment:
+          if (problem) queue.push_back(e.assignment());
+          break;
+        case wire::Envelope::kShutdown:
+          shutdown = true;
+          break;
+        default:  // heartbeats, acks
+          break;
+      }
+    };
     while (!stop.load() && !shutdown) {
+      if (!queue.empty()) {
+        const wire::Assignment a = queue.front();
+        queue.pop_front();
+        std::future<wire::Result> job = std::async(std::launch::async, [&problem, a] {
+          return problem->synthetic ? syntheticSolve(*problem, a) : realSolve(*problem, a);
+        });
+        while (job.wait_for(std::chrono::duration<double>(interval)) != std::future_status::ready) {
+          wire::Envelope beat;
+          wire::Heartbeat* hb = beat.mutable_heartbeat();
+          hb->set_task_id(a.task_id());
+          hb->set_lease_id(a.lease_id());
+          for (const wire::Assignment& held : queue) {
+            hb->add_held_task_ids(held.task_id());
+            hb->add_held_lease_ids(held.lease_id());
+          }
+          session.send(beat);
+          while (std::optional<wire::Envelope> m = session.receive(0.0)) handle(*m);
+          if (stop.load()) return sent;  // abandon: the leases expire on the coordinator
+        }
+        wire::Envelope out;
+        try {
+          *out.mutable_result() = job.get();
+        } catch (const std::exception& ex) {
+          out.mutable_result()->set_solver_status("exception");
+          std::fprintf(stderr, "worker: task %llu failed: %s\n",
+                       static_cast<unsigned long long>(a.task_id()), ex.what());
+        }
+        out.mutable_result()->set_task_id(a.task_id());
+        out.mutable_result()->set_lease_id(a.lease_id());
+        session.send(out);
+        ++sent;
+        last_heard = Clock::now();
+        ready(1);
+        continue;
+      }
       std::optional<wire::Envelope> e = session.receive(welcomed ? interval : backoff);
       if (!e) {
         if (since(last_heard) > (welcomed ? interval * liveness : backoff)) break;  // reconnect
@@ -166,56 +229,9 @@ int runWorker(const WorkerOptions& options, const std::atomic<bool>& stop) {
       last_heard = Clock::now();
       silent_since = last_heard;
       backoff = options.reconnect_initial;
-      switch (e->body_case()) {
-        case wire::Envelope::kWelcome: {
-          problem = makeProblem(e->welcome());
-          interval = e->welcome().heartbeat_interval_ms() / 1000.0;
-          liveness = static_cast<int>(e->welcome().liveness());
-          welcomed = true;
-          wire::Envelope ready;
-          ready.mutable_ready();
-          session.send(ready);
-          break;
-        }
-        case wire::Envelope::kAssignment: {
-          if (!problem) break;
-          const wire::Assignment a = e->assignment();
-          std::future<wire::Result> job = std::async(std::launch::async, [&problem, a] {
-            return problem->synthetic ? syntheticSolve(*problem, a) : realSolve(*problem, a);
-          });
-          wire::Envelope beat;
-          beat.mutable_heartbeat()->set_task_id(a.task_id());
-          beat.mutable_heartbeat()->set_lease_id(a.lease_id());
-          while (job.wait_for(std::chrono::duration<double>(interval)) != std::future_status::ready) {
-            session.send(beat);
-            while (std::optional<wire::Envelope> m = session.receive(0.0))
-              if (m->body_case() == wire::Envelope::kShutdown) shutdown = true;
-            if (stop.load()) return sent;  // abandon: the lease expires on the coordinator
-          }
-          wire::Envelope out;
-          try {
-            *out.mutable_result() = job.get();
-          } catch (const std::exception& ex) {
-            out.mutable_result()->set_solver_status("exception");
-            std::fprintf(stderr, "worker: task %llu failed: %s\n",
-                         static_cast<unsigned long long>(a.task_id()), ex.what());
-          }
-          out.mutable_result()->set_task_id(a.task_id());
-          out.mutable_result()->set_lease_id(a.lease_id());
-          session.send(out);
-          ++sent;
-          last_heard = Clock::now();
-          wire::Envelope ready;
-          ready.mutable_ready();
-          session.send(ready);
-          break;
-        }
-        case wire::Envelope::kShutdown:
-          shutdown = true;
-          break;
-        default:  // heartbeats, acks
-          break;
-      }
+      handle(*e);
+      // Take everything else that is already there (prefetched assignments).
+      while (std::optional<wire::Envelope> more = session.receive(0.0)) handle(*more);
     }
     if (shutdown) return sent;
     if (options.give_up_seconds > 0 && since(silent_since) > options.give_up_seconds) return sent;

@@ -18,6 +18,7 @@ struct WorkerOptions {
   double give_up_seconds = 0.0;      //!< stop after this long without a coordinator (0: never)
   std::string curve_dir;             //!< CURVE keys: KEY.key, KEY.pub and coordinator.pub
   std::string curve_key = "worker";  //!< name of this worker's key pair in curve_dir
+  int prefetch = 1;                  //!< tasks held at once (more hides the round trip of short tasks)
 };
 
 /// Runs until Shutdown, `stop`, or give_up_seconds without a coordinator. Returns the number
