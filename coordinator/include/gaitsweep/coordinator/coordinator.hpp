@@ -25,10 +25,12 @@ struct CoordinatorOptions {
 /// A new CURVE key pair (Z85 public, Z85 secret).
 std::pair<std::string, std::string> generateKeyPair();
 
-/// Counters of what the coordinator dropped or rejected (for logs and tests).
+/// Counters of what the coordinator dropped or rejected (for logs and tests; readable from
+/// another thread while it serves).
 struct Counters {
-  long messages = 0, dropped = 0, results_counted = 0, results_stale = 0, results_rejected = 0;
-  long handshakes_refused = 0;  //!< CURVE clients whose key is not allowed
+  std::atomic<long> messages{0}, dropped{0}, results_counted{0}, results_stale{0},
+      results_rejected{0};
+  std::atomic<long> handshakes_refused{0};  //!< CURVE clients whose key is not allowed
 };
 
 class Coordinator {
