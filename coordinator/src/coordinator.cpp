@@ -303,7 +303,7 @@ std::string Coordinator::bind() {
 bool Coordinator::serve(const std::atomic<bool>& stop,
                         const std::function<void(const store::Progress&)>& progress) {
   Impl& m = *impl_;
-  double last_beat = 0.0;
+  double last_beat = 0.0, last_expiry = 0.0;
   while (!stop.load()) {
     counters_.handshakes_refused = m.refused.load();
     zmq::pollitem_t items[] = {{m.socket.handle(), 0, ZMQ_POLLIN, 0}};
@@ -338,7 +338,11 @@ bool Coordinator::serve(const std::atomic<bool>& stop,
       m.onMessage(from, d.envelope, counters_);
     }
     const double t = now();
-    m.store.expireLeases(t, m.options.max_attempts);
+    // Lease expiry is checked a few times per heartbeat, not on every drained batch.
+    if (t - last_expiry >= 0.25 * m.options.heartbeat_seconds) {
+      last_expiry = t;
+      m.store.expireLeases(t, m.options.max_attempts);
+    }
     std::vector<std::string> waiting;
     for (const auto& [id, peer] : m.peers)
       if (peer.want > 0) waiting.push_back(id);
