@@ -38,15 +38,6 @@ void installSignalHandlers() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
-coordinator::CoordinatorOptions coordinatorOptions(const config::Config& cfg, const std::string& bind) {
-  coordinator::CoordinatorOptions o;
-  o.bind = bind;
-  o.heartbeat_seconds = cfg.sweep.heartbeat_seconds;
-  o.liveness = cfg.sweep.liveness;
-  o.max_attempts = cfg.sweep.max_attempts;
-  return o;
-}
-
 nlohmann::json statusJson(const store::Store& s) {
   const store::Progress p = s.progress();
   const double t = coordinator::now();
@@ -92,7 +83,7 @@ int runEmbeddedSweep(const config::Config& cfg, const std::string& db_path, int 
                      int prefetch) {
   installSignalHandlers();
   store::Store db(db_path);
-  coordinator::Coordinator coord(db, cfg, coordinatorOptions(cfg, "tcp://127.0.0.1:*"));
+  coordinator::Coordinator coord(db, cfg, coordinator::optionsFrom(cfg, "tcp://127.0.0.1:*"));
   const std::string endpoint = coord.bind();
   std::vector<pid_t> children;
   for (int i = 0; i < workers; ++i) {
@@ -152,9 +143,7 @@ void addSweepCommands(CLI::App& app) {
       installSignalHandlers();
       const config::Config cfg = config::loadConfig(a->config);
       store::Store db(a->db);
-      coordinator::CoordinatorOptions o = coordinatorOptions(cfg, a->bind);
-      o.curve_dir = a->curve_dir;
-      coordinator::Coordinator coord(db, cfg, o);
+      coordinator::Coordinator coord(db, cfg, coordinator::optionsFrom(cfg, a->bind, a->curve_dir));
       std::fprintf(stderr, "coordinator: serving %s on %s\n", a->db.c_str(), coord.bind().c_str());
       const bool complete = coord.serve(g_stop);
       std::fprintf(stderr, "coordinator: %s\n", complete ? "sweep complete" : "stopped");

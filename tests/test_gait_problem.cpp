@@ -14,13 +14,7 @@
 namespace gaitsweep::gait {
 namespace {
 
-struct Fixture {
-  const model::Model& m = testing::defaultRobot();
-  spline::SplineTrajectory traj{spline::BSpline(5, 32), 6};
-  spline::CyclicSubspace cyclic{traj, {3, 4, 5, 0, 1, 2}, 3};
-  ProblemOptions options;
-  StartOptions start;
-};
+using Fixture = testing::GaitFixture;
 
 /// Dense Jacobian from the sparse pattern.
 Eigen::MatrixXd denseJacobian(const GaitProblem& p, const Evaluation& e) {

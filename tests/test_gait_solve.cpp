@@ -16,13 +16,7 @@
 namespace gaitsweep::gait {
 namespace {
 
-struct Fixture {
-  const model::Model& m = testing::defaultRobot();
-  spline::SplineTrajectory traj{spline::BSpline(5, 32), 6};
-  spline::CyclicSubspace cyclic{traj, {3, 4, 5, 0, 1, 2}, 3};
-  ProblemOptions options;
-  StartOptions start;
-};
+using Fixture = testing::GaitFixture;
 
 /// The trajectory CSV as written by writeTrajectoryCsv, read back by column name.
 struct Csv {

@@ -8,6 +8,12 @@
 
 #include "gaitsweep/model/model.hpp"
 
+#if __has_include("gaitsweep/gait/options.hpp")
+#include "gaitsweep/gait/options.hpp"
+#include "gaitsweep/spline/bspline.hpp"
+#define GAITSWEEP_TEST_HAS_GAIT 1
+#endif
+
 namespace gaitsweep::testing {
 
 inline std::string sourcePath(const std::string& relative) {
@@ -35,5 +41,16 @@ inline RandomState randomState(const model::Model& m, std::mt19937_64& rng) {
   }
   return s;
 }
+
+#ifdef GAITSWEEP_TEST_HAS_GAIT
+/// The default robot with the default spline, its cyclic subspace and default options.
+struct GaitFixture {
+  const model::Model& m = defaultRobot();
+  spline::SplineTrajectory traj{spline::BSpline(5, 32), 6};
+  spline::CyclicSubspace cyclic{traj, {3, 4, 5, 0, 1, 2}, 3};
+  gait::ProblemOptions options;
+  gait::StartOptions start;
+};
+#endif
 
 }  // namespace gaitsweep::testing

@@ -109,20 +109,12 @@ struct InProcessCoordinator {
   std::thread thread;
   InProcessCoordinator(const std::string& db_path, const config::Config& cfg,
                        const std::string& curve_dir = "")
-      : db(db_path), coord(db, cfg, options(cfg, curve_dir)), endpoint(coord.bind()) {
+      : db(db_path), coord(db, cfg, coordinator::optionsFrom(cfg, "tcp://127.0.0.1:*", curve_dir)), endpoint(coord.bind()) {
     thread = std::thread([this] { complete = coord.serve(stop); });
   }
   ~InProcessCoordinator() {
     stop = true;
     if (thread.joinable()) thread.join();
-  }
-  static coordinator::CoordinatorOptions options(const config::Config& cfg, const std::string& curve) {
-    coordinator::CoordinatorOptions o;
-    o.curve_dir = curve;
-    o.heartbeat_seconds = cfg.sweep.heartbeat_seconds;
-    o.liveness = cfg.sweep.liveness;
-    o.max_attempts = cfg.sweep.max_attempts;
-    return o;
   }
   bool waitComplete(std::chrono::seconds limit) {
     const auto end = std::chrono::steady_clock::now() + limit;

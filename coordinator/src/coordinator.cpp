@@ -27,6 +27,17 @@ std::pair<std::string, std::string> generateKeyPair() {
   return {pub, sec};
 }
 
+CoordinatorOptions optionsFrom(const config::Config& config, const std::string& bind,
+                               const std::string& curve_dir) {
+  CoordinatorOptions o;
+  o.bind = bind;
+  o.heartbeat_seconds = config.sweep.heartbeat_seconds;
+  o.liveness = config.sweep.liveness;
+  o.max_attempts = config.sweep.max_attempts;
+  o.curve_dir = curve_dir;
+  return o;
+}
+
 double now() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }

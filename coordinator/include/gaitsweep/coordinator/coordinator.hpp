@@ -22,6 +22,10 @@ struct CoordinatorOptions {
   std::string curve_dir;                   //!< CURVE keys (see gaitsweep::keys); empty: plain TCP
 };
 
+/// The [sweep] heartbeat, liveness and max_attempts of a config, with an endpoint and keys.
+CoordinatorOptions optionsFrom(const config::Config& config, const std::string& bind,
+                               const std::string& curve_dir = "");
+
 /// A new CURVE key pair (Z85 public, Z85 secret).
 std::pair<std::string, std::string> generateKeyPair();
 
