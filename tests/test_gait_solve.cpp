@@ -50,56 +50,62 @@ Csv dumpAndRead(const GaitProblem& p, const SolveResult& r, double dt) {
   return csv;
 }
 
-/// Checks at every collocation time (the CSV is sampled at the double-support knot spacing,
-/// which also hits every single-support knot) that the trajectory meets the constraints.
+/// Checks at every collocation time that the trajectory meets the constraints, reading two
+/// dumps: one sampled at the single-support knot spacing (its rows up to touchdown are the
+/// single-support knots) and one at the double-support spacing (its rows from touchdown on
+/// are the double-support knots, since r_p k_t is a whole number of those steps).
 void checkDumpedTrajectory(const GaitProblem& p, const SolveResult& r) {
   const ProblemOptions& o = p.options();
   const double kt = p.task().kt_s, ks = p.task().ks_m, rp = o.single_support_ratio;
-  const double h = (1.0 - rp) * kt / o.collocation_double;
-  ASSERT_NEAR(rp * kt / o.collocation_single, 2 * h, 1e-12) << "test assumes SS spacing 2 h";
-  const Csv csv = dumpAndRead(p, r, h);
+  const double h_ss = rp * kt / o.collocation_single;
+  const double h_ds = (1.0 - rp) * kt / o.collocation_double;
+  const double steps = rp * kt / h_ds;
+  ASSERT_NEAR(steps, std::round(steps), 1e-9) << "touchdown must fall on the double-support grid";
   const model::Model& m = p.model();
   const double tol = 1e-6;
-  // Cyclicity on the dump: q, q̇, q̈ at k_t are the leg-swapped values at 0 (CSV precision).
-  const std::size_t last = csv.rows.size() - 1;
-  ASSERT_NEAR(csv.get(last, "t_s"), kt, 1e-9);
-  for (const char* prefix : {"q_", "qd_", "qdd_"})
-    for (int j = 0; j < 6; ++j) {
-      const double end = csv.get(last, prefix + m.joint_names[j]);
-      const double start = csv.get(0, prefix + m.joint_names[m.leg_swap[j]]);
-      EXPECT_NEAR(end, start, 1e-7 * std::max(1.0, std::abs(start))) << prefix << j;
+  const double weight = m.total_mass * m.gravity;
+  const double sole = m.sole.toe_x - m.sole.heel_x;
+  for (const bool ds_pass : {false, true}) {
+    const Csv csv = dumpAndRead(p, r, ds_pass ? h_ds : h_ss);
+    const std::size_t last = csv.rows.size() - 1;
+    ASSERT_NEAR(csv.get(last, "t_s"), kt, 1e-9);
+    if (!ds_pass) {
+      // Cyclicity on the dump: q, q̇, q̈ at k_t are the leg-swapped values at 0.
+      for (const char* prefix : {"q_", "qd_", "qdd_"})
+        for (int j = 0; j < 6; ++j) {
+          const double end = csv.get(last, prefix + m.joint_names[j]);
+          const double start = csv.get(0, prefix + m.joint_names[m.leg_swap[j]]);
+          EXPECT_NEAR(end, start, 1e-7 * std::max(1.0, std::abs(start))) << prefix << j;
+        }
+      // Lift-off at −k_s/2.
+      EXPECT_NEAR(csv.get(0, "swing_x_m"), -0.5 * ks, tol);
+      EXPECT_NEAR(csv.get(0, "swing_z_m"), 0.0, tol);
     }
-  // Lift-off at −k_s/2.
-  EXPECT_NEAR(csv.get(0, "swing_x_m"), -0.5 * ks, tol);
-  EXPECT_NEAR(csv.get(0, "swing_z_m"), 0.0, tol);
-  for (std::size_t i = 0; i < last; ++i) {
-    const double t = csv.get(i, "t_s");
-    const bool ds = t > rp * kt + 1e-9;
-    if (!ds && i % 2 == 1) continue;  // between single-support knots
-    const double fz = csv.get(i, "stance_fz_N") + csv.get(i, "swing_fz_N");
-    const double fx = csv.get(i, "stance_fx_N") + csv.get(i, "swing_fx_N");
-    // Rows are scaled by the weight and by the effort limits for Ipopt, whose tolerance
-    // applies to the scaled rows.
-    const double weight = m.total_mass * m.gravity;
-    EXPECT_GE(fz, o.min_normal_force - tol * weight) << "t " << t;
-    EXPECT_LE(std::abs(fx), o.friction * fz + tol * weight) << "t " << t;
-    for (int j = 0; j < 6; ++j)
-      EXPECT_LE(std::abs(csv.get(i, "tau_" + m.joint_names[j])),
-                m.limits[j].effort * (1 + tol));
-    // Centre of pressure of each loaded foot inside its sole with the margin.
-    const double sole = m.sole.toe_x - m.sole.heel_x;
-    const auto cop = [&](const char* foot) {
-      const double f = csv.get(i, std::string(foot) + "_fz_N");
-      if (f < 1e-3 * fz) return;
-      const double offset = -csv.get(i, std::string(foot) + "_my_Nm") / f;
-      const double slack = tol * weight * sole / f;
-      EXPECT_GE(offset, m.sole.heel_x + o.zmp_margin - slack) << foot << " t " << t;
-      EXPECT_LE(offset, m.sole.toe_x - o.zmp_margin + slack) << foot << " t " << t;
-    };
-    cop("stance");
-    if (ds) {
+    for (std::size_t i = 0; i < last; ++i) {
+      const double t = csv.get(i, "t_s");
+      const bool ds = t > rp * kt + 1e-9;
+      if (ds != ds_pass) continue;
+      // Rows are scaled by the weight and by the effort limits for Ipopt, whose tolerance
+      // applies to the scaled rows.
+      const double fz = csv.get(i, "stance_fz_N") + csv.get(i, "swing_fz_N");
+      const double fx = csv.get(i, "stance_fx_N") + csv.get(i, "swing_fx_N");
+      EXPECT_GE(fz, o.min_normal_force - tol * weight) << "t " << t;
+      EXPECT_LE(std::abs(fx), o.friction * fz + tol * weight) << "t " << t;
+      for (int j = 0; j < 6; ++j)
+        EXPECT_LE(std::abs(csv.get(i, "tau_" + m.joint_names[j])), m.limits[j].effort * (1 + tol));
+      // Centre of pressure of each loaded foot inside its sole with the margin.
+      const auto cop = [&](const char* foot) {
+        const double f = csv.get(i, std::string(foot) + "_fz_N");
+        if (f < 1e-3 * fz) return;
+        const double offset = -csv.get(i, std::string(foot) + "_my_Nm") / f;
+        const double slack = tol * weight * sole / f;
+        EXPECT_GE(offset, m.sole.heel_x + o.zmp_margin - slack) << foot << " t " << t;
+        EXPECT_LE(offset, m.sole.toe_x - o.zmp_margin + slack) << foot << " t " << t;
+      };
+      cop("stance");
+      if (!ds) continue;
       cop("swing");
-      const int k = static_cast<int>(std::lround((t - rp * kt) / h));
+      const int k = static_cast<int>(std::lround((t - rp * kt) / h_ds));
       if (k % o.planted_every == 0) {  // a planted knot
         EXPECT_NEAR(csv.get(i, "swing_x_m"), 0.5 * ks, tol) << "t " << t;
         EXPECT_NEAR(csv.get(i, "swing_z_m"), 0.0, tol) << "t " << t;

@@ -265,6 +265,9 @@ SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, dou
   // For the same reason MUMPS' own scalings are off: about 25 % less time per solve.
   app->Options()->SetIntegerValue("mumps_permuting_scaling", 0);
   app->Options()->SetIntegerValue("mumps_scaling", 0);
+  // Second-order corrections cost constraint evaluations and back-solves and, measured on
+  // the 20-pair benchmark, did not save a single iteration here.
+  app->Options()->SetIntegerValue("max_soc", 0);
   app->Options()->SetNumericValue("tol", tol);
   app->Options()->SetNumericValue("constr_viol_tol", std::min(o.constr_viol_tol, 100 * tol));
   app->Options()->SetIntegerValue("max_iter", o.max_iter);

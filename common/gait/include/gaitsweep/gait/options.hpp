@@ -36,9 +36,9 @@ const char* hessianName(Hessian hessian);
 /// [problem]: the NLP of one step. Defaults in brackets.
 struct ProblemOptions {
   double single_support_ratio = 0.8;  //!< r_p [0.8]: single support is [0, r_p k_t]
-  int collocation_single = 48;        //!< collocation intervals in single support [48]
-  int collocation_double = 24;        //!< collocation intervals in double support [24]
-  int planted_every = 8;              //!< planted-foot equalities at every n-th double-support knot [8]
+  int collocation_single = 44;        //!< collocation intervals in single support [44]
+  int collocation_double = 21;        //!< collocation intervals in double support [21]
+  int planted_every = 7;              //!< planted-foot equalities at every n-th double-support knot [7]
   Split split = Split::kLoadShare;    //!< double-support split [load_share]
   int load_share_points = 6;          //!< control points of λ(u) and ρ(u), ends fixed [6]
   double friction = 0.6;              //!< Coulomb coefficient μ [0.6]
