@@ -566,6 +566,9 @@ void GaitProblem::hessian(const Eigen::VectorXd& x, double sigma, const double* 
     };
     const Local u0 = localInputs(L, p, x, k);
     const Local g0 = gradient(u0);
+    // ∂τ/∂q̈ at u0, read before the differences below overwrite the knot's state.
+    Eigen::Matrix<double, 6, 6> dtau_da;
+    for (int j = 0; j < 6; ++j) dtau_da.row(j) = e.data.tau[j].derivatives().segment<6>(12).transpose();
     Matrix H = Matrix::Zero();
     // Every row is affine in q̈ (inverse dynamics is linear in it, the foot acceleration
     // too), so differences are taken along q, q̇ and λ only; the q̈ columns follow by
@@ -582,12 +585,8 @@ void GaitProblem::hessian(const Eigen::VectorXd& x, double sigma, const double* 
     }
     for (int d = 12; d < 18; ++d) H.col(d) = H.row(d).transpose();
     H.block<6, 6>(12, 12).setZero();
-    if (cost_ == Cost::kTorque) {
-      setInputs(u0, e);
-      Eigen::Matrix<double, 6, 6> J;
-      for (int j = 0; j < 6; ++j) J.row(j) = e.data.tau[j].derivatives().segment<6>(12).transpose();
-      H.block<6, 6>(12, 12) = 2.0 * sigma * k.weight * J.transpose() * J;
-    }
+    if (cost_ == Cost::kTorque)
+      H.block<6, 6>(12, 12) = 2.0 * sigma * k.weight * dtau_da.transpose() * dtau_da;
     const Matrix Hs = 0.5 * (H + H.transpose());
     // Hx = Bᵀ Hs B with B's sparsity: T = Hs B, then Hx = Bᵀ T.
     const int ns = static_cast<int>(L.support.size());
