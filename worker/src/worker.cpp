@@ -189,9 +189,13 @@ int runWorker(const WorkerOptions& options, const std::atomic<bool>& stop) {
       if (!queue.empty()) {
         const wire::Assignment a = queue.front();
         queue.pop_front();
-        std::future<wire::Result> job = std::async(std::launch::async, [&problem, a] {
-          return problem->synthetic ? syntheticSolve(*problem, a) : realSolve(*problem, a);
-        });
+        // An instant synthetic task runs inline: there is nothing to heartbeat during it.
+        const bool inline_task = problem->synthetic && problem->synthetic_seconds <= 0.0;
+        std::future<wire::Result> job = std::async(
+            inline_task ? std::launch::deferred : std::launch::async, [&problem, a] {
+              return problem->synthetic ? syntheticSolve(*problem, a) : realSolve(*problem, a);
+            });
+        if (inline_task) job.wait();
         while (job.wait_for(std::chrono::duration<double>(interval)) != std::future_status::ready) {
           wire::Envelope beat;
           wire::Heartbeat* hb = beat.mutable_heartbeat();

@@ -231,7 +231,10 @@ Store::Store(const std::string& path) : path_(path) {
   sqlite3_busy_timeout(db_, 5000);
   try {
     exec("PRAGMA journal_mode = WAL");
-    exec("PRAGMA synchronous = NORMAL");
+    exec("PRAGMA synchronous = NORMAL");  // WAL: durable against a killed process
+    // Checkpoints (the only fsyncs with synchronous = NORMAL) every ~40 MB of log, not 4 MB.
+    exec("PRAGMA wal_autocheckpoint = 10000");
+    exec("PRAGMA cache_size = -65536");
     exec("PRAGMA foreign_keys = ON");
     // Refuse a foreign database before touching it.
     Stmt tables(db_, "SELECT COUNT(*) FROM sqlite_master WHERE type = 'table'");
