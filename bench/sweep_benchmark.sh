@@ -3,14 +3,14 @@
 #  1. coordinator throughput: the synthetic solver at zero duration, several workers;
 #     results persisted per second, read from the database;
 #  2. speed-up of a real sweep (configs/default.toml) with 2 workers over 1.
-# Usage: bench/sweep_benchmark.sh [workers...]   (default: 1 2 4 8)
+# Usage: bench/sweep_benchmark.sh [workers...]   (default: 1 2 3 4)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 gs="$here/build/cli/gaitsweep"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
-workers=("${@:-1 2 4 8}")
-[[ $# -eq 0 ]] && workers=(1 2 4 8)
+workers=("$@")
+[[ $# -eq 0 ]] && workers=(1 2 3 4)
 
 cat > "$tmp/synthetic.toml" <<TOML
 [robot]
@@ -24,11 +24,11 @@ ks = { min = 0.0, max = 1.2, points = 100 }
 kt = { min = 0.5, max = 1.08, points = 50 }
 TOML
 
-echo "throughput (synthetic solver, 0 s per task, prefetch 32, 5000 points x (1 start + 1 refine) = 10000 tasks)"
+echo "throughput (synthetic solver, 0 s per task, prefetch 256, 5000 points x (1 start + 1 refine) = 10000 tasks)"
 for n in "${workers[@]}"; do
   rm -f "$tmp/t.db"*
   start=$(date +%s.%N)
-  "$gs" run --config "$tmp/synthetic.toml" --db "$tmp/t.db" --workers "$n" --prefetch 32 > /dev/null 2>&1
+  "$gs" run --config "$tmp/synthetic.toml" --db "$tmp/t.db" --workers "$n" --prefetch 256 > /dev/null 2>&1
   end=$(date +%s.%N)
   results=$(sqlite3 "$tmp/t.db" "SELECT COUNT(*) FROM result WHERE counted = 1")
   span=$(sqlite3 "$tmp/t.db" "SELECT MAX(received_at) - MIN(received_at) FROM result")

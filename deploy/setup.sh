@@ -17,7 +17,7 @@ packages=(
   libsqlite3-dev sqlite3 libprotobuf-dev protobuf-compiler
   libsimbody-dev libsvm-dev liburdfdom-dev libconsole-bridge-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
-  libspdlog-dev libtomlplusplus-dev iproute2 bc libopenblas0-serial
+  libspdlog-dev libtomlplusplus-dev iproute2 bc libopenblas0-serial python3-yaml
 )
 
 missing=()

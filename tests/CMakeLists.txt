@@ -89,3 +89,6 @@ add_dependencies(test_service gaitsweep)
 add_test(NAME service_netns_cut_link
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_sweep.sh $<TARGET_FILE:gaitsweep> ${PROJECT_SOURCE_DIR})
 set_tests_properties(service_netns_cut_link PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+
+add_test(NAME deploy_recipes_parse COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy_recipes.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(deploy_recipes_parse PROPERTIES PASS_REGULAR_EXPRESSION "deploy recipes ok")

@@ -295,6 +295,8 @@ std::string Coordinator::bind() {
   Impl& m = *impl_;
   m.socket.set(zmq::sockopt::linger, 0);
   m.socket.set(zmq::sockopt::router_mandatory, 1);
+  // A worker that reconnects under its id takes its routing over from the dead connection.
+  m.socket.set(zmq::sockopt::router_handover, 1);
   m.socket.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(proto::kMaxMessageBytes));
   if (!m.options.curve_dir.empty()) {
     const std::string secret = keys::readKey(m.options.curve_dir + "/coordinator.key");
