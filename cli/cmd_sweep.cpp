@@ -92,7 +92,7 @@ int runEmbeddedSweep(const config::Config& cfg, const std::string& db_path, int 
       const std::string id = "local-" + std::to_string(i);
       const std::string pre = std::to_string(prefetch);
       execl("/proc/self/exe", "gaitsweep", "worker", "--connect", endpoint.c_str(), "--id", id.c_str(),
-            "--give-up", "30", "--prefetch", pre.c_str(), static_cast<char*>(nullptr));
+            "--give-up", "30", "--prefetch", pre.c_str(), "--quiet", static_cast<char*>(nullptr));
       _exit(127);
     }
     if (pid > 0) children.push_back(pid);
@@ -153,6 +153,7 @@ void addSweepCommands(CLI::App& app) {
   {
     struct Args {
       worker::WorkerOptions o;
+      bool quiet = false;
     };
     auto a = std::make_shared<Args>();
     CLI::App* cmd = app.add_subcommand("worker", "Solve tasks for a coordinator (needs no files)");
@@ -162,6 +163,7 @@ void addSweepCommands(CLI::App& app) {
                     "CURVE keys: coordinator.pub and this worker's KEY.key / KEY.pub");
     cmd->add_option("--key", a->o.curve_key, "Name of this worker's key pair in --curve-dir")
         ->capture_default_str();
+    cmd->add_flag("--quiet", a->quiet, "No summary line on exit");
     cmd->add_option("--prefetch", a->o.prefetch,
                     "Tasks held at once (more hides the round trip of very short tasks)")
         ->capture_default_str()
@@ -172,7 +174,7 @@ void addSweepCommands(CLI::App& app) {
     cmd->callback([a] {
       installSignalHandlers();
       const int sent = worker::runWorker(a->o, g_stop);
-      std::fprintf(stderr, "worker: %d result(s) sent\n", sent);
+      if (!a->quiet) std::fprintf(stderr, "worker: %d result(s) sent\n", sent);
     });
   }
   {
