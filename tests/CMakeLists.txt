@@ -92,3 +92,5 @@ set_tests_properties(service_netns_cut_link PROPERTIES SKIP_RETURN_CODE 77 TIMEO
 
 add_test(NAME deploy_recipes_parse COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy_recipes.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(deploy_recipes_parse PROPERTIES PASS_REGULAR_EXPRESSION "deploy recipes ok")
+
+gaitsweep_add_test(test_learn SOURCES test_learn.cpp DEPS gaitsweep::learn nlohmann_json::nlohmann_json)

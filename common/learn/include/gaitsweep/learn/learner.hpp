@@ -1,0 +1,64 @@
+#pragma once
+/// \file
+/// Learners that generalize the gait library: fit on task points K ∈ R^{n×2} and targets
+/// Z ∈ R^{n×m} (cyclic coordinates z plus the distribution parameters w), predict one k or
+/// a batch. Every learner is deterministic; any scaling of inputs or outputs lives inside it
+/// and is documented with it.
+
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+namespace gaitsweep::learn {
+
+class Learner {
+ public:
+  virtual ~Learner() = default;
+  virtual std::string name() const = 0;
+  /// K: n × 2 task points (k_s, k_t); Z: n × m targets. Throws std::invalid_argument on
+  /// mismatched sizes or too few samples.
+  virtual void fit(const Eigen::MatrixXd& K, const Eigen::MatrixXd& Z) = 0;
+  /// Prediction for one task point into `out` (m entries, preallocated; no allocation).
+  virtual void predict(const Eigen::Vector2d& k, Eigen::Ref<Eigen::VectorXd> out) const = 0;
+  /// Predictions for a batch of task points (rows).
+  Eigen::MatrixXd predict(const Eigen::MatrixXd& K) const;
+  virtual int outputs() const = 0;
+};
+
+/// Mean and standard deviation of each input column (population, as scikit-learn's
+/// StandardScaler): standardized k = (k − mean) / std (std 0 is treated as 1).
+struct InputScaler {
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  Eigen::Vector2d scale = Eigen::Vector2d::Ones();
+  void fit(const Eigen::MatrixXd& K);
+  Eigen::Vector2d apply(const Eigen::Vector2d& k) const {
+    return (k - mean).cwiseQuotient(scale);
+  }
+};
+
+enum class KnnWeights { kUniform, kDistance };
+
+/// n-nearest neighbours (paper Sec. VI) on standardized inputs (InputScaler; the
+/// scikit-learn reference uses StandardScaler + KNeighborsRegressor with the same setting).
+/// Uniform weights average the n nearest targets; distance weights use 1/d, and an exact
+/// hit (d = 0) returns the mean of the samples at distance 0. Ties in distance are broken by
+/// training index (lower first), so results do not depend on a search tree.
+class KnnLearner : public Learner {
+ public:
+  KnnLearner(int neighbors, KnnWeights weights);
+  std::string name() const override;
+  void fit(const Eigen::MatrixXd& K, const Eigen::MatrixXd& Z) override;
+  void predict(const Eigen::Vector2d& k, Eigen::Ref<Eigen::VectorXd> out) const override;
+  using Learner::predict;
+  int outputs() const override { return static_cast<int>(Z_.cols()); }
+
+ private:
+  int neighbors_;
+  KnnWeights weights_;
+  InputScaler scaler_;
+  Eigen::Matrix<double, Eigen::Dynamic, 2> K_;  //!< standardized training inputs
+  Eigen::MatrixXd Z_;
+};
+
+}  // namespace gaitsweep::learn
