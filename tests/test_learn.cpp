@@ -86,3 +86,46 @@ TEST(Knn, RejectsBadSizes) {
 
 }  // namespace
 }  // namespace gaitsweep::learn
+
+namespace gaitsweep::learn {
+namespace {
+
+class TreeAgainstSklearn : public ::testing::TestWithParam<int> {};
+
+TEST_P(TreeAgainstSklearn, PredictionsDepthAndLeavesMatch) {
+  const Reference& ref = reference();
+  const int depth = GetParam();
+  TreeLearner tree(depth);
+  const Eigen::MatrixXd K = matrix(ref.json["tree_K"]);
+  tree.fit(K, matrix(ref.json["tree_Z"]));
+  const nlohmann::json& e = ref.json["tree"][std::to_string(depth)];
+  EXPECT_EQ(tree.depth(), e["depth"].get<int>());
+  EXPECT_EQ(tree.leaves(), e["leaves"].get<int>());
+  const auto compare = [](const Eigen::MatrixXd& got, const Eigen::MatrixXd& expected, const char* what) {
+    for (int i = 0; i < got.rows(); ++i)
+      for (int j = 0; j < got.cols(); ++j)
+        EXPECT_NEAR(got(i, j), expected(i, j), 1e-9 * std::max(1.0, std::abs(expected(i, j))))
+            << what << " " << i << " output " << j;
+  };
+  // The same partition of the training set at every depth.
+  compare(tree.predict(K), matrix(e["train_predictions"]), "training point");
+  // Off the training points, by design only while no node ties: deeper nodes with two or
+  // three samples can split the same samples equally well on either k_s or k_t, and
+  // scikit-learn then takes the feature its per-node random order visits first; we take k_s.
+  if (depth >= 1 && depth <= 5) compare(tree.predict(ref.Q), matrix(e["predictions"]), "query");
+}
+
+INSTANTIATE_TEST_SUITE_P(Depths, TreeAgainstSklearn, ::testing::Values(3, 4, 5, 6, 7, 0));
+
+TEST(Tree, UnlimitedDepthInterpolatesTheTrainingSet) {
+  const Reference& ref = reference();
+  TreeLearner tree(0);
+  const Eigen::MatrixXd K = matrix(ref.json["tree_K"]), Z = matrix(ref.json["tree_Z"]);
+  tree.fit(K, Z);
+  EXPECT_LT((tree.predict(K) - Z).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(tree.leaves(), K.rows());
+  EXPECT_THROW(TreeLearner(-1), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace gaitsweep::learn

@@ -1,3 +1,3 @@
 gaitsweep_add_library(learn
-  SOURCES src/knn.cpp
+  SOURCES src/knn.cpp src/tree.cpp
   DEPS Eigen3::Eigen)

@@ -11,6 +11,7 @@ import sys
 import numpy as np
 import sklearn
 from sklearn.neighbors import KNeighborsRegressor
+from sklearn.tree import DecisionTreeRegressor
 from sklearn.preprocessing import StandardScaler
 
 # A 6 x 5 grid over the paper's task range, three smooth targets.
@@ -33,5 +34,18 @@ for weights in ("uniform", "distance"):
         model = KNeighborsRegressor(n_neighbors=n, weights=weights, algorithm="brute")
         model.fit(scaler.transform(K), Z)
         out["knn"][weights][str(n)] = model.predict(scaler.transform(Q)).tolist()
+# Trees on a jittered training set: on a grid, equally good splits tie and scikit-learn's
+# choice among them depends on its random feature order.
+Kj = K + np.random.RandomState(1).uniform(-0.02, 0.02, size=K.shape)
+Zj = np.column_stack([np.sin(2 * Kj[:, 0]) + Kj[:, 1], Kj[:, 0] * Kj[:, 1] ** 2, np.exp(-Kj[:, 0]) - Kj[:, 1]])
+out["tree_K"] = Kj.tolist()
+out["tree_Z"] = Zj.tolist()
+out["tree"] = {}
+for depth in (3, 4, 5, 6, 7, None):
+    tree = DecisionTreeRegressor(max_depth=depth, min_samples_leaf=1, min_samples_split=2, random_state=0)
+    tree.fit(Kj, Zj)
+    out["tree"][str(depth or 0)] = {"predictions": tree.predict(Q).tolist(),
+                                    "train_predictions": tree.predict(Kj).tolist(),
+                                    "depth": int(tree.get_depth()), "leaves": int(tree.get_n_leaves())}
 json.dump(out, sys.stdout, indent=1)
 print()
