@@ -130,7 +130,10 @@ TEST_F(ServiceTest, KilledWorkerStillCompletesEveryTaskExactlyOnce) {
   InProcessCoordinator c(db, cfg);
   const pid_t victim = spawnWorker(c.endpoint, "victim");
   const pid_t survivor = spawnWorker(c.endpoint, "survivor");
-  std::this_thread::sleep_for(500ms);  // both are mid-task now
+  // Kill the victim while it holds a lease.
+  for (int i = 0; i < 200 && scalar(db, "SELECT COUNT(*) FROM task WHERE status = 'leased' AND "
+                                        "lease_owner = 'victim'") < 1; ++i)
+    std::this_thread::sleep_for(20ms);
   kill(victim, SIGKILL);
   waitpid(victim, nullptr, 0);
   ASSERT_TRUE(c.waitComplete(60s));
@@ -163,7 +166,9 @@ TEST_F(ServiceTest, KilledCoordinatorResumesWithNothingLostOrDuplicated) {
   const std::string endpoint = freeEndpoint();  // the same port for both coordinator runs
   const pid_t first = spawn({"gaitsweep", "coordinator", "--config", config, "--db", db, "--bind", endpoint});
   const pid_t w1 = spawnWorker(endpoint, "w1"), w2 = spawnWorker(endpoint, "w2");
-  std::this_thread::sleep_for(1200ms);
+  // Kill mid-sweep: after a few results are committed, long before all 48 tasks are done.
+  for (int i = 0; i < 200 && scalar(db, "SELECT COUNT(*) FROM result WHERE counted = 1") < 4; ++i)
+    std::this_thread::sleep_for(50ms);
   kill(first, SIGKILL);
   waitpid(first, nullptr, 0);
   const long long before = scalar(db, "SELECT COUNT(*) FROM result WHERE counted = 1");
@@ -185,7 +190,8 @@ TEST_F(ServiceTest, SigtermStopsCoordinatorAndWorkerGracefully) {
   const std::string endpoint = freeEndpoint();
   const pid_t coord = spawn({"gaitsweep", "coordinator", "--config", config, "--db", db, "--bind", endpoint});
   const pid_t worker = spawnWorker(endpoint, "w");
-  std::this_thread::sleep_for(800ms);
+  // Stop mid-sweep: once the first result is committed (20 tasks of 0.2 s remain far from done).
+  for (int i = 0; i < 200 && scalar(db, "SELECT COUNT(*) FROM result") < 1; ++i) std::this_thread::sleep_for(50ms);
   kill(coord, SIGTERM);
   kill(worker, SIGTERM);
   int cs = 0, ws = 0;
