@@ -298,7 +298,7 @@ void GaitProblem::variableBounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper)
   }
 }
 
-void GaitProblem::constraintBounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const {
+void GaitProblem::unscaledBounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const {
   lower.resize(num_rows_);
   upper.resize(num_rows_);
   for (std::size_t i = 0; i < knots_.size(); ++i) {
@@ -309,15 +309,20 @@ void GaitProblem::constraintBounds(Eigen::VectorXd& lower, Eigen::VectorXd& uppe
       blocks_[b]->bounds(knots_[i], lower.data() + row, upper.data() + row);
       row += L.block_rows[b];
     }
-    for (int r = 0; r < L.rows; ++r) {
-      lower[L.row_begin + r] *= L.row_scale[r];
-      upper[L.row_begin + r] *= L.row_scale[r];
-    }
   }
   for (std::size_t r = 0; r < linear_.size(); ++r) {
     lower[linear_row_begin_ + r] = linear_[r].lower;
     upper[linear_row_begin_ + r] = linear_[r].upper;
   }
+}
+
+void GaitProblem::constraintBounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const {
+  unscaledBounds(lower, upper);
+  for (const KnotLayout& L : layouts_)
+    for (int r = 0; r < L.rows; ++r) {
+      lower[L.row_begin + r] *= L.row_scale[r];
+      upper[L.row_begin + r] *= L.row_scale[r];
+    }
 }
 
 double GaitProblem::objectiveScale() const {
@@ -618,13 +623,16 @@ void GaitProblem::linearRows(const Eigen::VectorXd& x, Evaluation& out, bool der
 Violation GaitProblem::violation(const Eigen::VectorXd& x) const {
   const Eigen::VectorXd p = splineParameters(x);
   Eigen::VectorXd lo, up;
-  constraintBounds(lo, up);
-  for (std::size_t i = 0; i < knots_.size(); ++i)
-    for (int r = 0; r < layouts_[i].rows; ++r) {
-      lo[layouts_[i].row_begin + r] /= layouts_[i].row_scale[r];
-      up[layouts_[i].row_begin + r] /= layouts_[i].row_scale[r];
-    }
+  unscaledBounds(lo, up);
   Violation v;
+  // Keeps the largest violation and where it is (NaN counts as infinite).
+  const auto consider = [&v](double viol, const std::string& block, double t, int row) {
+    if (viol <= v.max) return;
+    v.max = std::isnan(viol) ? kInf : viol;
+    v.worst_block = block;
+    v.worst_t = t;
+    v.worst_row = row;
+  };
   KnotEval<double> e(model_);
   std::vector<double> g;
   for (std::size_t i = 0; i < knots_.size(); ++i) {
@@ -638,13 +646,8 @@ Violation GaitProblem::violation(const Eigen::VectorXd& x) const {
       g.resize(nr);
       blocks_[b]->eval(e, g.data());
       for (int r = 0; r < nr; ++r) {
-        const double viol = blocks_[b]->violation(e, r, g[r], lo[row + r], up[row + r]);
-        if (!(viol <= v.max)) {  // also catches NaN
-          v.max = std::isnan(viol) ? kInf : viol;
-          v.worst_block = blocks_[b]->name();
-          v.worst_t = knots_[i].t;
-          v.worst_row = r;
-        }
+        consider(blocks_[b]->violation(e, r, g[r], lo[row + r], up[row + r]), blocks_[b]->name(),
+                 knots_[i].t, r);
       }
       row += nr;
     }
@@ -657,26 +660,15 @@ Violation GaitProblem::violation(const Eigen::VectorXd& x) const {
     const double g = lin.g[linear_row_begin_ + r];
     const double exceed = std::max({0.0, row.lower - g, g - row.upper});
     const bool two_sided = std::isfinite(row.lower) && std::isfinite(row.upper);
-    const double viol = two_sided ? exceed / (row.upper - row.lower) : exceed;
-    if (viol > v.max) {
-      v.max = viol;
-      v.worst_block = row.block;
-      v.worst_t = -1.0;  // not tied to a time
-      v.worst_row = static_cast<int>(r);
-    }
+    consider(two_sided ? exceed / (row.upper - row.lower) : exceed, row.block, -1.0,
+             static_cast<int>(r));  // not tied to a time
   }
   // Variable bounds (the free control points' positions, the load share in [0, 1]).
   Eigen::VectorXd xl, xu;
   variableBounds(xl, xu);
   for (int i = 0; i < numVariables(); ++i) {
     const double exceed = std::max({0.0, xl[i] - x[i], x[i] - xu[i]});
-    const double viol = exceed / (xu[i] - xl[i]);
-    if (viol > v.max) {
-      v.max = viol;
-      v.worst_block = i < nz_ ? "joint_position" : "load_share";
-      v.worst_t = -1.0;
-      v.worst_row = i;
-    }
+    consider(exceed / (xu[i] - xl[i]), i < nz_ ? "joint_position" : "load_share", -1.0, i);
   }
   return v;
 }

@@ -151,6 +151,8 @@ class GaitProblem {
   using Local = Eigen::Matrix<double, kLocalInputs, 1>;
   void build(std::vector<Knot> knots);
   void buildHessianPattern() const;
+  /// Constraint bounds in the blocks' own units (before the row scales Ipopt sees).
+  void unscaledBounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const;
   void buildLinearRows();
   void linearRows(const Eigen::VectorXd& x, Evaluation& out, bool derivatives) const;
   /// A constraint row linear in x, not tied to a knot.
