@@ -1,3 +1,14 @@
+# The learners (no ZeroMQ, no SQL): kNN, tree, polynomial ridge, SVR (libsvm), GPR (kriging), GMM.
+find_path(LIBSVM_INCLUDE_DIR libsvm/svm.h REQUIRED)
+find_library(LIBSVM_LIBRARY svm REQUIRED)
+if(NOT TARGET libsvm::libsvm)
+  add_library(libsvm::libsvm UNKNOWN IMPORTED)
+  set_target_properties(libsvm::libsvm PROPERTIES IMPORTED_LOCATION ${LIBSVM_LIBRARY}
+                                                  INTERFACE_INCLUDE_DIRECTORIES ${LIBSVM_INCLUDE_DIR})
+endif()
+find_package(Threads REQUIRED)
+
 gaitsweep_add_library(learn
-  SOURCES src/knn.cpp src/tree.cpp
-  DEPS Eigen3::Eigen)
+  SOURCES src/learner.cpp src/knn.cpp src/tree.cpp src/poly.cpp src/svr.cpp src/gpr.cpp src/gmm.cpp
+  DEPS Eigen3::Eigen
+  PRIVATE_DEPS libsvm::libsvm Threads::Threads)

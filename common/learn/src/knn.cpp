@@ -5,28 +5,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "gaitsweep/learn/learner.hpp"
+#include "gaitsweep/learn/knn.hpp"
 
 namespace gaitsweep::learn {
-
-Eigen::MatrixXd Learner::predict(const Eigen::MatrixXd& K) const {
-  if (K.cols() != 2) throw std::invalid_argument("task points need 2 columns (ks, kt)");
-  Eigen::MatrixXd out(K.rows(), outputs());
-  Eigen::VectorXd row(outputs());
-  for (Eigen::Index i = 0; i < K.rows(); ++i) {
-    predict(Eigen::Vector2d(K(i, 0), K(i, 1)), row);
-    out.row(i) = row.transpose();
-  }
-  return out;
-}
-
-void InputScaler::fit(const Eigen::MatrixXd& K) {
-  mean = K.colwise().mean().transpose();
-  for (int c = 0; c < 2; ++c) {
-    const double var = (K.col(c).array() - mean[c]).square().mean();
-    scale[c] = var > 0.0 ? std::sqrt(var) : 1.0;
-  }
-}
 
 namespace {
 constexpr int kMaxNeighbors = 64;
@@ -44,13 +25,7 @@ std::string KnnLearner::name() const {
 }
 
 void KnnLearner::fit(const Eigen::MatrixXd& K, const Eigen::MatrixXd& Z) {
-  if (K.cols() != 2 || K.rows() != Z.rows())
-    throw std::invalid_argument("knn: K is " + std::to_string(K.rows()) + " x " +
-                                std::to_string(K.cols()) + ", Z is " + std::to_string(Z.rows()) +
-                                " x " + std::to_string(Z.cols()) + "; need n x 2 and n x m");
-  if (K.rows() < neighbors_)
-    throw std::invalid_argument("knn: " + std::to_string(K.rows()) + " samples for " +
-                                std::to_string(neighbors_) + " neighbors");
+  checkFitShapes("knn", K, Z, neighbors_);
   scaler_.fit(K);
   K_.resize(K.rows(), 2);
   for (Eigen::Index i = 0; i < K.rows(); ++i)
@@ -96,6 +71,28 @@ void KnnLearner::predict(const Eigen::Vector2d& k, Eigen::Ref<Eigen::VectorXd> o
     total += w;
   }
   out /= total;
+}
+
+LearnerState KnnLearner::state() const {
+  LearnerState s;
+  s.kind = "knn";
+  s.scalars["neighbors"] = neighbors_;
+  s.scalars["distance_weights"] = weights_ == KnnWeights::kDistance ? 1.0 : 0.0;
+  scaler_.store(s);
+  s.arrays["K"] = K_;
+  s.arrays["Z"] = Z_;
+  return s;
+}
+
+void KnnLearner::restore(const LearnerState& s) {
+  const double n = s.scalar("neighbors");
+  if (!(n >= 1 && n <= kMaxNeighbors)) throw std::runtime_error("knn: neighbors " + std::to_string(n) + " out of range");
+  neighbors_ = static_cast<int>(n);
+  weights_ = s.scalar("distance_weights") != 0.0 ? KnnWeights::kDistance : KnnWeights::kUniform;
+  scaler_.load(s);
+  K_ = s.array("K", -1, 2);
+  Z_ = s.array("Z", K_.rows(), -1);
+  if (K_.rows() < neighbors_) throw std::runtime_error("knn: fewer samples than neighbors");
 }
 
 }  // namespace gaitsweep::learn

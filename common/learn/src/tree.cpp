@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "gaitsweep/learn/learner.hpp"
+#include "gaitsweep/learn/tree.hpp"
 
 namespace gaitsweep::learn {
 
@@ -23,10 +23,7 @@ int TreeLearner::leaves() const {
 }
 
 void TreeLearner::fit(const Eigen::MatrixXd& K, const Eigen::MatrixXd& Z) {
-  if (K.cols() != 2 || K.rows() != Z.rows() || K.rows() < 1)
-    throw std::invalid_argument("tree: K is " + std::to_string(K.rows()) + " x " + std::to_string(K.cols()) +
-                                ", Z is " + std::to_string(Z.rows()) + " x " + std::to_string(Z.cols()) +
-                                "; need n x 2 and n x m with n >= 1");
+  checkFitShapes("tree", K, Z, 1);
   nodes_.clear();
   leaf_values_.clear();
   depth_ = 0;
@@ -109,6 +106,43 @@ void TreeLearner::predict(const Eigen::Vector2d& k, Eigen::Ref<Eigen::VectorXd> 
                ? nodes_[node].left
                : nodes_[node].right;
   out = values_.row(nodes_[node].value).transpose();
+}
+
+LearnerState TreeLearner::state() const {
+  LearnerState s;
+  s.kind = "tree";
+  s.scalars["max_depth"] = max_depth_;
+  s.scalars["depth"] = depth_;
+  Eigen::MatrixXd nodes(static_cast<Eigen::Index>(nodes_.size()), 5);
+  for (std::size_t i = 0; i < nodes_.size(); ++i)
+    nodes.row(static_cast<Eigen::Index>(i)) << nodes_[i].feature, nodes_[i].threshold, nodes_[i].left,
+        nodes_[i].right, nodes_[i].value;
+  s.arrays["nodes"] = nodes;
+  s.arrays["values"] = values_;
+  return s;
+}
+
+void TreeLearner::restore(const LearnerState& s) {
+  max_depth_ = static_cast<int>(s.scalar("max_depth"));
+  depth_ = static_cast<int>(s.scalar("depth"));
+  const Eigen::MatrixXd& nodes = s.array("nodes", -1, 5);
+  values_ = s.array("values");
+  const Eigen::Index n = nodes.rows();
+  if (n < 1) throw std::runtime_error("tree: no nodes");
+  nodes_.assign(static_cast<std::size_t>(n), Node{});
+  for (Eigen::Index i = 0; i < n; ++i) {
+    Node& node = nodes_[static_cast<std::size_t>(i)];
+    node.feature = static_cast<int>(nodes(i, 0));
+    node.threshold = nodes(i, 1);
+    node.left = static_cast<int>(nodes(i, 2));
+    node.right = static_cast<int>(nodes(i, 3));
+    node.value = static_cast<int>(nodes(i, 4));
+    // Children must come after their parent, so that a corrupt file cannot make predict() loop.
+    const bool ok = node.feature < 0 ? (node.value >= 0 && node.value < values_.rows())
+                                     : (node.feature <= 1 && node.left > i && node.left < n && node.right > i &&
+                                        node.right < n);
+    if (!ok) throw std::runtime_error("tree: node " + std::to_string(i) + " is inconsistent");
+  }
 }
 
 }  // namespace gaitsweep::learn

@@ -2,9 +2,14 @@
 /// \file
 /// Learners that generalize the gait library: fit on task points K ∈ R^{n×2} and targets
 /// Z ∈ R^{n×m} (cyclic coordinates z plus the distribution parameters w), predict one k or
-/// a batch. Every learner is deterministic; any scaling of inputs or outputs lives inside it
-/// and is documented with it.
+/// a batch. Every learner is deterministic (seeded where it draws); any scaling of inputs or
+/// outputs lives inside it and is documented with it.
+///
+/// A trained learner is a LearnerState: its kind, scalar parameters and named arrays. That is
+/// what the model file stores (learn/model_file.hpp); restoreLearner() rebuilds it.
 
+#include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -13,9 +18,22 @@
 
 namespace gaitsweep::learn {
 
+/// Everything a trained learner needs to predict, by name.
+struct LearnerState {
+  std::string kind;                              //!< knn, tree, poly, epssvr, nusvr, gpr
+  std::map<std::string, double> scalars;
+  std::map<std::string, Eigen::MatrixXd> arrays;
+
+  /// The array `name`, checked to be rows × cols (−1: any); throws std::runtime_error naming
+  /// the array and the shapes when it is missing or ill-shaped.
+  const Eigen::MatrixXd& array(const std::string& name, Eigen::Index rows = -1, Eigen::Index cols = -1) const;
+  double scalar(const std::string& name) const;  //!< throws std::runtime_error when missing
+};
+
 class Learner {
  public:
   virtual ~Learner() = default;
+  /// The kind and its hyperparameters, e.g. "knn(n=5, distance)".
   virtual std::string name() const = 0;
   /// K: n × 2 task points (k_s, k_t); Z: n × m targets. Throws std::invalid_argument on
   /// mismatched sizes or too few samples.
@@ -25,73 +43,72 @@ class Learner {
   /// Predictions for a batch of task points (rows).
   Eigen::MatrixXd predict(const Eigen::MatrixXd& K) const;
   virtual int outputs() const = 0;
+  virtual LearnerState state() const = 0;
+  /// Takes a state written by state() of the same kind; throws std::runtime_error on a
+  /// missing or ill-shaped entry.
+  virtual void restore(const LearnerState& s) = 0;
 };
 
-/// Mean and standard deviation of each input column (population, as scikit-learn's
-/// StandardScaler): standardized k = (k − mean) / std (std 0 is treated as 1).
+/// Mean and standard deviation of each column (population, as scikit-learn's
+/// StandardScaler): standardized x = (x − mean) / std, a std of 0 is treated as 1.
+struct Standardizer {
+  Eigen::VectorXd mean, scale;
+  void fit(const Eigen::MatrixXd& X);
+  void store(LearnerState& s, const std::string& prefix) const;
+  void load(const LearnerState& s, const std::string& prefix, Eigen::Index dims);
+};
+
+/// A 2-D Standardizer for task points with fixed-size arithmetic (no allocation).
 struct InputScaler {
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   Eigen::Vector2d scale = Eigen::Vector2d::Ones();
   void fit(const Eigen::MatrixXd& K);
-  Eigen::Vector2d apply(const Eigen::Vector2d& k) const {
-    return (k - mean).cwiseQuotient(scale);
-  }
+  Eigen::Vector2d apply(const Eigen::Vector2d& k) const { return (k - mean).cwiseQuotient(scale); }
+  void store(LearnerState& s) const;
+  void load(const LearnerState& s);
 };
 
-enum class KnnWeights { kUniform, kDistance };
+/// Throws std::invalid_argument unless K is n × 2 and Z is n × m with n ≥ min_samples.
+void checkFitShapes(const char* learner, const Eigen::MatrixXd& K, const Eigen::MatrixXd& Z, int min_samples);
 
-/// n-nearest neighbours (paper Sec. VI) on standardized inputs (InputScaler; the
-/// scikit-learn reference uses StandardScaler + KNeighborsRegressor with the same setting).
-/// Uniform weights average the n nearest targets; distance weights use 1/d, and an exact
-/// hit (d = 0) returns the mean of the samples at distance 0. Ties in distance are broken by
-/// training index (lower first), so results do not depend on a search tree.
-class KnnLearner : public Learner {
- public:
-  KnnLearner(int neighbors, KnnWeights weights);
-  std::string name() const override;
-  void fit(const Eigen::MatrixXd& K, const Eigen::MatrixXd& Z) override;
-  void predict(const Eigen::Vector2d& k, Eigen::Ref<Eigen::VectorXd> out) const override;
-  using Learner::predict;
-  int outputs() const override { return static_cast<int>(Z_.cols()); }
-
- private:
-  int neighbors_;
-  KnnWeights weights_;
-  InputScaler scaler_;
-  Eigen::Matrix<double, Eigen::Dynamic, 2> K_;  //!< standardized training inputs
-  Eigen::MatrixXd Z_;
+/// A learner and its hyperparameters, as the CLI, the grid search and the database name them.
+/// Only the fields of `kind` matter.
+struct LearnerSpec {
+  std::string kind = "knn";  //!< knn, tree, poly, epssvr, nusvr, gpr
+  // knn
+  int neighbors = 5;
+  std::string weights = "distance";  //!< uniform, distance
+  // tree (0: unlimited)
+  int max_depth = 5;
+  // poly
+  int degree = 5;
+  double alpha = 1e-6;  //!< ridge penalty on standardized inputs and outputs
+  // epssvr, nusvr
+  std::string kernel = "rbf";  //!< rbf, poly
+  double C = 1e3;
+  double epsilon = 0.1;
+  double nu = 0.5;
+  double gamma = 0.5;  //!< always explicit; the paper-era default was 1 / n_features
+  double coef0 = 1.0;
+  int kernel_degree = 3;
+  double tolerance = 1e-3;
+  int threads = 0;  //!< 0: all cores
+  // gpr
+  std::string correlation = "absolute_exponential";  //!< squared_exponential, absolute_exponential, cubic, linear
+  double nugget = 3e-2;
+  double theta0 = 1.0, theta_lower = 1e-3, theta_upper = 1e2;
+  bool optimize_theta = true;
+  int restarts = 3;
+  std::uint64_t seed = 1;
 };
 
-/// Regression tree (CART, paper Sec. VI) on raw k: multi-output squared-error criterion
-/// (the sum over outputs of each child's squared deviations), thresholds at the midpoint
-/// between consecutive distinct values as scikit-learn places them, min leaf 1, min split 2,
-/// a fixed max depth or unlimited (max_depth = 0). Among equal splits the first found wins
-/// (feature 0 before 1, lower threshold first).
-class TreeLearner : public Learner {
- public:
-  explicit TreeLearner(int max_depth);
-  std::string name() const override;
-  void fit(const Eigen::MatrixXd& K, const Eigen::MatrixXd& Z) override;
-  void predict(const Eigen::Vector2d& k, Eigen::Ref<Eigen::VectorXd> out) const override;
-  using Learner::predict;
-  int outputs() const override { return static_cast<int>(values_.cols()); }
-  int depth() const { return depth_; }
-  int leaves() const;
-
- private:
-  struct Node {
-    int feature = -1;        //!< -1 for a leaf
-    double threshold = 0.0;  //!< go left when k[feature] <= threshold
-    int left = -1, right = -1;
-    int value = -1;          //!< row of values_ for a leaf
-  };
-  int build(std::vector<int>& idx, int begin, int end, int depth, const Eigen::MatrixXd& K,
-            const Eigen::MatrixXd& Z);
-  int max_depth_;
-  int depth_ = 0;
-  std::vector<Node> nodes_;
-  Eigen::MatrixXd values_;  //!< leaf means
-  std::vector<Eigen::VectorXd> leaf_values_;
-};
+/// "knn neighbors=5 weights=distance" and the like: only the fields that matter for kind.
+std::string describe(const LearnerSpec& spec);
+/// Throws std::invalid_argument naming the field, the value and what is allowed.
+void validate(const LearnerSpec& spec);
+std::unique_ptr<Learner> makeLearner(const LearnerSpec& spec);
+/// A learner rebuilt from its state (kind from s.kind); throws std::runtime_error.
+std::unique_ptr<Learner> restoreLearner(const LearnerState& s);
+const std::vector<std::string>& learnerKinds();
 
 }  // namespace gaitsweep::learn
