@@ -47,7 +47,8 @@ void addRunCommand(CLI::App& app) {
     std::string db = "gaitsweep.db";
     int workers = 2;
     int prefetch = 1;
-    bool json = false;
+    bool json = false, no_learn = false;
+    std::string model = "gaitsweep.model";
   };
   auto run = std::make_shared<RunArgs>();
   CLI::App* rcmd = app.add_subcommand(
@@ -67,10 +68,16 @@ void addRunCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));
   rcmd->add_flag("--json", run->json, "Print the best result per point as a JSON list");
+  rcmd->add_option("--model", run->model, "Where the best learner's model file goes")->capture_default_str();
+  rcmd->add_flag("--no-learn", run->no_learn, "Stop after the sweep (no curation, evaluation or training)");
   rcmd->callback([run] {
     const config::Config cfg = config::loadConfig(run->config);
     if (runEmbeddedSweep(cfg, run->db, run->workers, run->json, run->prefetch) != 0)
       throw ExitCode{130};
+    if (!run->no_learn && cfg.sweep.solver != "synthetic") {
+      if (!run->json) std::printf("\nlearning: curation, evaluation and the best learner (%s)\n", run->db.c_str());
+      runLearningStages(run->db, run->model, false, false, run->json);
+    }
     if (!run->json) return;
     nlohmann::json best = nlohmann::json::array();
     store::Store db(run->db);

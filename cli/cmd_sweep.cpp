@@ -130,10 +130,15 @@ void addSweepCommands(CLI::App& app) {
   {
     struct Args {
       std::string config = "configs/default.toml", db = "gaitsweep.db", bind = "tcp://0.0.0.0:5555";
-      std::string curve_dir;
+      std::string curve_dir, model = "gaitsweep.model";
+      bool no_learn = false;
     };
     auto a = std::make_shared<Args>();
-    CLI::App* cmd = app.add_subcommand("coordinator", "Serve a sweep to remote workers over ZeroMQ");
+    CLI::App* cmd = app.add_subcommand(
+        "coordinator", "Serve a sweep to remote workers over ZeroMQ; when it completes, curate, evaluate and "
+                       "train the best learner");
+    cmd->add_option("--model", a->model, "Where the best learner's model file goes")->capture_default_str();
+    cmd->add_flag("--no-learn", a->no_learn, "Stop after the sweep (no curation, evaluation or training)");
     cmd->add_option("--config", a->config, "Config file")->capture_default_str()->check(CLI::ExistingFile);
     cmd->add_option("--db", a->db, "Sweep database (created or resumed)")->capture_default_str();
     cmd->add_option("--bind", a->bind, "ZeroMQ endpoint to bind, tcp://ADDR:PORT")->capture_default_str();
@@ -148,6 +153,10 @@ void addSweepCommands(CLI::App& app) {
       const bool complete = coord.serve(g_stop);
       std::fprintf(stderr, "coordinator: %s\n", complete ? "sweep complete" : "stopped");
       if (!complete) throw ExitCode{130};
+      if (!a->no_learn && cfg.sweep.solver != "synthetic") {
+        std::fprintf(stderr, "coordinator: curation, evaluation and training\n");
+        runLearningStages(a->db, a->model, false, false, false);
+      }
     });
   }
   {

@@ -31,5 +31,9 @@ namespace gaitsweep::cli {
 int runEmbeddedSweep(const config::Config& cfg, const std::string& db_path, int workers, bool quiet,
                      int prefetch = 1);
 void addRobotCommand(CLI::App& app);
+void addLearnCommands(CLI::App& app);
+/// Curation, evaluation and training of the best learner on a completed sweep database
+/// (stored there, and written to `out` when given). `quick`: small grids.
+int runLearningStages(const std::string& db_path, const std::string& out, bool quick, bool json, bool quiet);
 
 }  // namespace gaitsweep::cli

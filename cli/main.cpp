@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   gaitsweep::cli::addRobotCommand(app);
   gaitsweep::cli::addSolveCommand(app);
   gaitsweep::cli::addSweepCommands(app);
+  gaitsweep::cli::addLearnCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,7 +1,7 @@
 # The wire protocol: generated C++ plus transport-agnostic framing helpers (no ZeroMQ here).
 find_package(Protobuf REQUIRED)
 
-add_library(gaitsweep_proto gaitsweep.proto src/wire.cpp)
+add_library(gaitsweep_proto gaitsweep.proto model.proto src/wire.cpp)
 add_library(gaitsweep::proto ALIAS gaitsweep_proto)
 protobuf_generate(TARGET gaitsweep_proto LANGUAGE cpp APPEND_PATH
                   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})

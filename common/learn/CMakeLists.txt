@@ -1,4 +1,4 @@
-# The learners (no ZeroMQ, no SQL): kNN, tree, polynomial ridge, SVR (libsvm), GPR (kriging), GMM.
+# The learners, the model file and the Predictor (no ZeroMQ, no SQL): kNN, tree, polynomial ridge, SVR (libsvm), GPR (kriging), GMM.
 find_path(LIBSVM_INCLUDE_DIR libsvm/svm.h REQUIRED)
 find_library(LIBSVM_LIBRARY svm REQUIRED)
 if(NOT TARGET libsvm::libsvm)
@@ -10,5 +10,6 @@ find_package(Threads REQUIRED)
 
 gaitsweep_add_library(learn
   SOURCES src/learner.cpp src/knn.cpp src/tree.cpp src/poly.cpp src/svr.cpp src/gpr.cpp src/gmm.cpp
-  DEPS Eigen3::Eigen
-  PRIVATE_DEPS libsvm::libsvm Threads::Threads)
+          src/model_file.cpp
+  DEPS Eigen3::Eigen gaitsweep::spline
+  PRIVATE_DEPS libsvm::libsvm Threads::Threads gaitsweep::proto gaitsweep::model)

@@ -276,6 +276,7 @@ Coordinator::Coordinator(store::Store& store, const config::Config& config,
   m.n_spline = model::kNumJoints * config.spline.control_points;
   m.sweep_id = store.openSweep(config.text, m.problem_hash, gait::costName(config.sweep.cost),
                                config.sweep.solver, now());
+  store.recordRobot(m.sweep_id, m.urdf_text);
   std::vector<store::PlannedPoint> points;
   std::uint64_t index = 0;
   for (const double ks : config.grid.ks.values())

@@ -116,7 +116,7 @@ std::string describe(const LearnerSpec& s) {
     if (s.optimize_theta)
       o << " theta=ml[" << s.theta_lower << "," << s.theta_upper << "] restarts=" << s.restarts << " seed=" << s.seed;
     else
-      o << " theta=" << s.theta0;
+      o << " theta=" << s.theta0 << "," << (s.theta0_kt > 0.0 ? s.theta0_kt : s.theta0);
   }
   return o.str();
 }
@@ -157,6 +157,7 @@ void validate(const LearnerSpec& s) {
     if (!ok) fail("correlation", s.correlation, "squared_exponential, absolute_exponential, cubic, linear");
     if (!(s.nugget >= 0.0) || !std::isfinite(s.nugget)) fail("nugget", num(s.nugget), ">= 0");
     if (!(s.theta0 > 0.0)) fail("theta0", num(s.theta0), "> 0");
+    if (!(s.theta0_kt >= 0.0)) fail("theta0_kt", num(s.theta0_kt), "> 0, or 0 for theta0");
     if (!(s.theta_lower > 0.0) || !(s.theta_upper >= s.theta_lower))
       fail("theta_lower, theta_upper", num(s.theta_lower) + ", " + num(s.theta_upper), "0 < lower <= upper");
     if (s.restarts < 0 || s.restarts > 100) fail("restarts", std::to_string(s.restarts), "0 to 100");
@@ -186,7 +187,7 @@ std::unique_ptr<Learner> makeLearner(const LearnerSpec& s) {
   GprOptions o;
   o.correlation = correlationFromName(s.correlation);
   o.nugget = s.nugget;
-  o.theta0 = Eigen::Vector2d::Constant(s.theta0);
+  o.theta0 = Eigen::Vector2d(s.theta0, s.theta0_kt > 0.0 ? s.theta0_kt : s.theta0);
   o.theta_lower = s.theta_lower;
   o.theta_upper = s.theta_upper;
   o.optimize = s.optimize_theta;

@@ -1,5 +1,6 @@
 #include "gaitsweep/store/store.hpp"
 
+#include <cmath>
 #include <cstring>
 #include <mutex>
 #include <stdexcept>
@@ -19,7 +20,8 @@ CREATE TABLE IF NOT EXISTS sweep (
   cost TEXT NOT NULL,
   solver TEXT NOT NULL,
   created_at REAL NOT NULL,
-  completed_at REAL
+  completed_at REAL,
+  urdf_text TEXT
 );
 CREATE TABLE IF NOT EXISTS point (
   id INTEGER PRIMARY KEY,
@@ -88,6 +90,45 @@ CREATE VIEW IF NOT EXISTS best_per_point AS
     WHERE t2.point_id = pt.id AND r2.counted = 1 AND r2.converged = 1
     ORDER BY (t2.kind = 'refine') DESC, r2.cost ASC, r2.id ASC LIMIT 1)
   JOIN task t ON t.id = r.task_id;
+CREATE TABLE IF NOT EXISTS dataset (
+  point_id INTEGER PRIMARY KEY REFERENCES point(id),
+  result_id INTEGER NOT NULL REFERENCES result(id),
+  kept INTEGER NOT NULL,
+  branch INTEGER,
+  reason TEXT NOT NULL,
+  curated_at REAL NOT NULL
+);
+CREATE TABLE IF NOT EXISTS evaluation (
+  id INTEGER PRIMARY KEY,
+  study TEXT NOT NULL,
+  learner TEXT NOT NULL,
+  spec TEXT NOT NULL,
+  axis TEXT,
+  density REAL,
+  train_samples INTEGER,
+  test_samples INTEGER,
+  mse REAL,
+  optimality_loss REAL,
+  max_violation REAL,
+  max_violation_dense REAL,
+  predict_seconds REAL,
+  selected INTEGER NOT NULL DEFAULT 0,
+  created_at REAL NOT NULL
+);
+CREATE TABLE IF NOT EXISTS model (
+  id INTEGER PRIMARY KEY,
+  learner TEXT NOT NULL,
+  spec TEXT NOT NULL,
+  cv_mse REAL,
+  train_samples INTEGER NOT NULL,
+  bytes BLOB NOT NULL,
+  created_at REAL NOT NULL
+);
+CREATE VIEW IF NOT EXISTS training_set AS
+  SELECT d.point_id AS point_id, pt.ks AS ks, pt.kt AS kt, d.result_id AS result_id, r.cost AS cost,
+         d.branch AS branch, d.reason AS reason
+  FROM dataset d JOIN point pt ON pt.id = d.point_id JOIN result r ON r.id = d.result_id
+  WHERE d.kept = 1;
 )sql";
 
 /// Prepared statements are kept per connection and SQL text (the text literals of this file),
@@ -141,6 +182,7 @@ class Stmt {
   Stmt& bind(int i, const std::string& v) {
     return check(sqlite3_bind_text(stmt_, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
   }
+  sqlite3_stmt* raw() { return stmt_; }
   Stmt& bindNull(int i) { return check(sqlite3_bind_null(stmt_, i)); }
   Stmt& bind(int i, const std::vector<double>& v) {
     return check(sqlite3_bind_blob(stmt_, i, v.data(), static_cast<int>(v.size() * sizeof(double)),
@@ -253,6 +295,10 @@ Store::Store(const std::string& path) : path_(path) {
     if (!version.step()) {
       exec(("INSERT INTO schema_version (version) VALUES (" + std::to_string(kSchemaVersion) + ")")
                .c_str());
+    } else if (version.integer(0) == 1) {
+      // Version 2 only adds tables and a view (created above): the migration is the bump.
+      exec("ALTER TABLE sweep ADD COLUMN urdf_text TEXT");
+      exec("UPDATE schema_version SET version = 2");
     } else if (version.integer(0) != kSchemaVersion) {
       exec("ROLLBACK");
       throw std::invalid_argument("database '" + path + "' has schema version " +
@@ -517,6 +563,165 @@ std::vector<BestRow> Store::bestPerPoint() const {
     rows.push_back(std::move(b));
   }
   return rows;
+}
+
+std::vector<CandidateRow> Store::convergedResults() const {
+  std::vector<CandidateRow> rows;
+  Stmt s(db_,
+         "SELECT pt.id, r.id, pt.ks, pt.kt, t.kind, r.cost, r.max_violation_dense, r.p, r.w FROM result r "
+         "JOIN task t ON t.id = r.task_id JOIN point pt ON pt.id = t.point_id "
+         "WHERE r.counted = 1 AND r.converged = 1 ORDER BY pt.id, r.id");
+  while (s.step()) {
+    CandidateRow c;
+    c.point_id = s.integer(0);
+    c.result_id = s.integer(1);
+    c.ks = s.real(2);
+    c.kt = s.real(3);
+    c.kind = s.text(4);
+    c.cost = s.real(5);
+    c.max_violation_dense = s.real(6);
+    c.p = s.doubles(7);
+    c.w = s.doubles(8);
+    rows.push_back(std::move(c));
+  }
+  return rows;
+}
+
+void Store::replaceDataset(const std::vector<DatasetRow>& rows, double now) {
+  Tx tx(*this);
+  exec("DELETE FROM dataset");
+  for (const DatasetRow& d : rows) {
+    Stmt s(db_,
+           "INSERT INTO dataset (point_id, result_id, kept, branch, reason, curated_at) VALUES "
+           "(?1, ?2, ?3, ?4, ?5, ?6)");
+    s.bind(1, d.point_id).bind(2, d.result_id).bind(3, d.kept ? 1 : 0).bind(4, d.branch).bind(5, d.reason).bind(6, now);
+    s.step();
+  }
+  tx.commit();
+}
+
+std::vector<DatasetRow> Store::dataset() const {
+  std::vector<DatasetRow> rows;
+  Stmt s(db_,
+         "SELECT d.point_id, d.result_id, d.kept, d.branch, d.reason, pt.ks, pt.kt, r.cost, r.p, r.w "
+         "FROM dataset d JOIN point pt ON pt.id = d.point_id JOIN result r ON r.id = d.result_id "
+         "ORDER BY d.point_id");
+  while (s.step()) {
+    DatasetRow d;
+    d.point_id = s.integer(0);
+    d.result_id = s.integer(1);
+    d.kept = s.integer(2) != 0;
+    d.branch = static_cast<int>(s.integer(3));
+    d.reason = s.text(4);
+    d.ks = s.real(5);
+    d.kt = s.real(6);
+    d.cost = s.real(7);
+    d.p = s.doubles(8);
+    d.w = s.doubles(9);
+    rows.push_back(std::move(d));
+  }
+  return rows;
+}
+
+void Store::replaceEvaluations(const std::vector<EvaluationRow>& rows, double now) {
+  Tx tx(*this);
+  exec("DELETE FROM evaluation");
+  for (const EvaluationRow& e : rows) {
+    Stmt s(db_,
+           "INSERT INTO evaluation (study, learner, spec, axis, density, train_samples, test_samples, mse, "
+           "optimality_loss, max_violation, max_violation_dense, predict_seconds, selected, created_at) VALUES "
+           "(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)");
+    s.bind(1, e.study).bind(2, e.learner).bind(3, e.spec).bind(4, e.axis).bind(5, e.density);
+    s.bind(6, e.train_samples).bind(7, e.test_samples);
+    const auto real = [&](int i, double v) {
+      if (std::isfinite(v)) s.bind(i, v);
+      else s.bindNull(i);
+    };
+    real(8, e.mse);
+    real(9, e.optimality_loss);
+    real(10, e.max_violation);
+    real(11, e.max_violation_dense);
+    real(12, e.predict_seconds);
+    s.bind(13, e.selected ? 1 : 0).bind(14, now).step();
+  }
+  tx.commit();
+}
+
+std::vector<EvaluationRow> Store::evaluations() const {
+  std::vector<EvaluationRow> rows;
+  Stmt s(db_,
+         "SELECT study, learner, spec, axis, density, train_samples, test_samples, mse, optimality_loss, "
+         "max_violation, max_violation_dense, predict_seconds, selected FROM evaluation ORDER BY id");
+  const auto real = [&](int c) { return s.isNull(c) ? std::nan("") : s.real(c); };
+  while (s.step()) {
+    EvaluationRow e;
+    e.study = s.text(0);
+    e.learner = s.text(1);
+    e.spec = s.text(2);
+    e.axis = s.text(3);
+    e.density = s.real(4);
+    e.train_samples = static_cast<int>(s.integer(5));
+    e.test_samples = static_cast<int>(s.integer(6));
+    e.mse = real(7);
+    e.optimality_loss = real(8);
+    e.max_violation = real(9);
+    e.max_violation_dense = real(10);
+    e.predict_seconds = real(11);
+    e.selected = s.integer(12) != 0;
+    rows.push_back(std::move(e));
+  }
+  return rows;
+}
+
+std::int64_t Store::saveModel(const ModelRow& m, double now) {
+  Tx tx(*this);
+  Stmt s(db_,
+         "INSERT INTO model (learner, spec, cv_mse, train_samples, bytes, created_at) VALUES (?1, ?2, ?3, ?4, ?5, ?6)");
+  s.bind(1, m.learner).bind(2, m.spec);
+  if (std::isfinite(m.cv_mse)) s.bind(3, m.cv_mse);
+  else s.bindNull(3);
+  s.bind(4, m.train_samples);
+  if (sqlite3_bind_blob(s.raw(), 5, m.bytes.data(), static_cast<int>(m.bytes.size()), SQLITE_TRANSIENT) != SQLITE_OK)
+    throw std::runtime_error("store: cannot bind the model file");
+  s.bind(6, now).step();
+  const std::int64_t id = sqlite3_last_insert_rowid(db_);
+  tx.commit();
+  return id;
+}
+
+std::optional<ModelRow> Store::latestModel() const {
+  Stmt s(db_, "SELECT id, learner, spec, cv_mse, train_samples, bytes FROM model ORDER BY id DESC LIMIT 1");
+  if (!s.step()) return std::nullopt;
+  ModelRow m;
+  m.id = s.integer(0);
+  m.learner = s.text(1);
+  m.spec = s.text(2);
+  m.cv_mse = s.isNull(3) ? std::nan("") : s.real(3);
+  m.train_samples = static_cast<int>(s.integer(4));
+  const int bytes = sqlite3_column_bytes(s.raw(), 5);
+  const auto* blob = static_cast<const char*>(sqlite3_column_blob(s.raw(), 5));
+  m.bytes.assign(blob ? blob : "", blob ? static_cast<std::size_t>(bytes) : 0);
+  return m;
+}
+
+void Store::recordRobot(std::int64_t sweep_id, const std::string& urdf_text) {
+  Stmt s(db_, "UPDATE sweep SET urdf_text = ?1 WHERE id = ?2 AND urdf_text IS NULL");
+  s.bind(1, urdf_text).bind(2, sweep_id).step();
+}
+
+std::optional<SweepInfo> Store::sweep() const {
+  Stmt s(db_,
+         "SELECT id, config_text, config_hash, cost, solver, completed_at, urdf_text FROM sweep ORDER BY id LIMIT 1");
+  if (!s.step()) return std::nullopt;
+  SweepInfo i;
+  i.id = s.integer(0);
+  i.config_text = s.text(1);
+  i.config_hash = s.text(2);
+  i.cost = s.text(3);
+  i.solver = s.text(4);
+  i.completed = !s.isNull(5);
+  i.urdf_text = s.text(6);
+  return i;
 }
 
 bool Store::complete() const {

@@ -96,7 +96,8 @@ struct LearnerSpec {
   // gpr
   std::string correlation = "absolute_exponential";  //!< squared_exponential, absolute_exponential, cubic, linear
   double nugget = 3e-2;
-  double theta0 = 1.0, theta_lower = 1e-3, theta_upper = 1e2;
+  double theta0 = 1.0, theta0_kt = 0.0;  //!< start (or fixed) θ for k_s and k_t; theta0_kt 0: = theta0
+  double theta_lower = 1e-3, theta_upper = 1e2;
   bool optimize_theta = true;
   int restarts = 3;
   std::uint64_t seed = 1;

@@ -19,7 +19,7 @@ struct sqlite3;
 
 namespace gaitsweep::store {
 
-constexpr int kSchemaVersion = 1;
+constexpr int kSchemaVersion = 2;
 
 enum class TaskKind { kOptimize, kRefine };
 const char* taskKindName(TaskKind kind);
@@ -75,6 +75,53 @@ struct BestRow {
   std::vector<double> p, w;
 };
 
+/// A converged, counted result of a point (curation's candidates).
+struct CandidateRow {
+  std::int64_t point_id = 0, result_id = 0;
+  double ks = 0.0, kt = 0.0, cost = 0.0, max_violation_dense = 0.0;
+  std::string kind;
+  std::vector<double> p, w;
+};
+
+/// Curation's verdict for a point: the result it chose and whether it trains the learners.
+struct DatasetRow {
+  std::int64_t point_id = 0, result_id = 0;
+  bool kept = true;
+  int branch = 0;      //!< the mixture component (local-minimum branch) of the chosen result
+  std::string reason;  //!< why it was chosen, kept or dropped
+  // Read back joined with the point and the result:
+  double ks = 0.0, kt = 0.0, cost = 0.0;
+  std::vector<double> p, w;
+};
+
+/// One measured line of an evaluation study (NaN: not measured).
+struct EvaluationRow {
+  std::string study;    //!< curation, grid_search, cross_validation, runtime, density
+  std::string learner;  //!< kind: knn, tree, poly, epssvr, nusvr, gpr
+  std::string spec;     //!< hyperparameters, learn::describe()
+  std::string axis;     //!< density: ks or kt
+  double density = 1.0; //!< density: fraction of the grid's lines kept along axis
+  int train_samples = 0, test_samples = 0;
+  double mse = 0.0, optimality_loss = 0.0, max_violation = 0.0, max_violation_dense = 0.0;
+  double predict_seconds = 0.0;  //!< per single-point prediction
+  bool selected = false;         //!< grid search: the best setting of its learner
+};
+
+struct ModelRow {
+  std::int64_t id = 0;
+  std::string learner, spec;
+  double cv_mse = 0.0;
+  int train_samples = 0;
+  std::string bytes;  //!< the model file
+};
+
+struct SweepInfo {
+  std::int64_t id = 0;
+  std::string config_text, config_hash, cost, solver;
+  std::string urdf_text;  //!< the robot the sweep ran on ("" before schema version 2)
+  bool completed = false;
+};
+
 class Store {
  public:
   /// Opens (creating if needed) a database; applies the schema; WAL mode. Throws
@@ -115,6 +162,19 @@ class Store {
   /// Counted results received at or after `since` (throughput).
   int resultsSince(double since) const;
   std::vector<BestRow> bestPerPoint() const;
+  /// Every converged, counted result with its point (ordered by point, then result).
+  std::vector<CandidateRow> convergedResults() const;
+  /// Replaces curation's verdicts (one row per point), in one transaction.
+  void replaceDataset(const std::vector<DatasetRow>& rows, double now);
+  std::vector<DatasetRow> dataset() const;
+  /// Replaces the evaluation tables' rows, in one transaction.
+  void replaceEvaluations(const std::vector<EvaluationRow>& rows, double now);
+  std::vector<EvaluationRow> evaluations() const;
+  std::int64_t saveModel(const ModelRow& m, double now);
+  std::optional<ModelRow> latestModel() const;
+  std::optional<SweepInfo> sweep() const;
+  /// Stores the sweep's URDF text once (later stages rebuild the problem from the database).
+  void recordRobot(std::int64_t sweep_id, const std::string& urdf_text);
   /// True when no task is pending or leased.
   bool complete() const;
   void markComplete(std::int64_t sweep_id, double now);

@@ -1,0 +1,132 @@
+#pragma once
+/// \file
+/// The stages after the sweep, each reading its input from the database and writing its
+/// output there: curate (the best result per point, local-minima branches separated with
+/// Gaussian mixtures), evaluate (the paper's grid search, cross-validation, runtime and
+/// sampling-density studies), train (the final model file).
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "gaitsweep/config/config.hpp"
+#include "gaitsweep/config/setup.hpp"
+#include "gaitsweep/gait/options.hpp"
+#include "gaitsweep/learn/learner.hpp"
+#include "gaitsweep/learn/model_file.hpp"
+#include "gaitsweep/store/store.hpp"
+
+namespace gaitsweep::pipeline {
+
+/// The sweep's problem, rebuilt from the database (config text and URDF text of the sweep).
+struct Problem {
+  config::Config config;
+  std::string urdf_text;
+  std::unique_ptr<const config::Setup> setup;
+  gait::Cost cost = gait::Cost::kVelocity;
+};
+/// Throws std::invalid_argument when the database holds no sweep or no robot.
+Problem problemFromStore(const store::Store& db);
+
+/// Training data: one row per point. X = [z, w] (the learners' targets), P the spline
+/// parameters (errors are reported in p).
+struct Dataset {
+  Eigen::MatrixXd K, X, P;
+  Eigen::VectorXd cost;
+  std::vector<std::int64_t> point_id, result_id;
+  int nz = 0, nw = 0;
+  int size() const { return static_cast<int>(K.rows()); }
+  Dataset subset(const std::vector<int>& rows) const;
+};
+/// The curated training set (dataset rows kept) when curation has run, otherwise the best
+/// result per point. Throws std::invalid_argument when fewer than 2 points have a result.
+Dataset loadDataset(const store::Store& db, const Problem& problem, bool curated = true);
+
+using Log = std::function<void(const std::string&)>;
+
+// ---- curation --------------------------------------------------------------------------
+
+struct CurateOptions {
+  int max_components = 4;      //!< GMM components tried (BIC picks)
+  int residual_modes = 3;      //!< principal components of the z residuals clustered
+  double cost_slack = 0.05;    //!< a candidate on the main branch may cost this much more (relative)
+  std::uint64_t seed = 1;
+};
+
+struct CurationReport {
+  int points = 0, components = 1, kept = 0, switched = 0, dropped = 0;
+  double mse_before = 0.0, mse_after = 0.0;  //!< cross-validated kNN MSE in p
+  std::string summary;
+};
+
+/// Chooses each point's result: the best one, unless Gaussian mixtures fitted to the residuals
+/// of z from a smooth fit over k separate branches; then points off the main branch take their
+/// best candidate on it (within cost_slack) or are dropped. Writes the dataset table and a
+/// "curation" evaluation pair (before, after).
+CurationReport curate(store::Store& db, const Problem& problem, const CurateOptions& options, const Log& log = {});
+
+// ---- evaluation ------------------------------------------------------------------------
+
+struct EvaluateOptions {
+  int folds = 11;
+  double edge = 0.3;  //!< test points within edge · interval of a task-space edge are excluded
+  std::uint64_t seed = 1;
+  std::vector<std::string> learners{"knn", "tree", "poly", "epssvr", "nusvr", "gpr"};
+  bool quick = false;  //!< small grids (tests, smoke runs)
+  std::vector<int> runtime_sizes{220, 110, 55, 28};
+  std::vector<int> density_strides{1, 2, 3, 4};
+  int threads = 0;  //!< SVR training threads; 0: all cores
+};
+
+struct LearnerResult {
+  learn::LearnerSpec spec;
+  double cv_mse = 0.0;
+};
+
+struct EvaluationReport {
+  std::vector<store::EvaluationRow> rows;
+  std::vector<LearnerResult> best;  //!< per learner, in options order
+  LearnerResult overall;            //!< lowest CV MSE
+};
+
+/// The hyperparameter grid of one learner kind (quick: a handful of settings).
+std::vector<learn::LearnerSpec> hyperparameterGrid(const std::string& kind, bool quick);
+
+/// Grid search with k-fold cross-validation, the runtime study and the sampling-density study;
+/// replaces the evaluation rows (keeping curation's).
+EvaluationReport evaluate(store::Store& db, const Problem& problem, const EvaluateOptions& options,
+                          const Log& log = {});
+
+// ---- training and export ---------------------------------------------------------------
+
+/// Trains `spec` on the whole dataset and describes it as a model file.
+struct TrainedModel {
+  std::unique_ptr<learn::Learner> learner;
+  learn::ModelInfo info;
+};
+TrainedModel train(const Dataset& data, const Problem& problem, const learn::LearnerSpec& spec, double cv_mse);
+
+/// Cross-validated metrics of one learner setting.
+struct CvResult {
+  double mse = 0.0, optimality_loss = 0.0, max_violation = 0.0, max_violation_dense = 0.0;
+  int test_samples = 0;
+  double train_samples = 0.0;  //!< mean over folds
+};
+struct CvPlan {
+  std::vector<int> fold;       //!< fold of every point
+  std::vector<bool> testable;  //!< outside the edge zone
+  int folds = 0;
+};
+CvPlan planFolds(const Dataset& data, int folds, double edge, std::uint64_t seed);
+/// MSE in p over the test points of every fold (each fold's model trained on the others).
+/// axis −1: all training rows; 0/1: keep only every `stride`-th grid line along k_s / k_t.
+/// With `score`, every prediction is also scored with the NLP: optimality loss
+/// (Γ(p̂) − Γ(p*)) / Γ(p*) (mean) and the largest constraint violation (max).
+CvResult crossValidate(const Dataset& data, const Problem& problem, const CvPlan& plan, const learn::LearnerSpec& spec,
+                       int axis = -1, int stride = 1, bool score = false);
+
+}  // namespace gaitsweep::pipeline
