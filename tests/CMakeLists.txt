@@ -94,3 +94,38 @@ add_test(NAME deploy_recipes_parse COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy_re
 set_tests_properties(deploy_recipes_parse PROPERTIES PASS_REGULAR_EXPRESSION "deploy recipes ok")
 
 gaitsweep_add_test(test_learn SOURCES test_learn.cpp DEPS gaitsweep::learn nlohmann_json::nlohmann_json)
+gaitsweep_add_test(test_model_file SOURCES test_model_file.cpp
+                   DEPS gaitsweep::learn gaitsweep::config gaitsweep::model gaitsweep::proto)
+
+# The learning stages that `run` ends with, on the default run's database and model.
+set(GSB $<TARGET_FILE:gaitsweep>)
+set(LEARN_TESTS)
+macro(learn_test name cmd regex)
+  add_test(NAME ${name} COMMAND sh -c "${cmd}" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED run_db PASS_REGULAR_EXPRESSION "${regex}")
+endmacro()
+learn_test(cli_learn_evaluation_stored
+  "sqlite3 run_default.db \"SELECT COUNT(*) FROM evaluation WHERE study = 'grid_search' AND selected = 1; SELECT COUNT(*) FROM dataset WHERE kept = 1; SELECT COUNT(*) > 0 FROM model\" | tr '\\\\n' ' '"
+  "6 12 1")
+learn_test(cli_predict_json "${GSB} predict --model gaitsweep.model --ks 0.6 --kt 0.8 --json --score"
+  "\"in_range\":true.*\"max_violation\".*\"p\":\\\\[")
+learn_test(cli_predict_trajectory
+  "${GSB} predict --model gaitsweep.model --ks 0.6 --kt 0.8 --trajectory predicted.csv >/dev/null && head -c 60 predicted.csv"
+  "^t_s,phase,")
+learn_test(cli_predict_warns_outside "${GSB} predict --model gaitsweep.model --ks 1.3 --kt 0.8 2>&1 >/dev/null"
+  "warning: .*outside the trained range ks \\\\[0, 1.2\\\\]")
+learn_test(cli_predict_strict_refuses
+  "${GSB} predict --model gaitsweep.model --ks 1.3 --kt 0.8 --strict 2>&1; echo exit=$?"
+  "--strict refuses.*exit=2")
+learn_test(cli_predict_corrupt_model
+  "head -c 300 gaitsweep.model > truncated.model; ${GSB} predict --model truncated.model --ks 0.5 --kt 0.8 2>&1; echo exit=$?"
+  "model file 'truncated.model': .*exit=2")
+learn_test(cli_train_knn
+  "${GSB} train --db run_default.db --learner knn --neighbors 3 --weights uniform --out knn.model --json && ${GSB} predict --model knn.model --ks 0.4 --kt 0.79 --json"
+  "\"learner\":\"knn\".*\"spec\":\"knn neighbors=3 weights=uniform\".*\"in_range\":true")
+learn_test(cli_train_bad_hyperparameter
+  "${GSB} train --db run_default.db --learner nusvr --nu 1.5 --out x.model 2>&1; echo exit=$?"
+  "nu = 1.5 \\\\(allowed: \\\\(0, 1\\\\]\\\\).*exit=2")
+learn_test(cli_export "${GSB} export --db run_default.db --out exported.model --json"
+  "\"train_samples\":12.*\"z_dim\":174")
+set_tests_properties(cli_predict_corrupt_model PROPERTIES DEPENDS cli_predict_json)

@@ -59,8 +59,9 @@ TEST_F(StoreTest, NewDatabaseHasTheSchemaInWalMode) {
     EXPECT_EQ(s.schemaVersion(), kSchemaVersion);
   }
   EXPECT_EQ(query("PRAGMA journal_mode"), "wal");
-  EXPECT_EQ(query("SELECT version FROM schema_version"), "1");
-  for (const char* name : {"sweep", "point", "task", "result", "worker", "progress", "best_per_point"})
+  EXPECT_EQ(query("SELECT version FROM schema_version"), "2");
+  for (const char* name : {"sweep", "point", "task", "result", "worker", "dataset", "evaluation", "model", "progress",
+                           "best_per_point", "training_set"})
     EXPECT_EQ(query(std::string("SELECT COUNT(*) FROM sqlite_master WHERE name = '") + name + "'"), "1")
         << name;
 }
@@ -175,6 +176,79 @@ TEST_F(StoreTest, BestPerPointPrefersRefinedAndIgnoresUnconverged) {
   EXPECT_DOUBLE_EQ(best[0].ks, 0.0);
   EXPECT_EQ(best[0].kind, "refine");
   EXPECT_TRUE(s.complete());
+}
+
+TEST_F(StoreTest, DatasetEvaluationsAndModelsRoundTrip) {
+  Store s(path);
+  const auto sweep = s.openSweep("x", "h", "velocity", "ipopt", 0.0);
+  s.recordRobot(sweep, "<robot/>");
+  s.recordRobot(sweep, "<other/>");  // recorded once
+  EXPECT_EQ(s.sweep()->urdf_text, "<robot/>");
+  s.planTasks(sweep, {{0.1, 0.6, {1, 2}}, {0.5, 0.9, {3}}});
+  const Lease a = *s.leaseNext("w", 0, 10), b = *s.leaseNext("w", 0, 10), c = *s.leaseNext("w", 0, 10);
+  s.recordResult(result(a, 4.0), 1);
+  s.recordResult(result(b, 3.0), 1);
+  s.recordResult(result(c, 5.0, "infeasible"), 1);
+  const std::vector<CandidateRow> cands = s.convergedResults();
+  ASSERT_EQ(cands.size(), 2u);  // the infeasible one is not a candidate
+  EXPECT_EQ(cands[1].p, (std::vector<double>{1.0, 2.0, 3.0}));
+  DatasetRow keep;
+  keep.point_id = cands[0].point_id;
+  keep.result_id = cands[0].result_id;
+  keep.reason = "continuity";
+  s.replaceDataset({keep}, 5.0);
+  const std::vector<DatasetRow> d = s.dataset();
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].reason, "continuity");
+  EXPECT_DOUBLE_EQ(d[0].cost, 4.0);
+  EXPECT_DOUBLE_EQ(d[0].ks, 0.1);
+  EXPECT_EQ(query("SELECT COUNT(*) FROM training_set"), "1");
+  EvaluationRow e;
+  e.study = "density";
+  e.learner = "knn";
+  e.spec = "knn neighbors=5 weights=distance";
+  e.axis = "ks";
+  e.density = 0.5;
+  e.mse = 1e-4;
+  e.optimality_loss = std::nan("");
+  e.selected = true;
+  s.replaceEvaluations({e, e}, 6.0);
+  s.replaceEvaluations({e}, 7.0);  // replaces
+  const std::vector<EvaluationRow> ev = s.evaluations();
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_EQ(ev[0].axis, "ks");
+  EXPECT_DOUBLE_EQ(ev[0].mse, 1e-4);
+  EXPECT_TRUE(std::isnan(ev[0].optimality_loss));
+  EXPECT_TRUE(ev[0].selected);
+  EXPECT_FALSE(s.latestModel());
+  const std::string bytes("\0\1binary\0model", 15);
+  s.saveModel({0, "poly", "poly degree=3", 2e-4, 12, bytes}, 8.0);
+  s.saveModel({0, "knn", "knn neighbors=5", 3e-4, 12, bytes + "x"}, 9.0);
+  const std::optional<ModelRow> m = s.latestModel();
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->learner, "knn");
+  EXPECT_EQ(m->bytes, bytes + "x");
+}
+
+TEST_F(StoreTest, SchemaVersion1IsMigrated) {
+  {
+    Store s(path);
+    s.openSweep("x", "h", "velocity", "ipopt", 0.0);
+  }
+  // Back to version 1 as an older build left it.
+  query("DROP VIEW training_set");
+  query("DROP TABLE dataset");
+  query("DROP TABLE evaluation");
+  query("DROP TABLE model");
+  query("ALTER TABLE sweep DROP COLUMN urdf_text");
+  query("UPDATE schema_version SET version = 1");
+  ASSERT_EQ(query("SELECT version FROM schema_version"), "1");
+  Store s(path);
+  EXPECT_EQ(s.schemaVersion(), 2);
+  EXPECT_EQ(s.sweep()->urdf_text, "");
+  s.recordRobot(s.sweep()->id, "<robot/>");
+  EXPECT_EQ(s.sweep()->urdf_text, "<robot/>");
+  EXPECT_EQ(query("SELECT COUNT(*) FROM evaluation"), "0");
 }
 
 TEST_F(StoreTest, StateSurvivesReopening) {

@@ -1,0 +1,179 @@
+// The model file and the Predictor: round trips for every learner, corrupt and mismatched
+// files refused by name, predictions without allocation.
+
+// Counting operator new/delete replacements confuse GCC's mismatch analysis of inlined gtest code.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+#include <atomic>
+#include <cstdlib>
+#include <fstream>
+#include <new>
+
+#include <gtest/gtest.h>
+
+#include "gaitsweep/config/config.hpp"
+#include "gaitsweep/config/setup.hpp"
+#include "gaitsweep/learn/model_file.hpp"
+#include "gaitsweep/model/model.hpp"
+#include "model.pb.h"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t size) {
+  ++g_allocations;
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace gaitsweep::learn {
+namespace {
+
+struct Fixture {
+  config::Config cfg = config::loadConfig(std::string(GAITSWEEP_SOURCE_DIR) + "/configs/default.toml");
+  std::unique_ptr<const config::Setup> setup = config::makeSetup(cfg);
+  Eigen::MatrixXd K, X;
+  ModelInfo info;
+  Fixture() {
+    const int nz = setup->cyclic.dimension(), nw = 4;
+    K.resize(30, 2);
+    X.resize(30, nz + nw);
+    for (int i = 0; i < 30; ++i) {
+      K.row(i) << 0.2 * (i % 6), 0.5 + 0.12 * (i / 6);
+      for (int j = 0; j < nz + nw; ++j) X(i, j) = std::sin(0.1 * j + K(i, 0)) * K(i, 1) + 0.01 * j;
+    }
+    info.learner = "knn";
+    info.spec = "test";
+    info.layout.joints = 6;
+    info.layout.degree = cfg.spline.degree;
+    info.layout.control_points = cfg.spline.control_points;
+    info.layout.cyclic_orders = cfg.spline.cyclic_orders;
+    info.layout.z_dim = nz;
+    info.layout.w_dim = nw;
+    info.layout.p_dim = static_cast<int>(setup->cyclic.P().rows());
+    info.layout.leg_swap.assign(setup->model.leg_swap.begin(), setup->model.leg_swap.end());
+    info.robot_hash = hashHex(setup->model.urdf_text);
+    info.problem_hash = hashHex(cfg.text);
+    info.cost = "velocity";
+    info.ks_min = 0.0, info.ks_max = 1.0, info.kt_min = 0.5, info.kt_max = 0.98;
+    info.train_samples = 30;
+    info.urdf_text = setup->model.urdf_text;
+    info.config_text = cfg.text;
+  }
+};
+
+const Fixture& fixture() {
+  static const Fixture f;
+  return f;
+}
+
+std::string bytesFor(const std::string& kind) {
+  const Fixture& f = fixture();
+  LearnerSpec spec;
+  spec.kind = kind;
+  spec.C = 10.0;
+  spec.restarts = 0;
+  const std::unique_ptr<Learner> l = makeLearner(spec);
+  l->fit(f.K, f.X);
+  ModelInfo info = f.info;
+  info.learner = kind;
+  return serializeModel(*l, info);
+}
+
+class ModelFileRoundTrip : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ModelFileRoundTrip, LoadsAndPredictsTheSameWithoutAllocating) {
+  const Fixture& f = fixture();
+  LearnerSpec spec;
+  spec.kind = GetParam();
+  spec.C = 10.0;
+  spec.restarts = 0;
+  const std::unique_ptr<Learner> l = makeLearner(spec);
+  l->fit(f.K, f.X);
+  ModelInfo info = f.info;
+  info.learner = spec.kind;
+  const std::string path = std::string("model_") + GetParam() + ".gsm";
+  writeModelFile(path, *l, info);
+  const Predictor p = Predictor::load(path);
+  EXPECT_EQ(p.info().learner, spec.kind);
+  EXPECT_EQ(p.info().robot_hash, f.info.robot_hash);
+  EXPECT_EQ(p.zDim(), f.setup->cyclic.dimension());
+  Eigen::VectorXd x(p.outputs()), expected(p.outputs()), pp(p.pDim());
+  const Eigen::Vector2d k(0.37, 0.71);
+  l->predict(k, expected);
+  const long before = g_allocations.load();
+  p.predict(k, x, pp);
+  EXPECT_EQ(g_allocations.load() - before, 0) << "Predictor::predict allocated";
+  EXPECT_EQ(x, expected);
+  // p is the cyclic map of z, so the predicted trajectory is exactly cyclic.
+  EXPECT_LT((pp - f.setup->cyclic.toP(x.head(p.zDim()))).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_TRUE(p.inRange(k));
+  EXPECT_FALSE(p.inRange(Eigen::Vector2d(1.5, 0.7)));
+}
+
+INSTANTIATE_TEST_SUITE_P(AllKinds, ModelFileRoundTrip,
+                         ::testing::Values("knn", "tree", "poly", "epssvr", "nusvr", "gpr"));
+
+void expectRefused(const std::string& bytes, const std::string& why) {
+  try {
+    Predictor::fromBytes(bytes, "test");
+    FAIL() << "accepted; expected: " << why;
+  } catch (const ModelFileError& e) {
+    EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+  }
+}
+
+TEST(ModelFile, CorruptTruncatedAndForeignFilesAreRefused) {
+  const std::string good = bytesFor("poly");
+  EXPECT_NO_THROW(Predictor::fromBytes(good));
+  expectRefused("", "empty");
+  expectRefused("hello, not a model", "not a gaitsweep model file");
+  expectRefused(good.substr(0, good.size() / 2), "not a gaitsweep model file");
+  std::string flipped = good;
+  flipped[flipped.size() / 2] ^= 0x20;
+  try {
+    Predictor::fromBytes(flipped);
+    FAIL() << "a flipped byte was accepted";
+  } catch (const ModelFileError&) {
+  }
+}
+
+TEST(ModelFile, WrongVersionAndInconsistentBodiesAreRefusedByName) {
+  modelfile::ModelEnvelope env;
+  ASSERT_TRUE(env.ParseFromString(bytesFor("knn")));
+  modelfile::ModelEnvelope v2 = env;
+  v2.set_format_version(2);
+  expectRefused(v2.SerializeAsString(), "format version 2");
+  // A body whose layout does not match its learner, with a valid checksum.
+  modelfile::ModelBody body;
+  ASSERT_TRUE(body.ParseFromString(env.body()));
+  body.mutable_layout()->set_z_dim(100);
+  modelfile::ModelEnvelope bad = env;
+  bad.set_body(body.SerializeAsString());
+  bad.set_body_fnv1a64(model::fnv1a64(bad.body()));
+  expectRefused(bad.SerializeAsString(), "z_dim 100");
+  ASSERT_TRUE(body.ParseFromString(env.body()));
+  body.mutable_arrays(0)->add_data(1.0);
+  bad.set_body(body.SerializeAsString());
+  bad.set_body_fnv1a64(model::fnv1a64(bad.body()));
+  expectRefused(bad.SerializeAsString(), "values for");
+  ASSERT_TRUE(body.ParseFromString(env.body()));
+  body.set_learner("forest");
+  bad.set_body(body.SerializeAsString());
+  bad.set_body_fnv1a64(model::fnv1a64(bad.body()));
+  expectRefused(bad.SerializeAsString(), "unknown learner kind 'forest'");
+}
+
+TEST(ModelFile, RobotAndProblemHashesAreChecked) {
+  const Predictor p = Predictor::fromBytes(bytesFor("tree"));
+  EXPECT_NO_THROW(p.checkRobot(fixture().setup->model.urdf_text));
+  EXPECT_NO_THROW(p.checkProblem(fixture().cfg.text));
+  EXPECT_THROW(p.checkRobot(fixture().setup->model.urdf_text + " "), ModelFileError);
+  EXPECT_THROW(p.checkProblem("[sweep]\n"), ModelFileError);
+}
+
+}  // namespace
+}  // namespace gaitsweep::learn
