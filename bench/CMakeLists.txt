@@ -7,3 +7,7 @@ add_executable(gaitsweep-solve-bench bench_solve.cpp)
 target_compile_options(gaitsweep-solve-bench PRIVATE ${GAITSWEEP_WARNINGS})
 target_compile_definitions(gaitsweep-solve-bench PRIVATE GAITSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(gaitsweep-solve-bench PRIVATE gaitsweep::config gaitsweep::gait nlohmann_json::nlohmann_json)
+
+add_executable(gaitsweep-learn-bench bench_learn.cpp)
+target_compile_options(gaitsweep-learn-bench PRIVATE ${GAITSWEEP_WARNINGS})
+target_link_libraries(gaitsweep-learn-bench PRIVATE gaitsweep::learn benchmark::benchmark)

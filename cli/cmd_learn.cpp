@@ -289,6 +289,8 @@ void addLearnCommands(CLI::App& app) {
           j["cost"] = s.cost;
           j["max_violation"] = s.max_violation;
           j["max_violation_dense"] = s.max_violation_dense;
+          j["worst_constraint"] = s.worst.worst_block;
+          j["worst_constraint_t"] = s.worst.worst_t;
         }
         if (!a->trajectory.empty()) {
           std::ofstream csv(a->trajectory);

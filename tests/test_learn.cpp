@@ -190,6 +190,8 @@ struct SvrCase {
   SvrOptions options;
 };
 
+void PrintTo(const SvrCase& c, std::ostream* os) { *os << c.key; }
+
 SvrCase svrCase(const char* key, SvrType type, SvrKernel kernel, double C, double eps_or_nu) {
   SvrOptions o;
   o.type = type;

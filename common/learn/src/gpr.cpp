@@ -209,8 +209,17 @@ void GprLearner::predict(const Eigen::Vector2d& k, Eigen::Ref<Eigen::VectorXd> o
   out = offset_;
   for (Eigen::Index begin = 0; begin < X_.rows(); begin += kChunk) {
     const Eigen::Index len = std::min<Eigen::Index>(kChunk, X_.rows() - begin);
-    for (Eigen::Index i = 0; i < len; ++i)
-      row[i] = correlate(o_.correlation, theta_, (X_.row(begin + i).transpose() - x).cwiseAbs());
+    Eigen::Map<Eigen::ArrayXd> r(row.data(), len);
+    const auto d0 = (X_.col(0).segment(begin, len).array() - x[0]).abs();
+    const auto d1 = (X_.col(1).segment(begin, len).array() - x[1]).abs();
+    // The exponential correlations vectorized (Eigen's packet exp); the others per entry.
+    if (o_.correlation == Correlation::kAbsoluteExponential)
+      r = (-(theta_[0] * d0 + theta_[1] * d1)).exp();
+    else if (o_.correlation == Correlation::kSquaredExponential)
+      r = (-(theta_[0] * d0.square() + theta_[1] * d1.square())).exp();
+    else
+      for (Eigen::Index i = 0; i < len; ++i)
+        row[i] = correlate(o_.correlation, theta_, (X_.row(begin + i).transpose() - x).cwiseAbs());
     out.noalias() += A_.middleRows(begin, len).transpose() * Eigen::Map<const Eigen::VectorXd>(row.data(), len);
   }
 }

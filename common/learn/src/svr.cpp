@@ -120,7 +120,13 @@ void SvrLearner::predict(const Eigen::Vector2d& k, Eigen::Ref<Eigen::VectorXd> o
   out = offset_;
   for (Eigen::Index begin = 0; begin < S_.rows(); begin += kChunk) {
     const Eigen::Index len = std::min<Eigen::Index>(kChunk, S_.rows() - begin);
-    for (Eigen::Index i = 0; i < len; ++i) row[i] = kernel(x, S_.row(begin + i).transpose());
+    Eigen::Map<Eigen::ArrayXd> r(row.data(), len);
+    if (o_.kernel == SvrKernel::kRbf)  // vectorized (Eigen's packet exp)
+      r = (-o_.gamma * ((S_.col(0).segment(begin, len).array() - x[0]).square() +
+                        (S_.col(1).segment(begin, len).array() - x[1]).square()))
+              .exp();
+    else
+      for (Eigen::Index i = 0; i < len; ++i) row[i] = kernel(x, S_.row(begin + i).transpose());
     out.noalias() += A_.middleRows(begin, len).transpose() * Eigen::Map<const Eigen::VectorXd>(row.data(), len);
   }
 }

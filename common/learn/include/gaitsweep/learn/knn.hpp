@@ -31,7 +31,7 @@ class KnnLearner : public Learner {
   KnnWeights weights_;
   InputScaler scaler_;
   Eigen::Matrix<double, Eigen::Dynamic, 2> K_;  //!< standardized training inputs
-  Eigen::MatrixXd Z_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Z_;  //!< a sample's targets contiguous
 };
 
 }  // namespace gaitsweep::learn

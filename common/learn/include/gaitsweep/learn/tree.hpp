@@ -36,7 +36,7 @@ class TreeLearner : public Learner {
   int max_depth_;
   int depth_ = 0;
   std::vector<Node> nodes_;
-  Eigen::MatrixXd values_;  //!< leaf means
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> values_;  //!< leaf means, contiguous
   std::vector<Eigen::VectorXd> leaf_values_;
 };
 
