@@ -93,7 +93,8 @@ nlohmann::json modelSummary(const learn::ModelInfo& info, const std::string& pat
 }  // namespace
 
 /// Evaluation, then the best learner trained and stored (and written to `out` if given).
-int runLearningStages(const std::string& db_path, const std::string& out, bool quick, bool json, bool quiet) {
+int runLearningStages(const std::string& db_path, const std::string& out, bool quick, bool json, bool quiet,
+                      const std::vector<std::string>& learners) {
   store::Store db(db_path);
   const pipeline::Problem problem = pipeline::problemFromStore(db);
   const pipeline::Log log = [&](const std::string& s) {
@@ -102,6 +103,14 @@ int runLearningStages(const std::string& db_path, const std::string& out, bool q
   const pipeline::CurationReport cur = pipeline::curate(db, problem, pipeline::CurateOptions{}, log);
   pipeline::EvaluateOptions eo;
   eo.quick = quick;
+  if (!learners.empty()) {
+    for (const std::string& l : learners) {
+      learn::LearnerSpec s;
+      s.kind = l;
+      learn::validate(s);  // names an unknown learner
+    }
+    eo.learners = learners;
+  }
   const pipeline::EvaluationReport rep = pipeline::evaluate(db, problem, eo, log);
   const pipeline::Dataset data = pipeline::loadDataset(db, problem);
   const pipeline::TrainedModel t = pipeline::train(data, problem, rep.overall.spec, rep.overall.cv_mse);
@@ -141,6 +150,7 @@ void addLearnCommands(CLI::App& app) {
     struct Args {
       std::string db = "gaitsweep.db", out;
       bool json = false, quick = false;
+      std::vector<std::string> learners;
     };
     auto a = std::make_shared<Args>();
     CLI::App* cmd = app.add_subcommand(
@@ -149,8 +159,11 @@ void addLearnCommands(CLI::App& app) {
     cmd->add_option("--db", a->db, "Sweep database")->capture_default_str()->check(CLI::ExistingFile);
     cmd->add_option("--out", a->out, "Also write the best model to this file");
     cmd->add_flag("--quick", a->quick, "Small hyperparameter grids (a smoke run)");
+    cmd->add_option("--learners", a->learners, "Only these learners (default all: knn,tree,poly,epssvr,nusvr,gpr); "
+                                               "the others' stored rows are kept")
+        ->delimiter(',');
     cmd->add_flag("--json", a->json, "Print one JSON object");
-    cmd->callback([a] { runLearningStages(a->db, a->out, a->quick, a->json, false); });
+    cmd->callback([a] { runLearningStages(a->db, a->out, a->quick, a->json, false, a->learners); });
   }
   {
     struct Args {
@@ -161,7 +174,6 @@ void addLearnCommands(CLI::App& app) {
     auto a = std::make_shared<Args>();
     CLI::App* cmd = app.add_subcommand("curate", "Choose each point's result, separating local-minimum branches");
     cmd->add_option("--db", a->db, "Sweep database")->capture_default_str()->check(CLI::ExistingFile);
-    cmd->add_option("--max-components", a->o.max_components, "Mixture components tried")->capture_default_str();
     cmd->add_option("--cost-slack", a->o.cost_slack, "Relative extra cost allowed to stay on the main branch")
         ->capture_default_str();
     cmd->add_flag("--json", a->json, "Print one JSON object");

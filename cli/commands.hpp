@@ -2,6 +2,9 @@
 // Subcommand registration. Each command parses its flags, calls the libraries and prints;
 // it holds no domain logic.
 
+#include <string>
+#include <vector>
+
 #include <CLI/CLI.hpp>
 
 namespace gaitsweep::cli {
@@ -34,6 +37,7 @@ void addRobotCommand(CLI::App& app);
 void addLearnCommands(CLI::App& app);
 /// Curation, evaluation and training of the best learner on a completed sweep database
 /// (stored there, and written to `out` when given). `quick`: small grids.
-int runLearningStages(const std::string& db_path, const std::string& out, bool quick, bool json, bool quiet);
+int runLearningStages(const std::string& db_path, const std::string& out, bool quick, bool json, bool quiet,
+                      const std::vector<std::string>& learners = {});
 
 }  // namespace gaitsweep::cli

@@ -129,3 +129,4 @@ learn_test(cli_train_bad_hyperparameter
 learn_test(cli_export "${GSB} export --db run_default.db --out exported.model --json"
   "\"train_samples\":12.*\"z_dim\":174")
 set_tests_properties(cli_predict_corrupt_model PROPERTIES DEPENDS cli_predict_json)
+gaitsweep_add_test(test_pipeline SOURCES test_pipeline.cpp DEPS gaitsweep::pipeline)

@@ -4,12 +4,13 @@
 #include <limits>
 #include <map>
 #include <cstring>
+#include <functional>
+#include <numeric>
 #include <sstream>
 
 #include <Eigen/SVD>
 
 #include "gaitsweep/learn/gmm.hpp"
-#include "gaitsweep/learn/poly.hpp"
 #include "gaitsweep/pipeline/pipeline.hpp"
 
 namespace gaitsweep::pipeline {
@@ -101,99 +102,151 @@ CurationReport curate(store::Store& db, const Problem& problem, const CurateOpti
     for (auto& [id, cands] : by_point) chosen[i] = &cands[pick[i]], ++i;
   }
   Eigen::MatrixXd K(n, 2), Z(n, nz);
-  Eigen::MatrixXd C(n, 1);
   for (int i = 0; i < n; ++i) {
     K.row(i) << chosen[i]->ks, chosen[i]->kt;
     Z.row(i) = zOf(*chosen[i]).transpose();
-    C(i, 0) = chosen[i]->cost;
   }
-  // Residuals of z (and of the cost) from a smooth fit over k: neighbouring points on one
-  // branch share a smooth z(k); another branch shows up as a systematic offset.
-  learn::PolyLearner smooth(std::min(3, std::max(1, n / 6)), 1e-3), smooth_cost(std::min(2, std::max(1, n / 6)), 1e-3);
-  smooth.fit(K, Z);
-  smooth_cost.fit(K, C);
-  const Eigen::MatrixXd R = Z - smooth.predict(K);
-  const Eigen::RowVectorXd rmean = R.colwise().mean();
-  const Eigen::BDCSVD<Eigen::MatrixXd> svd(R.rowwise() - rmean, Eigen::ComputeThinV);
-  const int modes = std::max(1, std::min<int>({o.residual_modes, static_cast<int>(svd.singularValues().size()), n - 1}));
-  const Eigen::MatrixXd V = svd.matrixV().leftCols(modes);
-  Eigen::VectorXd scale = ((R.rowwise() - rmean) * V).colwise().norm().transpose() / std::sqrt(static_cast<double>(n));
-  for (Eigen::Index i = 0; i < scale.size(); ++i)
-    if (!(scale[i] > 0.0)) scale[i] = 1.0;
-  const auto features = [&](const Eigen::MatrixXd& Zr, const Eigen::MatrixXd& Kr) {
-    return Eigen::MatrixXd((((Zr - smooth.predict(Kr)).rowwise() - rmean) * V).array().rowwise() /
-                           scale.transpose().array());
+  // Branches. On one branch z(k) is smooth, so the slope ‖z_i − z_j‖ / ‖k_i − k_j‖ between
+  // neighbours (4 nearest, standardized k) stays within one population; a jump to another
+  // local minimum is an outlier population of slopes. A Gaussian mixture on the log slopes
+  // (BIC: 1 or 2 components) finds it; edges in the steep component, if it is clearly steeper,
+  // are cut, and the connected components of what remains are the branches.
+  learn::InputScaler ks;
+  ks.fit(K);
+  const int nn = std::min(4, n - 1);
+  std::vector<std::vector<int>> nbrs(n);
+  std::vector<std::pair<int, int>> edges;
+  for (int i = 0; i < n; ++i) {
+    std::vector<std::pair<double, int>> d;
+    for (int j = 0; j < n; ++j)
+      if (j != i) d.push_back({(ks.apply(K.row(j).transpose()) - ks.apply(K.row(i).transpose())).squaredNorm(), j});
+    std::partial_sort(d.begin(), d.begin() + nn, d.end());
+    for (int k = 0; k < nn; ++k) {
+      nbrs[i].push_back(d[k].second);
+      if (i < d[k].second || std::find(nbrs[d[k].second].begin(), nbrs[d[k].second].end(), i) == nbrs[d[k].second].end())
+        edges.push_back({std::min(i, d[k].second), std::max(i, d[k].second)});
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  const auto kdist = [&](int i, int j) {
+    return std::max(1e-12, (ks.apply(K.row(i).transpose()) - ks.apply(K.row(j).transpose())).norm());
   };
-  const Eigen::MatrixXd F = features(Z, K);
+  Eigen::MatrixXd logslope(static_cast<Eigen::Index>(edges.size()), 1);
+  for (std::size_t e = 0; e < edges.size(); ++e) {
+    const auto [i, j] = edges[e];
+    logslope(static_cast<Eigen::Index>(e), 0) = std::log(std::max(1e-300, (Z.row(i) - Z.row(j)).norm() / kdist(i, j)));
+  }
   learn::GmmOptions go;
   go.seed = o.seed;
-  go.reg_covar = 1e-4;
-  const int max_k = std::max(1, std::min(o.max_components, n / (2 * (modes + 1))));
-  const learn::GaussianMixture gmm = learn::fitBestGmm(F, max_k, go);
-  rep.components = gmm.components();
-  const std::vector<int> label = gmm.labels(F);
-
-  // The main branch: the lowest cost relative to the smooth cost fit.
-  std::vector<double> rel(rep.components, 0.0);
-  std::vector<int> count(rep.components, 0);
-  const Eigen::MatrixXd cfit = smooth_cost.predict(K);
-  for (int i = 0; i < n; ++i) {
-    rel[label[i]] += C(i, 0) / std::max(1e-12, std::abs(cfit(i, 0))) - 1.0;
-    ++count[label[i]];
-  }
-  int main_branch = 0;
-  for (int c = 0; c < rep.components; ++c) {
-    rel[c] /= std::max(1, count[c]);
-    if (count[c] > 0 && (count[main_branch] == 0 || rel[c] < rel[main_branch])) main_branch = c;
-  }
-
-  std::vector<store::DatasetRow> rows;
-  char buf[256];
-  int i = 0;
-  for (auto& [id, cands] : by_point) {
-    store::DatasetRow d;
-    d.point_id = id;
-    d.result_id = chosen[i]->result_id;
-    d.branch = label[i];
-    d.kept = true;
-    const bool moved = chosen[i] != &cands.front();
-    if (moved) {
-      std::snprintf(buf, sizeof buf, "continuity: result %lld (cost %+.2f %% over the best) is closer to its neighbours",
-                    static_cast<long long>(chosen[i]->result_id), 100.0 * (chosen[i]->cost / cands.front().cost - 1.0));
-      ++rep.switched;
-    }
-    if (rep.components == 1) {
-      d.reason = moved ? buf : "best result; BIC finds a single branch";
-    } else if (label[i] == main_branch) {
-      d.reason = moved ? buf : "best result, on the main branch";
-    } else {
-      // Another start of this point on the main branch, within the cost slack?
-      const store::CandidateRow* alt = nullptr;
-      for (const store::CandidateRow& c : cands) {
-        if (&c == &cands.front() || c.cost > cands.front().cost * (1.0 + o.cost_slack)) continue;
-        Eigen::MatrixXd zc = zOf(c).transpose(), kc(1, 2);
-        kc << c.ks, c.kt;
-        if (gmm.labels(features(zc, kc))[0] == main_branch && (!alt || better(c, *alt))) alt = &c;
+  go.reg_covar = 1e-6;
+  const learn::GaussianMixture gmm = learn::fitBestGmm(logslope, std::min(2, static_cast<int>(edges.size())), go);
+  std::vector<bool> cut(edges.size(), false);
+  double smooth_limit = std::exp(logslope.maxCoeff());  // the steepest kept slope
+  if (gmm.components() == 2) {
+    const int steep = gmm.means()(0, 0) > gmm.means()(1, 0) ? 0 : 1;
+    // "Clearly": the steep population at least 3 times steeper and 3 standard deviations out.
+    const double gap = gmm.means()(steep, 0) - gmm.means()(1 - steep, 0);
+    const double sd = std::sqrt(gmm.covariances()[1 - steep](0, 0));
+    if (gap > std::log(3.0) && gap > 3.0 * sd) {
+      const std::vector<int> lab = gmm.labels(logslope);
+      smooth_limit = 0.0;
+      for (std::size_t e = 0; e < edges.size(); ++e) {
+        cut[e] = lab[e] == steep;
+        if (!cut[e]) smooth_limit = std::max(smooth_limit, std::exp(logslope(static_cast<Eigen::Index>(e), 0)));
       }
-      if (alt) {
-        std::snprintf(buf, sizeof buf, "switched from branch %d to the main branch %d: result %lld, cost %+.2f %%",
-                      label[i], main_branch, static_cast<long long>(alt->result_id),
-                      100.0 * (alt->cost / cands.front().cost - 1.0));
-        d.result_id = alt->result_id;
-        d.branch = main_branch;
-        d.reason = buf;
+    }
+  }
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  const std::function<int(int)> root = [&](int x) { return parent[x] == x ? x : parent[x] = root(parent[x]); };
+  for (std::size_t e = 0; e < edges.size(); ++e)
+    if (!cut[e]) parent[root(edges[e].first)] = root(edges[e].second);
+  std::map<int, int> component;
+  std::vector<int> label(n);
+  for (int i = 0; i < n; ++i) label[i] = component.emplace(root(i), static_cast<int>(component.size())).first->second;
+  rep.components = static_cast<int>(component.size());
+
+  // The main branch: the component holding most points (the learners need one smooth branch
+  // over most of the task space); points elsewhere may move to it only within cost_slack.
+  std::vector<int> count(rep.components, 0);
+  for (int i = 0; i < n; ++i) ++count[label[i]];
+  const int main_branch = static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
+
+  // Points off the main branch take, within the cost slack, the start that continues their
+  // main-branch neighbours most smoothly (no steeper than the steepest kept slope); a switched
+  // point joins the main branch, so the main branch grows inward until nothing changes.
+  std::vector<std::string> reason(n);
+  std::vector<bool> dropped(n, false);
+  std::vector<int> branch = label;
+  char buf[256];
+  {
+    int row = 0;
+    for (auto& [id, cands] : by_point) {
+      const int i = row++;
+      if (chosen[i] != &cands.front()) {
+        std::snprintf(buf, sizeof buf, "continuity: result %lld (cost %+.2f %% over the best) is closer to its neighbours",
+                      static_cast<long long>(chosen[i]->result_id), 100.0 * (chosen[i]->cost / cands.front().cost - 1.0));
+        reason[i] = buf;
         ++rep.switched;
       } else {
-        std::snprintf(buf, sizeof buf, "dropped: on branch %d, not the main branch %d, and no start on it within %.0f %%",
-                      label[i], main_branch, 100.0 * o.cost_slack);
-        d.kept = false;
-        d.reason = buf;
-        ++rep.dropped;
+        reason[i] = rep.components == 1 ? "best result; a single branch" : "best result, on the main branch";
       }
     }
-    rep.kept += d.kept ? 1 : 0;
-    rows.push_back(std::move(d));
-    ++i;
+  }
+  for (bool changed = rep.components > 1; changed;) {
+    changed = false;
+    int row = 0;
+    for (auto& [id, cands] : by_point) {
+      const int i = row++;
+      if (branch[i] == main_branch) continue;
+      Eigen::VectorXd target = Eigen::VectorXd::Zero(nz);
+      double spacing = 0.0;
+      int on_main = 0;
+      for (const int j : nbrs[i])
+        if (branch[j] == main_branch) target += Z.row(j).transpose(), spacing += kdist(i, j), ++on_main;
+      if (on_main == 0) continue;
+      target /= on_main;
+      spacing /= on_main;
+      double best_d = smooth_limit * spacing;
+      int alt = -1;
+      for (std::size_t c = 0; c < cands.size(); ++c) {
+        if (cands[c].cost > cands.front().cost * (1.0 + o.cost_slack)) continue;
+        const double dc = (cand_z[i][c] - target).norm();
+        if (dc <= best_d) best_d = dc, alt = static_cast<int>(c);
+      }
+      if (alt < 0) continue;
+      std::snprintf(buf, sizeof buf, "switched from branch %d to the main branch %d: result %lld, cost %+.2f %%",
+                    label[i], main_branch, static_cast<long long>(cands[alt].result_id),
+                    100.0 * (cands[alt].cost / cands.front().cost - 1.0));
+      reason[i] = buf;
+      chosen[i] = &cands[alt];
+      Z.row(i) = cand_z[i][alt].transpose();
+      branch[i] = main_branch;
+      ++rep.switched;
+      changed = true;
+    }
+  }
+  std::vector<store::DatasetRow> rows;
+  {
+    int row = 0;
+    for (auto& [id, cands] : by_point) {
+      const int i = row++;
+      store::DatasetRow d;
+      d.point_id = id;
+      d.result_id = chosen[i]->result_id;
+      d.branch = branch[i];
+      d.kept = branch[i] == main_branch;
+      if (!d.kept) {
+        std::snprintf(buf, sizeof buf, "dropped: on branch %d, not the main branch %d, and no start joins it within %.0f %%",
+                      branch[i], main_branch, 100.0 * o.cost_slack);
+        reason[i] = buf;
+        ++rep.dropped;
+      }
+      d.reason = reason[i];
+      rep.kept += d.kept ? 1 : 0;
+      rows.push_back(std::move(d));
+    }
   }
   const double now = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   const Dataset before = loadDataset(db, problem, false);
@@ -230,8 +283,8 @@ CurationReport curate(store::Store& db, const Problem& problem, const CurateOpti
   db.replaceEvaluations(evals, now);
   std::ostringstream s;
   s.precision(4);
-  s << "curation: " << rep.points << " points, " << rep.components << " branch(es) by BIC; kept " << rep.kept
-    << " (" << rep.switched << " switched to the main branch), dropped " << rep.dropped << "; kNN CV MSE in p "
+  s << "curation: " << rep.points << " points, " << rep.components << " branch(es); kept " << rep.kept << " ("
+    << rep.switched << " moved to another start), dropped " << rep.dropped << "; kNN CV MSE in p "
     << rep.mse_before << " before, " << rep.mse_after << " after";
   rep.summary = s.str();
   say(rep.summary);

@@ -246,8 +246,10 @@ EvaluationReport evaluate(store::Store& db, const Problem& problem, const Evalua
   const Dataset data = loadDataset(db, problem);
   const CvPlan plan = planFolds(data, o.folds, o.edge, o.seed);
   EvaluationReport report;
+  // Curation's rows and those of learners not evaluated now are kept.
   for (const store::EvaluationRow& r : db.evaluations())
-    if (r.study == "curation") report.rows.push_back(r);
+    if (r.study == "curation" || std::find(o.learners.begin(), o.learners.end(), r.learner) == o.learners.end())
+      report.rows.push_back(r);
   report.overall.cv_mse = std::numeric_limits<double>::infinity();
   char buf[256];
   for (const std::string& kind : o.learners) {

@@ -51,8 +51,6 @@ using Log = std::function<void(const std::string&)>;
 // ---- curation --------------------------------------------------------------------------
 
 struct CurateOptions {
-  int max_components = 4;      //!< GMM components tried (BIC picks)
-  int residual_modes = 3;      //!< principal components of the z residuals clustered
   double cost_slack = 0.05;    //!< a candidate on the main branch may cost this much more (relative)
   std::uint64_t seed = 1;
 };
@@ -63,9 +61,10 @@ struct CurationReport {
   std::string summary;
 };
 
-/// Chooses each point's result: the best one, unless Gaussian mixtures fitted to the residuals
-/// of z from a smooth fit over k separate branches; then points off the main branch take their
-/// best candidate on it (within cost_slack) or are dropped. Writes the dataset table and a
+/// Chooses each point's result: the best one, moved to a start within cost_slack that continues
+/// its neighbours smoothly; then branches (a Gaussian mixture separates the jumps in the slope
+/// of z between neighbours): points off the largest branch take a start that joins it (within
+/// cost_slack) or are dropped, if dropping them lowers the cross-validated error. Writes the dataset table and a
 /// "curation" evaluation pair (before, after).
 CurationReport curate(store::Store& db, const Problem& problem, const CurateOptions& options, const Log& log = {});
 

@@ -1,0 +1,173 @@
+// The stages after the sweep on a synthetic database: fold plan and edge filter, exact
+// cross-validation on exactly polynomial data, curation switching points back to the main
+// branch, and the evaluation rows.
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "gaitsweep/learn/model_file.hpp"
+#include "gaitsweep/pipeline/pipeline.hpp"
+
+namespace gaitsweep::pipeline {
+namespace {
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// A 6 x 5 grid with 2 starts per point. Start 0 lies on the main branch z_A(k) (cubic in k),
+/// start 1 on a second branch z_A + offset. In a corner (`trap`, 6 points) the second branch
+/// is 3 % cheaper, so the refine starts from it and "best result" picks it; elsewhere it is
+/// 10 % dearer.
+struct SyntheticSweep {
+  std::string path;
+  std::unique_ptr<store::Store> db;
+  std::unique_ptr<Problem> problem;
+  explicit SyntheticSweep(const std::string& name, bool branches) : path(name) {
+    std::remove(path.c_str());
+    std::remove((path + "-wal").c_str());
+    std::remove((path + "-shm").c_str());
+    db = std::make_unique<store::Store>(path);
+    const std::string cfg = readFile(std::string(GAITSWEEP_SOURCE_DIR) + "/configs/default.toml");
+    const std::string urdf = readFile(std::string(GAITSWEEP_SOURCE_DIR) + "/models/biped6.urdf");
+    const auto sweep = db->openSweep(cfg, learn::hashHex(cfg), "velocity", "ipopt", 0.0);
+    db->recordRobot(sweep, urdf);
+    problem = std::make_unique<Problem>(problemFromStore(*db));
+    std::vector<store::PlannedPoint> points;
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 5; ++j) points.push_back({0.2 * i, 0.5 + 0.145 * j, {1, 2}});
+    db->planTasks(sweep, points);
+    const spline::CyclicSubspace& cyclic = problem->setup->cyclic;
+    for (;;) {
+      const std::optional<store::Lease> l = db->leaseNext("w", 1.0, 100.0);
+      if (!l) break;
+      const bool second = l->kind == store::TaskKind::kOptimize && l->seed == 2;
+      const bool trap = l->ks > 0.5 && l->kt > 0.7;
+      Eigen::VectorXd z(cyclic.dimension());
+      for (int c = 0; c < z.size(); ++c)
+        z[c] = 0.05 * std::sin(0.1 * c) * (1.0 + l->ks - 0.5 * l->ks * l->kt + 0.3 * l->kt * l->kt * l->kt) +
+               (branches && second ? 0.2 : 0.0);
+      store::ResultRecord r;
+      r.task_id = l->task_id;
+      r.lease_id = l->lease_id;
+      r.worker_id = "w";
+      r.solver_status = "success";
+      const double base = 1.0 + l->ks * l->ks / l->kt;
+      r.cost = l->kind == store::TaskKind::kRefine ? base
+               : second                            ? base * (branches && trap ? 1.0 : 1.1)
+                                                   : base * (branches && trap ? 1.03 : 1.0);
+      const Eigen::VectorXd p = cyclic.toP(z);
+      r.p.assign(p.data(), p.data() + p.size());
+      r.w = {0.0, 0.0, 0.0, 0.0};
+      if (l->kind == store::TaskKind::kRefine) {
+        // The refine of a point starts from its lowest-cost start: the trap's branch.
+        if (!l->warm_p.empty()) r.p = l->warm_p;
+      }
+      db->recordResult(r, 2.0);
+    }
+  }
+};
+
+TEST(Pipeline, FoldsAreBalancedAndTheEdgeZoneIsNeverTested) {
+  SyntheticSweep s("pipeline_folds.db", false);
+  const Dataset d = loadDataset(*s.db, *s.problem, false);
+  ASSERT_EQ(d.size(), 30);
+  EXPECT_EQ(d.nz, 174);
+  const CvPlan plan = planFolds(d, 5, 0.3, 7);
+  std::vector<int> count(5, 0);
+  for (int f : plan.fold) ++count[f];
+  for (int c : count) EXPECT_EQ(c, 6);
+  for (int i = 0; i < d.size(); ++i) {
+    // ks in [0.3, 0.7] and kt in [0.674, 0.906] are testable: ks 0.4, 0.6 and kt 0.79.
+    const bool inside = d.K(i, 0) > 0.3 && d.K(i, 0) < 0.7 && d.K(i, 1) > 0.7 && d.K(i, 1) < 0.9;
+    EXPECT_EQ(plan.testable[i], inside) << d.K.row(i);
+  }
+  EXPECT_THROW(planFolds(d, 31, 0.3, 1), std::invalid_argument);
+  EXPECT_THROW(planFolds(d, 5, 0.5, 1), std::invalid_argument);
+}
+
+TEST(Pipeline, CrossValidationIsExactForAPolynomialOfTheLearnersDegree) {
+  SyntheticSweep s("pipeline_cv.db", false);
+  const Dataset d = loadDataset(*s.db, *s.problem, false);
+  const CvPlan plan = planFolds(d, 5, 0.0, 3);
+  learn::LearnerSpec poly;
+  poly.kind = "poly";
+  poly.degree = 3;
+  poly.alpha = 0.0;
+  EXPECT_LT(crossValidate(d, *s.problem, plan, poly).mse, 1e-20);
+  learn::LearnerSpec knn;
+  knn.kind = "knn";
+  knn.neighbors = 3;
+  const CvResult r = crossValidate(d, *s.problem, plan, knn);
+  EXPECT_GT(r.mse, 1e-8);
+  EXPECT_EQ(r.test_samples, 30);
+  EXPECT_NEAR(r.train_samples, 24.0, 1e-9);
+  // Training only on every 2nd k_s line: fewer samples, larger error.
+  const CvResult sparse = crossValidate(d, *s.problem, plan, knn, 0, 2);
+  EXPECT_LT(sparse.train_samples, r.train_samples);
+}
+
+TEST(Pipeline, CurationSwitchesTrappedPointsBackToTheMainBranch) {
+  SyntheticSweep s("pipeline_curate.db", true);
+  const CurationReport rep = curate(*s.db, *s.problem, CurateOptions{});
+  EXPECT_EQ(rep.points, 30);
+  EXPECT_EQ(rep.switched, 9);  // the 9 trapped points
+  EXPECT_EQ(rep.components, 2);
+  EXPECT_EQ(rep.dropped, 0);
+  EXPECT_LT(rep.mse_after, 0.5 * rep.mse_before) << rep.summary;
+  // Every kept result is on the main branch now: its z has no offset.
+  const Dataset d = loadDataset(*s.db, *s.problem, true);
+  const Dataset before = loadDataset(*s.db, *s.problem, false);
+  EXPECT_EQ(d.size(), 30);
+  EXPECT_LT(d.X.leftCols(d.nz).maxCoeff(), 0.15);
+  EXPECT_GT(before.X.leftCols(before.nz).maxCoeff(), 0.15);
+  int reasons = 0;
+  for (const store::DatasetRow& r : s.db->dataset())
+    reasons += r.reason.rfind("continuity", 0) == 0 || r.reason.rfind("switched", 0) == 0;
+  EXPECT_EQ(reasons, rep.switched);
+}
+
+TEST(Pipeline, EvaluationStoresEveryStudyAndSelectsOneSettingPerLearner) {
+  SyntheticSweep s("pipeline_eval.db", false);
+  EvaluateOptions o;
+  o.folds = 5;
+  o.learners = {"knn", "poly"};
+  o.quick = true;
+  o.runtime_sizes = {30, 15};
+  o.density_strides = {1, 2};
+  const EvaluationReport rep = evaluate(*s.db, *s.problem, o);
+  ASSERT_EQ(rep.best.size(), 2u);
+  EXPECT_EQ(rep.overall.spec.kind, "poly");  // the data are a cubic polynomial in k
+  std::map<std::string, int> studies, selected;
+  for (const store::EvaluationRow& r : s.db->evaluations()) {
+    ++studies[r.study];
+    selected[r.learner] += r.selected;
+    if (r.study == "runtime") {
+      EXPECT_GT(r.predict_seconds, 0.0);
+    }
+    if (r.study == "density") {
+      EXPECT_TRUE(r.axis == "ks" || r.axis == "kt");
+      EXPECT_TRUE(std::isfinite(r.optimality_loss));
+    }
+  }
+  EXPECT_EQ(studies["grid_search"], 6);  // quick grids: knn n = 1, 5 x 2 weightings; poly degree 3, 5
+  EXPECT_EQ(studies["cross_validation"], 2);
+  EXPECT_EQ(studies["runtime"], 4);
+  EXPECT_EQ(studies["density"], 8);
+  EXPECT_EQ(selected["knn"], 1);
+  EXPECT_EQ(selected["poly"], 1);
+  // The selected learner, trained on everything, is a loadable model.
+  const TrainedModel t = train(loadDataset(*s.db, *s.problem), *s.problem, rep.overall.spec, rep.overall.cv_mse);
+  const learn::Predictor p = learn::Predictor::fromBytes(learn::serializeModel(*t.learner, t.info));
+  EXPECT_EQ(p.info().train_samples, 30);
+  EXPECT_NO_THROW(p.checkProblem(s.problem->config.text));
+}
+
+}  // namespace
+}  // namespace gaitsweep::pipeline
