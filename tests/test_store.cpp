@@ -230,6 +230,17 @@ TEST_F(StoreTest, DatasetEvaluationsAndModelsRoundTrip) {
   EXPECT_EQ(m->bytes, bytes + "x");
 }
 
+TEST_F(StoreTest, HeartbeatsKeepAWorkerAlive) {
+  Store s(path);
+  s.touchWorker("w1", "host", 1, "v", 10.0);
+  s.touchWorker("w2", "host", 2, "v", 10.0);
+  EXPECT_EQ(s.workersSeenSince(15.0), 0);
+  s.workerSeen("w1", 20.0);
+  s.workerSeen("unknown", 20.0);  // no row is made
+  EXPECT_EQ(s.workersSeenSince(15.0), 1);
+  EXPECT_EQ(query("SELECT COUNT(*) FROM worker"), "2");
+}
+
 TEST_F(StoreTest, SchemaVersion1IsMigrated) {
   {
     Store s(path);

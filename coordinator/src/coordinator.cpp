@@ -214,6 +214,7 @@ struct Coordinator::Impl {
         break;
       case wire::Envelope::kHeartbeat: {
         const wire::Heartbeat& h = e.heartbeat();
+        store.workerSeen(from, t);  // `status` counts workers alive by last_seen
         if (h.task_id() != 0)
           store.renewLease(static_cast<std::int64_t>(h.task_id()),
                            static_cast<std::int64_t>(h.lease_id()), t + leaseSeconds());

@@ -503,6 +503,11 @@ void Store::touchWorker(const std::string& id, const std::string& host, int pid,
   s.bind(1, id).bind(2, host).bind(3, pid).bind(4, version).bind(5, now).step();
 }
 
+void Store::workerSeen(const std::string& id, double now) {
+  Stmt s(db_, "UPDATE worker SET last_seen = ?2 WHERE id = ?1");
+  s.bind(1, id).bind(2, now).step();
+}
+
 int Store::workersSeenSince(double since) const {
   Stmt s(db_, "SELECT COUNT(*) FROM worker WHERE last_seen >= ?1");
   s.bind(1, since).step();

@@ -156,6 +156,8 @@ class Store {
 
   void touchWorker(const std::string& id, const std::string& host, int pid,
                    const std::string& version, double now);
+  /// A sign of life of a known worker (its heartbeats).
+  void workerSeen(const std::string& id, double now);
   int workersSeenSince(double since) const;
 
   Progress progress() const;
