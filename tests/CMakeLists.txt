@@ -130,3 +130,8 @@ learn_test(cli_export "${GSB} export --db run_default.db --out exported.model --
   "\"train_samples\":12.*\"z_dim\":174")
 set_tests_properties(cli_predict_corrupt_model PROPERTIES DEPENDS cli_predict_json)
 gaitsweep_add_test(test_pipeline SOURCES test_pipeline.cpp DEPS gaitsweep::pipeline)
+add_test(NAME cli_coordinator_learns
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/coordinator_learns.sh $<TARGET_FILE:gaitsweep> ${PROJECT_SOURCE_DIR}/configs/default.toml
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli_coordinator_learns PROPERTIES TIMEOUT 300
+                     PASS_REGULAR_EXPRESSION "coordinator exit=0.*\"in_range\":true")

@@ -1,0 +1,23 @@
+#!/bin/sh
+# A standalone coordinator with one remote-style worker: when the sweep completes, the
+# coordinator itself curates, evaluates and writes the best learner's model file.
+#   coordinator_learns.sh GAITSWEEP CONFIG
+set -u
+GS=$1
+CONFIG=$2
+rm -f coord_learn.db coord_learn.db-wal coord_learn.db-shm coord_learn.model coord_learn.err
+"$GS" coordinator --config "$CONFIG" --db coord_learn.db --bind 'tcp://127.0.0.1:*' --model coord_learn.model \
+  2> coord_learn.err > /dev/null &
+C=$!
+EP=
+for i in $(seq 100); do
+  EP=$(sed -n 's/^coordinator: serving .* on \(tcp:[^ ]*\)$/\1/p' coord_learn.err)
+  [ -n "$EP" ] && break
+  sleep 0.1
+done
+[ -n "$EP" ] || { echo "no endpoint"; cat coord_learn.err; kill $C; exit 1; }
+"$GS" worker --connect "$EP" --give-up 20 --quiet > /dev/null 2>&1 &
+wait $C
+echo "coordinator exit=$?"
+"$GS" predict --model coord_learn.model --ks 0.6 --kt 0.8 --json | head -c 120
+echo
