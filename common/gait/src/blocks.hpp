@@ -236,8 +236,9 @@ class ContactBlock : public BlockT<ContactBlock> {
     }
   }
   /// Friction rows as the ratio F_x / F_z in [−μ, μ] and ZMP rows as the centre of pressure
-  /// in [x_heel + m, x_toe − m], both divided by their interval width; normal forces in
-  /// units of the robot's weight (in N they would dwarf every other row).
+  /// in [x_heel + m, x_toe − m], both divided by their interval width (with F_z no smaller
+  /// than min_normal_force); normal forces in units of the robot's weight (in N they would
+  /// dwarf every other row).
   double violation(const KnotEval<double>& e, int r, double g, double lo,
                    double up) const override {
     const double exceed = std::max({0.0, lo - g, g - up});
@@ -249,7 +250,9 @@ class ContactBlock : public BlockT<ContactBlock> {
     if (!perFoot(*e.knot) && e.knot->phase == model::Phase::kDoubleSupport)
       fz += d.wrench_swing.force.y();
     const double weight = ctx_.model.total_mass * ctx_.model.gravity;
-    fz = std::max(fz, 1e-9 * weight);
+    // Below the unilateral bound the ratios mean nothing (and at F_z → 0 they explode): the
+    // normal-force row reports that defect, these are measured against the bound's force.
+    fz = std::max({fz, ctx_.options.min_normal_force, 1e-9 * weight});
     const double width = row <= 2 ? 2.0 * ctx_.options.friction
                                   : ctx_.model.sole.toe_x - ctx_.model.sole.heel_x -
                                         2.0 * ctx_.options.zmp_margin;
