@@ -160,7 +160,8 @@ void addLearnCommands(CLI::App& app) {
     cmd->add_option("--out", a->out, "Also write the best model to this file");
     cmd->add_flag("--quick", a->quick, "Small hyperparameter grids (a smoke run)");
     cmd->add_option("--learners", a->learners, "Only these learners (default all: knn,tree,poly,epssvr,nusvr,gpr); "
-                                               "the others' stored rows are kept")
+                                               "the others' stored rows are kept, and the model trained is the best "
+                                               "of these")
         ->delimiter(',');
     cmd->add_flag("--json", a->json, "Print one JSON object");
     cmd->callback([a] { runLearningStages(a->db, a->out, a->quick, a->json, false, a->learners); });
