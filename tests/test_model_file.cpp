@@ -1,15 +1,11 @@
 // The model file and the Predictor: round trips for every learner, corrupt and mismatched
 // files refused by name, predictions without allocation.
 
-// Counting operator new/delete replacements confuse GCC's mismatch analysis of inlined gtest code.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-#include <atomic>
-#include <cstdlib>
 #include <fstream>
-#include <new>
 
 #include <gtest/gtest.h>
+
+#include "allocation_counter.hpp"
 
 #include "gaitsweep/config/config.hpp"
 #include "gaitsweep/config/setup.hpp"
@@ -17,17 +13,7 @@
 #include "gaitsweep/model/model.hpp"
 #include "model.pb.h"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+using gaitsweep::testing::g_allocations;
 
 namespace gaitsweep::learn {
 namespace {

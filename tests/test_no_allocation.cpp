@@ -6,21 +6,13 @@
 
 #include <gtest/gtest.h>
 
+#include "allocation_counter.hpp"
+
 #include "gaitsweep/model/dynamics.hpp"
 #include "gaitsweep/spline/bspline.hpp"
 #include "test_helpers.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+using gaitsweep::testing::g_allocations;
 
 namespace gaitsweep {
 namespace {

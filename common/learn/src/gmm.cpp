@@ -60,7 +60,7 @@ std::vector<int> kmeans(const Eigen::MatrixXd& X, int k, std::mt19937_64& rng) {
 }  // namespace
 
 void GaussianMixture::mStep(const Eigen::MatrixXd& X, const Eigen::MatrixXd& resp, double reg_covar) {
-  const Eigen::Index n = X.rows(), d = X.cols(), k = resp.cols();
+  const Eigen::Index n = X.rows(), k = resp.cols();
   const Eigen::VectorXd nk = resp.colwise().sum().transpose().array() + 10 * std::numeric_limits<double>::epsilon();
   weights_ = nk / static_cast<double>(n);
   means_ = (resp.transpose() * X).array().colwise() / nk.array();
@@ -76,12 +76,11 @@ void GaussianMixture::mStep(const Eigen::MatrixXd& X, const Eigen::MatrixXd& res
     covariances_[c] = cov;
     chol_[c] = llt.matrixL();
   }
-  (void)d;
 }
 
 Eigen::MatrixXd GaussianMixture::weightedLogDensity(const Eigen::MatrixXd& X) const {
-  const Eigen::Index n = X.rows(), d = X.cols(), k = weights_.size();
-  Eigen::MatrixXd out(n, k);
+  const Eigen::Index d = X.cols(), k = weights_.size();
+  Eigen::MatrixXd out(X.rows(), k);
   for (Eigen::Index c = 0; c < k; ++c) {
     const double logdet = 2.0 * chol_[c].diagonal().array().log().sum();
     const Eigen::MatrixXd diff = (X.rowwise() - means_.row(c)).transpose();
@@ -90,7 +89,6 @@ Eigen::MatrixXd GaussianMixture::weightedLogDensity(const Eigen::MatrixXd& X) co
                   std::log(weights_[c]))
                      .transpose();
   }
-  (void)n;
   return out;
 }
 

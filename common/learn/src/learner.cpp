@@ -54,17 +54,6 @@ void Standardizer::fit(const Eigen::MatrixXd& X) {
   }
 }
 
-void Standardizer::store(LearnerState& s, const std::string& prefix) const {
-  s.arrays[prefix + "_mean"] = mean;
-  s.arrays[prefix + "_scale"] = scale;
-}
-
-void Standardizer::load(const LearnerState& s, const std::string& prefix, Eigen::Index dims) {
-  mean = s.array(prefix + "_mean", dims, 1);
-  scale = s.array(prefix + "_scale", mean.size(), 1);
-  if ((scale.array() <= 0.0).any()) throw std::runtime_error(s.kind + ": a scale in '" + prefix + "' is not positive");
-}
-
 void InputScaler::fit(const Eigen::MatrixXd& K) {
   Standardizer s;
   s.fit(K);

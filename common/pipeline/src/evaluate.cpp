@@ -221,19 +221,18 @@ store::EvaluationRow row(const std::string& study, const learn::LearnerSpec& spe
 double predictionSeconds(const learn::Learner& l, const Dataset& data) {
   Eigen::VectorXd out(l.outputs());
   const int n = data.size();
-  double sink = 0.0;
+  volatile double sink = 0.0;  // keeps the predictions from being optimized away
   int reps = 0;
   const double t0 = seconds();
   double t = t0;
   do {
     for (int i = 0; i < n; ++i) {
       l.predict(Eigen::Vector2d(data.K(i, 0) + 1e-3, data.K(i, 1) + 1e-3), out);
-      sink += out[0];
+      sink = sink + out[0];
     }
     reps += n;
     t = seconds();
   } while (t - t0 < 0.2);
-  if (sink == 0.123456789) std::printf(" ");
   return (t - t0) / reps;
 }
 

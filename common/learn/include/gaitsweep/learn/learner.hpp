@@ -54,8 +54,6 @@ class Learner {
 struct Standardizer {
   Eigen::VectorXd mean, scale;
   void fit(const Eigen::MatrixXd& X);
-  void store(LearnerState& s, const std::string& prefix) const;
-  void load(const LearnerState& s, const std::string& prefix, Eigen::Index dims);
 };
 
 /// A 2-D Standardizer for task points with fixed-size arithmetic (no allocation).
