@@ -60,6 +60,23 @@ CurationReport curate(store::Store& db, const Problem& problem, const CurateOpti
   // Continuity: among the starts of a point that cost at most cost_slack more than its best,
   // take the one whose z is closest to what its neighbours predict (leave-one-out kNN on the
   // current choices); a few sweeps, until nothing changes.
+  // Every point's 4 nearest neighbours in standardized k, once (continuity and branches use them).
+  Eigen::MatrixXd K(n, 2);
+  {
+    int r = 0;
+    for (auto& [id, cands] : by_point) K.row(r++) << cands.front().ks, cands.front().kt;
+  }
+  learn::InputScaler ks;
+  ks.fit(K);
+  const int nn = std::min(4, n - 1);
+  std::vector<std::vector<int>> nbrs(n);
+  for (int i = 0; i < n; ++i) {
+    std::vector<std::pair<double, int>> d;
+    for (int j = 0; j < n; ++j)
+      if (j != i) d.push_back({(ks.apply(K.row(j).transpose()) - ks.apply(K.row(i).transpose())).squaredNorm(), j});
+    std::partial_sort(d.begin(), d.begin() + nn, d.end());
+    for (int k = 0; k < nn; ++k) nbrs[i].push_back(d[k].second);
+  }
   std::vector<std::vector<Eigen::VectorXd>> cand_z;
   for (auto& [id, cands] : by_point) {
     cand_z.emplace_back();
@@ -67,25 +84,14 @@ CurationReport curate(store::Store& db, const Problem& problem, const CurateOpti
   }
   std::vector<int> pick(n, 0);
   {
-    Eigen::MatrixXd Kall(n, 2);
-    int r = 0;
-    for (auto& [id, cands] : by_point) Kall.row(r++) << cands.front().ks, cands.front().kt;
-    learn::InputScaler sc;
-    sc.fit(Kall);
-    const int nn = std::min(4, n - 1);
     for (int sweep = 0; sweep < 5; ++sweep) {
       bool changed = false;
       int row = 0;
       for (auto& [id, cands] : by_point) {
         const int i = row++;
         if (cands.size() < 2) continue;
-        std::vector<std::pair<double, int>> d;
-        const Eigen::Vector2d ki = sc.apply(Kall.row(i).transpose());
-        for (int j = 0; j < n; ++j)
-          if (j != i) d.push_back({(sc.apply(Kall.row(j).transpose()) - ki).squaredNorm(), j});
-        std::partial_sort(d.begin(), d.begin() + nn, d.end());
         Eigen::VectorXd target = Eigen::VectorXd::Zero(nz);
-        for (int k = 0; k < nn; ++k) target += cand_z[d[k].second][pick[d[k].second]];
+        for (const int j : nbrs[i]) target += cand_z[j][pick[j]];
         target /= nn;
         int best = pick[i];
         double best_d = (cand_z[i][best] - target).squaredNorm();
@@ -101,32 +107,16 @@ CurationReport curate(store::Store& db, const Problem& problem, const CurateOpti
     int i = 0;
     for (auto& [id, cands] : by_point) chosen[i] = &cands[pick[i]], ++i;
   }
-  Eigen::MatrixXd K(n, 2), Z(n, nz);
-  for (int i = 0; i < n; ++i) {
-    K.row(i) << chosen[i]->ks, chosen[i]->kt;
-    Z.row(i) = zOf(*chosen[i]).transpose();
-  }
+  Eigen::MatrixXd Z(n, nz);
+  for (int i = 0; i < n; ++i) Z.row(i) = cand_z[i][pick[i]].transpose();
   // Branches. On one branch z(k) is smooth, so the slope ‖z_i − z_j‖ / ‖k_i − k_j‖ between
   // neighbours (4 nearest, standardized k) stays within one population; a jump to another
   // local minimum is an outlier population of slopes. A Gaussian mixture on the log slopes
   // (BIC: 1 or 2 components) finds it; edges in the steep component, if it is clearly steeper,
   // are cut, and the connected components of what remains are the branches.
-  learn::InputScaler ks;
-  ks.fit(K);
-  const int nn = std::min(4, n - 1);
-  std::vector<std::vector<int>> nbrs(n);
   std::vector<std::pair<int, int>> edges;
-  for (int i = 0; i < n; ++i) {
-    std::vector<std::pair<double, int>> d;
-    for (int j = 0; j < n; ++j)
-      if (j != i) d.push_back({(ks.apply(K.row(j).transpose()) - ks.apply(K.row(i).transpose())).squaredNorm(), j});
-    std::partial_sort(d.begin(), d.begin() + nn, d.end());
-    for (int k = 0; k < nn; ++k) {
-      nbrs[i].push_back(d[k].second);
-      if (i < d[k].second || std::find(nbrs[d[k].second].begin(), nbrs[d[k].second].end(), i) == nbrs[d[k].second].end())
-        edges.push_back({std::min(i, d[k].second), std::max(i, d[k].second)});
-    }
-  }
+  for (int i = 0; i < n; ++i)
+    for (const int j : nbrs[i]) edges.push_back({std::min(i, j), std::max(i, j)});
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   const auto kdist = [&](int i, int j) {
