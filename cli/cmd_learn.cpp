@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "gaitsweep/gait/task.hpp"
+#include "validators.hpp"
 #include "gaitsweep/gait/problem.hpp"
 #include "gaitsweep/gait/solver.hpp"
 #include "gaitsweep/gait/trajectory.hpp"
@@ -93,9 +95,8 @@ nlohmann::json modelSummary(const learn::ModelInfo& info, const std::string& pat
 }  // namespace
 
 /// Evaluation, then the best learner trained and stored (and written to `out` if given).
-int runLearningStages(const std::string& db_path, const std::string& out, bool quick, bool json, bool quiet,
+int runLearningStages(store::Store& db, const std::string& out, bool quick, bool json, bool quiet,
                       const std::vector<std::string>& learners) {
-  store::Store db(db_path);
   const pipeline::Problem problem = pipeline::problemFromStore(db);
   const pipeline::Log log = [&](const std::string& s) {
     if (!quiet && !json) std::printf("%s\n", s.c_str()), std::fflush(stdout);
@@ -164,7 +165,10 @@ void addLearnCommands(CLI::App& app) {
                                                "of these")
         ->delimiter(',');
     cmd->add_flag("--json", a->json, "Print one JSON object");
-    cmd->callback([a] { runLearningStages(a->db, a->out, a->quick, a->json, false, a->learners); });
+    cmd->callback([a] {
+      store::Store db(a->db);
+      runLearningStages(db, a->out, a->quick, a->json, false, a->learners);
+    });
   }
   {
     struct Args {
@@ -230,7 +234,7 @@ void addLearnCommands(CLI::App& app) {
     cmd->add_option("--out", a->out, "Model file to write")->required();
     cmd->add_flag("--json", a->json, "Print one JSON object");
     cmd->callback([a] {
-      store::Store db(a->db);
+      store::Store db(a->db, store::Access::kRead);
       const std::optional<store::ModelRow> m = db.latestModel();
       if (!m) throw UsageError("the database '" + a->db + "' holds no model; run `gaitsweep evaluate` or `train` first");
       const learn::Predictor p = [&] {
@@ -256,11 +260,11 @@ void addLearnCommands(CLI::App& app) {
     auto a = std::make_shared<Args>();
     CLI::App* cmd = app.add_subcommand("predict", "Predict the optimal gait of a task point from a model file");
     cmd->add_option("--model", a->model, "Model file")->required()->check(CLI::ExistingFile);
-    cmd->add_option("--ks", a->ks, "Stride length k_s, m")->required();
-    cmd->add_option("--kt", a->kt, "Step time k_t, s")->required();
+    cmd->add_option("--ks", a->ks, "Stride length k_s, m")->required()->check(finiteIn(gait::kKsMin, gait::kKsMax, "m"));
+    cmd->add_option("--kt", a->kt, "Step time k_t, s")->required()->check(finiteIn(gait::kKtMin, gait::kKtMax, "s"));
     cmd->add_flag("--json", a->json, "Print one JSON object");
     cmd->add_option("--trajectory", a->trajectory, "Write the trajectory (q, q̇, q̈, torques, wrenches) as CSV");
-    cmd->add_option("--dt", a->dt, "Time step of the trajectory CSV, s")->capture_default_str()->check(CLI::Range(1e-5, 0.1));
+    cmd->add_option("--dt", a->dt, "Time step of the trajectory CSV, s")->capture_default_str()->check(finiteIn(1e-5, 0.1, "s"));
     cmd->add_flag("--strict", a->strict, "Refuse task points outside the trained range (exit 2)");
     cmd->add_flag("--score", a->score, "Also evaluate the NLP's cost and constraints at the prediction");
     cmd->add_option("--urdf", a->urdf, "Check that the model was trained for this robot")->check(CLI::ExistingFile);

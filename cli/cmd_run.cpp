@@ -15,6 +15,7 @@
 #include "gaitsweep/gait/nominal_scan.hpp"
 #include "gaitsweep/model/model.hpp"
 #include "progress.hpp"
+#include "validators.hpp"
 
 namespace gaitsweep::cli {
 namespace {
@@ -72,21 +73,23 @@ void addRunCommand(CLI::App& app) {
   rcmd->add_flag("--no-learn", run->no_learn, "Stop after the sweep (no curation, evaluation or training)");
   rcmd->callback([run] {
     const config::Config cfg = config::loadConfig(run->config);
-    if (runEmbeddedSweep(cfg, run->db, run->workers, run->json, run->prefetch) != 0)
-      throw ExitCode{130};
+    store::Store db(run->db);
+    const int code = runEmbeddedSweep(cfg, db, run->workers, run->json, run->prefetch);
+    if (code == 130) throw ExitCode{130};
     if (!run->no_learn && cfg.sweep.solver != "synthetic") {
       if (!run->json) std::printf("\nlearning: curation, evaluation and the best learner (%s)\n", run->db.c_str());
-      runLearningStages(run->db, run->model, false, false, run->json);
+      runLearningStages(db, run->model, false, false, run->json);
     }
-    if (!run->json) return;
-    nlohmann::json best = nlohmann::json::array();
-    store::Store db(run->db);
-    for (const store::BestRow& b : db.bestPerPoint())
-      best.push_back({{"ks", b.ks}, {"kt", b.kt}, {"cost", b.cost},
-                      {"max_violation", b.max_violation},
-                      {"max_violation_dense", b.max_violation_dense}, {"kind", b.kind},
-                      {"result_id", b.result_id}, {"p", b.p}, {"w", b.w}});
-    std::cout << best.dump() << "\n";
+    if (run->json) {
+      nlohmann::json best = nlohmann::json::array();
+      for (const store::BestRow& b : db.bestPerPoint())
+        best.push_back({{"ks", b.ks}, {"kt", b.kt}, {"cost", b.cost},
+                        {"max_violation", b.max_violation},
+                        {"max_violation_dense", b.max_violation_dense}, {"kind", b.kind},
+                        {"result_id", b.result_id}, {"p", b.p}, {"w", b.w}});
+      std::cout << best.dump() << "\n";
+    }
+    if (code != 0) throw ExitCode{code};
   });
 
   struct Args {
@@ -105,7 +108,7 @@ void addRunCommand(CLI::App& app) {
   cmd->add_option("--out", args->out, "Write the scan as CSV to this file");
   cmd->add_option("--dt", args->dt, "Sampling step of the dense evaluation, s")
       ->capture_default_str()
-      ->check(CLI::Range(1e-5, 0.1));
+      ->check(finiteIn(1e-5, 0.1, "s"));
   cmd->add_flag("--json", args->json, "Print the scan as a JSON array");
   cmd->callback([args] {
     const config::Config cfg = config::loadConfig(args->config);

@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "gaitsweep/gait/task.hpp"
+#include "validators.hpp"
 #include "gaitsweep/config/config.hpp"
 #include "gaitsweep/config/setup.hpp"
 #include "gaitsweep/gait/solver.hpp"
@@ -61,10 +63,16 @@ void addSolveCommand(CLI::App& app) {
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
       "solve", "Solve the gait NLP for one task point from one seeded start (Ipopt)");
-  cmd->add_option("--ks", args->ks, "Stride length k_s, m")->capture_default_str();
-  cmd->add_option("--kt", args->kt, "Step time k_t, s")->capture_default_str();
+  cmd->add_option("--ks", args->ks, "Stride length k_s, m")
+      ->capture_default_str()
+      ->check(finiteIn(gait::kKsMin, gait::kKsMax, "m"));
+  cmd->add_option("--kt", args->kt, "Step time k_t, s")
+      ->capture_default_str()
+      ->check(finiteIn(gait::kKtMin, gait::kKtMax, "s"));
   cmd->add_option("--cost", args->cost, "Cost: velocity or torque")->capture_default_str();
-  cmd->add_option("--seed", args->seed, "Seed of the random start")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "Seed of the random start")
+      ->capture_default_str()
+      ->check(wholeIn(UINT64_MAX));
   cmd->add_option("--config", args->config, "Config file ([problem] and [start] tables)")
       ->capture_default_str()
       ->check(CLI::ExistingFile);
@@ -73,7 +81,7 @@ void addSolveCommand(CLI::App& app) {
   cmd->add_option("--trajectory", args->trajectory, "Write the trajectory as CSV to this file");
   cmd->add_option("--dt", args->dt, "Time step of the trajectory CSV, s")
       ->capture_default_str()
-      ->check(CLI::Range(1e-5, 0.1));
+      ->check(finiteIn(1e-5, 0.1, "s"));
   cmd->callback([args] {
     const gait::Cost cost = gait::parseCost(args->cost);
     const config::Config cfg = config::loadConfig(args->config);

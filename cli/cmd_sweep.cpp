@@ -1,14 +1,11 @@
-// The sweep service commands: `coordinator`, `worker`, `status`, `best`, and the sweep part
-// of `run` (an embedded coordinator with local worker processes).
+// The sweep service commands: `coordinator`, `worker`, `status`, `best`, `retry`, `keygen`,
+// and the sweep part of `run` (an embedded coordinator with local worker processes).
 
 #include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <limits>
 #include <thread>
@@ -18,10 +15,14 @@
 #include "commands.hpp"
 #include "gaitsweep/config/config.hpp"
 #include "gaitsweep/coordinator/coordinator.hpp"
+#include "gaitsweep/coordinator/local_sweep.hpp"
+#include "gaitsweep/gait/task.hpp"
 #include "gaitsweep/keys/keys.hpp"
+#include "gaitsweep/model/model.hpp"
 #include "gaitsweep/store/store.hpp"
 #include "gaitsweep/worker/worker.hpp"
 #include "progress.hpp"
+#include "validators.hpp"
 
 namespace gaitsweep::cli {
 namespace {
@@ -50,6 +51,13 @@ nlohmann::json statusJson(const store::Store& s) {
     lo = std::min(lo, b.cost);
     hi = std::max(hi, b.cost);
   }
+  nlohmann::json failed = nlohmann::json::array();
+  for (const store::FailedTask& f : s.failedTasks())
+    failed.push_back({{"task_id", f.task_id}, {"ks", f.ks}, {"kt", f.kt}, {"kind", f.kind},
+                      {"attempts", f.attempts}, {"reason", f.reason}});
+  nlohmann::json dropped = nlohmann::json::object();
+  for (const store::DroppedCount& d : s.dropped()) dropped[d.reason] = d.count;
+  const std::optional<store::SweepInfo> sweep = s.sweep();
   nlohmann::json j{{"points_total", p.points_total},
                    {"points_with_best", best.size()},
                    {"tasks_total", p.tasks_total},
@@ -57,6 +65,7 @@ nlohmann::json statusJson(const store::Store& s) {
                    {"tasks_leased", p.tasks_leased},
                    {"tasks_done", p.tasks_done},
                    {"tasks_failed", p.tasks_failed},
+                   {"failed_tasks", failed},
                    {"results_total", p.results_total},
                    {"converged_fraction",
                     p.results_total ? double(p.results_converged) / p.results_total : 0.0},
@@ -64,9 +73,43 @@ nlohmann::json statusJson(const store::Store& s) {
                    {"workers_alive", s.workersSeenSince(t - 10.0)},
                    {"throughput_per_second", throughput},
                    {"eta_seconds", remaining == 0 ? 0.0 : throughput > 0 ? remaining / throughput : -1.0},
-                   {"complete", s.complete()}};
+                   {"complete", s.complete() && p.tasks_failed == 0},
+                   {"finished", s.complete()},
+                   {"dropped_messages", dropped},
+                   {"config_hash", sweep ? sweep->config_hash : ""},
+                   {"urdf_hash", sweep ? sweep->urdf_hash : ""}};
   if (!best.empty()) j["best_cost_range"] = {lo, hi};
   return j;
+}
+
+void printStatus(const nlohmann::json& j) {
+  const double eta = j["eta_seconds"].get<double>();
+  std::printf("points %d (%zu with a best result)  tasks %d: %d pending, %d leased, %d done, %d failed\n"
+              "results %d, converged %.0f %%  workers alive %d of %d  throughput %.2f/s  ETA %s\n",
+              j["points_total"].get<int>(), j["points_with_best"].get<std::size_t>(), j["tasks_total"].get<int>(),
+              j["tasks_pending"].get<int>(), j["tasks_leased"].get<int>(), j["tasks_done"].get<int>(),
+              j["tasks_failed"].get<int>(), j["results_total"].get<int>(),
+              100 * j["converged_fraction"].get<double>(), j["workers_alive"].get<int>(),
+              j["workers_total"].get<int>(), j["throughput_per_second"].get<double>(),
+              eta < 0 ? "unknown" : (std::to_string(static_cast<int>(eta)) + " s").c_str());
+  if (j.contains("best_cost_range"))
+    std::printf("best cost range [%g, %g]\n", j["best_cost_range"][0].get<double>(),
+                j["best_cost_range"][1].get<double>());
+  const nlohmann::json& failed = j["failed_tasks"];
+  if (!failed.empty()) {
+    std::printf("failed tasks (put them back with `gaitsweep retry`):\n");
+    for (std::size_t i = 0; i < failed.size() && i < 20; ++i)
+      std::printf("  task %lld  %-8s ks %.4g kt %.4g  %d attempt(s): %s\n", failed[i]["task_id"].get<long long>(),
+                  failed[i]["kind"].get<std::string>().c_str(), failed[i]["ks"].get<double>(),
+                  failed[i]["kt"].get<double>(), failed[i]["attempts"].get<int>(),
+                  failed[i]["reason"].get<std::string>().c_str());
+    if (failed.size() > 20) std::printf("  ... and %zu more (--json lists all)\n", failed.size() - 20);
+  }
+  if (!j["dropped_messages"].empty()) {
+    std::printf("messages dropped:");
+    for (const auto& [reason, n] : j["dropped_messages"].items()) std::printf(" %s x%lld;", reason.c_str(), n.get<long long>());
+    std::printf("\n");
+  }
 }
 
 void printBestTable(const std::vector<store::BestRow>& rows) {
@@ -77,225 +120,265 @@ void printBestTable(const std::vector<store::BestRow>& rows) {
                 b.max_violation, b.max_violation_dense, static_cast<long long>(b.result_id));
 }
 
+/// The sentence that ends an unfinished sweep, and its exit code.
+int outcomeCode(coordinator::Outcome o, const std::string& db) {
+  if (o == coordinator::Outcome::kStopped) return 130;
+  if (o == coordinator::Outcome::kIncomplete) {
+    std::fprintf(stderr,
+                 "gaitsweep: sweep incomplete: some tasks failed for good (`gaitsweep status --db %s` lists them; "
+                 "`gaitsweep retry --db %s` puts them back)\n",
+                 db.c_str(), db.c_str());
+    return kExitIncomplete;
+  }
+  return 0;
+}
+
+void addCoordinatorCommand(CLI::App& app) {
+  struct Args {
+    std::string config = "configs/default.toml", db = "gaitsweep.db", bind = "tcp://0.0.0.0:5555";
+    std::string curve_dir, model = "gaitsweep.model";
+    bool no_learn = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "coordinator", "Serve a sweep to remote workers over ZeroMQ; when it has finished, curate, evaluate and "
+                     "train the best learner. Exit 0 complete, 4 incomplete (failed tasks), 130 stopped");
+  cmd->add_option("--model", a->model, "Where the best learner's model file goes")->capture_default_str();
+  cmd->add_flag("--no-learn", a->no_learn, "Stop after the sweep (no curation, evaluation or training)");
+  cmd->add_option("--config", a->config, "Config file")->capture_default_str()->check(CLI::ExistingFile);
+  cmd->add_option("--db", a->db, "Sweep database (created or resumed; one coordinator per database)")
+      ->capture_default_str();
+  cmd->add_option("--bind", a->bind, "ZeroMQ endpoint to bind, tcp://ADDR:PORT (PORT * for a free one)")
+      ->capture_default_str();
+  cmd->add_option("--curve-dir", a->curve_dir,
+                  "CURVE keys: coordinator.key, and the allowed workers' *.pub (see keygen)");
+  cmd->callback([a] {
+    installSignalHandlers();
+    const config::Config cfg = config::loadConfig(a->config);
+    // Endpoint and keys first: a bad --bind or --curve-dir fails before the database exists.
+    coordinator::Coordinator coord(cfg, coordinator::optionsFrom(cfg, a->bind, a->curve_dir));
+    store::Store db(a->db);
+    std::fprintf(stderr, "coordinator: serving %s on %s\n", a->db.c_str(), coord.endpoint().c_str());
+    std::fprintf(stderr, "coordinator: sweep of config hash %s, URDF hash %s\n", coord.configHash().c_str(),
+                 coord.urdfHash().c_str());
+    const coordinator::Outcome outcome = coord.serve(db, g_stop);
+    std::fprintf(stderr, "coordinator: sweep %s\n", coordinator::outcomeName(outcome));
+    if (outcome == coordinator::Outcome::kStopped) throw ExitCode{130};
+    if (!a->no_learn && cfg.sweep.solver != "synthetic") {
+      std::fprintf(stderr, "coordinator: curation, evaluation and training\n");
+      runLearningStages(db, a->model, false, false, false);
+    }
+    if (const int code = outcomeCode(outcome, a->db)) throw ExitCode{code};
+  });
+}
+
+void addWorkerCommand(CLI::App& app) {
+  struct Args {
+    worker::WorkerOptions o;
+    std::string config;
+    bool quiet = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("worker", "Solve tasks for a coordinator (needs no files)");
+  cmd->add_option("--connect", a->o.connect, "Coordinator endpoint, tcp://HOST:PORT")->required();
+  cmd->add_option("--id", a->o.id, "Worker id (default host:pid)");
+  cmd->add_option("--curve-dir", a->o.curve_dir, "CURVE keys: coordinator.pub and this worker's KEY.key / KEY.pub");
+  cmd->add_option("--key", a->o.curve_key, "Name of this worker's key pair in --curve-dir")->capture_default_str();
+  cmd->add_flag("--quiet", a->quiet, "No summary line on exit");
+  cmd->add_option("--prefetch", a->o.prefetch, "Tasks held at once (more hides the round trip of very short tasks)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1024));
+  cmd->add_option("--give-up", a->o.give_up_seconds, "Exit after this many seconds without a coordinator (0: never)")
+      ->capture_default_str()
+      ->check(finiteIn(0, 1e6, "s"));
+  auto* config = cmd->add_option("--config", a->config,
+                                 "Serve only the sweep of this config and its URDF (checks both hashes)")
+                     ->check(CLI::ExistingFile);
+  cmd->add_option("--config-hash", a->o.expect_config_hash, "Serve only the sweep of this config hash")
+      ->check(hexHash())
+      ->excludes(config);
+  cmd->add_option("--urdf-hash", a->o.expect_urdf_hash, "Serve only the sweep of this URDF hash")
+      ->check(hexHash())
+      ->excludes(config);
+  cmd->callback([a] {
+    installSignalHandlers();
+    if (!a->config.empty()) {
+      const config::Config cfg = config::loadConfig(a->config);
+      a->o.expect_config_hash = model::hashHex(cfg.text);
+      a->o.expect_urdf_hash = model::hashHex(model::loadModel(cfg.robot.urdf, cfg.robot.gravity).urdf_text);
+    }
+    const worker::WorkerReport r = worker::runWorker(a->o, g_stop);
+    if (!a->quiet) {
+      const char* how = r.exit == worker::WorkerExit::kShutdown ? "shut down" :
+                        r.exit == worker::WorkerExit::kGaveUp ? "gave up" : "stopped";
+      std::fprintf(stderr, "worker: %s (%s); %d result(s) sent\n", how, r.reason.c_str(), r.results_sent);
+    }
+    // Exit 0 also when stopped by a signal: stopping a worker is how pools shrink (systemd,
+    // Kubernetes, Slurm); its leases simply lapse.
+  });
+}
+
+void addKeygenCommand(CLI::App& app) {
+  struct Args {
+    std::string out;
+    std::vector<std::string> names{"coordinator", "worker"};
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "keygen", "Create CURVE key pairs (NAME.pub, NAME.key) for coordinator and workers");
+  cmd->add_option("--out", a->out, "Folder for the keys")->required();
+  cmd->add_option("--name", a->names, "Key pair names")->capture_default_str();
+  cmd->callback([a] {
+    for (const std::string& name : a->names) {
+      const auto [pub, sec] = coordinator::generateKeyPair();
+      keys::writeKeyPair(a->out, name, pub, sec);
+      std::printf("%s/%s.pub  %s\n", a->out.c_str(), name.c_str(), pub.c_str());
+    }
+  });
+}
+
+void addStatusCommand(CLI::App& app) {
+  struct Args {
+    std::string db = "gaitsweep.db";
+    bool json = false, watch = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("status", "Progress of a sweep (readable while it runs; opens it read-only)");
+  cmd->add_option("--db", a->db, "Sweep database")->capture_default_str()->check(CLI::ExistingFile);
+  cmd->add_flag("--json", a->json, "Print one JSON object");
+  cmd->add_flag("--watch", a->watch, "Refresh every 2 s until the sweep has finished");
+  cmd->callback([a] {
+    installSignalHandlers();
+    store::Store db(a->db, store::Access::kRead);
+    do {
+      const nlohmann::json j = statusJson(db);
+      if (a->json) std::cout << j.dump() << std::endl;
+      else printStatus(j);
+      if (!a->watch || j["finished"].get<bool>()) break;
+      for (int i = 0; i < 20 && !g_stop.load(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    } while (!g_stop.load());
+  });
+}
+
+void printBest(const std::vector<store::BestRow>& rows, bool json, bool csv) {
+  if (json) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const store::BestRow& b : rows)
+      out.push_back({{"ks", b.ks}, {"kt", b.kt}, {"cost", b.cost}, {"max_violation", b.max_violation},
+                     {"max_violation_dense", b.max_violation_dense}, {"kind", b.kind},
+                     {"result_id", b.result_id}, {"p", b.p}, {"w", b.w}});
+    std::cout << out.dump() << "\n";
+  } else if (csv) {
+    std::printf("ks,kt,cost,max_violation,max_violation_dense,kind,result_id");
+    const std::size_t np = rows.empty() ? 0 : rows[0].p.size(), nw = rows.empty() ? 0 : rows[0].w.size();
+    for (std::size_t i = 0; i < np; ++i) std::printf(",p%zu", i);
+    for (std::size_t i = 0; i < nw; ++i) std::printf(",w%zu", i);
+    std::printf("\n");
+    for (const store::BestRow& b : rows) {
+      std::printf("%.17g,%.17g,%.17g,%.17g,%.17g,%s,%lld", b.ks, b.kt, b.cost, b.max_violation,
+                  b.max_violation_dense, b.kind.c_str(), static_cast<long long>(b.result_id));
+      for (const double v : b.p) std::printf(",%.17g", v);
+      for (const double v : b.w) std::printf(",%.17g", v);
+      std::printf("\n");
+    }
+  } else {
+    printBestTable(rows);
+  }
+}
+
+void addBestCommand(CLI::App& app) {
+  struct Args {
+    std::string db = "gaitsweep.db";
+    std::optional<double> ks, kt;
+    bool json = false, csv = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("best", "Best solution per grid point (or of the nearest point)");
+  cmd->add_option("--db", a->db, "Sweep database")->capture_default_str()->check(CLI::ExistingFile);
+  cmd->add_option("--ks", a->ks, "Stride length of the point wanted, m")->check(finiteIn(gait::kKsMin, gait::kKsMax, "m"));
+  cmd->add_option("--kt", a->kt, "Step time of the point wanted, s")->check(finiteIn(gait::kKtMin, gait::kKtMax, "s"));
+  auto* json = cmd->add_flag("--json", a->json, "Print a JSON list of objects");
+  cmd->add_flag("--csv", a->csv, "Print CSV")->excludes(json);
+  cmd->callback([a] {
+    if (a->ks.has_value() != a->kt.has_value()) throw UsageError("--ks and --kt go together");
+    store::Store db(a->db, store::Access::kRead);
+    std::vector<store::BestRow> rows = db.bestPerPoint();
+    if (a->ks) {
+      if (rows.empty()) throw UsageError("database '" + a->db + "' has no converged result yet");
+      std::size_t k = 0;
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < rows.size(); ++i) {
+        const double d = std::hypot(rows[i].ks - *a->ks, rows[i].kt - *a->kt);
+        if (d < best) best = d, k = i;
+      }
+      if (best > 1e-9)
+        std::fprintf(stderr, "best: (%g, %g) is not a grid point; the nearest is (%g, %g)\n", *a->ks, *a->kt,
+                     rows[k].ks, rows[k].kt);
+      rows = {rows[k]};
+    }
+    printBest(rows, a->json, a->csv);
+  });
+}
+
+void addRetryCommand(CLI::App& app) {
+  struct Args {
+    std::string db = "gaitsweep.db";
+    std::optional<std::int64_t> task;
+    bool json = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "retry", "Put the tasks that failed for good back to pending (attempts reset); a resumed coordinator or "
+               "`run` serves them");
+  cmd->add_option("--db", a->db, "Sweep database (not while a coordinator serves it)")
+      ->capture_default_str()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--task", a->task, "Only this task id (see `status`)")->check(wholeIn(INT64_MAX));
+  cmd->add_flag("--json", a->json, "Print one JSON object");
+  cmd->callback([a] {
+    store::Store db(a->db);
+    const int n = db.retryFailed(a->task);
+    if (a->json) {
+      std::cout << nlohmann::json{{"retried", n}, {"db", a->db}}.dump() << "\n";
+      return;
+    }
+    std::printf("%d failed task(s) put back to pending in %s; resume the sweep to solve them\n", n, a->db.c_str());
+  });
+}
+
 }  // namespace
 
-int runEmbeddedSweep(const config::Config& cfg, const std::string& db_path, int workers, bool quiet,
-                     int prefetch) {
+int runEmbeddedSweep(const config::Config& cfg, store::Store& db, int workers, bool quiet, int prefetch) {
   installSignalHandlers();
-  store::Store db(db_path);
-  coordinator::Coordinator coord(db, cfg, coordinator::optionsFrom(cfg, "tcp://127.0.0.1:*"));
-  const std::string endpoint = coord.bind();
-  std::vector<pid_t> children;
-  for (int i = 0; i < workers; ++i) {
-    const pid_t pid = fork();
-    if (pid == 0) {
-      const std::string id = "local-" + std::to_string(i);
-      const std::string pre = std::to_string(prefetch);
-      execl("/proc/self/exe", "gaitsweep", "worker", "--connect", endpoint.c_str(), "--id", id.c_str(),
-            "--give-up", "30", "--prefetch", pre.c_str(), "--quiet", static_cast<char*>(nullptr));
-      _exit(127);
-    }
-    if (pid > 0) children.push_back(pid);
-  }
+  const std::string& db_path = db.path();
   Progress bar("sweep");
   const int expected = cfg.grid.ks.points * cfg.grid.kt.points * (cfg.sweep.starts_per_point + 1);
   if (!quiet)
     std::printf("\nsweep: %s cost, %d start(s) per point, %s solver, %d local worker(s), database %s\n",
-                gait::costName(cfg.sweep.cost), cfg.sweep.starts_per_point, cfg.sweep.solver.c_str(),
-                workers, db_path.c_str());
-  const bool complete = coord.serve(g_stop, [&](const store::Progress& p) {
+                gait::costName(cfg.sweep.cost), cfg.sweep.starts_per_point, cfg.sweep.solver.c_str(), workers,
+                db_path.c_str());
+  coordinator::LocalSweepOptions o;
+  o.workers = workers;
+  o.prefetch = prefetch;
+  const coordinator::Outcome outcome = coordinator::runLocalSweep(db, cfg, o, g_stop, [&](const store::Progress& p) {
     if (!quiet) bar.update(p.tasks_done + p.tasks_failed, std::max(expected, p.tasks_total));
   });
-  for (const pid_t pid : children) {
-    if (!complete) kill(pid, SIGTERM);
-    int status = 0;
-    for (int k = 0; k < 50 && waitpid(pid, &status, WNOHANG) == 0; ++k)
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    if (waitpid(pid, &status, WNOHANG) == 0) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-    }
-  }
   if (!quiet) {
     const store::Progress p = db.progress();
-    std::printf("sweep %s: %d tasks done, %d failed, %d results (%d converged)\n",
-                complete ? "complete" : "stopped", p.tasks_done, p.tasks_failed, p.results_total,
-                p.results_converged);
+    std::printf("sweep %s: %d tasks done, %d failed, %d results (%d converged)\n", coordinator::outcomeName(outcome),
+                p.tasks_done, p.tasks_failed, p.results_total, p.results_converged);
     printBestTable(db.bestPerPoint());
   }
-  return complete ? 0 : 130;
+  return outcomeCode(outcome, db_path);
 }
 
 void addSweepCommands(CLI::App& app) {
-  {
-    struct Args {
-      std::string config = "configs/default.toml", db = "gaitsweep.db", bind = "tcp://0.0.0.0:5555";
-      std::string curve_dir, model = "gaitsweep.model";
-      bool no_learn = false;
-    };
-    auto a = std::make_shared<Args>();
-    CLI::App* cmd = app.add_subcommand(
-        "coordinator", "Serve a sweep to remote workers over ZeroMQ; when it completes, curate, evaluate and "
-                       "train the best learner");
-    cmd->add_option("--model", a->model, "Where the best learner's model file goes")->capture_default_str();
-    cmd->add_flag("--no-learn", a->no_learn, "Stop after the sweep (no curation, evaluation or training)");
-    cmd->add_option("--config", a->config, "Config file")->capture_default_str()->check(CLI::ExistingFile);
-    cmd->add_option("--db", a->db, "Sweep database (created or resumed)")->capture_default_str();
-    cmd->add_option("--bind", a->bind, "ZeroMQ endpoint to bind, tcp://ADDR:PORT")->capture_default_str();
-    cmd->add_option("--curve-dir", a->curve_dir,
-                    "CURVE keys: coordinator.key, and the allowed workers' *.pub (see keygen)");
-    cmd->callback([a] {
-      installSignalHandlers();
-      const config::Config cfg = config::loadConfig(a->config);
-      store::Store db(a->db);
-      coordinator::Coordinator coord(db, cfg, coordinator::optionsFrom(cfg, a->bind, a->curve_dir));
-      std::fprintf(stderr, "coordinator: serving %s on %s\n", a->db.c_str(), coord.bind().c_str());
-      const bool complete = coord.serve(g_stop);
-      std::fprintf(stderr, "coordinator: %s\n", complete ? "sweep complete" : "stopped");
-      if (!complete) throw ExitCode{130};
-      if (!a->no_learn && cfg.sweep.solver != "synthetic") {
-        std::fprintf(stderr, "coordinator: curation, evaluation and training\n");
-        runLearningStages(a->db, a->model, false, false, false);
-      }
-    });
-  }
-  {
-    struct Args {
-      worker::WorkerOptions o;
-      bool quiet = false;
-    };
-    auto a = std::make_shared<Args>();
-    CLI::App* cmd = app.add_subcommand("worker", "Solve tasks for a coordinator (needs no files)");
-    cmd->add_option("--connect", a->o.connect, "Coordinator endpoint, tcp://HOST:PORT")->required();
-    cmd->add_option("--id", a->o.id, "Worker id (default host:pid)");
-    cmd->add_option("--curve-dir", a->o.curve_dir,
-                    "CURVE keys: coordinator.pub and this worker's KEY.key / KEY.pub");
-    cmd->add_option("--key", a->o.curve_key, "Name of this worker's key pair in --curve-dir")
-        ->capture_default_str();
-    cmd->add_flag("--quiet", a->quiet, "No summary line on exit");
-    cmd->add_option("--prefetch", a->o.prefetch,
-                    "Tasks held at once (more hides the round trip of very short tasks)")
-        ->capture_default_str()
-        ->check(CLI::Range(1, 1024));
-    cmd->add_option("--give-up", a->o.give_up_seconds,
-                    "Exit after this many seconds without a coordinator (0: never)")
-        ->capture_default_str();
-    cmd->callback([a] {
-      installSignalHandlers();
-      const int sent = worker::runWorker(a->o, g_stop);
-      if (!a->quiet) std::fprintf(stderr, "worker: %d result(s) sent\n", sent);
-    });
-  }
-  {
-    struct Args {
-      std::string out;
-      std::vector<std::string> names{"coordinator", "worker"};
-    };
-    auto a = std::make_shared<Args>();
-    CLI::App* cmd = app.add_subcommand(
-        "keygen", "Create CURVE key pairs (NAME.pub, NAME.key) for coordinator and workers");
-    cmd->add_option("--out", a->out, "Folder for the keys")->required();
-    cmd->add_option("--name", a->names, "Key pair names")->capture_default_str();
-    cmd->callback([a] {
-      for (const std::string& name : a->names) {
-        const auto [pub, sec] = coordinator::generateKeyPair();
-        keys::writeKeyPair(a->out, name, pub, sec);
-        std::printf("%s/%s.pub  %s\n", a->out.c_str(), name.c_str(), pub.c_str());
-      }
-    });
-  }
-  {
-    struct Args {
-      std::string db = "gaitsweep.db";
-      bool json = false, watch = false;
-    };
-    auto a = std::make_shared<Args>();
-    CLI::App* cmd = app.add_subcommand("status", "Progress of a sweep (readable while it runs)");
-    cmd->add_option("--db", a->db, "Sweep database")->capture_default_str()->check(CLI::ExistingFile);
-    cmd->add_flag("--json", a->json, "Print one JSON object");
-    cmd->add_flag("--watch", a->watch, "Refresh every 2 s until the sweep completes");
-    cmd->callback([a] {
-      installSignalHandlers();
-      store::Store db(a->db);
-      do {
-        const nlohmann::json j = statusJson(db);
-        if (a->json) {
-          std::cout << j.dump() << std::endl;
-        } else {
-          std::printf("points %d (%zu with a best result)  tasks %d: %d pending, %d leased, %d done, %d failed\n"
-                      "results %d, converged %.0f %%  workers alive %d of %d  throughput %.2f/s  ETA %s\n",
-                      j["points_total"].get<int>(), j["points_with_best"].get<std::size_t>(),
-                      j["tasks_total"].get<int>(), j["tasks_pending"].get<int>(), j["tasks_leased"].get<int>(),
-                      j["tasks_done"].get<int>(), j["tasks_failed"].get<int>(), j["results_total"].get<int>(),
-                      100 * j["converged_fraction"].get<double>(), j["workers_alive"].get<int>(),
-                      j["workers_total"].get<int>(), j["throughput_per_second"].get<double>(),
-                      j["eta_seconds"].get<double>() < 0 ? "unknown"
-                          : (std::to_string(static_cast<int>(j["eta_seconds"].get<double>())) + " s").c_str());
-          if (j.contains("best_cost_range"))
-            std::printf("best cost range [%g, %g]\n", j["best_cost_range"][0].get<double>(),
-                        j["best_cost_range"][1].get<double>());
-        }
-        if (!a->watch || j["complete"].get<bool>()) break;
-        for (int i = 0; i < 20 && !g_stop.load(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      } while (!g_stop.load());
-    });
-  }
-  {
-    struct Args {
-      std::string db = "gaitsweep.db";
-      std::optional<double> ks, kt;
-      bool json = false, csv = false;
-    };
-    auto a = std::make_shared<Args>();
-    CLI::App* cmd = app.add_subcommand("best", "Best solution per grid point (or of the nearest point)");
-    cmd->add_option("--db", a->db, "Sweep database")->capture_default_str()->check(CLI::ExistingFile);
-    cmd->add_option("--ks", a->ks, "Stride length of the point wanted, m");
-    cmd->add_option("--kt", a->kt, "Step time of the point wanted, s");
-    auto* json = cmd->add_flag("--json", a->json, "Print a JSON list of objects");
-    cmd->add_flag("--csv", a->csv, "Print CSV")->excludes(json);
-    cmd->callback([a] {
-      if (a->ks.has_value() != a->kt.has_value())
-        throw UsageError("--ks and --kt go together");
-      store::Store db(a->db);
-      std::vector<store::BestRow> rows = db.bestPerPoint();
-      if (a->ks) {
-        if (rows.empty()) throw UsageError("database '" + a->db + "' has no converged result yet");
-        std::size_t k = 0;
-        double best = std::numeric_limits<double>::infinity();
-        for (std::size_t i = 0; i < rows.size(); ++i) {
-          const double d = std::hypot(rows[i].ks - *a->ks, rows[i].kt - *a->kt);
-          if (d < best) best = d, k = i;
-        }
-        if (best > 1e-9)
-          std::fprintf(stderr, "best: (%g, %g) is not a grid point; the nearest is (%g, %g)\n", *a->ks,
-                       *a->kt, rows[k].ks, rows[k].kt);
-        rows = {rows[k]};
-      }
-      if (a->json) {
-        nlohmann::json out = nlohmann::json::array();
-        for (const store::BestRow& b : rows)
-          out.push_back({{"ks", b.ks}, {"kt", b.kt}, {"cost", b.cost}, {"max_violation", b.max_violation},
-                         {"max_violation_dense", b.max_violation_dense}, {"kind", b.kind},
-                         {"result_id", b.result_id}, {"p", b.p}, {"w", b.w}});
-        std::cout << out.dump() << "\n";
-      } else if (a->csv) {
-        std::printf("ks,kt,cost,max_violation,max_violation_dense,kind,result_id");
-        const std::size_t np = rows.empty() ? 0 : rows[0].p.size(), nw = rows.empty() ? 0 : rows[0].w.size();
-        for (std::size_t i = 0; i < np; ++i) std::printf(",p%zu", i);
-        for (std::size_t i = 0; i < nw; ++i) std::printf(",w%zu", i);
-        std::printf("\n");
-        for (const store::BestRow& b : rows) {
-          std::printf("%.17g,%.17g,%.17g,%.17g,%.17g,%s,%lld", b.ks, b.kt, b.cost, b.max_violation,
-                      b.max_violation_dense, b.kind.c_str(), static_cast<long long>(b.result_id));
-          for (const double v : b.p) std::printf(",%.17g", v);
-          for (const double v : b.w) std::printf(",%.17g", v);
-          std::printf("\n");
-        }
-      } else {
-        printBestTable(rows);
-      }
-    });
-  }
+  addCoordinatorCommand(app);
+  addWorkerCommand(app);
+  addKeygenCommand(app);
+  addStatusCommand(app);
+  addBestCommand(app);
+  addRetryCommand(app);
 }
 
 }  // namespace gaitsweep::cli

@@ -20,6 +20,11 @@ struct ExitCode {
   int code;
 };
 
+/// Exit codes (README, "Exit codes"): 0 done, 1 a fault (internal, or of the database or its
+/// disk), 2 bad input, 3 a solve did not converge, 4 the sweep finished with failed tasks,
+/// 130 stopped by SIGINT/SIGTERM.
+constexpr int kExitIncomplete = 4;
+
 void addRunCommand(CLI::App& app);
 void addSolveCommand(CLI::App& app);
 void addSweepCommands(CLI::App& app);
@@ -27,17 +32,18 @@ void addSweepCommands(CLI::App& app);
 }  // namespace gaitsweep::cli
 
 #include "gaitsweep/config/config.hpp"
+#include "gaitsweep/store/store.hpp"
 
 namespace gaitsweep::cli {
 /// An embedded coordinator on an ephemeral loopback port with `workers` local worker
-/// processes, until the sweep completes (0) or a signal stops it (130).
-int runEmbeddedSweep(const config::Config& cfg, const std::string& db_path, int workers, bool quiet,
-                     int prefetch = 1);
+/// processes, until the sweep has finished (0; kExitIncomplete with failed tasks) or a
+/// signal stops it (130).
+int runEmbeddedSweep(const config::Config& cfg, store::Store& db, int workers, bool quiet, int prefetch = 1);
 void addRobotCommand(CLI::App& app);
 void addLearnCommands(CLI::App& app);
-/// Curation, evaluation and training of the best learner on a completed sweep database
+/// Curation, evaluation and training of the best learner on a finished sweep database
 /// (stored there, and written to `out` when given). `quick`: small grids.
-int runLearningStages(const std::string& db_path, const std::string& out, bool quick, bool json, bool quiet,
+int runLearningStages(store::Store& db, const std::string& out, bool quick, bool json, bool quiet,
                       const std::vector<std::string>& learners = {});
 
 }  // namespace gaitsweep::cli

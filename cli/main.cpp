@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "gaitsweep/store/store.hpp"
 
 #ifndef GAITSWEEP_VERSION
 #define GAITSWEEP_VERSION "unknown"
@@ -36,6 +37,9 @@ int main(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     std::cerr << "gaitsweep: error: " << e.what() << "\n";
     return 2;
+  } catch (const gaitsweep::store::StoreError& e) {  // the database or its disk: named, not internal
+    std::cerr << "gaitsweep: error: " << e.what() << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "gaitsweep: internal error: " << e.what() << "\n";
     return 1;

@@ -73,7 +73,7 @@ add_test(NAME cli_solve_error_names_allowed
          COMMAND sh -c "$<TARGET_FILE:gaitsweep> solve --ks 3.0 2>&1"
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_solve_error_names_allowed PROPERTIES
-                     PASS_REGULAR_EXPRESSION "ks = 3.* out of range; allowed \\[0, 1.5\\] m")
+                     PASS_REGULAR_EXPRESSION "--ks: '3.0' is out of range; allowed: a finite number in \\[0, 1.5\\] m")
 
 find_package(SQLite3 REQUIRED)
 gaitsweep_add_test(test_store SOURCES test_store.cpp DEPS gaitsweep::store SQLite::SQLite3)
@@ -84,6 +84,10 @@ gaitsweep_add_test(test_service SOURCES test_service.cpp
                    DEPS gaitsweep::coordinator gaitsweep::store gaitsweep::proto cppzmq SQLite::SQLite3)
 target_compile_definitions(test_service PRIVATE GAITSWEEP_BINARY="$<TARGET_FILE:gaitsweep>")
 add_dependencies(test_service gaitsweep)
+gaitsweep_add_test(test_service_hostile SOURCES test_service_hostile.cpp
+                   DEPS gaitsweep::coordinator gaitsweep::store gaitsweep::proto gaitsweep::model cppzmq SQLite::SQLite3)
+target_compile_definitions(test_service_hostile PRIVATE GAITSWEEP_BINARY="$<TARGET_FILE:gaitsweep>")
+add_dependencies(test_service_hostile gaitsweep)
 
 # Separate hosts on veth links (network namespaces); skipped where they cannot be made.
 add_test(NAME service_netns_cut_link

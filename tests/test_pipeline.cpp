@@ -2,7 +2,10 @@
 // cross-validation on exactly polynomial data, curation switching points back to the main
 // branch, and the evaluation rows.
 
+#include <unistd.h>
+
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -29,23 +32,22 @@ struct SyntheticSweep {
   std::string path;
   std::unique_ptr<store::Store> db;
   std::unique_ptr<Problem> problem;
-  explicit SyntheticSweep(const std::string& name, bool branches) : path(name) {
-    std::remove(path.c_str());
-    std::remove((path + "-wal").c_str());
-    std::remove((path + "-shm").c_str());
+  explicit SyntheticSweep(const std::string& name, bool branches)
+      : path((std::filesystem::temp_directory_path() / (std::to_string(getpid()) + "-" + name)).string()) {
+    for (const char* suffix : {"", "-wal", "-shm", ".lock"}) std::remove((path + suffix).c_str());
     db = std::make_unique<store::Store>(path);
     const std::string cfg = readFile(std::string(GAITSWEEP_SOURCE_DIR) + "/configs/default.toml");
     const std::string urdf = readFile(std::string(GAITSWEEP_SOURCE_DIR) + "/models/biped6.urdf");
-    const auto sweep = db->openSweep(cfg, learn::hashHex(cfg), "velocity", "ipopt", 0.0);
-    db->recordRobot(sweep, urdf);
+    const auto sweep = db->openSweep({cfg, learn::hashHex(cfg), urdf, learn::hashHex(urdf), "velocity", "ipopt"}, 0.0);
     problem = std::make_unique<Problem>(problemFromStore(*db));
     std::vector<store::PlannedPoint> points;
     for (int i = 0; i < 6; ++i)
       for (int j = 0; j < 5; ++j) points.push_back({0.2 * i, 0.5 + 0.145 * j, {1, 2}});
     db->planTasks(sweep, points);
     const spline::CyclicSubspace& cyclic = problem->setup->cyclic;
+    std::uint64_t lease_id = 0;
     for (;;) {
-      const std::optional<store::Lease> l = db->leaseNext("w", 1.0, 100.0);
+      const std::optional<store::Lease> l = db->leaseNext("w", 1.0, 100.0, ++lease_id);
       if (!l) break;
       const bool second = l->kind == store::TaskKind::kOptimize && l->seed == 2;
       const bool trap = l->ks > 0.5 && l->kt > 0.7;
@@ -71,6 +73,10 @@ struct SyntheticSweep {
       }
       db->recordResult(r, 2.0);
     }
+  }
+  ~SyntheticSweep() {
+    db.reset();
+    for (const char* suffix : {"", "-wal", "-shm", ".lock"}) std::remove((path + suffix).c_str());
   }
 };
 

@@ -1,127 +1,15 @@
 // The sweep service with real processes on loopback (ephemeral ports): worker and
 // coordinator killed with SIGKILL, hostile bytes, rejected results, and a real-solver sweep.
 
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <atomic>
-#include <chrono>
-#include <cmath>
-#include <filesystem>
-#include <fstream>
-#include <random>
-#include <thread>
-
-#include <gtest/gtest.h>
-#include <sqlite3.h>
-#include <zmq.hpp>
-
-#include "gaitsweep/config/config.hpp"
-#include "gaitsweep/coordinator/coordinator.hpp"
-#include "gaitsweep/proto/wire.hpp"
-#include "gaitsweep/store/store.hpp"
+#include "service_fixture.hpp"
 
 namespace gaitsweep {
 namespace {
 
 using namespace std::chrono_literals;
-
-struct ServiceTest : ::testing::Test {
-  std::string dir;
-  void SetUp() override {
-    dir = (std::filesystem::temp_directory_path() /
-           ("gaitsweep-service-" + std::to_string(std::random_device{}())))
-              .string();
-    std::filesystem::create_directories(dir);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir); }
-
-  std::string writeConfig(const std::string& sweep, int ks_points, int kt_points) {
-    const std::string path = dir + "/sweep.toml";
-    std::ofstream(path) << "[robot]\nurdf = \"" << GAITSWEEP_SOURCE_DIR << "/models/biped6.urdf\"\n"
-                        << "[sweep]\n" << sweep << "\nheartbeat_seconds = 0.1\nliveness = 3\n"
-                        << "[sweep.grid]\nks = {min = 0.0, max = 1.2, points = " << ks_points
-                        << "}\nkt = {min = 0.5, max = 1.0, points = " << kt_points << "}\n";
-    return path;
-  }
-
-  /// A loopback endpoint with a port that was free a moment ago (bind ":*", read it back).
-  static std::string freeEndpoint() {
-    zmq::context_t ctx;
-    zmq::socket_t probe(ctx, zmq::socket_type::router);
-    probe.bind("tcp://127.0.0.1:*");
-    return probe.get(zmq::sockopt::last_endpoint);
-  }
-
-  static pid_t spawn(const std::vector<std::string>& args) {
-    const pid_t pid = fork();
-    if (pid == 0) {
-      std::vector<char*> argv;
-      for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-      argv.push_back(nullptr);
-      execv(GAITSWEEP_BINARY, argv.data());
-      _exit(127);
-    }
-    return pid;
-  }
-  static pid_t spawnWorker(const std::string& endpoint, const std::string& id) {
-    return spawn({"gaitsweep", "worker", "--connect", endpoint, "--id", id, "--give-up", "20"});
-  }
-  static void reap(pid_t pid) {
-    int status = 0;
-    for (int i = 0; i < 100 && waitpid(pid, &status, WNOHANG) == 0; ++i) std::this_thread::sleep_for(50ms);
-    if (waitpid(pid, &status, WNOHANG) == 0) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-    }
-  }
-
-  /// Runs a SQL query on the database with the plain sqlite3 API: first column, first row.
-  static long long scalar(const std::string& db_path, const std::string& sql) {
-    sqlite3* db = nullptr;
-    sqlite3_open(db_path.c_str(), &db);
-    sqlite3_stmt* s = nullptr;
-    long long v = -1;
-    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &s, nullptr) == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW)
-      v = sqlite3_column_int64(s, 0);
-    sqlite3_finalize(s);
-    sqlite3_close(db);
-    return v;
-  }
-
-  static void expectEveryTaskOnce(const std::string& db) {
-    EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM task WHERE status != 'done'"), 0);
-    EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM (SELECT task_id FROM result WHERE counted = 1 "
-                         "GROUP BY task_id HAVING COUNT(*) != 1)"), 0);
-    EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM task t WHERE NOT EXISTS (SELECT 1 FROM result r "
-                         "WHERE r.task_id = t.id AND r.counted = 1)"), 0);
-  }
-};
-
-/// A coordinator served from a thread of the test.
-struct InProcessCoordinator {
-  store::Store db;
-  coordinator::Coordinator coord;
-  std::string endpoint;
-  std::atomic<bool> stop{false};
-  std::atomic<bool> complete{false};
-  std::thread thread;
-  InProcessCoordinator(const std::string& db_path, const config::Config& cfg,
-                       const std::string& curve_dir = "")
-      : db(db_path), coord(db, cfg, coordinator::optionsFrom(cfg, "tcp://127.0.0.1:*", curve_dir)), endpoint(coord.bind()) {
-    thread = std::thread([this] { complete = coord.serve(stop); });
-  }
-  ~InProcessCoordinator() {
-    stop = true;
-    if (thread.joinable()) thread.join();
-  }
-  bool waitComplete(std::chrono::seconds limit) {
-    const auto end = std::chrono::steady_clock::now() + limit;
-    while (!complete && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(20ms);
-    return complete;
-  }
-};
+using testing::InProcessCoordinator;
+using testing::ServiceTest;
+using testing::TestPeer;
 
 TEST_F(ServiceTest, KilledWorkerStillCompletesEveryTaskExactlyOnce) {
   const config::Config cfg = config::loadConfig(
@@ -246,51 +134,32 @@ TEST_F(ServiceTest, NaNAndWrongSizeResultsAreRejectedAndRecorded) {
   const std::string db = dir + "/sweep.db";
   InProcessCoordinator c(db, cfg);
   zmq::context_t ctx;
-  zmq::socket_t fake(ctx, zmq::socket_type::dealer);
-  fake.set(zmq::sockopt::linger, 0);
-  fake.set(zmq::sockopt::routing_id, std::string("fake"));
-  fake.connect(c.endpoint);
-  const auto send = [&](const wire::Envelope& e) { fake.send(zmq::buffer(proto::encode(e))); };
-  const auto receive = [&](wire::Envelope::BodyCase want) {
-    for (int i = 0; i < 100; ++i) {
-      zmq::message_t m;
-      if (fake.recv(m, zmq::recv_flags::dontwait)) {
-        proto::Decoded d = proto::decode(m.data(), m.size());
-        if (d.ok() && d.envelope.body_case() == want) return d.envelope;
-      } else {
-        std::this_thread::sleep_for(20ms);
-      }
-    }
-    ADD_FAILURE() << "no message of the wanted kind";
-    return wire::Envelope{};
-  };
-  wire::Envelope hello, ready;
-  hello.mutable_hello()->set_worker_id("fake");
-  ready.mutable_ready();
-  send(hello);
-  receive(wire::Envelope::kWelcome);
-  send(ready);
-  const wire::Assignment a = receive(wire::Envelope::kAssignment).assignment();
-  wire::Envelope bad;
-  bad.mutable_result()->set_task_id(a.task_id());
-  bad.mutable_result()->set_lease_id(a.lease_id());
-  bad.mutable_result()->set_solver_status("success");
-  bad.mutable_result()->set_cost(std::nan(""));
-  for (int i = 0; i < 192; ++i) bad.mutable_result()->add_p(0.0);
-  send(bad);
-  const wire::Ack nan_ack = receive(wire::Envelope::kAck).ack();
-  EXPECT_FALSE(nan_ack.accepted());
-  EXPECT_NE(nan_ack.reason().find("non-finite"), std::string::npos);
-  wire::Envelope short_p = bad;
-  short_p.mutable_result()->set_cost(1.0);
-  short_p.mutable_result()->mutable_p()->Truncate(10);
-  send(short_p);
-  const wire::Ack size_ack = receive(wire::Envelope::kAck).ack();
-  EXPECT_FALSE(size_ack.accepted());
-  EXPECT_NE(size_ack.reason().find("expected 192"), std::string::npos);
+  TestPeer fake(ctx, c.endpoint, "fake");
+  ASSERT_TRUE(fake.handshake(1));
+  const std::optional<wire::Envelope> a = fake.receive(wire::Envelope::kAssignment);
+  ASSERT_TRUE(a);
+  wire::Envelope bad = TestPeer::result(a->assignment().task_id(), a->assignment().lease_id(), std::nan(""));
+  fake.send(bad);
+  const std::optional<wire::Envelope> nan_ack = fake.receive(wire::Envelope::kAck);
+  ASSERT_TRUE(nan_ack);
+  EXPECT_FALSE(nan_ack->ack().accepted());
+  EXPECT_NE(nan_ack->ack().reason().find("non-finite"), std::string::npos);
+  // The rejected result ended its lease: the task comes again, under a new lease.
+  fake.ready(1);
+  const std::optional<wire::Envelope> again = fake.receive(wire::Envelope::kAssignment);
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->assignment().task_id(), a->assignment().task_id());
+  EXPECT_NE(again->assignment().lease_id(), a->assignment().lease_id());
+  wire::Envelope short_p = TestPeer::result(again->assignment().task_id(), again->assignment().lease_id(), 1.0, 10);
+  fake.send(short_p);
+  const std::optional<wire::Envelope> size_ack = fake.receive(wire::Envelope::kAck);
+  ASSERT_TRUE(size_ack);
+  EXPECT_FALSE(size_ack->ack().accepted());
+  EXPECT_NE(size_ack->ack().reason().find("expected 192"), std::string::npos);
   std::this_thread::sleep_for(100ms);
-  EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM result WHERE rejected_reason IS NOT NULL"), 2);
+  EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM result WHERE rejected_reason IS NOT NULL AND p IS NULL"), 2);
   EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM task WHERE status = 'done'"), 0);
+  EXPECT_EQ(scalar(db, "SELECT attempts FROM task"), 2);
   EXPECT_EQ(c.coord.counters().results_rejected, 2);
 }
 

@@ -1,9 +1,15 @@
 // The sweep database: schema, planning, leases, expiry, result intake (counted, stale,
 // rejected), the refine hand-off and the views a user queries with sqlite3.
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <random>
+#include <sstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -22,7 +28,15 @@ struct TempDb : ::testing::Test {
                .string();
   }
   void TearDown() override {
-    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix);
+    for (const char* suffix : {"", "-wal", "-shm", ".lock"}) std::filesystem::remove(path + suffix);
+  }
+  std::uint64_t next_lease = 1000;
+  /// leaseNext with a fresh lease id (the coordinator draws them at random).
+  std::optional<Lease> lease(Store& s, const std::string& owner, double now, double expiry) {
+    return s.leaseNext(owner, now, expiry, ++next_lease);
+  }
+  static SweepIdentity identity(const std::string& config = "x", const std::string& urdf = "<robot/>") {
+    return {config, "hash-" + config, urdf, "urdf-" + urdf, "velocity", "ipopt"};
   }
   /// Runs one SQL query with the plain sqlite3 API and returns the first column of row 1.
   std::string query(const std::string& sql) {
@@ -38,11 +52,12 @@ struct TempDb : ::testing::Test {
     sqlite3_close(db);
     return out;
   }
-  ResultRecord result(const Lease& l, double cost, const std::string& status = "success") {
+  ResultRecord result(const Lease& l, double cost, const std::string& status = "success",
+                      const std::string& owner = "w1") {
     ResultRecord r;
     r.task_id = l.task_id;
     r.lease_id = l.lease_id;
-    r.worker_id = "w1";
+    r.worker_id = owner;
     r.solver_status = status;
     r.cost = cost;
     r.p = {1.0, 2.0, cost};
@@ -59,25 +74,32 @@ TEST_F(StoreTest, NewDatabaseHasTheSchemaInWalMode) {
     EXPECT_EQ(s.schemaVersion(), kSchemaVersion);
   }
   EXPECT_EQ(query("PRAGMA journal_mode"), "wal");
-  EXPECT_EQ(query("SELECT version FROM schema_version"), "2");
+  EXPECT_EQ(query("SELECT version FROM schema_version"), "3");
   for (const char* name : {"sweep", "point", "task", "result", "worker", "dataset", "evaluation", "model", "progress",
                            "best_per_point", "training_set"})
     EXPECT_EQ(query(std::string("SELECT COUNT(*) FROM sqlite_master WHERE name = '") + name + "'"), "1")
         << name;
 }
 
-TEST_F(StoreTest, SweepResumesOnlyWithTheSameConfig) {
+TEST_F(StoreTest, SweepResumesOnlyWithTheSameConfigAndRobot) {
   Store s(path);
-  const auto id = s.openSweep("a = 1", "hash-a", "velocity", "ipopt", 1.0);
-  EXPECT_EQ(s.openSweep("a = 1", "hash-a", "velocity", "ipopt", 2.0), id);
-  EXPECT_THAT([&] { s.openSweep("a = 2", "hash-b", "velocity", "ipopt", 3.0); },
+  const auto id = s.openSweep(identity("a"), 1.0);
+  EXPECT_EQ(s.openSweep(identity("a"), 2.0), id);
+  EXPECT_THAT([&] { s.openSweep(identity("b"), 3.0); },
               ::testing::ThrowsMessage<std::invalid_argument>(
                   ::testing::AllOf(::testing::HasSubstr("hash-a"), ::testing::HasSubstr("hash-b"))));
+  // The same config with an edited URDF (e.g. heavier thighs) is another sweep.
+  EXPECT_THAT([&] { s.openSweep(identity("a", "<robot heavier/>"), 4.0); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::AllOf(
+                  ::testing::HasSubstr("another robot"), ::testing::HasSubstr("urdf-<robot/>"),
+                  ::testing::HasSubstr("urdf-<robot heavier/>"))));
+  EXPECT_EQ(s.sweep()->urdf_text, "<robot/>");
+  EXPECT_EQ(s.sweep()->urdf_hash, "urdf-<robot/>");
 }
 
 TEST_F(StoreTest, PlanningIsIdempotent) {
   Store s(path);
-  const auto id = s.openSweep("x", "h", "velocity", "ipopt", 0.0);
+  const auto id = s.openSweep(identity(), 0.0);
   const std::vector<PlannedPoint> points{{0.0, 0.5, {1, 2}}, {0.6, 0.8, {3, 4}}};
   s.planTasks(id, points);
   s.planTasks(id, points);
@@ -89,70 +111,142 @@ TEST_F(StoreTest, PlanningIsIdempotent) {
 
 TEST_F(StoreTest, ResultsCountOnceAndOnlyWithTheCurrentLease) {
   Store s(path);
-  s.planTasks(s.openSweep("x", "h", "velocity", "ipopt", 0.0), {{0.3, 0.7, {11}}});
+  s.planTasks(s.openSweep(identity(), 0.0), {{0.3, 0.7, {11}}});
   s.touchWorker("w1", "host", 42, "test", 0.0);
-  const std::optional<Lease> l = s.leaseNext("w1", 0.0, 10.0);
+  const std::optional<Lease> l = lease(s, "w1", 0.0, 10.0);
   ASSERT_TRUE(l);
   EXPECT_EQ(l->seed, 11u);
-  EXPECT_FALSE(s.leaseNext("w2", 0.0, 10.0)) << "a leased task is not handed out again";
-  EXPECT_EQ(s.recordResult(result(*l, 5.0), 1.0), Intake::kCounted);
-  EXPECT_EQ(s.recordResult(result(*l, 5.0), 1.1), Intake::kStale) << "a duplicate never counts";
+  EXPECT_FALSE(lease(s, "w2", 0.0, 10.0)) << "a leased task is not handed out again";
+  EXPECT_EQ(s.recordResult(result(*l, 5.0), 1.0).intake, Intake::kCounted);
+  const IntakeOutcome again = s.recordResult(result(*l, 5.0), 1.1);
+  EXPECT_EQ(again.intake, Intake::kDropped) << "a duplicate never counts and is not stored";
+  EXPECT_EQ(again.reason, "duplicate result");
   EXPECT_EQ(s.progress().tasks_done, 1);
-  EXPECT_EQ(query("SELECT COUNT(*) FROM result"), "2");
+  EXPECT_EQ(query("SELECT COUNT(*) FROM result"), "1");
   EXPECT_EQ(query("SELECT SUM(counted) FROM result"), "1");
   EXPECT_EQ(query("SELECT tasks_done FROM worker WHERE id = 'w1'"), "1");
 }
 
-TEST_F(StoreTest, UnknownTasksAndRejectedResultsAreRecordedWithAReason) {
+TEST_F(StoreTest, OnlyTheLeaseHolderIsHeardAndRejectedResultsKeepNoPayload) {
   Store s(path);
-  s.planTasks(s.openSweep("x", "h", "velocity", "ipopt", 0.0), {{0.3, 0.7, {11}}});
-  const Lease l = *s.leaseNext("w1", 0.0, 10.0);
+  s.planTasks(s.openSweep(identity(), 0.0), {{0.3, 0.7, {11, 12}}});
+  const Lease l = *lease(s, "w1", 0.0, 10.0);
   ResultRecord unknown = result(l, 1.0);
   unknown.task_id = 999;
-  EXPECT_EQ(s.recordResult(unknown, 1.0), Intake::kRejected);
-  EXPECT_EQ(s.recordResult(result(l, NAN), 1.0, "non-finite cost"), Intake::kRejected);
-  EXPECT_EQ(s.progress().tasks_leased, 1) << "a rejected result leaves the task leased";
-  EXPECT_EQ(query("SELECT rejected_reason FROM result WHERE task_id = 999"), "unknown task 999");
-  EXPECT_EQ(query("SELECT COUNT(*) FROM result WHERE rejected_reason = 'non-finite cost'"), "1");
+  EXPECT_EQ(s.recordResult(unknown, 1.0).reason, "unknown task");
+  ResultRecord forged = result(l, -1e9, "success", "intruder");  // the right lease, another sender
+  EXPECT_EQ(s.recordResult(forged, 1.0).intake, Intake::kDropped);
+  ResultRecord guessed = result(l, -1e9);  // the right sender, a guessed lease
+  guessed.lease_id = l.lease_id + 1;
+  EXPECT_EQ(s.recordResult(guessed, 1.0).reason, "not the lease holder");
+  EXPECT_EQ(query("SELECT COUNT(*) FROM result"), "0") << "nothing of a non-holder is stored";
+  ResultRecord junk = result(l, NAN);
+  junk.p.assign(100000, 1.0);  // a big payload
+  EXPECT_EQ(s.recordResult(junk, 1.0, "non-finite cost").intake, Intake::kRejected);
+  EXPECT_EQ(query("SELECT COUNT(*) FROM result WHERE rejected_reason = 'non-finite cost' AND p IS NULL"), "1");
+  EXPECT_EQ(s.progress().tasks_pending, 2) << "a rejected result ends its lease";
+  EXPECT_EQ(query("SELECT attempts FROM task WHERE id = " + std::to_string(l.task_id)), "1");
+  EXPECT_EQ(s.recordResult(junk, 1.1, "non-finite cost").intake, Intake::kDropped) << "one row per lease";
+  EXPECT_EQ(query("SELECT COUNT(*) FROM result"), "1");
+}
+
+TEST_F(StoreTest, RenewalsCountOnlyFromTheHolder) {
+  Store s(path);
+  s.planTasks(s.openSweep(identity(), 0.0), {{0.3, 0.7, {11}}});
+  const Lease l = *lease(s, "w1", 0.0, 1.0);
+  EXPECT_EQ(s.renewLeases("intruder", {l.lease_id}, 5.0), 0);
+  EXPECT_EQ(s.renewLeases("w1", {l.lease_id + 1}, 5.0), 0);
+  EXPECT_EQ(s.expireLeases(2.0, 3).size(), 1u) << "neither renewal held it";
 }
 
 TEST_F(StoreTest, ExpiredLeasesReturnThenFailAfterMaxAttempts) {
   Store s(path);
-  s.planTasks(s.openSweep("x", "h", "velocity", "ipopt", 0.0), {{0.3, 0.7, {11}}});
-  const Lease first = *s.leaseNext("w1", 0.0, 1.0);
-  EXPECT_EQ(s.expireLeases(0.5, 3), 0) << "not yet expired";
-  EXPECT_TRUE(s.renewLease(first.task_id, first.lease_id, 2.0));
-  EXPECT_EQ(s.expireLeases(2.5, 3), 1);
+  s.planTasks(s.openSweep(identity(), 0.0), {{0.3, 0.7, {11}}});
+  const Lease first = *lease(s, "w1", 0.0, 1.0);
+  EXPECT_EQ(s.expireLeases(0.5, 3).size(), 0u) << "not yet expired";
+  EXPECT_EQ(s.renewLeases("w1", {first.lease_id}, 2.0), 1);
+  EXPECT_EQ(s.expireLeases(2.5, 3).size(), 1u);
   EXPECT_EQ(s.progress().tasks_pending, 1);
-  EXPECT_FALSE(s.renewLease(first.task_id, first.lease_id, 9.0)) << "the old lease is gone";
-  const Lease second = *s.leaseNext("w2", 3.0, 4.0);
+  EXPECT_EQ(s.renewLeases("w1", {first.lease_id}, 9.0), 0) << "the old lease is gone";
+  const Lease second = *lease(s, "w2", 3.0, 4.0);
   EXPECT_NE(second.lease_id, first.lease_id);
-  EXPECT_EQ(s.recordResult(result(first, 1.0), 3.5), Intake::kStale) << "late result of a lost lease";
+  EXPECT_EQ(s.recordResult(result(first, 1.0), 3.5).intake, Intake::kStale) << "late result of a lost lease";
+  EXPECT_EQ(s.recordResult(result(first, 1.0), 3.6).intake, Intake::kDropped) << "stored once";
   EXPECT_EQ(s.progress().tasks_leased, 1);
-  EXPECT_EQ(s.expireLeases(5.0, 3), 1);
-  s.leaseNext("w3", 5.0, 6.0);
-  EXPECT_EQ(s.expireLeases(7.0, 3), 1);
+  EXPECT_EQ(s.expireLeases(5.0, 3).size(), 1u);
+  lease(s, "w3", 5.0, 6.0);
+  EXPECT_EQ(s.expireLeases(7.0, 3).size(), 1u);
   const Progress p = s.progress();
   EXPECT_EQ(p.tasks_failed, 1);
   EXPECT_EQ(p.tasks_pending, 0);
-  EXPECT_THAT(query("SELECT failure_reason FROM task"), ::testing::HasSubstr("lease expired 3"));
+  EXPECT_THAT(query("SELECT failure_reason FROM task"), ::testing::HasSubstr("lease lapsed 3"));
   EXPECT_TRUE(s.complete());
+  ASSERT_EQ(s.failedTasks().size(), 1u);
+  EXPECT_EQ(s.failedTasks()[0].attempts, 3);
+  EXPECT_THAT(s.failedTasks()[0].reason, ::testing::HasSubstr("lease lapsed 3 time(s)"));
+}
+
+TEST_F(StoreTest, OnlyTheOwnersOldestLapsedLeaseCostsAnAttempt) {
+  Store s(path);
+  s.planTasks(s.openSweep(identity(), 0.0), {{0.3, 0.7, {1, 2, 3, 4}}});
+  const Lease running = *lease(s, "w1", 0.0, 1.0);
+  lease(s, "w1", 0.0, 1.0);  // two more, only queued at w1
+  lease(s, "w1", 0.0, 1.0);
+  const Lease other = *lease(s, "w2", 0.0, 5.0);
+  const std::vector<Lapsed> lapsed = s.expireLeases(2.0, 3);  // w1 died with 3 leases
+  ASSERT_EQ(lapsed.size(), 3u);
+  int charged = 0;
+  for (const Lapsed& l : lapsed) {
+    EXPECT_EQ(l.owner, "w1");
+    charged += l.charged;
+    if (l.charged) {
+      EXPECT_EQ(l.task_id, running.task_id) << "the one it was running";
+    }
+  }
+  EXPECT_EQ(charged, 1);
+  EXPECT_EQ(query("SELECT SUM(attempts) FROM task"), "1");
+  EXPECT_EQ(query("SELECT status FROM task WHERE id = " + std::to_string(other.task_id)), "leased");
+}
+
+TEST_F(StoreTest, RetryPutsFailedTasksBackAndReopensTheSweep) {
+  Store s(path);
+  const auto sweep = s.openSweep(identity(), 0.0);
+  s.planTasks(sweep, {{0.3, 0.7, {1}}, {0.6, 0.8, {2}}});
+  for (double t = 0; t < 6; t += 2) {  // every lease lapses: both tasks fail after 3 attempts
+    lease(s, "w1", t, t + 1);
+    lease(s, "w2", t, t + 1);
+    s.expireLeases(t + 1.5, 3);
+  }
+  ASSERT_EQ(s.progress().tasks_failed, 2);
+  s.markComplete(sweep, 7.0);
+  EXPECT_TRUE(s.sweep()->completed);
+  EXPECT_THAT([&] { s.retryFailed(12345); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("no task 12345")));
+  const std::int64_t first = s.failedTasks()[0].task_id;
+  EXPECT_EQ(s.retryFailed(first), 1);
+  EXPECT_THAT([&] { s.retryFailed(first); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("is pending, not failed")));
+  EXPECT_EQ(s.retryFailed(), 1);
+  EXPECT_EQ(s.progress().tasks_pending, 2);
+  EXPECT_EQ(query("SELECT MAX(attempts) FROM task"), "0");
+  EXPECT_FALSE(s.sweep()->completed);
+  EXPECT_FALSE(s.complete());
 }
 
 TEST_F(StoreTest, ARefineTaskFollowsThePointsStartsFromTheBestConvergedOne) {
   Store s(path);
-  s.planTasks(s.openSweep("x", "h", "velocity", "ipopt", 0.0), {{0.3, 0.7, {1, 2, 3}}});
-  const Lease a = *s.leaseNext("w", 0, 10), b = *s.leaseNext("w", 0, 10), c = *s.leaseNext("w", 0, 10);
+  s.planTasks(s.openSweep(identity(), 0.0), {{0.3, 0.7, {1, 2, 3}}});
+  const Lease a = *lease(s, "w1", 0, 10), b = *lease(s, "w1", 0, 10), c = *lease(s, "w1", 0, 10);
   s.recordResult(result(a, 7.0), 1);
   s.recordResult(result(b, 3.0), 1);
-  EXPECT_FALSE(s.leaseNext("w", 1, 10)) << "no refine before every start is done";
+  EXPECT_FALSE(lease(s, "w1", 1, 10)) << "no refine before every start is done";
   s.recordResult(result(c, 1.0, "max_iterations"), 1);  // lowest cost but not converged
-  const std::optional<Lease> refine = s.leaseNext("w", 2, 10);
+  const std::optional<Lease> refine = lease(s, "w1", 2, 10);
   ASSERT_TRUE(refine);
   EXPECT_EQ(refine->kind, TaskKind::kRefine);
   EXPECT_EQ(refine->warm_p, (std::vector<double>{1.0, 2.0, 3.0})) << "warm start from cost 3";
   EXPECT_EQ(refine->warm_w, (std::vector<double>{0.25, 0.5}));
-  EXPECT_EQ(s.recordResult(result(*refine, 2.9), 3), Intake::kCounted);
+  EXPECT_EQ(s.recordResult(result(*refine, 2.9), 3).intake, Intake::kCounted);
   EXPECT_TRUE(s.complete());
   const std::vector<BestRow> best = s.bestPerPoint();
   ASSERT_EQ(best.size(), 1u);
@@ -164,12 +258,12 @@ TEST_F(StoreTest, ARefineTaskFollowsThePointsStartsFromTheBestConvergedOne) {
 
 TEST_F(StoreTest, BestPerPointPrefersRefinedAndIgnoresUnconverged) {
   Store s(path);
-  s.planTasks(s.openSweep("x", "h", "velocity", "ipopt", 0.0), {{0.0, 0.5, {1}}, {0.6, 0.8, {2}}});
-  const Lease a = *s.leaseNext("w", 0, 10), b = *s.leaseNext("w", 0, 10);
+  s.planTasks(s.openSweep(identity(), 0.0), {{0.0, 0.5, {1}}, {0.6, 0.8, {2}}});
+  const Lease a = *lease(s, "w1", 0, 10), b = *lease(s, "w1", 0, 10);
   s.recordResult(result(a, 4.0), 1);
   s.recordResult(result(b, 9.0, "infeasible"), 1);
   // Point 1 has a refine task; point 2 has no converged start, so no refine and no best.
-  const Lease r = *s.leaseNext("w", 2, 10);
+  const Lease r = *lease(s, "w1", 2, 10);
   s.recordResult(result(r, 4.5), 3);  // refined preferred even if its cost is higher
   const std::vector<BestRow> best = s.bestPerPoint();
   ASSERT_EQ(best.size(), 1u);
@@ -180,12 +274,10 @@ TEST_F(StoreTest, BestPerPointPrefersRefinedAndIgnoresUnconverged) {
 
 TEST_F(StoreTest, DatasetEvaluationsAndModelsRoundTrip) {
   Store s(path);
-  const auto sweep = s.openSweep("x", "h", "velocity", "ipopt", 0.0);
-  s.recordRobot(sweep, "<robot/>");
-  s.recordRobot(sweep, "<other/>");  // recorded once
+  const auto sweep = s.openSweep(identity(), 0.0);
   EXPECT_EQ(s.sweep()->urdf_text, "<robot/>");
   s.planTasks(sweep, {{0.1, 0.6, {1, 2}}, {0.5, 0.9, {3}}});
-  const Lease a = *s.leaseNext("w", 0, 10), b = *s.leaseNext("w", 0, 10), c = *s.leaseNext("w", 0, 10);
+  const Lease a = *lease(s, "w1", 0, 10), b = *lease(s, "w1", 0, 10), c = *lease(s, "w1", 0, 10);
   s.recordResult(result(a, 4.0), 1);
   s.recordResult(result(b, 3.0), 1);
   s.recordResult(result(c, 5.0, "infeasible"), 1);
@@ -244,29 +336,57 @@ TEST_F(StoreTest, HeartbeatsKeepAWorkerAlive) {
 TEST_F(StoreTest, SchemaVersion1IsMigrated) {
   {
     Store s(path);
-    s.openSweep("x", "h", "velocity", "ipopt", 0.0);
+    s.openSweep(identity(), 0.0);
   }
   // Back to version 1 as an older build left it.
   query("DROP VIEW training_set");
   query("DROP TABLE dataset");
   query("DROP TABLE evaluation");
   query("DROP TABLE model");
+  query("DROP TABLE lapsed_lease");
+  query("DROP TABLE dropped_message");
+  query("DROP INDEX task_by_owner");
   query("ALTER TABLE sweep DROP COLUMN urdf_text");
+  query("ALTER TABLE sweep DROP COLUMN urdf_hash");
+  query("ALTER TABLE task DROP COLUMN lease_seq");
   query("UPDATE schema_version SET version = 1");
   ASSERT_EQ(query("SELECT version FROM schema_version"), "1");
   Store s(path);
-  EXPECT_EQ(s.schemaVersion(), 2);
+  EXPECT_EQ(s.schemaVersion(), kSchemaVersion);
   EXPECT_EQ(s.sweep()->urdf_text, "");
-  s.recordRobot(s.sweep()->id, "<robot/>");
+  s.openSweep(identity(), 1.0);  // records the robot of a sweep that had none
   EXPECT_EQ(s.sweep()->urdf_text, "<robot/>");
+  EXPECT_EQ(s.sweep()->urdf_hash, "urdf-<robot/>");
   EXPECT_EQ(query("SELECT COUNT(*) FROM evaluation"), "0");
+  EXPECT_EQ(query("SELECT COUNT(*) FROM lapsed_lease"), "0");
+}
+
+TEST_F(StoreTest, SchemaVersion2IsMigratedKeepingItsLeases) {
+  {
+    Store s(path);
+    s.planTasks(s.openSweep(identity(), 0.0), {{0.3, 0.7, {1, 2}}});
+    lease(s, "w1", 0.0, 10.0);
+  }
+  query("DROP TABLE lapsed_lease");
+  query("DROP TABLE dropped_message");
+  query("DROP INDEX task_by_owner");
+  query("ALTER TABLE sweep DROP COLUMN urdf_hash");
+  query("ALTER TABLE task DROP COLUMN lease_seq");
+  query("UPDATE schema_version SET version = 2");
+  EXPECT_THAT([&] { Store r(path, Access::kRead); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("migrates it")));
+  Store s(path);
+  EXPECT_EQ(s.schemaVersion(), kSchemaVersion);
+  EXPECT_EQ(query("SELECT COUNT(*) FROM task WHERE status = 'leased' AND lease_seq IS NOT NULL"), "1");
+  EXPECT_EQ(s.sweep()->urdf_hash, "");
+  EXPECT_EQ(s.expireLeases(20.0, 3).size(), 1u);
 }
 
 TEST_F(StoreTest, StateSurvivesReopening) {
   {
     Store s(path);
-    s.planTasks(s.openSweep("x", "h", "velocity", "ipopt", 0.0), {{0.3, 0.7, {1, 2}}});
-    const Lease l = *s.leaseNext("w", 0, 10);
+    s.planTasks(s.openSweep(identity(), 0.0), {{0.3, 0.7, {1, 2}}});
+    const Lease l = *lease(s, "w1", 0, 10);
     s.recordResult(result(l, 1.0), 1);
   }
   Store again(path);
@@ -280,9 +400,9 @@ TEST_F(StoreTest, BatchedCommitsHoldManyResults) {
   Store s(path);
   std::vector<PlannedPoint> points;
   for (int i = 0; i < 100; ++i) points.push_back({0.01 * i, 0.8, {static_cast<std::uint64_t>(i)}});
-  s.planTasks(s.openSweep("x", "h", "velocity", "synthetic", 0.0), points);
+  s.planTasks(s.openSweep(identity(), 0.0), points);
   std::vector<Lease> leases;
-  for (int i = 0; i < 100; ++i) leases.push_back(*s.leaseNext("w", 0, 10));
+  for (int i = 0; i < 100; ++i) leases.push_back(*lease(s, "w1", 0, 10));
   s.begin();
   for (const Lease& l : leases) s.recordResult(result(l, 1.0, "max_iterations"), 1);
   s.commit();
@@ -302,6 +422,150 @@ TEST_F(StoreTest, ForeignAndFutureDatabasesAreRefused) {
               ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("schema version 99")));
   EXPECT_THAT([&] { Store s("/nonexistent-dir/x.db"); },
               ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("/nonexistent-dir/x.db")));
+}
+
+/// The bytes of a file, to show that nothing wrote to it.
+std::string bytesOf(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream out;
+  out << in.rdbuf();
+  return out.str();
+}
+
+TEST_F(StoreTest, ATransactionWhoseBodyThrowsRollsBack) {
+  Store s(path);
+  const auto sweep = s.openSweep(identity(), 0.0);
+  s.planTasks(sweep, {{0.1, 0.6, {1}}});
+  const Lease l = *lease(s, "w1", 0, 10);
+  s.recordResult(result(l, 4.0), 1);
+  DatasetRow good;
+  good.point_id = s.convergedResults()[0].point_id;
+  good.result_id = s.convergedResults()[0].result_id;
+  good.reason = "kept";
+  s.replaceDataset({good}, 2.0);
+  DatasetRow bad = good;
+  bad.point_id = 999;  // no such point: the insert fails after the DELETE and a first insert
+  EXPECT_THROW(s.replaceDataset({good, bad}, 3.0), StoreError);
+  ASSERT_EQ(s.dataset().size(), 1u) << "the DELETE and the first insert were rolled back";
+  EXPECT_EQ(query("SELECT curated_at FROM dataset"), "2.0");
+}
+
+TEST_F(StoreTest, AFailureInsideABatchRollsBackTheWholeBatch) {
+  Store s(path);
+  s.planTasks(s.openSweep(identity(), 0.0), {{0.1, 0.6, {1, 2}}});
+  const Lease a = *lease(s, "w1", 0, 10), b = *lease(s, "w1", 0, 10);
+  s.begin();
+  EXPECT_EQ(s.recordResult(result(a, 1.0), 1).intake, Intake::kCounted);
+  DatasetRow bad;
+  bad.point_id = 999;
+  bad.result_id = 999;
+  EXPECT_THROW(s.replaceDataset({bad}, 1.0), StoreError);
+  EXPECT_THROW(s.recordResult(result(b, 1.0), 1), StoreError) << "no write after the rollback";
+  EXPECT_THROW(s.commit(), StoreError) << "the batch says it was rolled back";
+  EXPECT_EQ(query("SELECT COUNT(*) FROM result"), "0") << "the counted result went with the batch";
+  EXPECT_EQ(s.progress().tasks_leased, 2);
+  s.begin();  // a new batch works again
+  EXPECT_EQ(s.recordResult(result(a, 1.0), 2).intake, Intake::kCounted);
+  s.commit();
+  EXPECT_EQ(query("SELECT COUNT(*) FROM result"), "1");
+}
+
+TEST_F(StoreTest, ReadOnlyOpeningNeverWritesAFile) {
+  // A foreign SQLite file in rollback-journal mode: its bytes must not change.
+  query("CREATE TABLE something (x)");
+  query("INSERT INTO something VALUES (1)");
+  const std::string before = bytesOf(path);
+  EXPECT_THAT([&] { Store r(path, Access::kRead); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("not a gaitsweep database")));
+  EXPECT_THAT([&] { Store w(path); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("not a gaitsweep database")));
+  EXPECT_EQ(bytesOf(path), before) << "neither reader nor writer converted it to WAL";
+  EXPECT_FALSE(std::filesystem::exists(path + ".lock")) << "nor left a lock file beside it";
+  TearDown();
+  // An empty file (say an empty .urdf given as --db) gets no schema.
+  std::ofstream(path).close();
+  EXPECT_THAT([&] { Store r(path, Access::kRead); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("empty file")));
+  EXPECT_THAT([&] { Store w(path); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("empty file")));
+  EXPECT_EQ(std::filesystem::file_size(path), 0u);
+  TearDown();
+  EXPECT_THAT([&] { Store r(path, Access::kRead); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("does not exist")));
+  EXPECT_FALSE(std::filesystem::exists(path)) << "reading does not create";
+  // A text file.
+  std::ofstream(path) << "<robot name=\"x\"/>\n";
+  EXPECT_THAT([&] { Store r(path, Access::kRead); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("not a SQLite database")));
+  TearDown();
+  // A gaitsweep database: readable, and not one byte of it changes.
+  {
+    Store w(path);
+    w.planTasks(w.openSweep(identity(), 0.0), {{0.1, 0.6, {1}}});
+  }
+  const std::string db_before = bytesOf(path);
+  {
+    Store r(path, Access::kRead);
+    EXPECT_EQ(r.progress().tasks_total, 1);
+    EXPECT_EQ(r.bestPerPoint().size(), 0u);
+    EXPECT_THROW(r.markComplete(1, 1.0), std::logic_error);
+  }
+  EXPECT_EQ(bytesOf(path), db_before);
+}
+
+TEST_F(StoreTest, OneWriterPerDatabaseNamingTheHolder) {
+  Store first(path);
+  char host[256] = {0};
+  gethostname(host, sizeof host - 1);
+  EXPECT_THAT([&] { Store second(path); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::AllOf(
+                  ::testing::HasSubstr("in use by another writer"), ::testing::HasSubstr(host),
+                  ::testing::HasSubstr("pid " + std::to_string(getpid())))));
+  Store reader(path, Access::kRead);  // readers are welcome while it writes
+  EXPECT_EQ(reader.schemaVersion(), kSchemaVersion);
+}
+
+TEST_F(StoreTest, AKilledWritersLockIsReleased) {
+  int ready[2];
+  ASSERT_EQ(pipe(ready), 0);
+  const pid_t child = fork();
+  if (child == 0) {
+    Store s(path);
+    const char c = 'y';
+    if (write(ready[1], &c, 1) != 1) _exit(1);
+    pause();  // holds the lock until killed
+    _exit(0);
+  }
+  char c = 0;
+  ASSERT_EQ(read(ready[0], &c, 1), 1) << "the child holds the lock";
+  EXPECT_THROW(Store s(path), std::invalid_argument) << "held by the child";
+  kill(child, SIGKILL);
+  waitpid(child, nullptr, 0);
+  close(ready[0]);
+  close(ready[1]);
+  Store s(path);  // the kernel released it with the process
+  EXPECT_EQ(s.schemaVersion(), kSchemaVersion);
+}
+
+TEST_F(StoreTest, ADeletedDatabaseIsNoticed) {
+  Store s(path);
+  s.openSweep(identity(), 0.0);
+  EXPECT_NO_THROW(s.checkFile());
+  std::filesystem::remove(path);
+  EXPECT_THAT([&] { s.checkFile(); },
+              ::testing::ThrowsMessage<StoreError>(::testing::AllOf(::testing::HasSubstr(path),
+                                                                    ::testing::HasSubstr("deleted or moved"))));
+}
+
+TEST_F(StoreTest, DroppedMessagesAreABoundedSummary) {
+  Store s(path);
+  for (int i = 0; i < 1000; ++i) s.addDropped("not the lease holder", 3, "peer-" + std::to_string(i), i);
+  s.addDropped("ready without handshake", 1, "x", 5.0);
+  const std::vector<DroppedCount> d = s.dropped();
+  ASSERT_EQ(d.size(), 2u) << "one row per reason";
+  EXPECT_EQ(d[0].reason, "not the lease holder");
+  EXPECT_EQ(d[0].count, 3000);
+  EXPECT_EQ(d[0].last_peer, "peer-999");
 }
 
 }  // namespace

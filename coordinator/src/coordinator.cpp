@@ -4,16 +4,17 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <set>
 #include <string>
+#include <thread>
+#include <unordered_map>
 #include <vector>
 
 #include <zmq.hpp>
 #include <zmq_addon.hpp>
 
-#include <set>
-#include <thread>
-
 #include "gaitsweep/gait/global_search.hpp"
+#include "gaitsweep/gait/solver.hpp"
 #include "gaitsweep/keys/keys.hpp"
 #include "gaitsweep/model/model.hpp"
 #include "gaitsweep/proto/wire.hpp"
@@ -38,17 +39,20 @@ CoordinatorOptions optionsFrom(const config::Config& config, const std::string& 
   return o;
 }
 
+const char* outcomeName(Outcome outcome) {
+  switch (outcome) {
+    case Outcome::kComplete: return "complete";
+    case Outcome::kIncomplete: return "incomplete";
+    case Outcome::kStopped: return "stopped";
+  }
+  return "?";
+}
+
 double now() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 namespace {
-
-std::string hex(std::uint64_t h) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
 
 bool finite(const google::protobuf::RepeatedField<double>& v) {
   for (const double x : v)
@@ -56,22 +60,47 @@ bool finite(const google::protobuf::RepeatedField<double>& v) {
   return true;
 }
 
+/// A routing id as text: as it is when printable, else 0x + hex (ZeroMQ's own ids are binary).
+std::string peerName(const std::string& routing_id) {
+  bool printable = !routing_id.empty();
+  for (const unsigned char c : routing_id) printable = printable && c > 0x20 && c < 0x7f;
+  if (printable) return routing_id;
+  static const char* const kHex = "0123456789abcdef";
+  std::string out = "0x";
+  for (const unsigned char c : routing_id) out += {kHex[c >> 4], kHex[c & 15]};
+  return out;
+}
+
+bool knownStatus(const std::string& s) {
+  for (int i = 0; i <= static_cast<int>(gait::SolveStatus::kInternalError); ++i)
+    if (s == gait::statusName(static_cast<gait::SolveStatus>(i))) return true;
+  return false;
+}
+
 }  // namespace
 
 struct Coordinator::Impl {
-  store::Store& store;
   config::Config config;
   CoordinatorOptions options;
-  std::int64_t sweep_id = 0;
-  std::string urdf_text, urdf_hash, problem_hash;
+  Counters& counters;
+  std::string endpoint, urdf_text, urdf_hash, problem_hash;
   int n_spline = 0;
   zmq::context_t context{1};
   zmq::socket_t socket{context, zmq::socket_type::router};
+
   struct Peer {
+    std::string name;             // routing id as text: the owner of its leases
+    std::uint64_t session = 0;    // the token of its last Welcome
+    bool established = false;     // sent Ready with that token
     double last_seen = 0.0;
-    int want = 0;  // tasks the peer asked for and has not received
+    double welcomed_at = -1e300;  // Welcomes are rate-limited (one per heartbeat interval)
+    int want = 0;                 // tasks it asked for and has not received
+    std::string host, version;    // from its Hello (bounded), for the worker table
+    int pid = 0;
   };
-  std::map<std::string, Peer> peers;  // by ZeroMQ routing id
+  std::unordered_map<std::string, Peer> peers;  // by routing id
+  std::unordered_map<std::string, int> held;    // current leases per owner name
+  std::map<std::string, std::pair<long long, std::string>> drops;  // since the last flush: reason → (n, last peer)
   /// Messages queued while a store transaction is open; sent after its commit, so that no
   /// acknowledgement or assignment leaves before the state it reports is durable.
   std::vector<std::pair<std::string, std::string>> outbox;
@@ -84,12 +113,13 @@ struct Coordinator::Impl {
   std::atomic<bool> zap_stop{false};
   std::atomic<long> refused{0};
 
-  Impl(store::Store& s, const config::Config& c, CoordinatorOptions o)
-      : store(s), config(c), options(o) {}
+  Impl(const config::Config& c, CoordinatorOptions o, Counters& k) : config(c), options(std::move(o)), counters(k) {}
   ~Impl() {
     zap_stop = true;
     if (zap.joinable()) zap.join();
   }
+
+  double leaseSeconds() const { return options.heartbeat_seconds * options.liveness; }
 
   void startZap() {
     zmq::socket_t rep(context, zmq::socket_type::rep);
@@ -129,6 +159,38 @@ struct Coordinator::Impl {
     });
   }
 
+  void bindSocket() {
+    proto::checkEndpoint(options.bind, true, "--bind");
+    socket.set(zmq::sockopt::linger, 0);
+    socket.set(zmq::sockopt::router_mandatory, 1);
+    // A worker that reconnects under its id takes its routing over from the dead connection.
+    socket.set(zmq::sockopt::router_handover, 1);
+    socket.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(proto::kMaxInboundBytes));
+    if (!options.curve_dir.empty()) {
+      const std::string secret = keys::readSecretKey(options.curve_dir + "/coordinator.key");
+      for (const std::string& k : keys::publicKeys(options.curve_dir, "coordinator")) allowed.insert(k);
+      if (allowed.empty())
+        throw std::invalid_argument("CURVE folder '" + options.curve_dir +
+                                    "' has no worker public key (*.pub besides coordinator.pub)");
+      startZap();
+      socket.set(zmq::sockopt::curve_server, 1);
+      socket.set(zmq::sockopt::curve_secretkey, secret);
+      socket.set(zmq::sockopt::zap_domain, std::string("gaitsweep"));
+    }
+    try {
+      socket.bind(options.bind);
+    } catch (const zmq::error_t& e) {
+      throw std::invalid_argument("--bind '" + options.bind + "': cannot bind: " + e.what());
+    }
+    endpoint = socket.get(zmq::sockopt::last_endpoint);
+  }
+
+  void drop(const std::string& reason, const std::string& from) {
+    auto& [n, last] = drops[reason];
+    ++n;
+    last = peerName(from);
+  }
+
   void send(const std::string& to, const wire::Envelope& e) {
     if (batching) {
       outbox.emplace_back(to, proto::encode(e));
@@ -142,25 +204,29 @@ struct Coordinator::Impl {
     outbox.clear();
   }
 
+  /// Never blocks: a peer whose queue is full misses the message (its leases recover it);
+  /// a peer that is gone is forgotten.
   void sendBytes(const std::string& to, const std::string& bytes) {
     try {
-      socket.send(zmq::buffer(to), zmq::send_flags::sndmore);
-      socket.send(zmq::buffer(bytes), zmq::send_flags::none);
+      if (!socket.send(zmq::buffer(to), zmq::send_flags::sndmore | zmq::send_flags::dontwait)) {
+        ++counters.sends_dropped;
+        return;
+      }
+      socket.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
     } catch (const zmq::error_t&) {
-      peers.erase(to);  // ROUTER_MANDATORY: the peer is gone
+      peers.erase(to);  // ROUTER_MANDATORY: EHOSTUNREACH, the peer is gone
     }
   }
 
-  double leaseSeconds() const { return options.heartbeat_seconds * options.liveness; }
-
-  /// Hands a task to an idle peer; false when none is pending.
-  bool assign(const std::string& to) {
+  /// Hands one task to an established peer; false when none is pending.
+  bool assign(store::Store& store, const std::string& to, Peer& peer) {
     const double t = now();
-    const std::optional<store::Lease> lease = store.leaseNext(to, t, t + leaseSeconds());
+    const std::optional<store::Lease> lease =
+        store.leaseNext(peer.name, t, t + leaseSeconds(), proto::randomId());
     if (!lease) return false;
     wire::Envelope e;
     wire::Assignment* a = e.mutable_assignment();
-    a->set_task_id(lease->task_id);
+    a->set_task_id(static_cast<std::uint64_t>(lease->task_id));
     a->set_lease_id(lease->lease_id);
     a->set_kind(lease->kind == store::TaskKind::kRefine ? wire::REFINE : wire::OPTIMIZE);
     a->set_ks(lease->ks);
@@ -169,155 +235,292 @@ struct Coordinator::Impl {
     a->set_cost(gait::costName(config.sweep.cost));
     for (const double v : lease->warm_p) a->add_warm_start(v);
     for (const double v : lease->warm_w) a->add_warm_start(v);
-    --peers[to].want;
+    --peer.want;
+    ++held[peer.name];
     send(to, e);
     return true;
   }
 
+  void serveWaiting(store::Store& store) {
+    for (auto& [id, peer] : peers)
+      while (peer.established && peer.want > 0 && assign(store, id, peer)) {
+      }
+  }
+
   std::string validate(const wire::Result& r) const {
+    if (!knownStatus(r.solver_status())) return "unknown solver status";
     if (!std::isfinite(r.cost()) || !std::isfinite(r.max_violation()) ||
         !std::isfinite(r.max_violation_dense()) || !std::isfinite(r.seconds()))
       return "non-finite cost, violation or time";
     if (r.p_size() != n_spline)
       return "p has " + std::to_string(r.p_size()) + " entries; expected " + std::to_string(n_spline);
+    if (r.w_size() > 64) return "w has " + std::to_string(r.w_size()) + " entries; at most 64 are allowed";
     if (!finite(r.p()) || !finite(r.w())) return "non-finite p or w";
     return "";
   }
 
-  void onMessage(const std::string& from, const wire::Envelope& e, Counters& counters) {
-    const double t = now();
-    Peer& peer = peers[from];
+  void onHello(const std::string& from, const wire::Hello& h, double t) {
+    auto it = peers.find(from);
+    if (it == peers.end()) {
+      if (peers.size() >= options.max_peers) return drop("peer table full", from);
+      it = peers.emplace(from, Peer{}).first;
+      it->second.name = peerName(from);
+    }
+    Peer& peer = it->second;
     peer.last_seen = t;
-    switch (e.body_case()) {
-      case wire::Envelope::kHello: {
-        const wire::Hello& h = e.hello();
-        store.touchWorker(h.worker_id().empty() ? from : h.worker_id(), h.host(),
-                          static_cast<int>(h.pid()), h.build_version(), t);
-        wire::Envelope w;
-        wire::Welcome* welcome = w.mutable_welcome();
-        welcome->set_urdf_text(urdf_text);
-        welcome->set_config_toml(config.text);
-        welcome->set_urdf_hash(urdf_hash);
-        welcome->set_problem_hash(problem_hash);
-        welcome->set_solver(config.sweep.solver);
-        welcome->set_synthetic_seconds(config.sweep.synthetic_seconds);
-        welcome->set_heartbeat_interval_ms(static_cast<unsigned>(options.heartbeat_seconds * 1000));
-        welcome->set_liveness(static_cast<unsigned>(options.liveness));
-        send(from, w);
-        break;
-      }
-      case wire::Envelope::kReady:
-        peer.want += std::max(1u, std::min(e.ready().capacity(), 1024u));
-        while (peer.want > 0 && assign(from)) {
-        }
-        if (peer.want > 0 && store.complete()) sendShutdown(from, "sweep complete");
-        break;
-      case wire::Envelope::kHeartbeat: {
-        const wire::Heartbeat& h = e.heartbeat();
-        store.workerSeen(from, t);  // `status` counts workers alive by last_seen
-        if (h.task_id() != 0)
-          store.renewLease(static_cast<std::int64_t>(h.task_id()),
-                           static_cast<std::int64_t>(h.lease_id()), t + leaseSeconds());
-        for (int i = 0; i < std::min(h.held_task_ids_size(), h.held_lease_ids_size()); ++i)
-          store.renewLease(static_cast<std::int64_t>(h.held_task_ids(i)),
-                           static_cast<std::int64_t>(h.held_lease_ids(i)), t + leaseSeconds());
-        break;
-      }
-      case wire::Envelope::kResult: {
-        const wire::Result& r = e.result();
-        store::ResultRecord rec;
-        rec.task_id = static_cast<std::int64_t>(r.task_id());
-        rec.lease_id = static_cast<std::int64_t>(r.lease_id());
-        rec.worker_id = from;
-        rec.solver_status = r.solver_status();
-        rec.cost = r.cost();
-        rec.max_violation = r.max_violation();
-        rec.max_violation_dense = r.max_violation_dense();
-        rec.iterations = static_cast<int>(r.iterations());
-        rec.seconds = r.seconds();
-        rec.p.assign(r.p().begin(), r.p().end());
-        rec.w.assign(r.w().begin(), r.w().end());
-        rec.synthetic = r.synthetic();
-        const std::string reason = validate(r);
-        const store::Intake intake = store.recordResult(rec, t, reason);  // committed here
-        counters.results_counted += intake == store::Intake::kCounted;
-        counters.results_stale += intake == store::Intake::kStale;
-        counters.results_rejected += intake == store::Intake::kRejected;
-        wire::Envelope ack;
-        ack.mutable_ack()->set_task_id(r.task_id());
-        ack.mutable_ack()->set_lease_id(r.lease_id());
-        ack.mutable_ack()->set_accepted(intake == store::Intake::kCounted);
-        ack.mutable_ack()->set_reason(intake == store::Intake::kRejected ? reason
-                                      : intake == store::Intake::kStale ? "stale lease"
-                                                                        : "");
-        send(from, ack);
-        break;
-      }
-      default:  // a coordinator-bound peer must not send Welcome, Assignment, ...
-        ++counters.dropped;
-        std::fprintf(stderr, "coordinator: dropped an out-of-protocol message from a peer\n");
+    if (t - peer.welcomed_at < options.heartbeat_seconds) return drop("hello flood", from);
+    peer.welcomed_at = t;
+    peer.host = h.host().substr(0, 100);
+    peer.version = h.build_version().substr(0, 100);
+    peer.pid = static_cast<int>(std::min<std::uint32_t>(h.pid(), INT32_MAX));
+    peer.session = proto::randomId();
+    peer.established = false;
+    peer.want = 0;
+    wire::Envelope w;
+    wire::Welcome* welcome = w.mutable_welcome();
+    welcome->set_urdf_text(urdf_text);
+    welcome->set_config_toml(config.text);
+    welcome->set_urdf_hash(urdf_hash);
+    welcome->set_problem_hash(problem_hash);
+    welcome->set_solver(config.sweep.solver);
+    welcome->set_synthetic_seconds(config.sweep.synthetic_seconds);
+    welcome->set_heartbeat_interval_ms(static_cast<unsigned>(options.heartbeat_seconds * 1000));
+    welcome->set_liveness(static_cast<unsigned>(options.liveness));
+    welcome->set_session(peer.session);
+    send(from, w);
+  }
+
+  void onReady(store::Store& store, const std::string& from, const wire::Ready& r, double t) {
+    const auto it = peers.find(from);
+    if (it == peers.end() || it->second.session == 0 || r.session() != it->second.session) {
+      ++counters.unauthenticated;
+      return drop("ready without handshake", from);
+    }
+    Peer& peer = it->second;
+    peer.last_seen = t;
+    if (!peer.established) {
+      peer.established = true;
+      store.touchWorker(peer.name, peer.host, peer.pid, peer.version, t);
+    }
+    const int room = options.max_held - held[peer.name] - peer.want;
+    peer.want += std::max(0, std::min(static_cast<int>(std::min(r.capacity(), 1024u)), room));
+    while (peer.want > 0 && assign(store, from, peer)) {
     }
   }
 
-  void sendShutdown(const std::string& to, const std::string& reason) {
+  void onHeartbeat(store::Store& store, const std::string& from, const wire::Heartbeat& h, double t) {
+    // The lease ids authorize the renewal (a restarted coordinator takes the heartbeats of
+    // its predecessor's workers before they say hello again).
+    const std::string name = peerName(from);
+    const int n = std::min(h.held_lease_ids_size(), options.max_held);
+    if (n > 0) {
+      std::vector<std::uint64_t> ids(h.held_lease_ids().begin(), h.held_lease_ids().begin() + n);
+      store.renewLeases(name, ids, t + leaseSeconds());
+    }
+    const auto it = peers.find(from);
+    if (it != peers.end() && it->second.established) {
+      it->second.last_seen = t;
+      store.workerSeen(name, t);
+    }
+  }
+
+  void onResult(store::Store& store, const std::string& from, const wire::Result& r, double t) {
+    store::ResultRecord rec;
+    rec.task_id = static_cast<std::int64_t>(std::min<std::uint64_t>(r.task_id(), INT64_MAX));
+    rec.lease_id = r.lease_id();
+    rec.worker_id = peerName(from);
+    rec.solver_status = r.solver_status();
+    rec.cost = r.cost();
+    rec.max_violation = r.max_violation();
+    rec.max_violation_dense = r.max_violation_dense();
+    rec.iterations = static_cast<int>(std::min<std::uint32_t>(r.iterations(), INT32_MAX));
+    rec.seconds = r.seconds();
+    rec.synthetic = r.synthetic();
+    const std::string reason = validate(r);
+    if (reason.empty()) {
+      rec.p.assign(r.p().begin(), r.p().end());
+      rec.w.assign(r.w().begin(), r.w().end());
+    }
+    const store::IntakeOutcome intake = store.recordResult(rec, t, reason, options.max_attempts);
+    const auto it = peers.find(from);
+    if (it != peers.end()) it->second.last_seen = t;
+    switch (intake.intake) {
+      case store::Intake::kCounted: ++counters.results_counted; break;
+      case store::Intake::kStale: ++counters.results_stale; break;
+      case store::Intake::kRejected: ++counters.results_rejected; break;
+      case store::Intake::kDropped:
+        ++counters.results_dropped;
+        return drop("result: " + intake.reason, from);  // no reply: nothing to tell a non-holder
+    }
+    if (intake.intake == store::Intake::kCounted || intake.intake == store::Intake::kRejected) {
+      auto h = held.find(rec.worker_id);
+      if (h != held.end() && --h->second <= 0) held.erase(h);
+    }
+    wire::Envelope ack;
+    ack.mutable_ack()->set_task_id(r.task_id());
+    ack.mutable_ack()->set_lease_id(r.lease_id());
+    ack.mutable_ack()->set_accepted(intake.intake == store::Intake::kCounted);
+    ack.mutable_ack()->set_reason(intake.reason);
+    send(from, ack);
+  }
+
+  void onMessage(store::Store& store, const std::string& from, const wire::Envelope& e) {
+    const double t = now();
+    switch (e.body_case()) {
+      case wire::Envelope::kHello: return onHello(from, e.hello(), t);
+      case wire::Envelope::kReady: return onReady(store, from, e.ready(), t);
+      case wire::Envelope::kHeartbeat: return onHeartbeat(store, from, e.heartbeat(), t);
+      case wire::Envelope::kResult: return onResult(store, from, e.result(), t);
+      default:  // a coordinator-bound peer must not send Welcome, Assignment, ...
+        ++counters.dropped;
+        return drop("out of protocol", from);
+    }
+  }
+
+  /// Takes up to a batch of frames that are waiting.
+  void drain(store::Store& store, bool readable) {
+    for (int drained = 0; readable && drained < 10000; ++drained) {
+      std::vector<zmq::message_t> parts;
+      const auto n = zmq::recv_multipart(socket, std::back_inserter(parts), zmq::recv_flags::dontwait);
+      if (!n) break;
+      ++counters.messages;
+      const std::string from = parts.empty() ? "" : parts[0].to_string();
+      if (parts.size() != 2) {
+        ++counters.dropped;
+        drop("frame with " + std::to_string(std::min<std::size_t>(parts.size(), 9)) + " parts", from);
+        continue;
+      }
+      const proto::Decoded d = proto::decode(parts[1].data(), parts[1].size(), proto::kMaxInboundBytes);
+      if (!d.ok()) {
+        ++counters.dropped;
+        drop(std::string("frame ") + proto::decodeErrorName(d.error), from);
+        continue;
+      }
+      onMessage(store, from, d.envelope);
+    }
+  }
+
+  void expire(store::Store& store, double t) {
+    for (const store::Lapsed& l : store.expireLeases(t, options.max_attempts)) {
+      auto h = held.find(l.owner);
+      if (h != held.end() && --h->second <= 0) held.erase(h);
+    }
+  }
+
+  /// Once per heartbeat: the dropped summary into the store (and one log line), and silent
+  /// peers forgotten.
+  void housekeeping(store::Store& store, double t) {
+    if (!drops.empty()) {
+      std::string line;
+      for (const auto& [reason, v] : drops) {
+        store.addDropped(reason, v.first, v.second, t);
+        line += (line.empty() ? "" : ", ") + reason + " x" + std::to_string(v.first);
+      }
+      std::fprintf(stderr, "coordinator: dropped %s\n", line.c_str());
+      drops.clear();
+    }
+    for (auto it = peers.begin(); it != peers.end();) {
+      if (t - it->second.last_seen > leaseSeconds()) {
+        it = peers.erase(it);
+        ++counters.peers_forgotten;
+      } else {
+        ++it;
+      }
+    }
+  }
+
+  void heartbeatPeers() {
+    wire::Envelope beat;
+    beat.mutable_heartbeat();
+    const std::string bytes = proto::encode(beat);
+    std::vector<std::string> ids;
+    for (const auto& [id, peer] : peers)
+      if (peer.established) ids.push_back(id);
+    for (const std::string& id : ids) sendBytes(id, bytes);
+  }
+
+  void shutdownPeers(const std::string& reason) {
     wire::Envelope e;
     e.mutable_shutdown()->set_reason(reason);
-    send(to, e);
+    const std::string bytes = proto::encode(e);
+    std::vector<std::string> ids;
+    for (const auto& [id, peer] : peers) ids.push_back(id);
+    for (const std::string& id : ids) sendBytes(id, bytes);
+  }
+
+  /// One poll's worth of work in one transaction: replies wait in the outbox until the
+  /// commit; a failure rolls back the whole batch and sends none of them.
+  void batch(store::Store& store, bool readable, bool expiry_due, bool beat_due, double t) {
+    store.begin();
+    batching = true;
+    try {
+      drain(store, readable);
+      if (expiry_due) expire(store, t);
+      serveWaiting(store);
+      if (beat_due) housekeeping(store, t);
+      batching = false;
+      store.commit();
+    } catch (...) {
+      batching = false;
+      outbox.clear();
+      store.rollback();
+      throw;
+    }
+    flush();
+  }
+
+  void openSweep(store::Store& store, double t) {
+    store::SweepIdentity id;
+    id.config_text = config.text;
+    id.config_hash = problem_hash;
+    id.urdf_text = urdf_text;
+    id.urdf_hash = urdf_hash;
+    id.cost = gait::costName(config.sweep.cost);
+    id.solver = config.sweep.solver;
+    const std::int64_t sweep_id = store.openSweep(id, t);
+    std::vector<store::PlannedPoint> points;
+    std::uint64_t index = 0;
+    for (const double ks : config.grid.ks.values())
+      for (const double kt : config.grid.kt.values()) {
+        store::PlannedPoint p{ks, kt, {}};
+        for (int k = 0; k < config.sweep.starts_per_point; ++k)
+          p.seeds.push_back(gait::startSeed(config.sweep.seed, index, k) & 0x7fffffffffffffffull);
+        points.push_back(std::move(p));
+        ++index;
+      }
+    store.planTasks(sweep_id, points);
+    // The workers of a previous coordinator get one more lease period to come back.
+    store.extendLeases(t + 2 * leaseSeconds());
+    held.clear();
+    for (const auto& [owner, n] : store.leasesByOwner()) held[owner] = n;
   }
 };
 
-Coordinator::Coordinator(store::Store& store, const config::Config& config,
-                         CoordinatorOptions options)
-    : impl_(new Impl(store, config, options)) {
+Coordinator::Coordinator(const config::Config& config, CoordinatorOptions options)
+    : impl_(std::make_unique<Impl>(config, std::move(options), counters_)) {
   Impl& m = *impl_;
+  if (!(m.options.heartbeat_seconds > 0) || m.options.liveness < 1 || m.options.max_attempts < 1 ||
+      m.options.max_held < 1)
+    throw std::invalid_argument("coordinator: heartbeat, liveness, max_attempts and max_held must be positive");
   const model::Model robot = model::loadModel(config.robot.urdf, config.robot.gravity);
   m.urdf_text = robot.urdf_text;
-  m.urdf_hash = hex(robot.urdf_hash);
-  m.problem_hash = hex(model::fnv1a64(config.text));
+  m.urdf_hash = model::hashHex(robot.urdf_text);
+  m.problem_hash = model::hashHex(config.text);
   m.n_spline = model::kNumJoints * config.spline.control_points;
-  m.sweep_id = store.openSweep(config.text, m.problem_hash, gait::costName(config.sweep.cost),
-                               config.sweep.solver, now());
-  store.recordRobot(m.sweep_id, m.urdf_text);
-  std::vector<store::PlannedPoint> points;
-  std::uint64_t index = 0;
-  for (const double ks : config.grid.ks.values())
-    for (const double kt : config.grid.kt.values()) {
-      store::PlannedPoint p{ks, kt, {}};
-      for (int k = 0; k < config.sweep.starts_per_point; ++k)
-        p.seeds.push_back(gait::startSeed(config.sweep.seed, index, k) & 0x7fffffffffffffffull);
-      points.push_back(std::move(p));
-      ++index;
-    }
-  store.planTasks(m.sweep_id, points);
+  m.bindSocket();
 }
 
-Coordinator::~Coordinator() { delete impl_; }
+Coordinator::~Coordinator() = default;
 
-std::string Coordinator::bind() {
-  Impl& m = *impl_;
-  m.socket.set(zmq::sockopt::linger, 0);
-  m.socket.set(zmq::sockopt::router_mandatory, 1);
-  // A worker that reconnects under its id takes its routing over from the dead connection.
-  m.socket.set(zmq::sockopt::router_handover, 1);
-  m.socket.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(proto::kMaxMessageBytes));
-  if (!m.options.curve_dir.empty()) {
-    const std::string secret = keys::readKey(m.options.curve_dir + "/coordinator.key");
-    for (const std::string& k : keys::publicKeys(m.options.curve_dir, "coordinator")) m.allowed.insert(k);
-    if (m.allowed.empty())
-      throw std::invalid_argument("CURVE folder '" + m.options.curve_dir +
-                                  "' has no worker public key (*.pub besides coordinator.pub)");
-    m.startZap();
-    m.socket.set(zmq::sockopt::curve_server, 1);
-    m.socket.set(zmq::sockopt::curve_secretkey, secret);
-    m.socket.set(zmq::sockopt::zap_domain, std::string("gaitsweep"));
-  }
-  m.socket.bind(m.options.bind);
-  return m.socket.get(zmq::sockopt::last_endpoint);
-}
+const std::string& Coordinator::endpoint() const { return impl_->endpoint; }
+const std::string& Coordinator::configHash() const { return impl_->problem_hash; }
+const std::string& Coordinator::urdfHash() const { return impl_->urdf_hash; }
+std::size_t Coordinator::peersKnown() const { return impl_->peers.size(); }
 
-bool Coordinator::serve(const std::atomic<bool>& stop,
-                        const std::function<void(const store::Progress&)>& progress) {
+Outcome Coordinator::serve(store::Store& store, const std::atomic<bool>& stop,
+                           const std::function<void(const store::Progress&)>& progress) {
   Impl& m = *impl_;
+  m.openSweep(store, now());
   double last_beat = 0.0, last_expiry = 0.0;
   while (!stop.load()) {
     counters_.handshakes_refused = m.refused.load();
@@ -328,64 +531,28 @@ bool Coordinator::serve(const std::atomic<bool>& stop,
       if (e.num() != EINTR) throw;  // a signal: the loop checks `stop`
       continue;
     }
-    // Drain everything that arrived in one transaction (batched commits); replies wait in
-    // the outbox until the commit, so results are committed before they are acknowledged.
-    m.store.begin();
-    m.batching = true;
-    for (int drained = 0; (items[0].revents & ZMQ_POLLIN) && drained < 10000; ++drained) {
-      std::vector<zmq::message_t> parts;
-      const auto n = zmq::recv_multipart(m.socket, std::back_inserter(parts), zmq::recv_flags::dontwait);
-      if (!n) break;
-      ++counters_.messages;
-      if (parts.size() != 2) {
-        ++counters_.dropped;
-        std::fprintf(stderr, "coordinator: dropped a frame with %zu parts\n", parts.size());
-        continue;
-      }
-      const std::string from = parts[0].to_string();
-      const proto::Decoded d = proto::decode(parts[1].data(), parts[1].size());
-      if (!d.ok()) {
-        ++counters_.dropped;
-        std::fprintf(stderr, "coordinator: dropped a %s message (%zu bytes)\n",
-                     proto::decodeErrorName(d.error), parts[1].size());
-        continue;
-      }
-      m.onMessage(from, d.envelope, counters_);
-    }
     const double t = now();
     // Lease expiry is checked a few times per heartbeat, not on every drained batch.
-    if (t - last_expiry >= 0.25 * m.options.heartbeat_seconds) {
-      last_expiry = t;
-      m.store.expireLeases(t, m.options.max_attempts);
-    }
-    std::vector<std::string> waiting;
-    for (const auto& [id, peer] : m.peers)
-      if (peer.want > 0) waiting.push_back(id);
-    for (const std::string& id : waiting)
-      while (m.peers.count(id) && m.peers[id].want > 0 && m.assign(id)) {
-      }
-    m.store.commit();
-    m.batching = false;
-    m.flush();
-    if (t - last_beat >= m.options.heartbeat_seconds) {
+    const bool expiry_due = t - last_expiry >= 0.25 * m.options.heartbeat_seconds;
+    const bool beat_due = t - last_beat >= m.options.heartbeat_seconds;
+    if (expiry_due) last_expiry = t;
+    m.batch(store, (items[0].revents & ZMQ_POLLIN) != 0, expiry_due, beat_due, t);
+    if (beat_due) {
       last_beat = t;
-      wire::Envelope beat;
-      beat.mutable_heartbeat();
-      std::vector<std::string> ids;
-      for (const auto& [id, peer] : m.peers) ids.push_back(id);
-      for (const std::string& id : ids) m.send(id, beat);
-      if (progress) progress(m.store.progress());
+      store.checkFile();
+      m.heartbeatPeers();
+      if (progress) progress(store.progress());
     }
-    if (m.store.complete()) {
-      m.store.markComplete(m.sweep_id, t);
-      std::vector<std::string> ids;
-      for (const auto& [id, peer] : m.peers) ids.push_back(id);
-      for (const std::string& id : ids) m.sendShutdown(id, "sweep complete");
-      if (progress) progress(m.store.progress());
-      return true;
+    if (store.complete()) {
+      store.checkFile();
+      const bool failures = store.progress().tasks_failed > 0;
+      store.markComplete(store.sweep()->id, t);
+      m.shutdownPeers(failures ? "sweep finished with failed tasks" : "sweep complete");
+      if (progress) progress(store.progress());
+      return failures ? Outcome::kIncomplete : Outcome::kComplete;
     }
   }
-  return false;
+  return Outcome::kStopped;
 }
 
 }  // namespace gaitsweep::coordinator

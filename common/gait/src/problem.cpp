@@ -44,10 +44,10 @@ std::vector<Knot> uniformKnots(double kt, double rp, int n_single, int n_double,
 }
 
 void checkTask(const Task& task) {
-  if (!(task.ks_m >= 0.0 && task.ks_m <= 1.5))
+  if (!(task.ks_m >= kKsMin && task.ks_m <= kKsMax))
     throw std::invalid_argument("task ks = " + std::to_string(task.ks_m) +
                                 " m is out of range; allowed [0, 1.5] m");
-  if (!(task.kt_s >= 0.3 && task.kt_s <= 2.0))
+  if (!(task.kt_s >= kKtMin && task.kt_s <= kKtMax))
     throw std::invalid_argument("task kt = " + std::to_string(task.kt_s) +
                                 " s is out of range; allowed [0.3, 2.0] s");
 }

@@ -20,11 +20,7 @@ namespace pb = gaitsweep::modelfile;
 
 }  // namespace
 
-std::string hashHex(const std::string& text) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(model::fnv1a64(text)));
-  return buf;
-}
+std::string hashHex(const std::string& text) { return model::hashHex(text); }
 
 std::string serializeModel(const Learner& learner, const ModelInfo& info) {
   if (learner.outputs() != info.layout.z_dim + info.layout.w_dim)

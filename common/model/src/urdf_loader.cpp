@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -173,6 +174,12 @@ std::uint64_t fnv1a64(const std::string& bytes) {
     h *= 1099511628211ull;
   }
   return h;
+}
+
+std::string hashHex(const std::string& bytes) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a64(bytes)));
+  return buf;
 }
 
 Model parseModel(const std::string& urdf_text, double gravity) {

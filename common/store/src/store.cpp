@@ -1,7 +1,15 @@
 #include "gaitsweep/store/store.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <exception>
+#include <iterator>
 #include <mutex>
 #include <stdexcept>
 #include <unordered_map>
@@ -21,7 +29,8 @@ CREATE TABLE IF NOT EXISTS sweep (
   solver TEXT NOT NULL,
   created_at REAL NOT NULL,
   completed_at REAL,
-  urdf_text TEXT
+  urdf_text TEXT,
+  urdf_hash TEXT
 );
 CREATE TABLE IF NOT EXISTS point (
   id INTEGER PRIMARY KEY,
@@ -45,6 +54,7 @@ CREATE TABLE IF NOT EXISTS task (
   warm_start_result INTEGER,
   result_id INTEGER,
   failure_reason TEXT,
+  lease_seq INTEGER,
   UNIQUE (point_id, kind, start_index)
 );
 CREATE INDEX IF NOT EXISTS task_by_status ON task (status, id);
@@ -129,6 +139,25 @@ CREATE VIEW IF NOT EXISTS training_set AS
          d.branch AS branch, d.reason AS reason
   FROM dataset d JOIN point pt ON pt.id = d.point_id JOIN result r ON r.id = d.result_id
   WHERE d.kept = 1;
+CREATE TABLE IF NOT EXISTS lapsed_lease (
+  lease_id INTEGER PRIMARY KEY,
+  task_id INTEGER NOT NULL,
+  owner TEXT NOT NULL,
+  lapsed_at REAL NOT NULL,
+  result_id INTEGER
+);
+CREATE TABLE IF NOT EXISTS dropped_message (
+  reason TEXT PRIMARY KEY,
+  count INTEGER NOT NULL,
+  first_at REAL NOT NULL,
+  last_at REAL NOT NULL,
+  last_peer TEXT
+);
+)sql";
+
+/// Indexes on columns that a migration adds (created after it).
+constexpr const char* kIndexes = R"sql(
+CREATE INDEX IF NOT EXISTS task_by_owner ON task (lease_owner, lease_seq) WHERE status = 'leased';
 )sql";
 
 /// Prepared statements are kept per connection and SQL text (the text literals of this file),
@@ -158,14 +187,34 @@ void dropCache(sqlite3* db) {
   caches().erase(db);
 }
 
+/// The file a connection is on, for messages.
+std::string fileOf(sqlite3* db) {
+  const char* f = sqlite3_db_filename(db, "main");
+  return f ? f : "?";
+}
+
+/// An error of SQLite on `db`, as a StoreError that names the file (and, for a full disk or
+/// an I/O error, says so in words).
+[[noreturn]] void fault(sqlite3* db, int rc, const std::string& context = "") {
+  std::string what = sqlite3_errmsg(db);
+  const int primary = rc & 0xff;
+  if (primary == SQLITE_FULL) what = "the disk is full (" + what + ")";
+  if (primary == SQLITE_IOERR) what = "I/O error (" + what + ")";
+  if (primary == SQLITE_READONLY) what = "the file is read-only (" + what + ")";
+  throw StoreError("database '" + fileOf(db) + "': " + what + (context.empty() ? "" : " in: " + context));
+}
+
 /// A prepared statement with positional binds; reset (not finalized) on destruction.
 class Stmt {
  public:
   Stmt(sqlite3* db, const char* sql) : db_(db) {
     sqlite3_stmt*& cached = cacheOf(db).statements[sql];
-    if (!cached && sqlite3_prepare_v2(db, sql, -1, &cached, nullptr) != SQLITE_OK) {
-      cached = nullptr;
-      throw std::runtime_error(std::string("store: ") + sqlite3_errmsg(db) + " in: " + sql);
+    if (!cached) {
+      const int rc = sqlite3_prepare_v2(db, sql, -1, &cached, nullptr);
+      if (rc != SQLITE_OK) {
+        cached = nullptr;
+        fault(db, rc, sql);
+      }
     }
     stmt_ = cached;
   }
@@ -178,6 +227,7 @@ class Stmt {
 
   Stmt& bind(int i, double v) { return check(sqlite3_bind_double(stmt_, i, v)); }
   Stmt& bind(int i, std::int64_t v) { return check(sqlite3_bind_int64(stmt_, i, v)); }
+  Stmt& bind(int i, std::uint64_t v) { return bind(i, static_cast<std::int64_t>(v)); }  // bit pattern kept
   Stmt& bind(int i, int v) { return check(sqlite3_bind_int(stmt_, i, v)); }
   Stmt& bind(int i, const std::string& v) {
     return check(sqlite3_bind_text(stmt_, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
@@ -193,10 +243,11 @@ class Stmt {
     const int rc = sqlite3_step(stmt_);
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
-    throw std::runtime_error(std::string("store: ") + sqlite3_errmsg(db_));
+    fault(db_, rc);
   }
   double real(int c) const { return sqlite3_column_double(stmt_, c); }
   std::int64_t integer(int c) const { return sqlite3_column_int64(stmt_, c); }
+  std::uint64_t unsigned64(int c) const { return static_cast<std::uint64_t>(sqlite3_column_int64(stmt_, c)); }
   bool isNull(int c) const { return sqlite3_column_type(stmt_, c) == SQLITE_NULL; }
   std::string text(int c) const {
     const unsigned char* t = sqlite3_column_text(stmt_, c);
@@ -211,25 +262,27 @@ class Stmt {
 
  private:
   Stmt& check(int rc) {
-    if (rc != SQLITE_OK) throw std::runtime_error(std::string("store: ") + sqlite3_errmsg(db_));
+    if (rc != SQLITE_OK) fault(db_, rc);
     return *this;
   }
   sqlite3* db_;
   sqlite3_stmt* stmt_ = nullptr;
 };
 
-/// RAII transaction that joins an enclosing begin()/commit() batch.
+/// RAII transaction that joins an enclosing begin()/commit() batch: leaving its scope
+/// normally commits; leaving it by an exception rolls the whole transaction back, the
+/// enclosing batch included (Optuna's scoped session: commit on success, roll back on any
+/// exception, re-raise).
 class Tx {
  public:
-  explicit Tx(Store& s) : s_(s) { s_.begin(); }
-  ~Tx() {
-    if (!done_) {
-      try {
-        s_.commit();
-      } catch (...) {
-      }
-    }
+  explicit Tx(Store& s) : s_(s), exceptions_(std::uncaught_exceptions()) { s_.begin(); }
+  ~Tx() noexcept(false) {
+    if (done_) return;
+    if (std::uncaught_exceptions() > exceptions_) s_.rollback();
+    else s_.commit();
   }
+  Tx(const Tx&) = delete;
+  Tx& operator=(const Tx&) = delete;
   void commit() {
     done_ = true;
     s_.commit();
@@ -237,6 +290,7 @@ class Tx {
 
  private:
   Store& s_;
+  int exceptions_;
   bool done_ = false;
 };
 
@@ -257,18 +311,172 @@ void maybeQueueRefine(sqlite3* db, std::int64_t point_id) {
   insert.bind(1, point_id).bind(2, best.integer(0)).step();
 }
 
+/// Text from the network, cut to a length that a row may hold.
+std::string bounded(const std::string& s, std::size_t n = 200) { return s.size() <= n ? s : s.substr(0, n) + "..."; }
+
+/// The holder of a writer lock, as written into the lock file.
+std::string holderText() {
+  char host[256] = {0};
+  gethostname(host, sizeof host - 1);
+  return "host " + std::string(host) + ", pid " + std::to_string(getpid());
+}
+
 }  // namespace
 
 const char* taskKindName(TaskKind kind) {
   return kind == TaskKind::kOptimize ? "optimize" : "refine";
 }
 
-Store::Store(const std::string& path) : path_(path) {
-  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
-      SQLITE_OK) {
+const char* intakeName(Intake intake) {
+  switch (intake) {
+    case Intake::kCounted: return "counted";
+    case Intake::kStale: return "stale";
+    case Intake::kRejected: return "rejected";
+    case Intake::kDropped: return "dropped";
+  }
+  return "?";
+}
+
+Store::Store(const std::string& path, Access access) : path_(path), access_(access) {
+  if (access == Access::kRead) openForReading();
+  else openForWriting();
+}
+
+namespace {
+
+/// What the path holds before any open: nothing, an empty file, or something else.
+enum class Existing { kNone, kEmpty, kFile };
+
+Existing inspect(const std::string& path) {
+  struct stat st {};
+  if (stat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT) return Existing::kNone;
+    throw std::invalid_argument("database '" + path + "': " + std::strerror(errno));
+  }
+  if (S_ISDIR(st.st_mode)) throw std::invalid_argument("database '" + path + "' is a directory");
+  if (!S_ISREG(st.st_mode)) throw std::invalid_argument("database '" + path + "' is not a regular file");
+  return st.st_size == 0 ? Existing::kEmpty : Existing::kFile;
+}
+
+/// Checks, without writing, that an open connection is on a gaitsweep database; returns its
+/// schema version (0 for a SQLite file with no table at all).
+int gaitsweepVersion(sqlite3* db, const std::string& path) {
+  sqlite3_stmt* s = nullptr;
+  const auto one = [&](const char* sql) -> std::optional<std::int64_t> {
+    if (sqlite3_prepare_v2(db, sql, -1, &s, nullptr) != SQLITE_OK) {
+      const std::string why = sqlite3_errmsg(db);
+      sqlite3_finalize(s);
+      if (sqlite3_errcode(db) == SQLITE_NOTADB)
+        throw std::invalid_argument("database '" + path + "' is not a SQLite database");
+      throw std::invalid_argument("database '" + path + "': " + why);
+    }
+    const int rc = sqlite3_step(s);
+    std::optional<std::int64_t> v;
+    if (rc == SQLITE_ROW) v = sqlite3_column_int64(s, 0);
+    const int err = sqlite3_errcode(db);
+    sqlite3_finalize(s);
+    if (rc != SQLITE_ROW && rc != SQLITE_DONE) {
+      if (err == SQLITE_NOTADB) throw std::invalid_argument("database '" + path + "' is not a SQLite database");
+      throw std::invalid_argument("database '" + path + "': " + sqlite3_errstr(err));
+    }
+    return v;
+  };
+  const auto tables = one("SELECT COUNT(*) FROM sqlite_master WHERE type = 'table'");
+  if (!tables || *tables == 0) return 0;
+  const auto has_version =
+      one("SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND name = 'schema_version'");
+  if (!has_version || *has_version == 0)
+    throw std::invalid_argument("database '" + path + "' is not a gaitsweep database (no schema_version table)");
+  const auto version = one("SELECT version FROM schema_version");
+  if (!version) throw std::invalid_argument("database '" + path + "' has an empty schema_version table");
+  return static_cast<int>(*version);
+}
+
+}  // namespace
+
+void Store::openForReading() {
+  switch (inspect(path_)) {
+    case Existing::kNone:
+      throw std::invalid_argument("database '" + path_ + "' does not exist");
+    case Existing::kEmpty:
+      throw std::invalid_argument("database '" + path_ + "' is an empty file, not a gaitsweep database");
+    case Existing::kFile:
+      break;
+  }
+  if (sqlite3_open_v2(path_.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
     const std::string why = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
-    throw std::invalid_argument("database '" + path + "': cannot open: " + why);
+    db_ = nullptr;
+    throw std::invalid_argument("database '" + path_ + "': cannot open: " + why);
+  }
+  sqlite3_busy_timeout(db_, 5000);
+  try {
+    const int version = gaitsweepVersion(db_, path_);
+    if (version == 0) throw std::invalid_argument("database '" + path_ + "' holds no gaitsweep tables");
+    if (version != kSchemaVersion)
+      throw std::invalid_argument(
+          "database '" + path_ + "' has schema version " + std::to_string(version) + "; this build reads " +
+          std::to_string(kSchemaVersion) +
+          (version < kSchemaVersion ? " (a writing command such as `gaitsweep coordinator` or `curate` migrates it)"
+                                    : ""));
+  } catch (...) {
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw;
+  }
+}
+
+void Store::openForWriting() {
+  const Existing existing = inspect(path_);
+  if (existing == Existing::kEmpty)
+    throw std::invalid_argument("database '" + path_ +
+                                "' is an empty file, not a gaitsweep database; remove it or choose a new path");
+  if (existing == Existing::kFile) {  // refuse a foreign file before anything writes to it
+    sqlite3* probe = nullptr;
+    if (sqlite3_open_v2(path_.c_str(), &probe, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+      const std::string why = probe ? sqlite3_errmsg(probe) : "out of memory";
+      sqlite3_close(probe);
+      throw std::invalid_argument("database '" + path_ + "': cannot open: " + why);
+    }
+    try {
+      const int version = gaitsweepVersion(probe, path_);
+      if (version > kSchemaVersion)
+        throw std::invalid_argument("database '" + path_ + "' has schema version " + std::to_string(version) +
+                                    "; this build reads " + std::to_string(kSchemaVersion));
+    } catch (...) {
+      sqlite3_close(probe);
+      throw;
+    }
+    sqlite3_close(probe);
+  }
+  // One writer: an exclusive flock on <db>.lock, released by the kernel when the holder dies.
+  const std::string lock_path = path_ + ".lock";
+  lock_fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+  if (lock_fd_ < 0)
+    throw std::invalid_argument("database '" + path_ + "': cannot open its lock file '" + lock_path +
+                                "': " + std::strerror(errno));
+  if (flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
+    char buf[512] = {0};
+    const ssize_t n = pread(lock_fd_, buf, sizeof buf - 1, 0);
+    std::string holder = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "unknown";
+    while (!holder.empty() && (holder.back() == '\n' || holder.back() == ' ')) holder.pop_back();
+    ::close(lock_fd_);
+    lock_fd_ = -1;
+    throw std::invalid_argument("database '" + path_ + "' is in use by another writer (" + holder +
+                                "; lock file '" + lock_path + "'): one writer per database");
+  }
+  const std::string me = holderText() + "\n";
+  if (ftruncate(lock_fd_, 0) != 0 || pwrite(lock_fd_, me.data(), me.size(), 0) < 0) {
+    // The lock holds regardless; only its description is missing.
+  }
+  const int flags = SQLITE_OPEN_READWRITE | (existing == Existing::kNone ? SQLITE_OPEN_CREATE : 0);
+  if (sqlite3_open_v2(path_.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
+    const std::string why = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    sqlite3_close(db_);
+    db_ = nullptr;
+    ::close(lock_fd_);
+    lock_fd_ = -1;
+    throw std::invalid_argument("database '" + path_ + "': cannot open: " + why);
   }
   sqlite3_busy_timeout(db_, 5000);
   try {
@@ -278,66 +486,95 @@ Store::Store(const std::string& path) : path_(path) {
     exec("PRAGMA wal_autocheckpoint = 10000");
     exec("PRAGMA cache_size = -65536");
     exec("PRAGMA foreign_keys = ON");
-    // Refuse a foreign database before touching it.
-    Stmt tables(db_, "SELECT COUNT(*) FROM sqlite_master WHERE type = 'table'");
-    tables.step();
-    const bool empty = tables.integer(0) == 0;
-    Stmt has_version(db_,
-                     "SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND name = "
-                     "'schema_version'");
-    has_version.step();
-    if (!empty && has_version.integer(0) == 0)
-      throw std::invalid_argument("database '" + path +
-                                  "' is not a gaitsweep database (no schema_version table)");
     exec("BEGIN IMMEDIATE");
     exec(kSchema);
     Stmt version(db_, "SELECT version FROM schema_version");
     if (!version.step()) {
-      exec(("INSERT INTO schema_version (version) VALUES (" + std::to_string(kSchemaVersion) + ")")
-               .c_str());
-    } else if (version.integer(0) == 1) {
-      // Version 2 only adds tables and a view (created above): the migration is the bump.
-      exec("ALTER TABLE sweep ADD COLUMN urdf_text TEXT");
-      exec("UPDATE schema_version SET version = 2");
+      exec(("INSERT INTO schema_version (version) VALUES (" + std::to_string(kSchemaVersion) + ")").c_str());
     } else if (version.integer(0) != kSchemaVersion) {
-      exec("ROLLBACK");
-      throw std::invalid_argument("database '" + path + "' has schema version " +
-                                  std::to_string(version.integer(0)) + "; this build reads " +
-                                  std::to_string(kSchemaVersion));
+      migrate(static_cast<int>(version.integer(0)));
     }
+    exec(kIndexes);
     exec("COMMIT");
   } catch (const std::exception& e) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
     dropCache(db_);
     sqlite3_close(db_);
     db_ = nullptr;
+    ::close(lock_fd_);
+    lock_fd_ = -1;
     const std::string what = e.what();
-    if (what.rfind("database '", 0) == 0) throw;
-    throw std::invalid_argument("database '" + path + "': " + what);
+    if (what.rfind("database '", 0) == 0) throw std::invalid_argument(what);
+    throw std::invalid_argument("database '" + path_ + "': " + what);
   }
 }
 
+void Store::migrate(int from) {
+  // Each step only adds: tables and views come from kSchema (IF NOT EXISTS), columns here.
+  if (from < 1 || from > kSchemaVersion)
+    throw std::invalid_argument("database '" + path_ + "' has schema version " + std::to_string(from) +
+                                "; this build reads " + std::to_string(kSchemaVersion));
+  if (from < 2) exec("ALTER TABLE sweep ADD COLUMN urdf_text TEXT");
+  if (from < 3) {
+    exec("ALTER TABLE sweep ADD COLUMN urdf_hash TEXT");
+    exec("ALTER TABLE task ADD COLUMN lease_seq INTEGER");
+    exec("UPDATE task SET lease_seq = id WHERE status = 'leased'");
+  }
+  exec(("UPDATE schema_version SET version = " + std::to_string(kSchemaVersion)).c_str());
+}
+
 Store::~Store() {
-  if (!db_) return;
-  dropCache(db_);  // finalizes the cached statements
-  sqlite3_close(db_);
+  if (db_) {
+    if (depth_ > 0) rollback();
+    dropCache(db_);  // finalizes the cached statements
+    sqlite3_close(db_);
+  }
+  if (lock_fd_ >= 0) ::close(lock_fd_);  // releases the writer lock
 }
 
 void Store::exec(const char* sql) {
   char* err = nullptr;
-  if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
-    const std::string why = err ? err : "unknown error";
+  const int rc = sqlite3_exec(db_, sql, nullptr, nullptr, &err);
+  if (rc != SQLITE_OK) {
     sqlite3_free(err);
-    throw std::runtime_error("store: " + why);
+    fault(db_, rc);
   }
 }
 
 void Store::begin() {
-  if (depth_++ == 0) exec("BEGIN IMMEDIATE");
+  if (access_ == Access::kRead) throw std::logic_error("store: a write on a read-only database");
+  if (depth_ == 0) {
+    exec("BEGIN IMMEDIATE");
+    aborted_ = false;
+  } else if (aborted_) {
+    throw StoreError("database '" + path_ + "': a write inside a batch that was already rolled back");
+  }
+  ++depth_;
 }
 
 void Store::commit() {
   if (depth_ == 0) throw std::logic_error("store: commit() without begin()");
-  if (--depth_ == 0) exec("COMMIT");
+  if (aborted_) {
+    if (--depth_ == 0) aborted_ = false;
+    throw StoreError("database '" + path_ + "': the batch was rolled back after an error; nothing of it is stored");
+  }
+  if (--depth_ > 0) return;
+  const int rc = sqlite3_exec(db_, "COMMIT", nullptr, nullptr, nullptr);
+  if (rc != SQLITE_OK) {
+    try {
+      fault(db_, sqlite3_extended_errcode(db_), "COMMIT");
+    } catch (...) {
+      sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);  // after the message is taken
+      throw;
+    }
+  }
+}
+
+void Store::rollback() noexcept {
+  if (depth_ == 0) return;
+  if (!aborted_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+  aborted_ = true;
+  if (--depth_ == 0) aborted_ = false;
 }
 
 int Store::schemaVersion() const {
@@ -345,24 +582,43 @@ int Store::schemaVersion() const {
   return s.step() ? static_cast<int>(s.integer(0)) : 0;
 }
 
-std::int64_t Store::openSweep(const std::string& config_text, const std::string& config_hash,
-                              const std::string& cost, const std::string& solver, double now) {
+void Store::checkFile() const {
+  int moved = 0;
+  if (sqlite3_file_control(db_, "main", SQLITE_FCNTL_HAS_MOVED, &moved) != SQLITE_OK) moved = 0;
+  struct stat st {};
+  if (moved || stat(path_.c_str(), &st) != 0)
+    throw StoreError("database '" + path_ +
+                     "' was deleted or moved while in use; stopping (the results it held went with it)");
+}
+
+std::int64_t Store::openSweep(const SweepIdentity& id, double now) {
   Tx tx(*this);
-  Stmt find(db_, "SELECT id, config_hash FROM sweep ORDER BY id LIMIT 1");
+  Stmt find(db_, "SELECT id, config_hash, urdf_text, urdf_hash FROM sweep ORDER BY id LIMIT 1");
   if (find.step()) {
-    if (find.text(1) != config_hash)
-      throw std::invalid_argument("database '" + path_ + "' holds a sweep of config hash " +
-                                  find.text(1) + ", not " + config_hash +
-                                  "; use a new database for a changed config");
-    return find.integer(0);
+    const std::int64_t sweep_id = find.integer(0);
+    if (find.text(1) != id.config_hash)
+      throw std::invalid_argument("database '" + path_ + "' holds a sweep of config hash " + find.text(1) +
+                                  ", not " + id.config_hash + "; use a new database for a changed config");
+    const std::string old_urdf = find.text(2), old_hash = find.text(3);
+    if (!find.isNull(2) && old_urdf != id.urdf_text)
+      throw std::invalid_argument("database '" + path_ + "' holds a sweep of another robot (URDF hash " +
+                                  (old_hash.empty() ? std::string("unrecorded") : old_hash) + ", not " + id.urdf_hash +
+                                  "); use a new database for a changed URDF");
+    if (find.isNull(2) || old_hash.empty()) {  // recorded once (older schemas kept neither or only the text)
+      Stmt robot(db_, "UPDATE sweep SET urdf_text = ?1, urdf_hash = ?2 WHERE id = ?3");
+      robot.bind(1, id.urdf_text).bind(2, id.urdf_hash).bind(3, sweep_id).step();
+    }
+    tx.commit();
+    return sweep_id;
   }
   Stmt insert(db_,
-              "INSERT INTO sweep (config_text, config_hash, cost, solver, created_at) VALUES "
-              "(?1, ?2, ?3, ?4, ?5)");
-  insert.bind(1, config_text).bind(2, config_hash).bind(3, cost).bind(4, solver).bind(5, now).step();
-  const std::int64_t id = sqlite3_last_insert_rowid(db_);
+              "INSERT INTO sweep (config_text, config_hash, cost, solver, created_at, urdf_text, urdf_hash) "
+              "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
+  insert.bind(1, id.config_text).bind(2, id.config_hash).bind(3, id.cost).bind(4, id.solver).bind(5, now);
+  insert.bind(6, id.urdf_text).bind(7, id.urdf_hash).step();
+  const std::int64_t sweep_id = sqlite3_last_insert_rowid(db_);
   tx.commit();
-  return id;
+  return sweep_id;
 }
 
 void Store::planTasks(std::int64_t sweep_id, const std::vector<PlannedPoint>& points) {
@@ -386,112 +642,225 @@ void Store::planTasks(std::int64_t sweep_id, const std::vector<PlannedPoint>& po
   tx.commit();
 }
 
-std::optional<Lease> Store::leaseNext(const std::string& worker, double now, double expiry) {
+std::optional<Lease> Store::leaseNext(const std::string& owner, double now, double expiry,
+                                     std::uint64_t lease_id) {
   (void)now;
+  if (lease_id == 0) throw std::logic_error("store: lease id 0");
   Tx tx(*this);
   Stmt next(db_,
-            "SELECT t.id, t.point_id, t.kind, t.seed, pt.ks, pt.kt, t.warm_start_result "
+            "SELECT t.id, t.kind, t.seed, pt.ks, pt.kt, t.warm_start_result "
             "FROM task t JOIN point pt ON pt.id = t.point_id WHERE t.status = 'pending' "
             "ORDER BY t.id LIMIT 1");
-  if (!next.step()) return std::nullopt;
+  if (!next.step()) {
+    tx.commit();
+    return std::nullopt;
+  }
   Lease l;
   l.task_id = next.integer(0);
-  l.point_id = next.integer(1);
-  l.kind = next.text(2) == "refine" ? TaskKind::kRefine : TaskKind::kOptimize;
-  l.seed = static_cast<std::uint64_t>(next.integer(3));
-  l.ks = next.real(4);
-  l.kt = next.real(5);
-  if (!next.isNull(6)) {
+  l.kind = next.text(1) == "refine" ? TaskKind::kRefine : TaskKind::kOptimize;
+  l.seed = static_cast<std::uint64_t>(next.integer(2));
+  l.ks = next.real(3);
+  l.kt = next.real(4);
+  if (!next.isNull(5)) {
     Stmt warm(db_, "SELECT p, w FROM result WHERE id = ?1");
-    if (warm.bind(1, next.integer(6)).step()) {
+    if (warm.bind(1, next.integer(5)).step()) {
       l.warm_p = warm.doubles(0);
       l.warm_w = warm.doubles(1);
     }
   }
-  if (next_lease_ == 0) {
-    Stmt max_lease(db_, "SELECT COALESCE(MAX(lease_id), 0) + 1 FROM task");
-    max_lease.step();
-    next_lease_ = max_lease.integer(0);
+  if (next_seq_ == 0) {
+    Stmt max_seq(db_, "SELECT COALESCE(MAX(lease_seq), 0) + 1 FROM task");
+    max_seq.step();
+    next_seq_ = max_seq.integer(0);
   }
-  l.lease_id = next_lease_++;
+  l.lease_id = lease_id;
   Stmt update(db_,
-              "UPDATE task SET status = 'leased', lease_id = ?1, lease_owner = ?2, "
-              "lease_expiry = ?3 WHERE id = ?4");
-  update.bind(1, l.lease_id).bind(2, worker).bind(3, expiry).bind(4, l.task_id).step();
+              "UPDATE task SET status = 'leased', lease_id = ?1, lease_owner = ?2, lease_expiry = ?3, "
+              "lease_seq = ?4 WHERE id = ?5");
+  update.bind(1, l.lease_id).bind(2, owner).bind(3, expiry).bind(4, next_seq_++).bind(5, l.task_id).step();
   tx.commit();
   return l;
 }
 
-bool Store::renewLease(std::int64_t task_id, std::int64_t lease_id, double expiry) {
-  Stmt s(db_,
-         "UPDATE task SET lease_expiry = ?1 WHERE id = ?2 AND lease_id = ?3 AND status = 'leased'");
-  s.bind(1, expiry).bind(2, task_id).bind(3, lease_id).step();
-  return sqlite3_changes(db_) > 0;
-}
-
-int Store::expireLeases(double now, int max_attempts) {
+int Store::renewLeases(const std::string& owner, const std::vector<std::uint64_t>& lease_ids, double expiry) {
   Tx tx(*this);
-  std::vector<std::int64_t> failed_points;
-  {
-    Stmt failing(db_,
-                 "SELECT point_id FROM task WHERE status = 'leased' AND lease_expiry < ?1 AND "
-                 "attempts + 1 >= ?2");
-    failing.bind(1, now).bind(2, max_attempts);
-    while (failing.step()) failed_points.push_back(failing.integer(0));
+  int renewed = 0;
+  for (const std::uint64_t id : lease_ids) {
+    Stmt s(db_,
+           "UPDATE task SET lease_expiry = MAX(lease_expiry, ?1) WHERE lease_id = ?2 AND lease_owner = ?3 "
+           "AND status = 'leased'");
+    s.bind(1, expiry).bind(2, id).bind(3, owner).step();
+    renewed += sqlite3_changes(db_);
   }
-  Stmt s(db_,
-         "UPDATE task SET attempts = attempts + 1, lease_owner = NULL, "
-         "status = CASE WHEN attempts + 1 >= ?2 THEN 'failed' ELSE 'pending' END, "
-         "failure_reason = CASE WHEN attempts + 1 >= ?2 THEN 'lease expired ' || (attempts + 1) "
-         "|| ' time(s): worker lost or too slow' ELSE failure_reason END "
-         "WHERE status = 'leased' AND lease_expiry < ?1");
-  s.bind(1, now).bind(2, max_attempts).step();
-  const int n = sqlite3_changes(db_);
-  for (const std::int64_t p : failed_points) maybeQueueRefine(db_, p);
   tx.commit();
-  return n;
+  return renewed;
 }
 
-Intake Store::recordResult(const ResultRecord& r, double now, const std::string& reject_reason) {
+void Store::extendLeases(double expiry) {
   Tx tx(*this);
-  std::string reason = reject_reason;
-  std::string status, kind;
-  std::int64_t lease = -1, point = -1;
+  Stmt s(db_, "UPDATE task SET lease_expiry = ?1 WHERE status = 'leased' AND lease_expiry < ?1");
+  s.bind(1, expiry).step();
+  tx.commit();
+}
+
+std::vector<Lapsed> Store::expireLeases(double now, int max_attempts) {
+  Tx tx(*this);
+  struct Row {
+    std::int64_t task, point;
+    std::uint64_t lease;
+    std::string owner;
+    int attempts;
+    bool charged;
+  };
+  std::vector<Row> rows;
   {
-    Stmt task(db_, "SELECT status, lease_id, kind, point_id FROM task WHERE id = ?1");
+    // Charged: no other current lease of the same owner is older (the owner's worker runs
+    // its leases in the order they were issued, so only its oldest one was running).
+    Stmt lapsed(db_,
+                "SELECT t.id, t.point_id, t.lease_id, t.lease_owner, t.attempts, NOT EXISTS (SELECT 1 FROM task o "
+                "WHERE o.status = 'leased' AND o.lease_owner = t.lease_owner AND o.lease_seq < t.lease_seq) "
+                "FROM task t WHERE t.status = 'leased' AND t.lease_expiry < ?1");
+    lapsed.bind(1, now);
+    while (lapsed.step())
+      rows.push_back({lapsed.integer(0), lapsed.integer(1), lapsed.unsigned64(2), lapsed.text(3),
+                      static_cast<int>(lapsed.integer(4)), lapsed.integer(5) != 0});
+  }
+  std::vector<Lapsed> out;
+  for (const Row& r : rows) {
+    const int attempts = r.attempts + (r.charged ? 1 : 0);
+    const bool failed = r.charged && attempts >= max_attempts;
+    Stmt update(db_,
+                "UPDATE task SET attempts = ?1, lease_owner = NULL, lease_expiry = NULL, status = ?2, "
+                "failure_reason = ?3 WHERE id = ?4");
+    update.bind(1, attempts).bind(2, std::string(failed ? "failed" : "pending"));
+    if (failed)
+      update.bind(3, "lease lapsed " + std::to_string(attempts) + " time(s) while running: worker lost, killed or too slow");
+    else
+      update.bindNull(3);
+    update.bind(4, r.task).step();
+    Stmt record(db_,
+                "INSERT OR REPLACE INTO lapsed_lease (lease_id, task_id, owner, lapsed_at) VALUES (?1, ?2, ?3, ?4)");
+    record.bind(1, r.lease).bind(2, r.task).bind(3, r.owner).bind(4, now).step();
+    if (failed) maybeQueueRefine(db_, r.point);
+    out.push_back({r.task, r.owner, r.charged, failed});
+  }
+  tx.commit();
+  return out;
+}
+
+std::vector<std::pair<std::string, int>> Store::leasesByOwner() const {
+  std::vector<std::pair<std::string, int>> out;
+  Stmt s(db_, "SELECT lease_owner, COUNT(*) FROM task WHERE status = 'leased' GROUP BY lease_owner");
+  while (s.step()) out.emplace_back(s.text(0), static_cast<int>(s.integer(1)));
+  return out;
+}
+
+IntakeOutcome Store::recordResult(const ResultRecord& r, double now, const std::string& reject_reason,
+                                  int max_attempts) {
+  Tx tx(*this);
+  std::string status, kind, owner;
+  std::uint64_t lease = 0;
+  std::int64_t point = -1;
+  int attempts = 0;
+  bool known = false;
+  {
+    Stmt task(db_, "SELECT status, lease_id, kind, point_id, lease_owner, attempts FROM task WHERE id = ?1");
     if (task.bind(1, r.task_id).step()) {
+      known = true;
       status = task.text(0);
-      lease = task.isNull(1) ? -1 : task.integer(1);
+      lease = task.isNull(1) ? 0 : task.unsigned64(1);
       kind = task.text(2);
       point = task.integer(3);
-    } else if (reason.empty()) {
-      reason = "unknown task " + std::to_string(r.task_id);
+      owner = task.text(4);
+      attempts = static_cast<int>(task.integer(5));
     }
   }
-  const bool counted = reason.empty() && status == "leased" && lease == r.lease_id;
-  const bool converged = reason.empty() && r.solver_status == "success";
+  const bool holder = known && status == "leased" && r.lease_id != 0 && lease == r.lease_id && owner == r.worker_id;
+  std::int64_t lapsed_row = 0;
+  if (!holder && known && r.lease_id != 0) {
+    Stmt lapsed(db_,
+                "SELECT lease_id FROM lapsed_lease WHERE lease_id = ?1 AND task_id = ?2 AND owner = ?3 AND "
+                "result_id IS NULL");
+    if (lapsed.bind(1, r.lease_id).bind(2, r.task_id).bind(3, r.worker_id).step()) lapsed_row = 1;
+  }
+  if (!holder && !(lapsed_row && reject_reason.empty())) {
+    tx.commit();
+    if (!known) return {Intake::kDropped, "unknown task"};
+    if (lapsed_row) return {Intake::kDropped, "invalid late result"};
+    if (status == "done" && lease == r.lease_id && owner.empty()) return {Intake::kDropped, "duplicate result"};
+    return {Intake::kDropped, "not the lease holder"};
+  }
+  const bool valid = reject_reason.empty();
+  const bool counted = holder && valid;
+  const bool converged = valid && r.solver_status == "success";
   Stmt insert(db_,
               "INSERT INTO result (task_id, lease_id, worker_id, solver_status, converged, cost, "
               "max_violation, max_violation_dense, iterations, seconds, p, w, synthetic, counted, "
               "rejected_reason, received_at) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, "
               "?11, ?12, ?13, ?14, ?15, ?16)");
-  insert.bind(1, r.task_id).bind(2, r.lease_id).bind(3, r.worker_id).bind(4, r.solver_status)
-      .bind(5, converged ? 1 : 0).bind(6, r.cost).bind(7, r.max_violation)
-      .bind(8, r.max_violation_dense).bind(9, r.iterations).bind(10, r.seconds).bind(11, r.p)
-      .bind(12, r.w).bind(13, r.synthetic ? 1 : 0).bind(14, counted ? 1 : 0);
-  if (reason.empty()) insert.bindNull(15); else insert.bind(15, reason);
+  insert.bind(1, r.task_id).bind(2, r.lease_id).bind(3, bounded(r.worker_id)).bind(4, bounded(r.solver_status, 64))
+      .bind(5, converged ? 1 : 0);
+  const auto real = [&](int i, double v) {
+    if (std::isfinite(v)) insert.bind(i, v);
+    else insert.bindNull(i);
+  };
+  real(6, r.cost);
+  real(7, r.max_violation);
+  real(8, r.max_violation_dense);
+  insert.bind(9, r.iterations);
+  real(10, r.seconds);
+  if (valid) insert.bind(11, r.p).bind(12, r.w);  // a rejected result keeps no payload
+  else insert.bindNull(11).bindNull(12);
+  insert.bind(13, r.synthetic ? 1 : 0).bind(14, counted ? 1 : 0);
+  if (valid) insert.bindNull(15);
+  else insert.bind(15, bounded(reject_reason));
   insert.bind(16, now).step();
   const std::int64_t result_id = sqlite3_last_insert_rowid(db_);
+  IntakeOutcome out;
   if (counted) {
     Stmt done(db_, "UPDATE task SET status = 'done', result_id = ?1, lease_owner = NULL WHERE id = ?2");
     done.bind(1, result_id).bind(2, r.task_id).step();
     Stmt worker(db_, "UPDATE worker SET tasks_done = tasks_done + 1 WHERE id = ?1");
     worker.bind(1, r.worker_id).step();
     if (kind == "optimize") maybeQueueRefine(db_, point);
+    out.intake = Intake::kCounted;
+  } else if (holder) {
+    // An invalid result ends its lease and costs an attempt: one stored row per lease,
+    // however often it is sent.
+    const bool failed = attempts + 1 >= max_attempts;
+    Stmt end(db_,
+             "UPDATE task SET attempts = attempts + 1, lease_owner = NULL, lease_expiry = NULL, "
+             "status = ?1, failure_reason = ?2 WHERE id = ?3");
+    end.bind(1, std::string(failed ? "failed" : "pending"))
+        .bind(2, "rejected result: " + bounded(reject_reason))
+        .bind(3, r.task_id)
+        .step();
+    if (failed) maybeQueueRefine(db_, point);
+    out = {Intake::kRejected, reject_reason};
+  } else {
+    Stmt used(db_, "UPDATE lapsed_lease SET result_id = ?1 WHERE lease_id = ?2");
+    used.bind(1, result_id).bind(2, r.lease_id).step();
+    out = {Intake::kStale, "lapsed lease"};
   }
   tx.commit();
-  if (!reason.empty()) return Intake::kRejected;
-  return counted ? Intake::kCounted : Intake::kStale;
+  return out;
+}
+
+void Store::addDropped(const std::string& reason, long long count, const std::string& last_peer, double now) {
+  Tx tx(*this);
+  Stmt s(db_,
+         "INSERT INTO dropped_message (reason, count, first_at, last_at, last_peer) VALUES (?1, ?2, ?3, ?3, ?4) "
+         "ON CONFLICT(reason) DO UPDATE SET count = count + ?2, last_at = ?3, last_peer = ?4");
+  s.bind(1, bounded(reason, 64)).bind(2, static_cast<std::int64_t>(count)).bind(3, now).bind(4, bounded(last_peer, 64));
+  s.step();
+  tx.commit();
+}
+
+std::vector<DroppedCount> Store::dropped() const {
+  std::vector<DroppedCount> out;
+  Stmt s(db_, "SELECT reason, count, last_at, last_peer FROM dropped_message ORDER BY count DESC, reason");
+  while (s.step()) out.push_back({s.text(0), static_cast<long long>(s.integer(1)), s.real(2), s.text(3)});
+  return out;
 }
 
 void Store::touchWorker(const std::string& id, const std::string& host, int pid,
@@ -500,12 +869,16 @@ void Store::touchWorker(const std::string& id, const std::string& host, int pid,
          "INSERT INTO worker (id, host, pid, version, first_seen, last_seen) VALUES "
          "(?1, ?2, ?3, ?4, ?5, ?5) ON CONFLICT(id) DO UPDATE SET last_seen = ?5, "
          "host = ?2, pid = ?3, version = ?4");
-  s.bind(1, id).bind(2, host).bind(3, pid).bind(4, version).bind(5, now).step();
+  Tx tx(*this);
+  s.bind(1, bounded(id)).bind(2, bounded(host)).bind(3, pid).bind(4, bounded(version)).bind(5, now).step();
+  tx.commit();
 }
 
 void Store::workerSeen(const std::string& id, double now) {
   Stmt s(db_, "UPDATE worker SET last_seen = ?2 WHERE id = ?1");
+  Tx tx(*this);
   s.bind(1, id).bind(2, now).step();
+  tx.commit();
 }
 
 int Store::workersSeenSince(double since) const {
@@ -709,14 +1082,10 @@ std::optional<ModelRow> Store::latestModel() const {
   return m;
 }
 
-void Store::recordRobot(std::int64_t sweep_id, const std::string& urdf_text) {
-  Stmt s(db_, "UPDATE sweep SET urdf_text = ?1 WHERE id = ?2 AND urdf_text IS NULL");
-  s.bind(1, urdf_text).bind(2, sweep_id).step();
-}
-
 std::optional<SweepInfo> Store::sweep() const {
   Stmt s(db_,
-         "SELECT id, config_text, config_hash, cost, solver, completed_at, urdf_text FROM sweep ORDER BY id LIMIT 1");
+         "SELECT id, config_text, config_hash, cost, solver, completed_at, urdf_text, urdf_hash FROM sweep "
+         "ORDER BY id LIMIT 1");
   if (!s.step()) return std::nullopt;
   SweepInfo i;
   i.id = s.integer(0);
@@ -726,6 +1095,7 @@ std::optional<SweepInfo> Store::sweep() const {
   i.solver = s.text(4);
   i.completed = !s.isNull(5);
   i.urdf_text = s.text(6);
+  i.urdf_hash = s.text(7);
   return i;
 }
 
@@ -739,8 +1109,42 @@ bool Store::complete() const {
 }
 
 void Store::markComplete(std::int64_t sweep_id, double now) {
+  Tx tx(*this);
   Stmt s(db_, "UPDATE sweep SET completed_at = ?1 WHERE id = ?2");
   s.bind(1, now).bind(2, sweep_id).step();
+  tx.commit();
+}
+
+std::vector<FailedTask> Store::failedTasks() const {
+  std::vector<FailedTask> out;
+  Stmt s(db_,
+         "SELECT t.id, pt.ks, pt.kt, t.kind, t.attempts, COALESCE(t.failure_reason, '') FROM task t "
+         "JOIN point pt ON pt.id = t.point_id WHERE t.status = 'failed' ORDER BY t.id");
+  while (s.step())
+    out.push_back({s.integer(0), s.real(1), s.real(2), s.text(3), static_cast<int>(s.integer(4)), s.text(5)});
+  return out;
+}
+
+int Store::retryFailed(std::optional<std::int64_t> task_id) {
+  Tx tx(*this);
+  if (task_id) {
+    Stmt find(db_, "SELECT status FROM task WHERE id = ?1");
+    if (!find.bind(1, *task_id).step())
+      throw std::invalid_argument("database '" + path_ + "' has no task " + std::to_string(*task_id));
+    if (find.text(0) != "failed")
+      throw std::invalid_argument("task " + std::to_string(*task_id) + " of database '" + path_ + "' is " +
+                                  find.text(0) + ", not failed; only failed tasks are retried");
+  }
+  Stmt retry(db_,
+             "UPDATE task SET status = 'pending', attempts = 0, failure_reason = NULL, lease_owner = NULL, "
+             "lease_expiry = NULL WHERE status = 'failed' AND (?1 IS NULL OR id = ?1)");
+  if (task_id) retry.bind(1, *task_id);
+  else retry.bindNull(1);
+  retry.step();
+  const int n = sqlite3_changes(db_);
+  if (n > 0) exec("UPDATE sweep SET completed_at = NULL");
+  tx.commit();
+  return n;
 }
 
 }  // namespace gaitsweep::store

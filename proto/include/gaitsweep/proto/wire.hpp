@@ -5,14 +5,16 @@
 /// the problem, never an exception.
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 
 #include "gaitsweep.pb.h"
 
 namespace gaitsweep::proto {
 
-constexpr unsigned kProtocolVersion = 1;
-constexpr std::size_t kMaxMessageBytes = 1 << 20;  //!< 1 MiB: a result is ~2 KiB
+constexpr unsigned kProtocolVersion = 2;
+constexpr std::size_t kMaxMessageBytes = 1 << 20;  //!< 1 MiB: what a worker takes (a Welcome holds the URDF)
+constexpr std::size_t kMaxInboundBytes = 256 << 10;  //!< 256 KiB: what the coordinator takes (a result is ~3 KiB)
 
 /// Why a frame was dropped (kOk when it was not).
 enum class DecodeError { kOk, kTooLarge, kMalformed, kWrongVersion, kEmptyBody };
@@ -29,5 +31,14 @@ Decoded decode(const void* data, std::size_t size, std::size_t max_bytes = kMaxM
 
 /// Serializes an envelope after stamping the protocol version.
 std::string encode(wire::Envelope envelope);
+
+/// 64 random bits from the kernel's CSPRNG, never 0: session tokens and lease ids, which a
+/// peer must not be able to guess.
+std::uint64_t randomId();
+
+/// Checks a ZeroMQ endpoint where it is given: `tcp://HOST:PORT` with PORT in [1, 65535]
+/// (or `*` when binding: an ephemeral port), or `ipc://PATH`. Throws std::invalid_argument
+/// naming the flag, the endpoint and what is allowed.
+void checkEndpoint(const std::string& endpoint, bool bind, const std::string& flag);
 
 }  // namespace gaitsweep::proto

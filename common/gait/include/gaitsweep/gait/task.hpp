@@ -11,6 +11,10 @@ struct Task {
   double kt_s = 1.0;  //!< step time k_t, s
 };
 
+/// The task space every command accepts: k_s in [kKsMin, kKsMax] m, k_t in [kKtMin, kKtMax] s.
+constexpr double kKsMin = 0.0, kKsMax = 1.5;
+constexpr double kKtMin = 0.3, kKtMax = 2.0;
+
 /// Smooth double-support load share: 0 at touchdown (s = r_p), 1 at the end of the step,
 /// with zero slope at both ends (C¹ smoothstep 3u² − 2u³). Zero in single support.
 inline double smoothLoadShare(double s, double single_support_ratio) {

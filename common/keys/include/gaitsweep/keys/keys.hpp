@@ -15,7 +15,11 @@ namespace gaitsweep::keys {
 /// file and the defect.
 std::string readKey(const std::string& path);
 
-/// Writes a key pair as DIR/NAME.pub and DIR/NAME.key (0600); refuses to overwrite.
+/// readKey() for a secret key: also refuses a file that its group or others may read.
+std::string readSecretKey(const std::string& path);
+
+/// Writes a key pair as DIR/NAME.pub (0644) and DIR/NAME.key (0600, whatever the umask),
+/// each created exclusively: refuses to overwrite a file or to follow a symlink.
 void writeKeyPair(const std::string& dir, const std::string& name, const std::string& public_z85,
                   const std::string& secret_z85);
 

@@ -95,6 +95,9 @@ Model loadModel(const std::string& path, double gravity = 9.81);
 
 /// 64-bit FNV-1a hash of a byte string (stable across platforms; used for problem hashes).
 std::uint64_t fnv1a64(const std::string& bytes);
+/// fnv1a64() as 16 lower-case hex digits: the hashes of a URDF and of a config that identify
+/// a sweep and a model.
+std::string hashHex(const std::string& bytes);
 
 /// Chain body indices, for readability.
 namespace body {

@@ -4,14 +4,24 @@
 /// does is a row here, so that any stage resumes after a crash and a user can inspect it
 /// with the sqlite3 shell. Schema (version kSchemaVersion) in the README.
 ///
-/// Task life cycle: pending → leased (lease id, owner, expiry) → done | back to pending on
-/// expiry (attempts + 1) | failed after max_attempts. A result is always stored; it counts
-/// (marks its task done) only when it carries the task's current lease, so a stale or
-/// duplicate result never counts twice.
+/// Task life cycle: pending → leased (random lease id, owner, expiry) → done | back to
+/// pending when the lease lapses | failed after max_attempts charged lapses (or by a
+/// rejected result). A lease is valid only from its owner; a result counts (marks its task
+/// done) only when it carries the task's current lease and comes from its owner. A late
+/// result of a lapsed lease is stored once as stale (never counted); anything else is not
+/// stored at all (the caller counts it in `dropped_message`).
+///
+/// One writer per database: a Store opened for writing holds an OS lock (flock on
+/// `<db>.lock`, released when the process dies) and refuses a second writer by naming the
+/// holder. A Store opened read-only never creates, converts or writes the file.
+///
+/// Transactions roll back on any exception: a failure inside a begin()/commit() batch
+/// rolls back the whole batch.
 
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -19,10 +29,28 @@ struct sqlite3;
 
 namespace gaitsweep::store {
 
-constexpr int kSchemaVersion = 2;
+constexpr int kSchemaVersion = 3;
+
+/// A fault of the database file or of its disk (full, I/O error, deleted while open); the
+/// message names the file. Bad input (a foreign file, a held lock) is std::invalid_argument.
+struct StoreError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+enum class Access {
+  kWrite,  //!< creates the database when missing, migrates it, holds the writer lock
+  kRead,   //!< read-only: never creates, converts or writes the file; no lock
+};
 
 enum class TaskKind { kOptimize, kRefine };
 const char* taskKindName(TaskKind kind);
+
+/// What makes a sweep itself: resuming with another config or another robot is refused.
+struct SweepIdentity {
+  std::string config_text, config_hash;  //!< the TOML and its hash
+  std::string urdf_text, urdf_hash;      //!< the robot and its hash
+  std::string cost, solver;
+};
 
 /// One grid point to plan.
 struct PlannedPoint {
@@ -33,19 +61,26 @@ struct PlannedPoint {
 /// A task handed to a worker.
 struct Lease {
   std::int64_t task_id = 0;
-  std::int64_t lease_id = 0;
-  std::int64_t point_id = 0;
+  std::uint64_t lease_id = 0;  //!< random, never 0
   TaskKind kind = TaskKind::kOptimize;
   double ks = 0.0, kt = 0.0;
   std::uint64_t seed = 0;
   std::vector<double> warm_p, warm_w;  //!< refine: the best start's p and w
 };
 
+/// A lease that lapsed (its owner stopped renewing it).
+struct Lapsed {
+  std::int64_t task_id = 0;
+  std::string owner;
+  bool charged = false;  //!< counted as an attempt (the owner's oldest lease: the one it ran)
+  bool failed = false;   //!< the task failed for good
+};
+
 /// A result as received from a worker.
 struct ResultRecord {
   std::int64_t task_id = 0;
-  std::int64_t lease_id = 0;
-  std::string worker_id;
+  std::uint64_t lease_id = 0;
+  std::string worker_id;  //!< the sender (its routing id): must own the lease
   std::string solver_status;
   double cost = 0.0, max_violation = 0.0, max_violation_dense = 0.0;
   int iterations = 0;
@@ -54,11 +89,27 @@ struct ResultRecord {
   bool synthetic = false;
 };
 
-/// What happened to a recorded result.
+/// What happened to a received result.
 enum class Intake {
-  kCounted,   //!< current lease: the task is done
-  kStale,     //!< stored, but the lease is no longer current (never counted twice)
-  kRejected,  //!< stored with a reason; the task is unchanged
+  kCounted,   //!< from the owner of the current lease: the task is done
+  kStale,     //!< from the owner of a lapsed lease: stored once, never counted
+  kRejected,  //!< from the owner, but invalid: stored without payload, the lease ends
+  kDropped,   //!< not from an owner (unknown task or lease, another sender, a duplicate): not stored
+};
+const char* intakeName(Intake intake);
+
+struct IntakeOutcome {
+  Intake intake = Intake::kDropped;
+  std::string reason;  //!< why it was rejected or dropped
+};
+
+/// A task that failed for good.
+struct FailedTask {
+  std::int64_t task_id = 0;
+  double ks = 0.0, kt = 0.0;
+  std::string kind;
+  int attempts = 0;
+  std::string reason;
 };
 
 struct Progress {
@@ -119,40 +170,63 @@ struct SweepInfo {
   std::int64_t id = 0;
   std::string config_text, config_hash, cost, solver;
   std::string urdf_text;  //!< the robot the sweep ran on ("" before schema version 2)
+  std::string urdf_hash;  //!< its hash ("" before schema version 3)
   bool completed = false;
+};
+
+/// Messages the coordinator dropped, by reason (a bounded summary: one row per reason).
+struct DroppedCount {
+  std::string reason;
+  long long count = 0;
+  double last_at = 0.0;
+  std::string last_peer;
 };
 
 class Store {
  public:
-  /// Opens (creating if needed) a database; applies the schema; WAL mode. Throws
-  /// std::invalid_argument naming the file when it is not a gaitsweep database of a
-  /// supported schema version.
-  explicit Store(const std::string& path);
+  /// Opens a database. kWrite creates it when the path does not exist, applies and migrates
+  /// the schema (WAL mode) and takes the writer lock; kRead opens an existing gaitsweep
+  /// database of this schema version without writing anything. Throws std::invalid_argument
+  /// naming the file when it is missing (kRead), empty, not a gaitsweep database, of another
+  /// schema version, or held by another writer (naming host and pid).
+  explicit Store(const std::string& path, Access access = Access::kWrite);
   ~Store();
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;
 
+  const std::string& path() const { return path_; }
   int schemaVersion() const;
 
-  /// The sweep of this database: created on first use; on resume the config hash must
-  /// match (throws otherwise, naming both hashes). Returns the sweep id.
-  std::int64_t openSweep(const std::string& config_text, const std::string& config_hash,
-                         const std::string& cost, const std::string& solver, double now);
+  /// The sweep of this database: created on first use; on resume the config hash and the
+  /// URDF hash must match (throws std::invalid_argument otherwise, naming both hashes).
+  std::int64_t openSweep(const SweepIdentity& identity, double now);
   /// Inserts points and their optimize tasks once (idempotent on resume).
   void planTasks(std::int64_t sweep_id, const std::vector<PlannedPoint>& points);
 
-  /// The oldest pending task, leased to `worker` until `expiry`.
-  std::optional<Lease> leaseNext(const std::string& worker, double now, double expiry);
-  /// Extends a current lease; false when the lease is no longer current.
-  bool renewLease(std::int64_t task_id, std::int64_t lease_id, double expiry);
-  /// Leases past their expiry go back to pending (attempts + 1) or, at max_attempts, fail
-  /// with a reason. Returns how many expired.
-  int expireLeases(double now, int max_attempts);
+  /// The oldest pending task, leased to `owner` until `expiry` under `lease_id` (the caller
+  /// draws it at random: lease ids must be unguessable; never 0).
+  std::optional<Lease> leaseNext(const std::string& owner, double now, double expiry, std::uint64_t lease_id);
+  /// Extends the listed leases that `owner` holds; returns how many it renewed.
+  int renewLeases(const std::string& owner, const std::vector<std::uint64_t>& lease_ids, double expiry);
+  /// Every current lease expires no earlier than `expiry` (a restarted coordinator gives the
+  /// workers of its predecessor time to come back).
+  void extendLeases(double expiry);
+  /// Leases past their expiry lapse: back to pending, or failed at max_attempts. Only the
+  /// owner's oldest lapsed lease is charged an attempt (a worker runs its leases in order;
+  /// the rest were only queued).
+  std::vector<Lapsed> expireLeases(double now, int max_attempts);
+  /// Current leases per owner.
+  std::vector<std::pair<std::string, int>> leasesByOwner() const;
 
-  /// Stores a result (always) and counts it when its lease is current. `reject_reason`
-  /// non-empty stores it as rejected. For a counted optimize result, queues the point's
-  /// refine task once every optimize task of the point is done or failed.
-  Intake recordResult(const ResultRecord& r, double now, const std::string& reject_reason = "");
+  /// Takes a result (see Intake). `reject_reason` non-empty marks an owner's result invalid:
+  /// its lease ends and costs an attempt (failed at `max_attempts`). For a counted optimize
+  /// result, queues the point's refine task once every optimize task of the point is done or
+  /// failed.
+  IntakeOutcome recordResult(const ResultRecord& r, double now, const std::string& reject_reason = "",
+                             int max_attempts = 3);
+  /// Adds to the bounded summary of dropped messages.
+  void addDropped(const std::string& reason, long long count, const std::string& last_peer, double now);
+  std::vector<DroppedCount> dropped() const;
 
   void touchWorker(const std::string& id, const std::string& host, int pid,
                    const std::string& version, double now);
@@ -175,22 +249,40 @@ class Store {
   std::int64_t saveModel(const ModelRow& m, double now);
   std::optional<ModelRow> latestModel() const;
   std::optional<SweepInfo> sweep() const;
-  /// Stores the sweep's URDF text once (later stages rebuild the problem from the database).
-  void recordRobot(std::int64_t sweep_id, const std::string& urdf_text);
-  /// True when no task is pending or leased.
+  /// True when no task is pending or leased (the sweep has finished, maybe with failures).
   bool complete() const;
   void markComplete(std::int64_t sweep_id, double now);
 
-  /// Groups the writes of several calls into one transaction (batched commits).
+  /// The tasks that failed for good, oldest first.
+  std::vector<FailedTask> failedTasks() const;
+  /// Puts every failed task (or only `task_id`) back to pending with its attempts reset, and
+  /// marks the sweep unfinished. Returns how many; throws std::invalid_argument for a task id
+  /// that does not exist or has not failed.
+  int retryFailed(std::optional<std::int64_t> task_id = std::nullopt);
+
+  /// Throws StoreError when the database file was deleted, moved or replaced since it was
+  /// opened (writes would go to a file nobody can open again).
+  void checkFile() const;
+
+  /// Groups the writes of several calls into one transaction (batched commits). A failure
+  /// inside rolls back the whole batch: call rollback() and the pending commit() throws.
   void begin();
   void commit();
+  /// Rolls back the open transaction (all levels); never throws.
+  void rollback() noexcept;
 
  private:
   void exec(const char* sql);
+  void openForWriting();
+  void openForReading();
+  void migrate(int from);
   sqlite3* db_ = nullptr;
   std::string path_;
+  Access access_;
+  int lock_fd_ = -1;             //!< the writer lock (flock), -1 when read-only
   int depth_ = 0;
-  std::int64_t next_lease_ = 0;  //!< next lease id (read from the database on first use)
+  bool aborted_ = false;         //!< the open batch was rolled back
+  std::int64_t next_seq_ = 0;    //!< next lease sequence number (read on first use)
 };
 
 }  // namespace gaitsweep::store
