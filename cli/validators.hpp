@@ -25,8 +25,9 @@ inline CLI::Validator finiteIn(double lo, double hi, const std::string& unit = "
         const double v = std::strtod(begin, &end);
         if (text.empty() || end == begin || *end != '\0')
           return "'" + text + "' is not a number; allowed: a finite number in " + allowed;
-        if (!std::isfinite(v) || errno == ERANGE || v < lo || v > hi)
-          return "'" + text + "' is out of range; allowed: a finite number in " + allowed;
+        if (!std::isfinite(v) || errno == ERANGE)
+          return "'" + text + "' is not a finite number; allowed: a finite number in " + allowed;
+        if (v < lo || v > hi) return "'" + text + "' is out of range; allowed: a finite number in " + allowed;
         return "";
       },
       "NUMBER in " + allowed, "finite");

@@ -133,6 +133,10 @@ learn_test(cli_train_bad_hyperparameter
 learn_test(cli_export "${GSB} export --db run_default.db --out exported.model --json"
   "\"train_samples\":12.*\"z_dim\":174")
 set_tests_properties(cli_predict_corrupt_model PROPERTIES DEPENDS cli_predict_json)
+add_test(NAME cli_bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh ${GSB} ${CMAKE_CURRENT_BINARY_DIR}/gaitsweep.model
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli_bad_input PROPERTIES FIXTURES_REQUIRED run_db ENVIRONMENT "GAITSWEEP_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                     PASS_REGULAR_EXPRESSION "all bad input refused")
 gaitsweep_add_test(test_pipeline SOURCES test_pipeline.cpp DEPS gaitsweep::pipeline)
 add_test(NAME cli_coordinator_learns
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/coordinator_learns.sh $<TARGET_FILE:gaitsweep> ${PROJECT_SOURCE_DIR}/configs/default.toml

@@ -208,5 +208,45 @@ TEST_F(ServiceTest, RealSolverSweepOfATinyGridHasOneBestRowPerPoint) {
   EXPECT_EQ(scalar(db, "SELECT MIN(length(p)) FROM result WHERE counted = 1"), 192 * 8);
 }
 
+// A task that fails for good is visible (exit code 4, status with its reason), and `retry`
+// puts it back so that a resumed coordinator completes the sweep.
+TEST_F(ServiceTest, AFailedTaskIsVisibleAndRetried) {
+  const std::string config = writeConfig("solver = \"synthetic\"\nstarts_per_point = 1\nmax_attempts = 2", 2, 1);
+  const std::string db = dir + "/s.db", endpoint = freeEndpoint();
+  const pid_t coord = spawn({"gaitsweep", "coordinator", "--config", config, "--db", db, "--bind", endpoint},
+                            dir + "/coord.out");
+  zmq::context_t ctx;
+  TestPeer breaker(ctx, endpoint, "breaker");
+  ASSERT_TRUE(breaker.handshake(1));
+  std::uint64_t failed_task = 0;
+  for (int attempt = 0; attempt < 2; ++attempt) {  // two invalid results: the task fails for good
+    const std::optional<wire::Envelope> a = breaker.receive(wire::Envelope::kAssignment, 5.0);
+    ASSERT_TRUE(a);
+    failed_task = a->assignment().task_id();
+    breaker.send(TestPeer::result(a->assignment().task_id(), a->assignment().lease_id(), std::nan("")));
+    ASSERT_TRUE(breaker.receive(wire::Envelope::kAck, 5.0));
+    if (attempt == 0) breaker.ready(1);
+  }
+  const pid_t w = spawnWorker(endpoint, "honest");
+  EXPECT_EQ(exitCode(coord, 60), 4) << readFile(dir + "/coord.out");
+  reap(w);
+  EXPECT_NE(readFile(dir + "/coord.out").find("sweep incomplete"), std::string::npos);
+  auto [code, out] = run({"gaitsweep", "status", "--db", db, "--json"});
+  EXPECT_EQ(code, 0);
+  EXPECT_NE(out.find("\"task_id\":" + std::to_string(failed_task)), std::string::npos) << out;
+  EXPECT_NE(out.find("rejected result: non-finite cost"), std::string::npos) << out;
+  EXPECT_NE(out.find("\"complete\":false"), std::string::npos) << out;
+  std::tie(code, out) = run({"gaitsweep", "retry", "--db", db, "--task", std::to_string(failed_task)});
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("1 failed task(s) put back"), std::string::npos) << out;
+  EXPECT_EQ(scalar(db, "SELECT attempts FROM task WHERE id = " + std::to_string(failed_task)), 0);
+  const pid_t again = spawn({"gaitsweep", "coordinator", "--config", config, "--db", db, "--bind", endpoint},
+                            dir + "/again.out");
+  const pid_t w2 = spawnWorker(endpoint, "honest2");
+  EXPECT_EQ(exitCode(again, 60), 0) << readFile(dir + "/again.out");
+  reap(w2);
+  expectEveryTaskOnce(db);
+}
+
 }  // namespace
 }  // namespace gaitsweep

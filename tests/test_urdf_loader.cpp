@@ -5,9 +5,12 @@
 // test checks that parseModel() throws std::invalid_argument whose message names the
 // offending link or joint and the defect.
 
+#include <unistd.h>
+
 #include <array>
 #include <cstddef>
 #include <ostream>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -400,6 +403,54 @@ TEST(UrdfLoader, NonPositiveInertiaIsRejected) {
   ASSERT_TRUE(replaceInElement(text, "<link name=\"left_thigh\"", "iyy=\"0.095\"", "iyy=\"0\""));
   EXPECT_THAT(parseError(text), AllOf(HasSubstr("link 'left_thigh'"), HasSubstr("inertia iyy 0"),
                                       HasSubstr("must be positive")));
+}
+
+TEST(UrdfLoader, AbsurdMassesInertiasAndLimitsAreRejected) {
+  const struct {
+    const char* element;
+    const char* from;
+    const char* to;
+    const char* expected;
+  } cases[] = {
+      {"<link name=\"pelvis\"", "<mass value=\"30.0\"/>", "<mass value=\"1e308\"/>", "must be in (0, 10000] kg"},
+      {"<link name=\"pelvis\"", "ixx=\"1.1\"", "ixx=\"-1\"", "inertia ixx -1; a moment of inertia is >= 0"},
+      {"<link name=\"left_thigh\"", "iyy=\"0.095\"", "iyy=\"1e300\"", "entries must be finite"},
+      {"<link name=\"left_thigh\"", "ixx=\"0.095\"", "ixx=\"5\"", "principal moments"},
+      {"<joint name=\"left_hip\"", "effort=\"200\"", "effort=\"1e12\"", "must be in (0, 100000] N m"},
+      {"<joint name=\"left_hip\"", "velocity=\"8\"", "velocity=\"1e9\"", "must be in (0, 1000] rad/s"},
+      {"<joint name=\"left_hip\"", "lower=\"-1.6\"", "lower=\"-1e9\"", "within [-2 pi, 2 pi] rad"},
+  };
+  for (const auto& c : cases) {
+    std::string text = defaultUrdf();
+    ASSERT_TRUE(replaceInElement(text, c.element, c.from, c.to)) << c.to;
+    if (std::string(c.element).find("left_") != std::string::npos) {  // keep the legs identical
+      std::string right = std::string(c.element);
+      right.replace(right.find("left_"), 5, "right_");
+      ASSERT_TRUE(replaceInElement(text, right, c.from, c.to)) << c.to;
+    }
+    EXPECT_THAT(parseError(text), HasSubstr(c.expected)) << c.to;
+  }
+}
+
+TEST(UrdfLoader, EmptyDirectoryAndBinaryFilesNameThePath) {
+  const std::string dir = ::testing::TempDir() + "urdf-" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/empty.urdf").close();
+  std::ofstream(dir + "/binary.urdf", std::ios::binary) << std::string("\x7f" "ELF\0\0\x01", 7);
+  const auto message = [](const std::string& path) {
+    try {
+      model::loadModel(path);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message(dir + "/empty.urdf"), "URDF '" + dir + "/empty.urdf': the file is empty");
+  EXPECT_EQ(message(dir), "URDF '" + dir + "' is a directory, not a file");
+  EXPECT_THAT(message(dir + "/binary.urdf"), HasSubstr("URDF '" + dir + "/binary.urdf': the file is binary"));
+  std::ofstream(dir + "/bad.urdf") << "<robot name=\"x\">";
+  EXPECT_THAT(message(dir + "/bad.urdf"), StartsWith("URDF '" + dir + "/bad.urdf': parse error"));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(UrdfLoader, BranchOnAThighIsRejected) {

@@ -1,13 +1,17 @@
 // URDF → Model: parsing with urdfdom and validation of the planar-biped structure.
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <console_bridge/console.h>
 #include <urdf_model/model.h>
@@ -58,12 +62,37 @@ double pitchOnly(const urdf::Rotation& rot, const std::string& where) {
   return pitch;
 }
 
+// Physical ranges of what a URDF may say (a typo such as 1e308 or -1 is refused, naming it).
+constexpr double kMaxMass = 1e4;       // kg per link
+constexpr double kMaxInertia = 1e4;    // kg m² per entry
+constexpr double kMaxLength = 10.0;    // m for origins, centres of mass and boxes
+constexpr double kMaxAngle = 6.283185307179586;  // rad for joint limits (2 pi)
+constexpr double kMaxVelocity = 1e3;   // rad/s
+constexpr double kMaxEffort = 1e5;     // N m
+
+void requireLength(double v, const std::string& what) {
+  if (!std::isfinite(v) || std::abs(v) > kMaxLength)
+    fail(what + " is " + num(v) + "; it must be a finite length within [-10, 10] m");
+}
+
 BodyInertia readInertia(const urdf::Link& link) {
   if (!link.inertial)
     fail("link '" + link.name + "' has no <inertial>: mass and inertia are required");
   const urdf::Inertial& in = *link.inertial;
   if (!(in.mass > 0.0) || !std::isfinite(in.mass))
     fail("link '" + link.name + "' has mass " + num(in.mass) + "; it must be positive");
+  if (in.mass > kMaxMass)
+    fail("link '" + link.name + "' has mass " + num(in.mass) + " kg; it must be in (0, 10000] kg");
+  requireLength(in.origin.position.x, "link '" + link.name + "' inertial origin x");
+  requireLength(in.origin.position.z, "link '" + link.name + "' inertial origin z");
+  const std::pair<const char*, double> entries[] = {{"ixx", in.ixx}, {"ixy", in.ixy}, {"ixz", in.ixz},
+                                                    {"iyy", in.iyy}, {"iyz", in.iyz}, {"izz", in.izz}};
+  for (const auto& [name, v] : entries)
+    if (!std::isfinite(v) || std::abs(v) > kMaxInertia)
+      fail("link '" + link.name + "' has inertia " + name + " " + num(v) +
+           "; entries must be finite, within [-10000, 10000] kg m^2");
+  for (const auto& [name, v] : {entries[0], entries[3], entries[5]})
+    if (v < 0.0) fail("link '" + link.name + "' has inertia " + name + " " + num(v) + "; a moment of inertia is >= 0");
   // I_yy of the inertia tensor rotated from the inertial frame into the link frame.
   Eigen::Matrix3d inertia;
   inertia << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
@@ -73,6 +102,12 @@ BodyInertia readInertia(const urdf::Link& link) {
   const double iyy = (rot * inertia * rot.transpose())(1, 1);
   if (!(iyy > 0.0) || !std::isfinite(iyy))
     fail("link '" + link.name + "' has inertia iyy " + num(iyy) + "; it must be positive");
+  const Eigen::Vector3d principal = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia).eigenvalues();
+  const double tol = 1e-9 * std::max(1.0, principal.cwiseAbs().maxCoeff());
+  if (principal.minCoeff() < -tol || principal[0] + principal[1] < principal[2] - tol)
+    fail("link '" + link.name + "' has an inertia tensor with principal moments (" + num(principal[0]) + " " +
+         num(principal[1]) + " " + num(principal[2]) +
+         "); a physical one has none negative and each at most the sum of the other two");
   BodyInertia b;
   b.link = link.name;
   b.mass = in.mass;
@@ -101,6 +136,15 @@ void checkJoint(const urdf::Joint& j) {
          "), not a pitch axis; expected (0 1 0) or (0 -1 0)");
   if (!j.limits) fail("joint '" + j.name + "' has no <limit>");
   const urdf::JointLimits& l = *j.limits;
+  for (const auto& [name, v] : {std::pair<const char*, double>{"lower", l.lower}, {"upper", l.upper}})
+    if (!std::isfinite(v) || std::abs(v) > kMaxAngle)
+      fail("joint '" + j.name + "' has limit " + name + " " + num(v) + "; it must be an angle within [-2 pi, 2 pi] rad");
+  if (!std::isfinite(l.velocity) || l.velocity > kMaxVelocity)
+    fail("joint '" + j.name + "' has limit velocity " + num(l.velocity) + "; it must be in (0, 1000] rad/s");
+  if (!std::isfinite(l.effort) || l.effort > kMaxEffort)
+    fail("joint '" + j.name + "' has limit effort " + num(l.effort) + "; it must be in (0, 100000] N m");
+  requireLength(j.parent_to_joint_origin_transform.position.x, "joint '" + j.name + "' origin x");
+  requireLength(j.parent_to_joint_origin_transform.position.z, "joint '" + j.name + "' origin z");
   if (!(l.lower < l.upper))
     fail("joint '" + j.name + "' has limit lower " + num(l.lower) + " >= upper " + num(l.upper));
   if (!(l.velocity > 0.0))
@@ -140,6 +184,11 @@ Sole readSole(const urdf::Link& foot) {
     fail("link '" + foot.name + "' (foot) needs a <collision> box; its bottom face is the sole");
   const auto& box = static_cast<const urdf::Box&>(*foot.collision->geometry);
   const urdf::Pose& o = foot.collision->origin;
+  for (const double d : {box.dim.x, box.dim.y, box.dim.z})
+    if (!std::isfinite(d) || !(d > 0.0) || d > kMaxLength)
+      fail("link '" + foot.name + "' collision box size " + num(d) + "; each side must be in (0, 10] m");
+  requireLength(o.position.x, "link '" + foot.name + "' collision origin x");
+  requireLength(o.position.z, "link '" + foot.name + "' collision origin z");
   double qx = 0, qy = 0, qz = 0, qw = 1;
   o.rotation.getQuaternion(qx, qy, qz, qw);
   if (std::abs(qx) > 1e-9 || std::abs(qy) > 1e-9 || std::abs(qz) > 1e-9)
@@ -273,11 +322,24 @@ Model parseModel(const std::string& urdf_text, double gravity) {
 }
 
 Model loadModel(const std::string& path, double gravity) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument("URDF: cannot read file '" + path + "'");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parseModel(text.str(), gravity);
+  const std::string subject = "URDF '" + path + "'";
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw std::invalid_argument(subject + " is a directory, not a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::invalid_argument(subject + ": cannot read file: " + std::strerror(errno));
+  std::ostringstream read;
+  read << in.rdbuf();
+  const std::string text = read.str();
+  if (text.empty()) throw std::invalid_argument(subject + ": the file is empty");
+  if (text.find('\0') != std::string::npos)
+    throw std::invalid_argument(subject + ": the file is binary, not URDF (XML) text");
+  try {
+    return parseModel(text, gravity);
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    if (what.rfind("URDF: ", 0) == 0) throw std::invalid_argument(subject + ": " + what.substr(6));
+    throw;
+  }
 }
 
 }  // namespace gaitsweep::model
