@@ -11,3 +11,8 @@ target_link_libraries(gaitsweep-solve-bench PRIVATE gaitsweep::config gaitsweep:
 add_executable(gaitsweep-learn-bench bench_learn.cpp)
 target_compile_options(gaitsweep-learn-bench PRIVATE ${GAITSWEEP_WARNINGS})
 target_link_libraries(gaitsweep-learn-bench PRIVATE gaitsweep::learn benchmark::benchmark)
+
+find_package(cppzmq REQUIRED)
+add_executable(gaitsweep-peers hostile_peers.cpp)
+target_compile_options(gaitsweep-peers PRIVATE ${GAITSWEEP_WARNINGS})
+target_link_libraries(gaitsweep-peers PRIVATE gaitsweep::proto cppzmq)

@@ -6,6 +6,8 @@
 
 #include <sys/resource.h>
 
+#include <memory>
+
 #include "gaitsweep/model/model.hpp"
 #include "service_fixture.hpp"
 
@@ -64,6 +66,32 @@ TEST_F(HostileTest, AHeartbeatRenewsExactlyTheLeasesItLists) {
       << "a queued lease that lapses costs no attempt";
 }
 
+// 1c. A worker stopped long enough for its leases to lapse hears which ones it lost and drops
+// them from its queue instead of solving them for nobody.
+TEST_F(HostileTest, AResumedWorkerDropsTheLeasesItLost) {
+  const config::Config cfg = config::loadConfig(
+      writeConfig("solver = \"synthetic\"\nsynthetic_seconds = 0.2\nstarts_per_point = 6", 2, 2));
+  const std::string db = dir + "/sweep.db";
+  InProcessCoordinator c(db, cfg);
+  const pid_t sleeper = spawn({"gaitsweep", "worker", "--connect", c.endpoint, "--id", "sleeper", "--prefetch", "8",
+                               "--give-up", "20"});
+  for (int i = 0; i < 200 && scalar(db, "SELECT COUNT(*) FROM task WHERE lease_owner = 'sleeper'") < 8; ++i)
+    std::this_thread::sleep_for(10ms);
+  kill(sleeper, SIGSTOP);
+  const pid_t other = spawnWorker(c.endpoint, "other");
+  std::this_thread::sleep_for(1500ms);  // five lease periods
+  kill(sleeper, SIGCONT);
+  ASSERT_TRUE(c.waitComplete(60s));
+  reap(sleeper);
+  reap(other);
+  expectEveryTaskOnce(db);
+  EXPECT_GE(scalar(db, "SELECT COUNT(*) FROM lapsed_lease WHERE owner = 'sleeper'"), 7);
+  // Late: the task it was solving, those it started in the lease period before it noticed
+  // that the coordinator had forgotten it (two of 0.2 s in 0.3 s), and one started before
+  // the answer to its first heartbeat. The other queued ones it dropped.
+  EXPECT_LE(scalar(db, "SELECT COUNT(*) FROM result WHERE counted = 0 AND worker_id = 'sleeper'"), 4);
+}
+
 // 2. A peer that floods Hellos and never reads cannot block the coordinator.
 TEST_F(HostileTest, APeerThatNeverReadsCannotBlockTheCoordinator) {
   const config::Config cfg = config::loadConfig(
@@ -103,6 +131,29 @@ TEST_F(HostileTest, AFloodedCoordinatorStillStopsOnSigterm) {
     kill(coord, SIGTERM);
     EXPECT_EQ(exitCode(coord, 10), 130) << readFile(dir + "/coord.out");
   }
+}
+
+// 2c. Thousands of peer identities come and go; the coordinator forgets them.
+TEST_F(HostileTest, ManyPeerIdentitiesAreForgotten) {
+  const config::Config cfg =
+      config::loadConfig(writeConfig("solver = \"synthetic\"\nstarts_per_point = 1", 1, 1, 0.1, 3));
+  InProcessCoordinator c(dir + "/sweep.db", cfg);
+  zmq::context_t ctx;
+  std::size_t most = 0;
+  for (int batch = 0; batch < 20; ++batch) {
+    std::vector<std::unique_ptr<TestPeer>> peers;
+    for (int k = 0; k < 100; ++k) {
+      peers.push_back(std::make_unique<TestPeer>(ctx, c.endpoint, "id-" + std::to_string(batch * 100 + k)));
+      peers.back()->hello();
+    }
+    std::this_thread::sleep_for(50ms);
+    most = std::max(most, c.coord.peersKnown());
+  }
+  EXPECT_GT(most, 100u) << "they were known for a while";
+  std::this_thread::sleep_for(800ms);  // more than a lease period of silence
+  EXPECT_LE(c.coord.peersKnown(), 10u) << "and forgotten";
+  EXPECT_GE(c.coord.counters().peers_forgotten, 1900);
+  EXPECT_EQ(scalar(dir + "/sweep.db", "SELECT COUNT(*) FROM worker"), 0) << "no row for a peer that never completed a handshake";
 }
 
 // 3. Results from a peer that never said Hello, or for a lease it does not hold, never count.

@@ -154,8 +154,8 @@ TEST_F(StoreTest, RenewalsCountOnlyFromTheHolder) {
   Store s(path);
   s.planTasks(s.openSweep(identity(), 0.0), {{0.3, 0.7, {11}}});
   const Lease l = *lease(s, "w1", 0.0, 1.0);
-  EXPECT_EQ(s.renewLeases("intruder", {l.lease_id}, 5.0), 0);
-  EXPECT_EQ(s.renewLeases("w1", {l.lease_id + 1}, 5.0), 0);
+  EXPECT_EQ(s.renewLeases("intruder", {l.lease_id}, 5.0), std::vector<std::uint64_t>{l.lease_id});
+  EXPECT_EQ(s.renewLeases("w1", {l.lease_id + 1}, 5.0), std::vector<std::uint64_t>{l.lease_id + 1});
   EXPECT_EQ(s.expireLeases(2.0, 3).size(), 1u) << "neither renewal held it";
 }
 
@@ -164,10 +164,10 @@ TEST_F(StoreTest, ExpiredLeasesReturnThenFailAfterMaxAttempts) {
   s.planTasks(s.openSweep(identity(), 0.0), {{0.3, 0.7, {11}}});
   const Lease first = *lease(s, "w1", 0.0, 1.0);
   EXPECT_EQ(s.expireLeases(0.5, 3).size(), 0u) << "not yet expired";
-  EXPECT_EQ(s.renewLeases("w1", {first.lease_id}, 2.0), 1);
+  EXPECT_TRUE(s.renewLeases("w1", {first.lease_id}, 2.0).empty());
   EXPECT_EQ(s.expireLeases(2.5, 3).size(), 1u);
   EXPECT_EQ(s.progress().tasks_pending, 1);
-  EXPECT_EQ(s.renewLeases("w1", {first.lease_id}, 9.0), 0) << "the old lease is gone";
+  EXPECT_EQ(s.renewLeases("w1", {first.lease_id}, 9.0).size(), 1u) << "the old lease is gone";
   const Lease second = *lease(s, "w2", 3.0, 4.0);
   EXPECT_NE(second.lease_id, first.lease_id);
   EXPECT_EQ(s.recordResult(result(first, 1.0), 3.5).intake, Intake::kStale) << "late result of a lost lease";
@@ -531,6 +531,7 @@ TEST_F(StoreTest, AKilledWritersLockIsReleased) {
   const pid_t child = fork();
   if (child == 0) {
     Store s(path);
+    s.planTasks(s.openSweep(identity(), 0.0), {{0.1, 0.6, {1, 2, 3}}});  // in the WAL, not checkpointed
     const char c = 'y';
     if (write(ready[1], &c, 1) != 1) _exit(1);
     pause();  // holds the lock until killed
@@ -543,8 +544,12 @@ TEST_F(StoreTest, AKilledWritersLockIsReleased) {
   waitpid(child, nullptr, 0);
   close(ready[0]);
   close(ready[1]);
-  Store s(path);  // the kernel released it with the process
-  EXPECT_EQ(s.schemaVersion(), kSchemaVersion);
+  {
+    Store reader(path, Access::kRead);  // reads what the killed writer left in its WAL
+    EXPECT_EQ(reader.progress().tasks_total, 3);
+  }
+  Store s(path);  // the kernel released the lock with the process
+  EXPECT_EQ(s.progress().tasks_total, 3);
 }
 
 TEST_F(StoreTest, ADeletedDatabaseIsNoticed) {

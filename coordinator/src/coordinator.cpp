@@ -166,6 +166,11 @@ struct Coordinator::Impl {
     // A worker that reconnects under its id takes its routing over from the dead connection.
     socket.set(zmq::sockopt::router_handover, 1);
     socket.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(proto::kMaxInboundBytes));
+    // What may wait for one peer: its assignments (at most max_held), their acks, heartbeats
+    // and rate-limited Welcomes. The default of 1,000 dropped assignments in bursts of short
+    // tasks (each then waited for its lease to lapse).
+    socket.set(zmq::sockopt::sndhwm, 4 * options.max_held + 1000);
+    socket.set(zmq::sockopt::rcvhwm, 4 * options.max_held + 1000);
     if (!options.curve_dir.empty()) {
       const std::string secret = keys::readSecretKey(options.curve_dir + "/coordinator.key");
       for (const std::string& k : keys::publicKeys(options.curve_dir, "coordinator")) allowed.insert(k);
@@ -313,11 +318,16 @@ struct Coordinator::Impl {
     // its predecessor's workers before they say hello again).
     const std::string name = peerName(from);
     const int n = std::min(h.held_lease_ids_size(), options.max_held);
+    const auto it = peers.find(from);
     if (n > 0) {
       std::vector<std::uint64_t> ids(h.held_lease_ids().begin(), h.held_lease_ids().begin() + n);
-      store.renewLeases(name, ids, t + leaseSeconds());
+      const std::vector<std::uint64_t> lost = store.renewLeases(name, ids, t + leaseSeconds());
+      if (!lost.empty() && it != peers.end() && it->second.established) {  // spare it work for nobody
+        wire::Envelope e;
+        for (const std::uint64_t l : lost) e.mutable_heartbeat()->add_lost_lease_ids(l);
+        send(from, e);
+      }
     }
-    const auto it = peers.find(from);
     if (it != peers.end() && it->second.established) {
       it->second.last_seen = t;
       store.workerSeen(name, t);
@@ -460,6 +470,7 @@ struct Coordinator::Impl {
       if (beat_due) housekeeping(store, t);
       batching = false;
       store.commit();
+      counters.peers_known = static_cast<long>(peers.size());
     } catch (...) {
       batching = false;
       outbox.clear();
@@ -515,7 +526,6 @@ Coordinator::~Coordinator() = default;
 const std::string& Coordinator::endpoint() const { return impl_->endpoint; }
 const std::string& Coordinator::configHash() const { return impl_->problem_hash; }
 const std::string& Coordinator::urdfHash() const { return impl_->urdf_hash; }
-std::size_t Coordinator::peersKnown() const { return impl_->peers.size(); }
 
 Outcome Coordinator::serve(store::Store& store, const std::atomic<bool>& stop,
                            const std::function<void(const store::Progress&)>& progress) {

@@ -156,6 +156,10 @@ class Session {
     socket_.set(zmq::sockopt::linger, 0);
     socket_.set(zmq::sockopt::routing_id, id);
     socket_.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(proto::kMaxMessageBytes));
+    // Results, Readies and heartbeats of a fast worker must not meet a full queue (sends
+    // do not block, so that silence is noticed; a dropped result would cost a lapsed lease).
+    socket_.set(zmq::sockopt::sndhwm, 100000);
+    socket_.set(zmq::sockopt::rcvhwm, 100000);
     if (!o.curve_dir.empty()) {
       key_ = o.curve_dir + "/" + o.curve_key + ".pub";
       socket_.set(zmq::sockopt::curve_serverkey, keys::readKey(o.curve_dir + "/coordinator.pub"));
@@ -176,8 +180,8 @@ class Session {
   zmq::socket_t& socket() { return socket_; }
   zmq::socket_t& monitor() { return monitor_; }
 
-  void send(const wire::Envelope& e) {
-    const std::string bytes = proto::encode(e);
+  void send(const wire::Envelope& e) { sendBytes(proto::encode(e)); }
+  void sendBytes(const std::string& bytes) {
     socket_.send(zmq::buffer(bytes), zmq::send_flags::dontwait);  // a full queue drops it: leases recover
   }
 
@@ -279,11 +283,11 @@ class Worker {
   void report(Session& s, wire::Result r) {
     wire::Envelope out;
     *out.mutable_result() = std::move(r);
-    unacked_.push_back(out);
+    unacked_.push_back({out.result().lease_id(), proto::encode(out)});
     while (unacked_.size() > static_cast<std::size_t>(2 * o_.prefetch + 8)) unacked_.pop_front();
     ++sent_;
     if (welcomed_) {
-      s.send(out);
+      s.sendBytes(unacked_.back().second);
       ready(s, 1);
     }
   }
@@ -316,7 +320,7 @@ class Worker {
     interval_ = std::max(0.001, w.heartbeat_interval_ms() / 1000.0);
     liveness_ = std::max(1, static_cast<int>(w.liveness()));
     welcomed_ = true;
-    for (const wire::Envelope& e : unacked_) s.send(e);  // lost with a previous connection, maybe
+    for (const auto& [lease, bytes] : unacked_) s.sendBytes(bytes);  // lost with a previous connection, maybe
     ready(s, o_.prefetch - held());
   }
 
@@ -331,7 +335,7 @@ class Worker {
         return false;
       case wire::Envelope::kAck:
         for (auto it = unacked_.begin(); it != unacked_.end(); ++it)
-          if (it->result().lease_id() == e.ack().lease_id()) {
+          if (it->first == e.ack().lease_id()) {
             unacked_.erase(it);
             break;
           }
@@ -339,7 +343,19 @@ class Worker {
       case wire::Envelope::kShutdown:
         shutdown_reason_ = e.shutdown().reason().substr(0, 200);
         return true;
-      default:  // heartbeats
+      case wire::Envelope::kHeartbeat: {  // leases it listed that lapsed: nobody wants their results
+        int dropped = 0;
+        for (const std::uint64_t lost : e.heartbeat().lost_lease_ids())
+          for (auto it = queue_.begin(); it != queue_.end(); ++it)
+            if (it->lease_id() == lost) {
+              queue_.erase(it);
+              ++dropped;
+              break;
+            }
+        if (dropped > 0 && welcomed_) ready(s, dropped);  // ask for as many live ones
+        return false;
+      }
+      default:
         return false;
     }
   }
@@ -349,8 +365,13 @@ class Worker {
     if (!welcomed_ || job_ || queue_.empty() || !def_) return false;
     wire::Assignment a = std::move(queue_.front());
     queue_.pop_front();
-    if (def_->inline_tasks()) {
+    if (def_->inline_tasks()) {  // a burst of them, up to 1 ms, between two polls
+      const auto until = Clock::now() + std::chrono::milliseconds(1);
       report(s, solveTask(*def_, a));
+      while (!queue_.empty() && Clock::now() < until) {
+        report(s, solveTask(*def_, queue_.front()));
+        queue_.pop_front();
+      }
       return true;
     }
     job_ = std::make_unique<Job>(ctx_, done_endpoint_, def_, std::move(a));
@@ -404,7 +425,13 @@ class Worker {
       if (items[1].revents & ZMQ_POLLIN) finishJob(s);
       if (items[0].revents & ZMQ_POLLIN) {
         while (std::optional<wire::Envelope> e = s.receive()) {
-          last_heard = silent_since = Clock::now();
+          // The session lives while the coordinator heartbeats it (it does so only for peers it
+          // knows): an Ack alone may come from a coordinator that has forgotten this session.
+          const wire::Envelope::BodyCase kind = e->body_case();
+          if (kind == wire::Envelope::kHeartbeat || kind == wire::Envelope::kWelcome ||
+              kind == wire::Envelope::kAssignment)
+            last_heard = Clock::now();
+          silent_since = Clock::now();
           if (handle(s, *e)) return Ending::kShutdown;
           if (welcomed_) backoff = o_.reconnect_initial;
         }
@@ -424,7 +451,7 @@ class Worker {
   std::shared_ptr<const Definition> def_;
   std::deque<wire::Assignment> queue_;   // held leases, solved in the order received
   std::unique_ptr<Job> job_;             // the task being solved
-  std::deque<wire::Envelope> unacked_;   // results not yet acknowledged (bounded)
+  std::deque<std::pair<std::uint64_t, std::string>> unacked_;  // results not yet acknowledged (bounded), by lease
   int sent_ = 0;
   std::string shutdown_reason_;
   // Of the current connection:

@@ -243,7 +243,7 @@ class Stmt {
     const int rc = sqlite3_step(stmt_);
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
-    fault(db_, rc);
+    fault(db_, sqlite3_extended_errcode(db_), sqlite3_sql(stmt_));
   }
   double real(int c) const { return sqlite3_column_double(stmt_, c); }
   std::int64_t integer(int c) const { return sqlite3_column_int64(stmt_, c); }
@@ -392,6 +392,23 @@ int gaitsweepVersion(sqlite3* db, const std::string& path) {
   return static_cast<int>(*version);
 }
 
+/// Opens an existing file for reading only, in a way that still works on a WAL database a
+/// killed writer left behind (SQLITE_OPEN_READONLY cannot rebuild its WAL index and reports
+/// "database is locked"): read-write without create, query_only, and no checkpoint at close,
+/// so that nothing of ours ever reaches the file. A file the OS protects opens read-only.
+sqlite3* openWithoutWriting(const std::string& path) {
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
+    const std::string why = db ? sqlite3_errmsg(db) : "out of memory";
+    sqlite3_close(db);
+    throw std::invalid_argument("database '" + path + "': cannot open: " + why);
+  }
+  sqlite3_busy_timeout(db, 5000);
+  sqlite3_db_config(db, SQLITE_DBCONFIG_NO_CKPT_ON_CLOSE, 1, nullptr);
+  sqlite3_exec(db, "PRAGMA query_only = 1", nullptr, nullptr, nullptr);
+  return db;
+}
+
 }  // namespace
 
 void Store::openForReading() {
@@ -403,13 +420,7 @@ void Store::openForReading() {
     case Existing::kFile:
       break;
   }
-  if (sqlite3_open_v2(path_.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-    const std::string why = db_ ? sqlite3_errmsg(db_) : "out of memory";
-    sqlite3_close(db_);
-    db_ = nullptr;
-    throw std::invalid_argument("database '" + path_ + "': cannot open: " + why);
-  }
-  sqlite3_busy_timeout(db_, 5000);
+  db_ = openWithoutWriting(path_);
   try {
     const int version = gaitsweepVersion(db_, path_);
     if (version == 0) throw std::invalid_argument("database '" + path_ + "' holds no gaitsweep tables");
@@ -432,12 +443,7 @@ void Store::openForWriting() {
     throw std::invalid_argument("database '" + path_ +
                                 "' is an empty file, not a gaitsweep database; remove it or choose a new path");
   if (existing == Existing::kFile) {  // refuse a foreign file before anything writes to it
-    sqlite3* probe = nullptr;
-    if (sqlite3_open_v2(path_.c_str(), &probe, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-      const std::string why = probe ? sqlite3_errmsg(probe) : "out of memory";
-      sqlite3_close(probe);
-      throw std::invalid_argument("database '" + path_ + "': cannot open: " + why);
-    }
+    sqlite3* probe = openWithoutWriting(path_);
     try {
       const int version = gaitsweepVersion(probe, path_);
       if (version > kSchemaVersion)
@@ -537,7 +543,7 @@ void Store::exec(const char* sql) {
   const int rc = sqlite3_exec(db_, sql, nullptr, nullptr, &err);
   if (rc != SQLITE_OK) {
     sqlite3_free(err);
-    fault(db_, rc);
+    fault(db_, sqlite3_extended_errcode(db_), std::string(sql).substr(0, 60));
   }
 }
 
@@ -682,18 +688,19 @@ std::optional<Lease> Store::leaseNext(const std::string& owner, double now, doub
   return l;
 }
 
-int Store::renewLeases(const std::string& owner, const std::vector<std::uint64_t>& lease_ids, double expiry) {
+std::vector<std::uint64_t> Store::renewLeases(const std::string& owner, const std::vector<std::uint64_t>& lease_ids,
+                                              double expiry) {
   Tx tx(*this);
-  int renewed = 0;
+  std::vector<std::uint64_t> lost;
   for (const std::uint64_t id : lease_ids) {
     Stmt s(db_,
            "UPDATE task SET lease_expiry = MAX(lease_expiry, ?1) WHERE lease_id = ?2 AND lease_owner = ?3 "
            "AND status = 'leased'");
     s.bind(1, expiry).bind(2, id).bind(3, owner).step();
-    renewed += sqlite3_changes(db_);
+    if (sqlite3_changes(db_) == 0) lost.push_back(id);
   }
   tx.commit();
-  return renewed;
+  return lost;
 }
 
 void Store::extendLeases(double expiry) {

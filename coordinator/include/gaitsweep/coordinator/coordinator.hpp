@@ -65,6 +65,7 @@ struct Counters {
   std::atomic<long> handshakes_refused{0};  //!< CURVE clients whose key is not allowed
   std::atomic<long> sends_dropped{0};     //!< messages not sent because the peer's queue was full
   std::atomic<long> peers_forgotten{0};   //!< silent peers removed from memory
+  std::atomic<long> peers_known{0};       //!< peers held in memory now (bounded: silent ones are forgotten)
 };
 
 class Coordinator {
@@ -90,8 +91,8 @@ class Coordinator {
                 const std::function<void(const store::Progress&)>& progress = {});
 
   const Counters& counters() const { return counters_; }
-  /// Peers held in memory now (bounded: silent ones are forgotten).
-  std::size_t peersKnown() const;
+  /// Peers held in memory now (bounded: silent ones are forgotten); readable while it serves.
+  std::size_t peersKnown() const { return static_cast<std::size_t>(counters_.peers_known.load()); }
 
  private:
   struct Impl;

@@ -206,8 +206,10 @@ class Store {
   /// The oldest pending task, leased to `owner` until `expiry` under `lease_id` (the caller
   /// draws it at random: lease ids must be unguessable; never 0).
   std::optional<Lease> leaseNext(const std::string& owner, double now, double expiry, std::uint64_t lease_id);
-  /// Extends the listed leases that `owner` holds; returns how many it renewed.
-  int renewLeases(const std::string& owner, const std::vector<std::uint64_t>& lease_ids, double expiry);
+  /// Extends the listed leases that `owner` holds; returns the listed ones it does not hold
+  /// (they lapsed, or were never its own).
+  std::vector<std::uint64_t> renewLeases(const std::string& owner, const std::vector<std::uint64_t>& lease_ids,
+                                         double expiry);
   /// Every current lease expires no earlier than `expiry` (a restarted coordinator gives the
   /// workers of its predecessor time to come back).
   void extendLeases(double expiry);
