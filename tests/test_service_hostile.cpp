@@ -86,10 +86,9 @@ TEST_F(HostileTest, AResumedWorkerDropsTheLeasesItLost) {
   reap(other);
   expectEveryTaskOnce(db);
   EXPECT_GE(scalar(db, "SELECT COUNT(*) FROM lapsed_lease WHERE owner = 'sleeper'"), 7);
-  // Late: the task it was solving, those it started in the lease period before it noticed
-  // that the coordinator had forgotten it (two of 0.2 s in 0.3 s), and one started before
-  // the answer to its first heartbeat. The other queued ones it dropped.
-  EXPECT_LE(scalar(db, "SELECT COUNT(*) FROM result WHERE counted = 0 AND worker_id = 'sleeper'"), 4);
+  // Late: the task it was solving and one it started before the answer to its first
+  // heartbeat after the pause. The other six queued ones it dropped.
+  EXPECT_LE(scalar(db, "SELECT COUNT(*) FROM result WHERE counted = 0 AND worker_id = 'sleeper'"), 2);
 }
 
 // 2. A peer that floods Hellos and never reads cannot block the coordinator.

@@ -307,7 +307,8 @@ struct Coordinator::Impl {
       peer.established = true;
       store.touchWorker(peer.name, peer.host, peer.pid, peer.version, t);
     }
-    const int room = options.max_held - held[peer.name] - peer.want;
+    const auto h = held.find(peer.name);
+    const int room = options.max_held - (h == held.end() ? 0 : h->second) - peer.want;
     peer.want += std::max(0, std::min(static_cast<int>(std::min(r.capacity(), 1024u)), room));
     while (peer.want > 0 && assign(store, from, peer)) {
     }

@@ -322,6 +322,7 @@ class Worker {
     welcomed_ = true;
     for (const auto& [lease, bytes] : unacked_) s.sendBytes(bytes);  // lost with a previous connection, maybe
     ready(s, o_.prefetch - held());
+    if (held() > 0) heartbeat(s);  // at once: the answer names the held leases that lapsed meanwhile
   }
 
   /// Handles one message; true on Shutdown.
@@ -400,7 +401,15 @@ class Worker {
     welcomed_ = false;
     auto last_heard = Clock::now();
     auto next_beat = Clock::now();
+    auto last_turn = Clock::now();
     while (!stop_.load()) {
+      // A turn of this loop never waits longer than a heartbeat interval. A longer gap means
+      // this process was stopped or starved (SIGSTOP, a paused VM): its leases have probably
+      // lapsed and the coordinator has forgotten this session, while the heartbeats queued
+      // before the pause would make it look alive. Say hello again: the answer to the first
+      // heartbeat then names the leases it lost.
+      if (welcomed_ && since(last_turn) > interval_ * liveness_) return Ending::kSilent;
+      last_turn = Clock::now();
       const bool ran_inline = startNext(s);
       // Heartbeats go out every interval while welcomed, and also while reconnecting with leases
       // held: their ids renew them even at a restarted coordinator that does not know us yet.
