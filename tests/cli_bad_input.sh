@@ -18,7 +18,7 @@ expect() {
   want_code=$1
   want_text=$2
   shift 2
-  out=$("$@" 2>&1)
+  out=$(timeout 30 "$@" 2>&1)
   code=$?
   if [ "$code" -ne "$want_code" ] || ! printf '%s' "$out" | grep -qF -- "$want_text"; then
     echo "FAIL: $* -> exit $code (want $want_code), output:"

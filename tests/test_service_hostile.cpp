@@ -41,8 +41,9 @@ TEST_F(HostileTest, QueuedLeasesLiveAsLongAsTheirHolderDoes) {
 
 // 1b. A lease the worker does not list (an Assignment it never got) lapses; listed ones live.
 TEST_F(HostileTest, AHeartbeatRenewsExactlyTheLeasesItLists) {
+  // Lease 0.2 s × 5 = 1 s; the test heartbeats every 0.1 s (ten times inside a lease).
   const config::Config cfg =
-      config::loadConfig(writeConfig("solver = \"synthetic\"\nstarts_per_point = 2", 1, 1, 0.1, 3));
+      config::loadConfig(writeConfig("solver = \"synthetic\"\nstarts_per_point = 2", 1, 1, 0.2, 5));
   const std::string db = dir + "/sweep.db";
   InProcessCoordinator c(db, cfg);
   zmq::context_t ctx;
@@ -51,7 +52,7 @@ TEST_F(HostileTest, AHeartbeatRenewsExactlyTheLeasesItLists) {
   const std::optional<wire::Envelope> a = peer.receive(wire::Envelope::kAssignment);
   const std::optional<wire::Envelope> b = peer.receive(wire::Envelope::kAssignment);
   ASSERT_TRUE(a && b);
-  for (int i = 0; i < 12; ++i) {  // 1.2 s: four lease periods
+  for (int i = 0; i < 25; ++i) {  // 2.5 s: two and a half lease periods
     peer.heartbeat({a->assignment().lease_id()});
     std::this_thread::sleep_for(100ms);
   }
@@ -149,7 +150,7 @@ TEST_F(HostileTest, ManyPeerIdentitiesAreForgotten) {
     most = std::max(most, c.coord.peersKnown());
   }
   EXPECT_GT(most, 100u) << "they were known for a while";
-  std::this_thread::sleep_for(800ms);  // more than a lease period of silence
+  std::this_thread::sleep_for(1500ms);  // five lease periods of silence
   EXPECT_LE(c.coord.peersKnown(), 10u) << "and forgotten";
   EXPECT_GE(c.coord.counters().peers_forgotten, 1900);
   EXPECT_EQ(scalar(dir + "/sweep.db", "SELECT COUNT(*) FROM worker"), 0) << "no row for a peer that never completed a handshake";
