@@ -14,13 +14,13 @@ function(gaitsweep_add_library name)
 endfunction()
 
 # gaitsweep_add_test(NAME SOURCES... [DEPS ...])
-#   A GoogleTest executable registered with CTest, run from the source tree so that
-#   tests can read models/ and configs/ by relative path.
+#   A GoogleTest executable registered with CTest. It runs in the build tree (whatever a
+#   test writes stays there); it reads models/ and configs/ through GAITSWEEP_SOURCE_DIR.
 function(gaitsweep_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_compile_options(${name} PRIVATE ${GAITSWEEP_WARNINGS})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE GAITSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
 endfunction()

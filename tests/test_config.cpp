@@ -49,12 +49,14 @@ std::string configError(const std::string& text) {
 // Valid configurations.
 
 TEST(Config, DefaultTomlHasTheDocumentedValues) {
-  const Config c = loadConfig("configs/default.toml");
-  EXPECT_EQ(c.path, "configs/default.toml");
+  const std::string source = GAITSWEEP_SOURCE_DIR;
+  const Config c = loadConfig(source + "/configs/default.toml");
+  EXPECT_EQ(c.path, source + "/configs/default.toml");
   EXPECT_FALSE(c.text.empty());
 
   // The URDF path resolves relative to the config file, to an existing file.
-  EXPECT_EQ(std::filesystem::path(c.robot.urdf), std::filesystem::path("models/biped6.urdf"));
+  EXPECT_EQ(std::filesystem::path(c.robot.urdf).lexically_normal(),
+            std::filesystem::path(source + "/models/biped6.urdf").lexically_normal());
   EXPECT_TRUE(std::filesystem::is_regular_file(c.robot.urdf)) << c.robot.urdf;
   EXPECT_DOUBLE_EQ(c.robot.gravity, 9.81);
 

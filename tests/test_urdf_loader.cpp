@@ -37,14 +37,9 @@ std::string readFile(const std::string& path) {
   return s.str();
 }
 
-/// The default robot's URDF text, read by relative path (tests run in the source dir),
-/// falling back to the absolute source dir.
+/// The default robot's URDF text.
 const std::string& defaultUrdf() {
-  static const std::string text = [] {
-    std::string t = readFile("models/biped6.urdf");
-    if (t.empty()) t = readFile(std::string(GAITSWEEP_SOURCE_DIR) + "/models/biped6.urdf");
-    return t;
-  }();
+  static const std::string text = readFile(std::string(GAITSWEEP_SOURCE_DIR) + "/models/biped6.urdf");
   return text;
 }
 
@@ -247,9 +242,9 @@ TEST(UrdfLoader, DefaultRobotParsesWithItsValues) {
 }
 
 TEST(UrdfLoader, LoadModelReadsTheFile) {
-  const Model m = model::loadModel("models/biped6.urdf");
+  const Model m = model::loadModel(std::string(GAITSWEEP_SOURCE_DIR) + "/models/biped6.urdf");
   EXPECT_EQ(m.urdf_hash, model::fnv1a64(defaultUrdf()));
-  EXPECT_DOUBLE_EQ(model::loadModel("models/biped6.urdf", 3.7).gravity, 3.7);
+  EXPECT_DOUBLE_EQ(model::loadModel(std::string(GAITSWEEP_SOURCE_DIR) + "/models/biped6.urdf", 3.7).gravity, 3.7);
 }
 
 TEST(UrdfLoader, Fnv1a64MatchesTheReferenceVectors) {
