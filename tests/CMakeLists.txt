@@ -10,6 +10,14 @@ gaitsweep_add_test(test_config SOURCES test_config.cpp DEPS gaitsweep::config)
 
 # The command-line interface as users call it.
 set(GS $<TARGET_FILE:gaitsweep>)
+# cli_expect(NAME CODE REGEX ARGS...): `gaitsweep ARGS...` exits with CODE (not merely
+# non-zero: a crash does not pass) and its output matches REGEX.
+function(cli_expect name code regex)
+  string(REPLACE ";" " " args "${ARGN}")
+  add_test(NAME ${name} COMMAND sh -c "$<TARGET_FILE:gaitsweep> ${args} 2>&1; echo exit=$?"
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION "${regex}.*exit=${code}\n")
+endfunction()
 add_test(NAME cli_help COMMAND ${GS} --help)
 set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION
                      "run.*scan.*robot.*solve.*coordinator.*worker.*status.*best")
@@ -41,11 +49,9 @@ set_tests_properties(cli_best_csv PROPERTIES FIXTURES_REQUIRED run_db PASS_REGUL
 add_test(NAME cli_robot_json COMMAND ${GS} robot --urdf models/biped6.urdf --json
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_robot_json PROPERTIES PASS_REGULAR_EXPRESSION "\"n_cyclic\": 174")
-add_test(NAME cli_bad_flag COMMAND ${GS} run --dt -1)
-set_tests_properties(cli_bad_flag PROPERTIES WILL_FAIL TRUE)
-add_test(NAME cli_bad_urdf COMMAND ${GS} robot --urdf tests/CMakeLists.txt
-         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli_bad_urdf PROPERTIES WILL_FAIL TRUE)
+cli_expect(cli_bad_flag 2 "--workers: Value 0 not in range 1 to 256" run --workers 0)
+cli_expect(cli_unknown_flag 2 "The following arguments were not expected: 0.1 --dt" run --dt 0.1)
+cli_expect(cli_bad_urdf 2 "URDF 'tests/CMakeLists.txt': parse error" robot --urdf tests/CMakeLists.txt)
 
 gaitsweep_add_test(test_gait_problem SOURCES test_gait_problem.cpp DEPS gaitsweep::gait)
 gaitsweep_add_test(test_gait_solve SOURCES test_gait_solve.cpp DEPS gaitsweep::gait)
@@ -59,21 +65,9 @@ set_tests_properties(cli_solve_json PROPERTIES PASS_REGULAR_EXPRESSION
 add_test(NAME cli_solve_trajectory_header COMMAND head -c 200 ${CMAKE_CURRENT_BINARY_DIR}/solve_trajectory.csv)
 set_tests_properties(cli_solve_trajectory_header PROPERTIES DEPENDS cli_solve_json
                      PASS_REGULAR_EXPRESSION "^t_s,phase,force_share,moment_share,q_left_hip")
-add_test(NAME cli_solve_bad_cost COMMAND ${GS} solve --cost energy WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-add_test(NAME cli_solve_bad_ks COMMAND ${GS} solve --ks 3.0 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-add_test(NAME cli_solve_bad_flag COMMAND ${GS} solve --kt abc WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-foreach(t cli_solve_bad_cost cli_solve_bad_ks cli_solve_bad_flag)
-  # Exit code 2 with a message: run through sh to check the code itself.
-  set_tests_properties(${t} PROPERTIES WILL_FAIL TRUE)
-endforeach()
-add_test(NAME cli_solve_exit_code_2
-         COMMAND sh -c "$<TARGET_FILE:gaitsweep> solve --cost energy; test $? -eq 2"
-         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-add_test(NAME cli_solve_error_names_allowed
-         COMMAND sh -c "$<TARGET_FILE:gaitsweep> solve --ks 3.0 2>&1"
-         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli_solve_error_names_allowed PROPERTIES
-                     PASS_REGULAR_EXPRESSION "--ks: '3.0' is out of range; allowed: a finite number in \\[0, 1.5\\] m")
+cli_expect(cli_solve_bad_cost 2 "cost 'energy' is unknown; allowed: velocity, torque" solve --cost energy)
+cli_expect(cli_solve_bad_ks 2 "--ks: '3.0' is out of range; allowed: a finite number in \\[0, 1.5\\] m" solve --ks 3.0)
+cli_expect(cli_solve_bad_flag 2 "--kt: 'abc' is not a number" solve --kt abc)
 
 find_package(SQLite3 REQUIRED)
 gaitsweep_add_test(test_store SOURCES test_store.cpp DEPS gaitsweep::store SQLite::SQLite3)

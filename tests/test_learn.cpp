@@ -275,13 +275,20 @@ TEST_P(GprAgainstReference, MeanVarianceAndLikelihoodMatch) {
 INSTANTIATE_TEST_SUITE_P(Correlations, GprAgainstReference,
                          ::testing::Values("squared_exponential", "absolute_exponential", "cubic", "linear"));
 
-TEST(Gpr, TranscriptionAgreesWithScikitLearnsGaussianProcessRegressor) {
-  // The reference kriging equations against scikit-learn's maintained GPR (squared exponential
-  // as an RBF kernel, the GLS trend as the limit of a constant kernel of variance 1e6): the
-  // residual difference, about 1e-9, is that limit.
+TEST(Gpr, AgreesWithScikitLearnsGaussianProcessRegressor) {
+  // Our GPR against scikit-learn's maintained GaussianProcessRegressor on the same data: the
+  // squared exponential as an RBF kernel of length scale 1/sqrt(2 theta), the nugget as a white
+  // kernel, the GLS constant trend as the limit of a constant kernel of variance 1e6 (the
+  // residual difference, about 1e-9, is that limit).
   const Reference& ref = reference();
-  expectMatrixNear(matrix(ref.json["gpr"]["squared_exponential"]["mean"]),
-                   matrix(ref.json["gpr_sklearn_squared_exponential"]), 1e-7, "sklearn GPR");
+  GprOptions o;
+  o.correlation = Correlation::kSquaredExponential;
+  o.nugget = 1e-2;
+  o.theta0 = Eigen::Vector2d(0.7, 1.3);
+  o.optimize = false;
+  GprLearner gpr(o);
+  gpr.fit(ref.K, ref.Z);
+  expectMatrixNear(gpr.predict(ref.Q), matrix(ref.json["gpr_sklearn_squared_exponential"]), 1e-7, "sklearn GPR");
 }
 
 TEST(Gpr, MaximumLikelihoodImprovesOnTheStartAndIsReproducible) {
