@@ -3,7 +3,7 @@ gaitsweep_add_test(test_dynamics SOURCES test_dynamics.cpp DEPS gaitsweep::model
 gaitsweep_add_test(test_dynamics_simbody SOURCES test_dynamics_simbody.cpp
                    DEPS gaitsweep::model gaitsweep::sim)
 gaitsweep_add_test(test_no_allocation SOURCES test_no_allocation.cpp
-                   DEPS gaitsweep::model gaitsweep::spline)
+                   DEPS gaitsweep::model gaitsweep::spline gaitsweep::gait)
 gaitsweep_add_test(test_nominal SOURCES test_nominal.cpp DEPS gaitsweep::gait)
 gaitsweep_add_test(test_urdf_loader SOURCES test_urdf_loader.cpp DEPS gaitsweep::model)
 gaitsweep_add_test(test_config SOURCES test_config.cpp DEPS gaitsweep::config)

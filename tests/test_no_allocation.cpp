@@ -8,6 +8,7 @@
 
 #include "allocation_counter.hpp"
 
+#include "gaitsweep/gait/problem.hpp"
 #include "gaitsweep/model/dynamics.hpp"
 #include "gaitsweep/spline/bspline.hpp"
 #include "test_helpers.hpp"
@@ -39,6 +40,24 @@ TEST(NoAllocation, InverseDynamicsDoubleAndADAndSplineEvaluation) {
   }
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_TRUE(std::isfinite(d.tau.sum()));
+}
+
+TEST(NoAllocation, GaitProblemEvaluateWithAndWithoutDerivatives) {
+  const testing::GaitFixture f;
+  const gait::GaitProblem problem(f.m, f.traj, f.cyclic, f.options, {0.6, 0.8}, gait::Cost::kTorque);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(problem.numVariables());
+  for (int i = 0; i < x.size(); ++i) x[i] = 0.01 * std::sin(0.3 * i);
+  gait::Evaluation values, derivatives;
+  problem.evaluate(x, false, values);  // sizes the evaluations
+  problem.evaluate(x, true, derivatives);
+  const long before = g_allocations.load();
+  for (int i = 0; i < 5; ++i) {
+    problem.evaluate(x, false, values);
+    problem.evaluate(x, true, derivatives);
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0) << "GaitProblem::evaluate allocated";
+  EXPECT_DOUBLE_EQ(values.cost, derivatives.cost);
+  EXPECT_TRUE(derivatives.jacobian.allFinite());
 }
 
 }  // namespace

@@ -470,14 +470,15 @@ void GaitProblem::evaluate(const Eigen::VectorXd& x, bool derivatives, Evaluatio
   if (x.size() != numVariables())
     throw std::invalid_argument("x has " + std::to_string(x.size()) + " entries; expected " +
                                 std::to_string(numVariables()));
-  const Eigen::VectorXd p = splineParameters(x);
+  Eigen::VectorXd& p = out.scratch.p;
+  cyclic_.toP(x.head(nz_), p);
   out.cost = 0.0;
   out.g.resize(num_rows_);
   if (derivatives) {
     out.gradient.setZero(numVariables());
     out.jacobian.resize(jac_nnz_);
   }
-  std::vector<double> buffer;
+  std::vector<double>& buffer = out.scratch.chain;
   if (!derivatives) {
     KnotEval<double> e(model_);
     for (std::size_t i = 0; i < knots_.size(); ++i) {
@@ -492,7 +493,7 @@ void GaitProblem::evaluate(const Eigen::VectorXd& x, bool derivatives, Evaluatio
     return;
   }
   KnotEval<AD19> e(model_);
-  std::vector<AD19> rows;
+  std::vector<AD19>& rows = out.scratch.rows;
   for (std::size_t i = 0; i < knots_.size(); ++i) {
     const KnotLayout& L = layouts_[i];
     e.knot = &knots_[i];

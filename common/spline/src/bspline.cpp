@@ -177,6 +177,15 @@ Eigen::VectorXd CyclicSubspace::toP(const Eigen::VectorXd& z) const {
   return P_ * z + p0_;
 }
 
+void CyclicSubspace::toP(const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::VectorXd& p) const {
+  if (z.size() != dimension())
+    throw std::invalid_argument("z has " + std::to_string(z.size()) + " entries; expected " +
+                                std::to_string(dimension()));
+  p.resize(P_.rows());
+  p.noalias() = P_ * z;
+  p += p0_;
+}
+
 Eigen::VectorXd CyclicSubspace::toZ(const Eigen::VectorXd& p) const {
   if (p.size() != P_.rows())
     throw std::invalid_argument("p has " + std::to_string(p.size()) + " entries; expected " +

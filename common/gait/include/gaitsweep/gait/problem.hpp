@@ -67,6 +67,12 @@ struct Evaluation {
   Eigen::VectorXd gradient;  //!< dΓ/dx
   Eigen::VectorXd g;         //!< constraint values, in row order
   Eigen::VectorXd jacobian;  //!< values in the order of jacobianPattern()
+  /// Reused between calls: evaluate() allocates nothing once an Evaluation has been used.
+  struct Scratch {
+    Eigen::VectorXd p;          //!< spline parameters of x
+    std::vector<double> chain;  //!< one knot's derivatives chained to its support
+    std::vector<AD19> rows;     //!< one knot's constraint rows
+  } scratch;
 };
 
 /// Normalized constraint violation (paper Sec. VII-C): two-sided inequalities divided by

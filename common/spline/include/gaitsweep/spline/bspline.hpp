@@ -94,6 +94,8 @@ class CyclicSubspace {
 
   /// p = P z + p0.
   Eigen::VectorXd toP(const Eigen::VectorXd& z) const;
+  /// p = P z + p0 into `p` (no allocation once `p` has N_SPLINE entries).
+  void toP(const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::VectorXd& p) const;
   /// The z of a cyclic p (its free control points); exact inverse of toP on the subspace.
   Eigen::VectorXd toZ(const Eigen::VectorXd& p) const;
   /// Index in p of each z coordinate.
