@@ -79,6 +79,31 @@ TEST(Knn, ExactHitReturnsThatSampleAndTiesBreakByIndex) {
   EXPECT_DOUBLE_EQ(out[0], 15.0);
 }
 
+TEST(Knn, TiesOnTheSweepGridGoToTheLowerIndexDespiteRounding) {
+  // The paper's 22 x 11 grid: at every cell centre the four corners are equidistant (up to
+  // the rounding of the standardized inputs), and n = 2 must take the two corners of lowest
+  // index.
+  const int nks = 22, nkt = 11;
+  Eigen::MatrixXd K(nks * nkt, 2), Z(nks * nkt, 1);
+  for (int i = 0; i < nks; ++i)
+    for (int j = 0; j < nkt; ++j) {
+      K.row(i * nkt + j) << 1.2 * i / (nks - 1), 0.5 + 0.58 * j / (nkt - 1);
+      Z(i * nkt + j, 0) = i * nkt + j;
+    }
+  KnnLearner two(2, KnnWeights::kUniform);
+  two.fit(K, Z);
+  Eigen::VectorXd out(1);
+  int wrong = 0, cells = 0;
+  for (int i = 0; i + 1 < nks; ++i)
+    for (int j = 0; j + 1 < nkt; ++j, ++cells) {
+      two.predict(0.5 * (K.row(i * nkt + j) + K.row((i + 1) * nkt + j + 1)).transpose(), out);
+      const double lowest_two = 0.5 * ((i * nkt + j) + (i * nkt + j + 1));  // the corners (i, j), (i, j+1)
+      wrong += out[0] != lowest_two;
+    }
+  EXPECT_EQ(wrong, 0) << "of " << cells << " cell centres";
+  EXPECT_EQ(cells, 210);
+}
+
 TEST(Knn, RejectsBadSizes) {
   EXPECT_THROW(KnnLearner(0, KnnWeights::kUniform), std::invalid_argument);
   KnnLearner knn(3, KnnWeights::kUniform);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <sstream>
 
@@ -256,20 +257,58 @@ TEST_F(StoreTest, ARefineTaskFollowsThePointsStartsFromTheBestConvergedOne) {
   EXPECT_EQ(query("SELECT tasks FROM progress WHERE kind = 'refine' AND status = 'done'"), "1");
 }
 
-TEST_F(StoreTest, BestPerPointPrefersRefinedAndIgnoresUnconverged) {
+TEST_F(StoreTest, ARefineReplacesItsStartOnlyWhenNotWorse) {
   Store s(path);
-  s.planTasks(s.openSweep(identity(), 0.0), {{0.0, 0.5, {1}}, {0.6, 0.8, {2}}});
-  const Lease a = *lease(s, "w1", 0, 10), b = *lease(s, "w1", 0, 10);
+  s.planTasks(s.openSweep(identity(), 0.0), {{0.0, 0.5, {1}}, {0.6, 0.8, {2}}, {1.2, 1.0, {3}}});
+  const Lease a = *lease(s, "w1", 0, 10), b = *lease(s, "w1", 0, 10), c = *lease(s, "w1", 0, 10);
   s.recordResult(result(a, 4.0), 1);
   s.recordResult(result(b, 9.0, "infeasible"), 1);
-  // Point 1 has a refine task; point 2 has no converged start, so no refine and no best.
-  const Lease r = *lease(s, "w1", 2, 10);
-  s.recordResult(result(r, 4.5), 3);  // refined preferred even if its cost is higher
+  s.recordResult(result(c, 2.0), 1);
+  // Point 1 and 3 have a refine task; point 2 has no converged start, so no refine and no best.
+  const Lease ra = *lease(s, "w1", 2, 10), rc = *lease(s, "w1", 2, 10);
+  s.recordResult(result(ra, 4.5), 3);  // worse than its start: the start stays the best
+  s.recordResult(result(rc, 2.0), 3);  // equal: the refined one replaces it
   const std::vector<BestRow> best = s.bestPerPoint();
-  ASSERT_EQ(best.size(), 1u);
+  ASSERT_EQ(best.size(), 2u);
   EXPECT_DOUBLE_EQ(best[0].ks, 0.0);
-  EXPECT_EQ(best[0].kind, "refine");
+  EXPECT_EQ(best[0].kind, "optimize");
+  EXPECT_DOUBLE_EQ(best[0].cost, 4.0);
+  EXPECT_EQ(best[1].kind, "refine");
   EXPECT_TRUE(s.complete());
+}
+
+TEST_F(StoreTest, TheBestPerPointViewFollowsTheOneRule) {
+  // Random costs with many ties: the view picks what betterResult() picks, at every point.
+  Store s(path);
+  std::mt19937_64 rng(7);
+  std::vector<PlannedPoint> points;
+  for (int i = 0; i < 60; ++i) points.push_back({0.02 * i, 0.8, {1, 2, 3}});
+  s.planTasks(s.openSweep(identity(), 0.0), points);
+  // Costs on a coarse grid, refines also within and just beyond the slack of their start.
+  std::uniform_int_distribution<int> cost(1, 4), near(0, 3);
+  const double nudge[] = {0.0, 0.5 * kRefineSlack, 2.0 * kRefineSlack, -0.5 * kRefineSlack};
+  for (std::optional<Lease> l = lease(s, "w1", 0, 10); l; l = lease(s, "w1", 0, 10)) {
+    const double c = l->kind == TaskKind::kRefine && near(rng) > 0
+                         ? (1.0 + nudge[near(rng)]) * 1.0
+                         : static_cast<double>(cost(rng));
+    s.recordResult(result(*l, c, cost(rng) == 1 ? "infeasible" : "success"), 1);
+  }
+  std::map<std::int64_t, CandidateRow> expected;
+  for (const CandidateRow& c : s.convergedResults()) {
+    auto it = expected.find(c.point_id);
+    if (it == expected.end() || betterResult(c.cost, c.kind == "refine", c.result_id, it->second.cost,
+                                             it->second.kind == "refine", it->second.result_id))
+      expected[c.point_id] = c;
+  }
+  const std::vector<BestRow> best = s.bestPerPoint();
+  ASSERT_EQ(best.size(), expected.size());
+  int refined = 0;
+  for (const BestRow& b : best) {
+    EXPECT_EQ(b.result_id, expected.at(b.point_id).result_id) << "point " << b.point_id;
+    refined += b.kind == "refine";
+  }
+  EXPECT_GT(refined, 5);
+  EXPECT_LT(refined, static_cast<int>(best.size()));
 }
 
 TEST_F(StoreTest, DatasetEvaluationsAndModelsRoundTrip) {

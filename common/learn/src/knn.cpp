@@ -11,7 +11,19 @@ namespace gaitsweep::learn {
 
 namespace {
 constexpr int kMaxNeighbors = 64;
+
+/// Squared distances within 1e-9 of each other (relative, as rounding of the standardized
+/// inputs leaves them) are a tie, and a tie goes to the lower training index.
+bool closer(const std::pair<double, int>& a, const std::pair<double, int>& b) {
+  const double tol = 1e-9 * std::max(a.first, b.first) + 1e-300;
+  if (a.first < b.first - tol) return true;
+  if (b.first < a.first - tol) return false;
+  return a.second < b.second;
 }
+
+/// A squared distance that rounding cannot tell from an exact hit.
+bool exactHit(double d2) { return d2 <= 1e-24; }
+}  // namespace
 
 KnnLearner::KnnLearner(int neighbors, KnnWeights weights) : neighbors_(neighbors), weights_(weights) {
   if (neighbors < 1 || neighbors > kMaxNeighbors)
@@ -41,9 +53,9 @@ void KnnLearner::predict(const Eigen::Vector2d& k, Eigen::Ref<Eigen::VectorXd> o
   for (int i = 0; i < static_cast<int>(K_.rows()); ++i) {
     const double d2 = (K_.row(i).transpose() - x).squaredNorm();
     const std::pair<double, int> item{d2, i};
-    if (count == neighbors_ && !(item < best[count - 1])) continue;
+    if (count == neighbors_ && !closer(item, best[count - 1])) continue;
     int pos = count < neighbors_ ? count++ : count - 1;
-    while (pos > 0 && item < best[pos - 1]) {
+    while (pos > 0 && closer(item, best[pos - 1])) {
       best[pos] = best[pos - 1];
       --pos;
     }
@@ -56,7 +68,7 @@ void KnnLearner::predict(const Eigen::Vector2d& k, Eigen::Ref<Eigen::VectorXd> o
     return;
   }
   int exact = 0;
-  for (int j = 0; j < count && best[j].first == 0.0; ++j) {
+  for (int j = 0; j < count && exactHit(best[j].first); ++j) {
     out += Z_.row(best[j].second).transpose();
     ++exact;
   }

@@ -17,12 +17,9 @@ namespace gaitsweep::pipeline {
 
 namespace {
 
-/// The best candidate as best_per_point orders them: refined first, then lowest cost.
+/// The best candidate as best_per_point orders them (store::betterResult).
 bool better(const store::CandidateRow& a, const store::CandidateRow& b) {
-  const bool ra = a.kind == "refine", rb = b.kind == "refine";
-  if (ra != rb) return ra;
-  if (a.cost != b.cost) return a.cost < b.cost;
-  return a.result_id < b.result_id;
+  return store::betterResult(a.cost, a.kind == "refine", a.result_id, b.cost, b.kind == "refine", b.result_id);
 }
 
 double cvMse(const Dataset& d, const Problem& problem, std::uint64_t seed) {

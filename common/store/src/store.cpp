@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <exception>
 #include <iterator>
@@ -90,16 +91,6 @@ CREATE TABLE IF NOT EXISTS worker (
 );
 CREATE VIEW IF NOT EXISTS progress AS
   SELECT kind, status, COUNT(*) AS tasks FROM task GROUP BY kind, status;
-CREATE VIEW IF NOT EXISTS best_per_point AS
-  SELECT pt.id AS point_id, pt.ks AS ks, pt.kt AS kt, r.cost AS cost,
-         r.max_violation AS max_violation, r.max_violation_dense AS max_violation_dense,
-         r.id AS result_id, t.kind AS kind
-  FROM point pt
-  JOIN result r ON r.id = (
-    SELECT r2.id FROM result r2 JOIN task t2 ON t2.id = r2.task_id
-    WHERE t2.point_id = pt.id AND r2.counted = 1 AND r2.converged = 1
-    ORDER BY (t2.kind = 'refine') DESC, r2.cost ASC, r2.id ASC LIMIT 1)
-  JOIN task t ON t.id = r.task_id;
 CREATE TABLE IF NOT EXISTS dataset (
   point_id INTEGER PRIMARY KEY REFERENCES point(id),
   result_id INTEGER NOT NULL REFERENCES result(id),
@@ -154,6 +145,26 @@ CREATE TABLE IF NOT EXISTS dropped_message (
   last_peer TEXT
 );
 )sql";
+
+/// The best result per point: betterResult() in SQL (the slack written from its constant).
+std::string bestPerPointView() {
+  char slack[40];
+  std::snprintf(slack, sizeof slack, "%.17g", kRefineSlack);
+  return std::string(R"sql(
+CREATE VIEW IF NOT EXISTS best_per_point AS
+  SELECT pt.id AS point_id, pt.ks AS ks, pt.kt AS kt, r.cost AS cost,
+         r.max_violation AS max_violation, r.max_violation_dense AS max_violation_dense,
+         r.id AS result_id, t.kind AS kind
+  FROM point pt
+  JOIN result r ON r.id = (
+    SELECT r2.id FROM result r2 JOIN task t2 ON t2.id = r2.task_id
+    WHERE t2.point_id = pt.id AND r2.counted = 1 AND r2.converged = 1
+    ORDER BY CASE WHEN t2.kind = 'refine' THEN r2.cost / (1.0 + )sql") +
+         slack + R"sql() ELSE r2.cost END ASC,
+             (t2.kind = 'refine') DESC, r2.id ASC LIMIT 1)
+  JOIN task t ON t.id = r.task_id;
+)sql";
+}
 
 /// Indexes on columns that a migration adds (created after it).
 constexpr const char* kIndexes = R"sql(
@@ -327,6 +338,14 @@ const char* taskKindName(TaskKind kind) {
   return kind == TaskKind::kOptimize ? "optimize" : "refine";
 }
 
+bool betterResult(double cost_a, bool refine_a, std::int64_t id_a, double cost_b, bool refine_b, std::int64_t id_b) {
+  const double a = refine_a ? cost_a / (1.0 + kRefineSlack) : cost_a;
+  const double b = refine_b ? cost_b / (1.0 + kRefineSlack) : cost_b;
+  if (a != b) return a < b;
+  if (refine_a != refine_b) return refine_a;
+  return id_a < id_b;
+}
+
 const char* intakeName(Intake intake) {
   switch (intake) {
     case Intake::kCounted: return "counted";
@@ -494,6 +513,7 @@ void Store::openForWriting() {
     exec("PRAGMA foreign_keys = ON");
     exec("BEGIN IMMEDIATE");
     exec(kSchema);
+    exec(bestPerPointView().c_str());
     Stmt version(db_, "SELECT version FROM schema_version");
     if (!version.step()) {
       exec(("INSERT INTO schema_version (version) VALUES (" + std::to_string(kSchemaVersion) + ")").c_str());
@@ -522,6 +542,9 @@ void Store::migrate(int from) {
                                 "; this build reads " + std::to_string(kSchemaVersion));
   if (from < 2) exec("ALTER TABLE sweep ADD COLUMN urdf_text TEXT");
   if (from < 3) {
+    // best_per_point follows betterResult() (before: refined first, whatever its cost).
+    exec("DROP VIEW best_per_point");
+    exec(bestPerPointView().c_str());
     exec("ALTER TABLE sweep ADD COLUMN urdf_hash TEXT");
     exec("ALTER TABLE task ADD COLUMN lease_seq INTEGER");
     exec("UPDATE task SET lease_seq = id WHERE status = 'leased'");

@@ -126,6 +126,15 @@ struct BestRow {
   std::vector<double> p, w;
 };
 
+/// The best-result order, one rule for the view best_per_point, the refine hand-off and
+/// curation: among a point's counted, converged results the lowest cost wins, where a refined
+/// result's cost counts kRefineSlack (relative) less: a refine replaces its start only when it
+/// is not worse (beyond solver noise: refines end 1e-11 dearer or cheaper), never when it ended
+/// in a dearer local minimum. Ties go to the refined result, then to the older row. (The SQL:
+/// ORDER BY cost / (1 + slack if refine), kind = 'refine' DESC, id.) Costs are >= 0.
+constexpr double kRefineSlack = 1e-6;
+bool betterResult(double cost_a, bool refine_a, std::int64_t id_a, double cost_b, bool refine_b, std::int64_t id_b);
+
 /// A converged, counted result of a point (curation's candidates).
 struct CandidateRow {
   std::int64_t point_id = 0, result_id = 0;
