@@ -204,19 +204,33 @@ SolveStatus statusFromIpopt(int code) {
   return SolveStatus::kInternalError;
 }
 
-Score score(const GaitProblem& problem, const Eigen::VectorXd& x) {
+namespace {
+
+Score scoreWith(const GaitProblem& problem, const GaitProblem& dense, const Eigen::VectorXd& x) {
   Score s;
   Evaluation e;
   problem.evaluate(x, false, e);
   s.cost = e.cost;
   s.max_violation = problem.violation(x).max;
-  const GaitProblem dense(problem.model(), problem.trajectory(), problem.cyclic(),
-                          problem.options(), problem.task(), problem.cost(),
-                          problem.options().dense_dt);
   s.worst = dense.violation(x);
   s.max_violation_dense = s.worst.max;
   return s;
 }
+
+}  // namespace
+
+Score score(const GaitProblem& problem, const Eigen::VectorXd& x) {
+  const GaitProblem dense(problem.model(), problem.trajectory(), problem.cyclic(), problem.options(), problem.task(),
+                          problem.cost(), problem.options().dense_dt);
+  return scoreWith(problem, dense, x);
+}
+
+Scorer::Scorer(const model::Model& model, const spline::SplineTrajectory& trajectory,
+               const spline::CyclicSubspace& cyclic, const ProblemOptions& options, const Task& task, Cost cost)
+    : nlp_(model, trajectory, cyclic, options, task, cost),
+      dense_(model, trajectory, cyclic, options, task, cost, options.dense_dt) {}
+
+Score Scorer::score(const Eigen::VectorXd& x) const { return scoreWith(nlp_, dense_, x); }
 
 Eigen::VectorXd drawStart(const GaitProblem& problem, const StartOptions& start,
                           std::uint64_t seed) {

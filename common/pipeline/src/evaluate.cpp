@@ -1,5 +1,10 @@
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <thread>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -61,53 +66,146 @@ CvPlan planFolds(const Dataset& data, int folds, double edge, std::uint64_t seed
   return plan;
 }
 
-CvResult crossValidate(const Dataset& data, const Problem& problem, const CvPlan& plan, const learn::LearnerSpec& spec,
-                       int axis, int stride, bool score) {
-  const std::vector<int> line = axis >= 0 ? gridLine(data.K, axis) : std::vector<int>(data.size(), 0);
+namespace {
+
+int threadCount(int requested) {
+  return requested > 0 ? requested : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
+
+/// fn(i) for every i in [0, n) on `threads` threads (1: in order, inline). Cells write only
+/// their own slots; the first exception is rethrown once all threads have stopped.
+void parallelFor(int n, int threads, const std::function<void(int)>& fn) {
+  if (threads <= 1 || n <= 1) {
+    for (int i = 0; i < n; ++i) fn(i);
+    return;
+  }
+  std::atomic<int> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  const auto work = [&] {
+    for (int i = next++; i < n; i = next++) {
+      try {
+        fn(i);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        next = n;  // no new cells
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min(threads, n); ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+}  // namespace
+
+Scorers::Scorers(const Dataset& data, const Problem& problem, const CvPlan& plan, int threads)
+    : by_row_(data.size()) {
   const config::Setup& setup = *problem.setup;
-  CvResult r;
-  double sq = 0.0, loss = 0.0;
-  long long entries = 0;
-  int folds_used = 0;
-  Eigen::VectorXd x(data.X.cols());
-  for (int f = 0; f < plan.folds; ++f) {
-    std::vector<int> train, test;
+  std::vector<int> rows;
+  for (int i = 0; i < data.size(); ++i)
+    if (plan.testable[i]) rows.push_back(i);
+  parallelFor(static_cast<int>(rows.size()), threadCount(threads), [&](int c) {
+    const int i = rows[c];
+    by_row_[i] = std::make_unique<gait::Scorer>(setup.model, setup.trajectory, setup.cyclic, problem.config.problem,
+                                                gait::Task{data.K(i, 0), data.K(i, 1)}, problem.cost);
+  });
+}
+
+Scorers::~Scorers() = default;
+
+const gait::Scorer& Scorers::at(int row) const {
+  if (row < 0 || row >= static_cast<int>(by_row_.size()) || !by_row_[row])
+    throw std::logic_error("pipeline: no scorer for dataset row " + std::to_string(row));
+  return *by_row_[row];
+}
+
+FoldPredictions predictFolds(const Dataset& data, const CvPlan& plan, const learn::LearnerSpec& spec, int axis,
+                             int stride, int threads) {
+  const std::vector<int> line = axis >= 0 ? gridLine(data.K, axis) : std::vector<int>(data.size(), 0);
+  std::vector<std::vector<int>> train(plan.folds), test(plan.folds);
+  for (int f = 0; f < plan.folds; ++f)
     for (int i = 0; i < data.size(); ++i) {
       if (plan.fold[i] == f) {
-        if (plan.testable[i]) test.push_back(i);
+        if (plan.testable[i]) test[f].push_back(i);
       } else if (axis < 0 || line[i] % stride == 0) {
-        train.push_back(i);
+        train[f].push_back(i);
       }
     }
-    if (test.empty() || static_cast<int>(train.size()) < 2) continue;
-    const Dataset tr = data.subset(train);
-    const std::unique_ptr<learn::Learner> l = learn::makeLearner(spec);
-    l->fit(tr.K, tr.X);
-    ++folds_used;
-    r.train_samples += static_cast<double>(train.size());
-    for (const int i : test) {
-      const Eigen::Vector2d k(data.K(i, 0), data.K(i, 1));
-      l->predict(k, x);
-      const Eigen::VectorXd p = setup.cyclic.toP(x.head(data.nz));
-      sq += (p - data.P.row(i).transpose()).squaredNorm();
-      entries += p.size();
-      ++r.test_samples;
-      if (score) {
-        const gait::GaitProblem nlp(setup.model, setup.trajectory, setup.cyclic, problem.config.problem,
-                                    gait::Task{k[0], k[1]}, problem.cost);
-        const gait::Score sc = gait::score(nlp, x);
-        loss += (sc.cost - data.cost[i]) / std::max(1e-12, std::abs(data.cost[i]));
-        r.max_violation = std::max(r.max_violation, sc.max_violation);
-        r.max_violation_dense = std::max(r.max_violation_dense, sc.max_violation_dense);
-      }
-    }
+  FoldPredictions out;
+  std::vector<int> first(plan.folds, -1);  // each used fold's first slot
+  for (int f = 0; f < plan.folds; ++f) {
+    if (test[f].empty() || static_cast<int>(train[f].size()) < 2) continue;
+    first[f] = static_cast<int>(out.row.size());
+    for (const int i : test[f]) out.row.push_back(i);
+    out.train_samples += static_cast<double>(train[f].size());
+    ++out.folds_used;
   }
-  if (r.test_samples == 0) throw std::invalid_argument("cross-validation has no test point (is the edge zone too wide?)");
+  out.x.resize(static_cast<Eigen::Index>(out.row.size()), data.X.cols());
+  const int n_threads = threadCount(threads);
+  learn::LearnerSpec cell = spec;
+  if (n_threads > 1) cell.threads = 1;  // the folds are the parallel cells
+  parallelFor(plan.folds, n_threads, [&](int f) {
+    if (first[f] < 0) return;
+    const Dataset tr = data.subset(train[f]);
+    const std::unique_ptr<learn::Learner> l = learn::makeLearner(cell);
+    l->fit(tr.K, tr.X);
+    Eigen::VectorXd x(data.X.cols());
+    for (std::size_t t = 0; t < test[f].size(); ++t) {
+      const int i = test[f][t];
+      l->predict(Eigen::Vector2d(data.K(i, 0), data.K(i, 1)), x);
+      out.x.row(first[f] + static_cast<Eigen::Index>(t)) = x.transpose();
+    }
+  });
+  return out;
+}
+
+CvResult summarize(const Dataset& data, const Problem& problem, const FoldPredictions& pred, const Scorers* scorers,
+                   int threads) {
+  const config::Setup& setup = *problem.setup;
+  const int n = static_cast<int>(pred.row.size());
+  if (n == 0) throw std::invalid_argument("cross-validation has no test point (is the edge zone too wide?)");
+  CvResult r;
+  r.test_samples = n;
+  r.train_samples = pred.train_samples / std::max(1, pred.folds_used);
+  // Sums in the order of the predictions (folds ascending, rows ascending): the same numbers
+  // however many threads computed the parts.
+  double sq = 0.0;
+  long long entries = 0;
+  for (int j = 0; j < n; ++j) {
+    const Eigen::VectorXd p = setup.cyclic.toP(pred.x.row(j).head(data.nz).transpose());
+    sq += (p - data.P.row(pred.row[j]).transpose()).squaredNorm();
+    entries += p.size();
+  }
   r.mse = sq / static_cast<double>(entries);
-  r.optimality_loss = score ? loss / r.test_samples : std::nan("");
-  if (!score) r.max_violation = r.max_violation_dense = std::nan("");
-  r.train_samples /= std::max(1, folds_used);
+  if (!scorers) {
+    r.optimality_loss = r.max_violation = r.max_violation_dense = std::nan("");
+    return r;
+  }
+  std::vector<gait::Score> scores(n);
+  parallelFor(n, threadCount(threads), [&](int j) {
+    scores[j] = scorers->at(pred.row[j]).score(pred.x.row(j).transpose());
+  });
+  double loss = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const double c = data.cost[pred.row[j]];
+    loss += (scores[j].cost - c) / std::max(1e-12, std::abs(c));
+    r.max_violation = std::max(r.max_violation, scores[j].max_violation);
+    r.max_violation_dense = std::max(r.max_violation_dense, scores[j].max_violation_dense);
+  }
+  r.optimality_loss = loss / n;
   return r;
+}
+
+CvResult crossValidate(const Dataset& data, const Problem& problem, const CvPlan& plan, const learn::LearnerSpec& spec,
+                       int axis, int stride, bool score) {
+  const FoldPredictions pred = predictFolds(data, plan, spec, axis, stride, 1);
+  if (!score) return summarize(data, problem, pred, nullptr, 1);
+  const Scorers scorers(data, problem, plan, 1);
+  return summarize(data, problem, pred, &scorers, 1);
 }
 
 }  // namespace gaitsweep::pipeline
@@ -238,12 +336,50 @@ double predictionSeconds(const learn::Learner& l, const Dataset& data) {
 
 }  // namespace
 
+namespace {
+
+/// One grid-search cell: a setting's cross-validation (its fold predictions kept for the
+/// scored run of the selected setting).
+struct SettingRun {
+  learn::LearnerSpec spec;
+  FoldPredictions predictions;
+  CvResult cv;
+  std::string skipped;  //!< why it could not be evaluated ("" when it was)
+  double seconds = 0.0;
+};
+
+std::vector<SettingRun> gridSearch(const Dataset& data, const Problem& problem, const CvPlan& plan,
+                                   const std::vector<learn::LearnerSpec>& grid, int threads) {
+  std::vector<SettingRun> runs(grid.size());
+  parallelFor(static_cast<int>(grid.size()), threads, [&](int c) {
+    SettingRun& run = runs[c];
+    run.spec = grid[c];
+    if (threads > 1) run.spec.threads = 1;  // settings are the parallel cells
+    const double t0 = seconds();
+    try {
+      run.spec = fixTheta(run.spec, data);
+      run.predictions = predictFolds(data, plan, run.spec, -1, 1, 1);
+      run.cv = summarize(data, problem, run.predictions, nullptr, 1);
+    } catch (const std::invalid_argument& e) {  // e.g. more neighbours than a fold's samples
+      run.skipped = e.what();
+    }
+    run.spec.threads = grid[c].threads;
+    run.seconds = seconds() - t0;
+  });
+  return runs;
+}
+
+}  // namespace
+
 EvaluationReport evaluate(store::Store& db, const Problem& problem, const EvaluateOptions& o, const Log& log) {
   const auto say = [&](const std::string& s) {
     if (log) log(s);
   };
   const Dataset data = loadDataset(db, problem);
   const CvPlan plan = planFolds(data, o.folds, o.edge, o.seed);
+  const int threads = threadCount(o.threads);
+  // The NLPs of the test points, built once for every scored run of every learner.
+  const Scorers scorers(data, problem, plan, threads);
   EvaluationReport report;
   // Curation's rows and those of learners not evaluated now are kept.
   for (const store::EvaluationRow& r : db.evaluations())
@@ -252,43 +388,42 @@ EvaluationReport evaluate(store::Store& db, const Problem& problem, const Evalua
   report.overall.cv_mse = std::numeric_limits<double>::infinity();
   char buf[256];
   for (const std::string& kind : o.learners) {
+    std::vector<learn::LearnerSpec> grid = hyperparameterGrid(kind, o.quick);
+    for (learn::LearnerSpec& spec : grid) spec.threads = o.threads;
+    const std::vector<SettingRun> runs = gridSearch(data, problem, plan, grid, threads);
     LearnerResult best{learn::LearnerSpec{}, std::numeric_limits<double>::infinity()};
     std::size_t best_row = 0;
-    for (learn::LearnerSpec spec : hyperparameterGrid(kind, o.quick)) {
-      spec.threads = o.threads;
-      const double t0 = seconds();
-      CvResult cv;
-      try {
-        spec = fixTheta(spec, data);
-        cv = crossValidate(data, problem, plan, spec);
-      } catch (const std::invalid_argument& e) {  // e.g. more neighbours than a fold's samples
-        say("grid search  " + learn::describe(spec) + " skipped: " + e.what());
+    const SettingRun* best_run = nullptr;
+    for (const SettingRun& run : runs) {
+      if (!run.skipped.empty()) {
+        say("grid search  " + learn::describe(run.spec) + " skipped: " + run.skipped);
         continue;
       }
-      report.rows.push_back(row("grid_search", spec, cv));
-      std::snprintf(buf, sizeof buf, "grid search  %-60s MSE %.3e  (%.1f s)", learn::describe(spec).c_str(), cv.mse,
-                    seconds() - t0);
+      report.rows.push_back(row("grid_search", run.spec, run.cv));
+      std::snprintf(buf, sizeof buf, "grid search  %-60s MSE %.3e  (%.1f s)", learn::describe(run.spec).c_str(),
+                    run.cv.mse, run.seconds);
       say(buf);
-      if (cv.mse < best.cv_mse) {
-        best = {spec, cv.mse};
+      if (run.cv.mse < best.cv_mse) {
+        best = {run.spec, run.cv.mse};
         best_row = report.rows.size() - 1;
+        best_run = &run;
       }
     }
-    if (!std::isfinite(best.cv_mse)) {
+    if (!best_run) {
       say("no setting of " + kind + " could be evaluated on " + std::to_string(data.size()) + " points");
       continue;
     }
     report.rows[best_row].selected = true;
     report.best.push_back(best);
     if (best.cv_mse < report.overall.cv_mse) report.overall = best;
-    // The selected setting, scored with the NLP.
-    const CvResult cv = crossValidate(data, problem, plan, best.spec, -1, 1, true);
+    // The selected setting, scored with the NLP (its grid-search fold models' predictions).
+    const CvResult cv = summarize(data, problem, best_run->predictions, &scorers, threads);
     report.rows.push_back(row("cross_validation", best.spec, cv));
     std::snprintf(buf, sizeof buf, "cross-validation %-56s MSE %.3e  loss %+.2f %%  violation %.2e (dense %.2e)",
                   learn::describe(best.spec).c_str(), cv.mse, 100 * cv.optimality_loss, cv.max_violation,
                   cv.max_violation_dense);
     say(buf);
-    // Table II: prediction runtime against the training set size.
+    // Table II: prediction runtime against the training set size (one at a time, alone).
     for (const int size : o.runtime_sizes) {
       if (size > data.size() || size < 2) continue;
       std::vector<int> rows;
@@ -308,18 +443,21 @@ EvaluationReport evaluate(store::Store& db, const Problem& problem, const Evalua
                     1e6 * r.predict_seconds);
       say(buf);
     }
-    // Figs. 4-5: sampling density along k_s and along k_t.
+    // Figs. 4-5: sampling density along k_s and along k_t (every line kept: the run above).
     for (int axis = 0; axis < 2; ++axis) {
       const std::vector<int> line = gridLine(data.K, axis);
       const int lines = *std::max_element(line.begin(), line.end()) + 1;
       for (const int stride : o.density_strides) {
         if (stride < 1 || (lines + stride - 1) / stride < 2) continue;
-        CvResult d;
-        try {
-          d = crossValidate(data, problem, plan, best.spec, axis, stride, true);
-        } catch (const std::invalid_argument& e) {
-          say("density      " + kind + (axis == 0 ? " ks 1/" : " kt 1/") + std::to_string(stride) + " skipped: " + e.what());
-          continue;
+        CvResult d = cv;
+        if (stride > 1) {
+          try {
+            d = summarize(data, problem, predictFolds(data, plan, best.spec, axis, stride, threads), &scorers, threads);
+          } catch (const std::invalid_argument& e) {
+            say("density      " + kind + (axis == 0 ? " ks 1/" : " kt 1/") + std::to_string(stride) + " skipped: " +
+                e.what());
+            continue;
+          }
         }
         store::EvaluationRow r = row("density", best.spec, d);
         r.axis = axis == 0 ? "ks" : "kt";

@@ -50,7 +50,22 @@ struct Score {
 };
 
 /// Scores any x with the problem's cost and constraints (at its knots and on a dense grid).
+/// Builds the dense problem each call (about 40 ms); to score many x at one task, use Scorer.
 Score score(const GaitProblem& problem, const Eigen::VectorXd& x);
+
+/// score() at one task for many x: the collocation problem and the dense-grid problem are
+/// built once (building the dense one is 90 % of a one-off score). Scores are identical to
+/// score()'s. score() is const and safe to call from several threads at once.
+class Scorer {
+ public:
+  Scorer(const model::Model& model, const spline::SplineTrajectory& trajectory, const spline::CyclicSubspace& cyclic,
+         const ProblemOptions& options, const Task& task, Cost cost);
+  Score score(const Eigen::VectorXd& x) const;
+  const GaitProblem& problem() const { return nlp_; }
+
+ private:
+  GaitProblem nlp_, dense_;
+};
 
 struct SolveResult {
   SolveStatus status = SolveStatus::kInternalError;

@@ -16,6 +16,7 @@
 #include "gaitsweep/config/config.hpp"
 #include "gaitsweep/config/setup.hpp"
 #include "gaitsweep/gait/options.hpp"
+#include "gaitsweep/gait/solver.hpp"
 #include "gaitsweep/learn/learner.hpp"
 #include "gaitsweep/learn/model_file.hpp"
 #include "gaitsweep/store/store.hpp"
@@ -78,7 +79,7 @@ struct EvaluateOptions {
   bool quick = false;  //!< small grids (tests, smoke runs)
   std::vector<int> runtime_sizes{220, 110, 55, 28};
   std::vector<int> density_strides{1, 2, 3, 4};
-  int threads = 0;  //!< SVR training threads; 0: all cores
+  int threads = 0;  //!< threads for the evaluation's independent cells (settings, folds, scores); 0: all cores
 };
 
 struct LearnerResult {
@@ -121,6 +122,35 @@ struct CvPlan {
   int folds = 0;
 };
 CvPlan planFolds(const Dataset& data, int folds, double edge, std::uint64_t seed);
+
+/// The NLP scorer (collocation and dense-grid problems) of every testable dataset row, built
+/// once (in parallel) for all the scored cross-validations of an evaluation.
+class Scorers {
+ public:
+  Scorers(const Dataset& data, const Problem& problem, const CvPlan& plan, int threads = 0);
+  ~Scorers();
+  const gait::Scorer& at(int row) const;  //!< throws std::logic_error for a row that is not testable
+
+ private:
+  std::vector<std::unique_ptr<gait::Scorer>> by_row_;
+};
+
+/// The predictions of a cross-validation: every fold's model (trained on the other folds,
+/// keeping every `stride`-th grid line along `axis` when axis >= 0) at the fold's testable
+/// points, in order (folds ascending, rows ascending).
+struct FoldPredictions {
+  std::vector<int> row;  //!< dataset row of each prediction
+  Eigen::MatrixXd x;     //!< the predictions [z, w], one row each
+  double train_samples = 0.0;
+  int folds_used = 0;
+};
+/// Folds are fitted on `threads` threads (0: all cores); the result does not depend on it.
+FoldPredictions predictFolds(const Dataset& data, const CvPlan& plan, const learn::LearnerSpec& spec, int axis,
+                             int stride, int threads);
+/// MSE in p of the predictions and, with `scorers`, the NLP's optimality loss (mean) and
+/// violations (max); sums run in prediction order, so threads do not change the numbers.
+CvResult summarize(const Dataset& data, const Problem& problem, const FoldPredictions& predictions,
+                   const Scorers* scorers, int threads);
 /// MSE in p over the test points of every fold (each fold's model trained on the others).
 /// axis −1: all training rows; 0/1: keep only every `stride`-th grid line along k_s / k_t.
 /// With `score`, every prediction is also scored with the NLP: optimality loss
