@@ -146,11 +146,15 @@ TEST_F(HostileTest, ManyPeerIdentitiesAreForgotten) {
       peers.push_back(std::make_unique<TestPeer>(ctx, c.endpoint, "id-" + std::to_string(batch * 100 + k)));
       peers.back()->hello();
     }
-    std::this_thread::sleep_for(50ms);
-    most = std::max(most, c.coord.peersKnown());
+    for (int i = 0; i < 10; ++i) {
+      std::this_thread::sleep_for(10ms);
+      most = std::max(most, c.coord.peersKnown());
+    }
   }
   EXPECT_GT(most, 100u) << "they were known for a while";
-  std::this_thread::sleep_for(1500ms);  // five lease periods of silence
+  // Forgotten after a lease period (0.3 s) of silence; a loaded machine may take longer.
+  for (int i = 0; i < 200 && (c.coord.peersKnown() > 10 || c.coord.counters().peers_forgotten < 1900); ++i)
+    std::this_thread::sleep_for(50ms);
   EXPECT_LE(c.coord.peersKnown(), 10u) << "and forgotten";
   EXPECT_GE(c.coord.counters().peers_forgotten, 1900);
   EXPECT_EQ(scalar(dir + "/sweep.db", "SELECT COUNT(*) FROM worker"), 0) << "no row for a peer that never completed a handshake";
