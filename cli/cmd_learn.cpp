@@ -1,29 +1,25 @@
-// gaitsweep curate | evaluate | train | export | predict: the stages after the sweep.
+// gaitsweep curate | evaluate | train | export | predict: the stages after the sweep. Each
+// command parses its flags, calls one pipeline function and prints its report.
 
-#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
 #include "gaitsweep/gait/task.hpp"
-#include "validators.hpp"
-#include "gaitsweep/gait/problem.hpp"
-#include "gaitsweep/gait/solver.hpp"
-#include "gaitsweep/gait/trajectory.hpp"
 #include "gaitsweep/learn/model_file.hpp"
 #include "gaitsweep/pipeline/pipeline.hpp"
+#include "gaitsweep/pipeline/predict.hpp"
+#include "gaitsweep/pipeline/stages.hpp"
+#include "validators.hpp"
 
 namespace gaitsweep::cli {
 
 namespace {
-
-double wallNow() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 
 nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
@@ -38,9 +34,22 @@ nlohmann::json rowJson(const store::EvaluationRow& r) {
   return j;
 }
 
+nlohmann::json curationJson(const pipeline::CurationReport& r) {
+  return {{"points", r.points}, {"components", r.components}, {"kept", r.kept}, {"switched", r.switched},
+          {"dropped", r.dropped}, {"mse_before", r.mse_before}, {"mse_after", r.mse_after}};
+}
+
+/// The registered learner kinds, "knn, tree, ..." (with their summaries when `long_form`).
+std::string learnerList(bool long_form) {
+  std::string out;
+  for (const learn::LearnerKind& k : learn::learnerRegistry())
+    out += (out.empty() ? "" : long_form ? "; " : ",") + k.name + (long_form ? ": " + k.summary : "");
+  return out;
+}
+
 /// The hyperparameter flags of `train`, into a LearnerSpec.
 void addSpecOptions(CLI::App* cmd, learn::LearnerSpec& s) {
-  cmd->add_option("--learner", s.kind, "knn, tree, poly, epssvr, nusvr or gpr")->capture_default_str();
+  cmd->add_option("--learner", s.kind, learnerList(true))->capture_default_str();
   cmd->add_option("--neighbors", s.neighbors, "knn: n")->capture_default_str();
   cmd->add_option("--weights", s.weights, "knn: uniform or distance")->capture_default_str();
   cmd->add_option("--max-depth", s.max_depth, "tree: maximum depth, 0 for unlimited")->capture_default_str();
@@ -53,8 +62,7 @@ void addSpecOptions(CLI::App* cmd, learn::LearnerSpec& s) {
   cmd->add_option("--gamma", s.gamma, "svr: kernel gamma (explicit)")->capture_default_str();
   cmd->add_option("--coef0", s.coef0, "svr poly kernel: coef0")->capture_default_str();
   cmd->add_option("--kernel-degree", s.kernel_degree, "svr poly kernel: degree")->capture_default_str();
-  cmd->add_option("--correlation", s.correlation,
-                  "gpr: squared_exponential, absolute_exponential, cubic or linear")
+  cmd->add_option("--correlation", s.correlation, "gpr: squared_exponential, absolute_exponential, cubic or linear")
       ->capture_default_str();
   cmd->add_option("--nugget", s.nugget, "gpr: nugget (relative to the process variance)")->capture_default_str();
   cmd->add_option("--theta", s.theta0, "gpr: start of theta (or its value with --fixed-theta)")->capture_default_str();
@@ -92,250 +100,223 @@ nlohmann::json modelSummary(const learn::ModelInfo& info, const std::string& pat
           {"p_dim", info.layout.p_dim}};
 }
 
+nlohmann::json learningJson(const pipeline::LearningReport& r, const std::string& out) {
+  const pipeline::EvaluationReport& e = r.evaluation;
+  nlohmann::json j = {{"curation", curationJson(r.curation)},
+                      {"best", nlohmann::json::array()},
+                      {"selected", learn::describe(e.overall.spec)},
+                      {"selected_cv_mse", e.overall.cv_mse}};
+  for (const pipeline::LearnerResult& b : e.best)
+    j["best"].push_back({{"learner", b.spec.kind}, {"spec", learn::describe(b.spec)}, {"cv_mse", b.cv_mse}});
+  j["rows"] = nlohmann::json::array();
+  for (const store::EvaluationRow& row : e.rows) j["rows"].push_back(rowJson(row));
+  if (!out.empty()) j["model"] = out;
+  return j;
+}
+
+void printLearningText(const pipeline::LearningReport& r, const std::string& out) {
+  const pipeline::EvaluationReport& e = r.evaluation;
+  std::printf("\nbest setting per learner (cross-validated MSE in p):\n");
+  for (const pipeline::LearnerResult& b : e.best)
+    std::printf("  %-8s %-60s %.3e\n", b.spec.kind.c_str(), learn::describe(b.spec).c_str(), b.cv_mse);
+  std::printf("selected: %s (MSE %.3e), stored in the database%s%s\n", learn::describe(e.overall.spec).c_str(),
+              e.overall.cv_mse, out.empty() ? "" : " and written to ", out.c_str());
+}
+
+void addEvaluateCommand(CLI::App& app) {
+  struct Args {
+    std::string db = "gaitsweep.db";
+    pipeline::LearningOptions o;
+    bool json = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "evaluate", "Curate the results, grid-search and cross-validate every learner, measure runtime and "
+                  "sampling density, train and store the best model");
+  cmd->add_option("--db", a->db, "Sweep database")->capture_default_str()->check(CLI::ExistingFile);
+  cmd->add_option("--out", a->o.model_path, "Also write the best model to this file");
+  cmd->add_flag("--quick", a->o.quick, "Small hyperparameter grids (a smoke run)");
+  cmd->add_option("--learners", a->o.learners,
+                  "Only these learners (default all: " + learnerList(false) +
+                      "); the others' stored rows are kept, and the model trained is the best of these")
+      ->delimiter(',');
+  cmd->add_option("--threads", a->o.threads, "Threads for the independent cells (0: all cores)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 256));
+  cmd->add_flag("--json", a->json, "Print one JSON object");
+  cmd->callback([a] {
+    store::Store db(a->db);
+    const pipeline::LearningReport r = pipeline::runLearningStages(db, a->o, [&](const std::string& s) {
+      if (!a->json) std::printf("%s\n", s.c_str()), std::fflush(stdout);
+    });
+    printLearning(r, a->o.model_path, a->json);
+  });
+}
+
+void addCurateCommand(CLI::App& app) {
+  struct Args {
+    std::string db = "gaitsweep.db";
+    bool json = false;
+    pipeline::CurateOptions o;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("curate", "Choose each point's result, separating local-minimum branches");
+  cmd->add_option("--db", a->db, "Sweep database")->capture_default_str()->check(CLI::ExistingFile);
+  cmd->add_option("--cost-slack", a->o.cost_slack, "Relative extra cost allowed to stay on the main branch")
+      ->capture_default_str()
+      ->check(finiteIn(0, 10));
+  cmd->add_flag("--json", a->json, "Print one JSON object");
+  cmd->callback([a] {
+    store::Store db(a->db);
+    const pipeline::CurationReport r =
+        pipeline::curate(db, pipeline::sweepDefinition(db), a->o, [&](const std::string& s) {
+          if (!a->json) std::printf("%s\n", s.c_str());
+        });
+    if (a->json) std::cout << curationJson(r).dump() << "\n";
+  });
+}
+
+void addTrainCommand(CLI::App& app) {
+  struct Args {
+    std::string db = "gaitsweep.db", out;
+    bool json = false;
+    learn::LearnerSpec spec;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("train", "Train one learner on the curated results and write a model file");
+  cmd->add_option("--db", a->db, "Sweep database")->capture_default_str()->check(CLI::ExistingFile);
+  cmd->add_option("--out", a->out, "Model file to write")->required();
+  cmd->add_flag("--json", a->json, "Print one JSON object");
+  addSpecOptions(cmd, a->spec);
+  cmd->callback([a] {
+    learn::validate(a->spec);
+    store::Store db(a->db);
+    const config::Definition problem = pipeline::sweepDefinition(db);
+    const pipeline::TrainedModel t =
+        pipeline::train(pipeline::loadDataset(db, problem), problem, a->spec, std::nan(""));
+    learn::writeModelFile(a->out, *t.learner, t.info);
+    pipeline::saveModel(db, t);
+    if (a->json) std::cout << modelSummary(t.info, a->out).dump() << "\n";
+    else std::printf("trained %s on %d points; wrote %s\n", t.info.spec.c_str(), t.info.train_samples, a->out.c_str());
+  });
+}
+
+void addExportCommand(CLI::App& app) {
+  struct Args {
+    std::string db = "gaitsweep.db", out;
+    bool json = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("export", "Write the database's latest model (from evaluate or train) to a file");
+  cmd->add_option("--db", a->db, "Sweep database")->capture_default_str()->check(CLI::ExistingFile);
+  cmd->add_option("--out", a->out, "Model file to write")->required();
+  cmd->add_flag("--json", a->json, "Print one JSON object");
+  cmd->callback([a] {
+    store::Store db(a->db, store::Access::kRead);
+    const std::optional<store::ModelRow> m = db.latestModel();
+    if (!m) throw UsageError("the database '" + a->db + "' holds no model; run `gaitsweep evaluate` or `train` first");
+    const learn::Predictor p = [&] {
+      try {
+        return learn::Predictor::fromBytes(m->bytes, "the database's model " + std::to_string(m->id));
+      } catch (const learn::ModelFileError& e) {
+        throw UsageError(e.what());
+      }
+    }();
+    std::ofstream out(a->out, std::ios::binary | std::ios::trunc);
+    out.write(m->bytes.data(), static_cast<std::streamsize>(m->bytes.size()));
+    if (!out) throw UsageError("--out: cannot write '" + a->out + "'");
+    if (a->json) std::cout << modelSummary(p.info(), a->out).dump() << "\n";
+    else std::printf("exported model %lld (%s) to %s\n", static_cast<long long>(m->id), m->spec.c_str(), a->out.c_str());
+  });
+}
+
+nlohmann::json predictionJson(const learn::Predictor& pred, const pipeline::Prediction& r, const Eigen::Vector2d& k,
+                              const std::string& trajectory) {
+  nlohmann::json j = {{"ks", k[0]}, {"kt", k[1]}, {"learner", pred.info().spec}, {"in_range", r.in_range},
+                      {"p", std::vector<double>(r.p.data(), r.p.data() + r.p.size())},
+                      {"z", std::vector<double>(r.x.data(), r.x.data() + pred.zDim())},
+                      {"w", std::vector<double>(r.x.data() + pred.zDim(), r.x.data() + r.x.size())}};
+  if (r.score) {
+    j["cost"] = r.score->cost;
+    j["max_violation"] = r.score->max_violation;
+    j["max_violation_dense"] = r.score->max_violation_dense;
+    j["worst_constraint"] = r.score->worst.worst_block;
+    j["worst_constraint_t"] = r.score->worst.worst_t;
+  }
+  if (!trajectory.empty()) j["trajectory"] = trajectory;
+  return j;
+}
+
+void printPrediction(const learn::Predictor& pred, const pipeline::Prediction& r, const Eigen::Vector2d& k) {
+  std::printf("%s at ks %.4g m, kt %.4g s%s\n", pred.info().spec.c_str(), k[0], k[1],
+              r.in_range ? "" : " (extrapolated)");
+  if (r.score)
+    std::printf("cost %.6g  max violation %.3e (dense %.3e)\n", r.score->cost, r.score->max_violation,
+                r.score->max_violation_dense);
+  std::printf("p (%d, joint-major):", pred.pDim());
+  for (int i = 0; i < r.p.size(); ++i) std::printf("%s%.6g", i % 8 == 0 ? "\n  " : " ", r.p[i]);
+  std::printf("\nz (%d):", pred.zDim());
+  for (int i = 0; i < pred.zDim(); ++i) std::printf("%s%.6g", i % 8 == 0 ? "\n  " : " ", r.x[i]);
+  std::printf("\nw (%d):", pred.wDim());
+  for (int i = pred.zDim(); i < r.x.size(); ++i) std::printf(" %.6g", r.x[i]);
+  std::printf("\n");
+}
+
+void checkModelRobot(const learn::Predictor& pred, const std::string& urdf) {
+  std::ifstream in(urdf);
+  std::ostringstream text;
+  text << in.rdbuf();
+  try {
+    pred.checkRobot(text.str());
+  } catch (const learn::ModelFileError& e) {
+    throw UsageError(e.what());
+  }
+}
+
+void addPredictCommand(CLI::App& app) {
+  struct Args {
+    std::string model, urdf;
+    double ks = 0.6, kt = 0.8;
+    pipeline::PredictOptions o;
+    bool json = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("predict", "Predict the optimal gait of a task point from a model file");
+  cmd->add_option("--model", a->model, "Model file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--ks", a->ks, "Stride length k_s, m")->required()->check(finiteIn(gait::kKsMin, gait::kKsMax, "m"));
+  cmd->add_option("--kt", a->kt, "Step time k_t, s")->required()->check(finiteIn(gait::kKtMin, gait::kKtMax, "s"));
+  cmd->add_flag("--json", a->json, "Print one JSON object");
+  cmd->add_option("--trajectory", a->o.trajectory_path, "Write the trajectory (q, q̇, q̈, torques, wrenches) as CSV");
+  cmd->add_option("--dt", a->o.dt, "Time step of the trajectory CSV, s")
+      ->capture_default_str()
+      ->check(finiteIn(1e-5, 0.1, "s"));
+  cmd->add_flag("--strict", a->o.strict, "Refuse task points outside the trained range (exit 2)");
+  cmd->add_flag("--score", a->o.score, "Also evaluate the NLP's cost and constraints at the prediction");
+  cmd->add_option("--urdf", a->urdf, "Check that the model was trained for this robot")->check(CLI::ExistingFile);
+  cmd->callback([a] {
+    const learn::Predictor pred = loadPredictor(a->model);
+    if (!a->urdf.empty()) checkModelRobot(pred, a->urdf);
+    const Eigen::Vector2d k(a->ks, a->kt);
+    const pipeline::Prediction r = pipeline::predictGait(pred, k, a->o);
+    if (!r.in_range) std::fprintf(stderr, "gaitsweep: warning: %s; extrapolating\n", r.range_note.c_str());
+    if (a->json) std::cout << predictionJson(pred, r, k, a->o.trajectory_path).dump() << "\n";
+    else printPrediction(pred, r, k);
+  });
+}
+
 }  // namespace
 
-/// Evaluation, then the best learner trained and stored (and written to `out` if given).
-int runLearningStages(store::Store& db, const std::string& out, bool quick, bool json, bool quiet,
-                      const std::vector<std::string>& learners) {
-  const pipeline::Problem problem = pipeline::problemFromStore(db);
-  const pipeline::Log log = [&](const std::string& s) {
-    if (!quiet && !json) std::printf("%s\n", s.c_str()), std::fflush(stdout);
-  };
-  const pipeline::CurationReport cur = pipeline::curate(db, problem, pipeline::CurateOptions{}, log);
-  pipeline::EvaluateOptions eo;
-  eo.quick = quick;
-  if (!learners.empty()) {
-    for (const std::string& l : learners) {
-      learn::LearnerSpec s;
-      s.kind = l;
-      learn::validate(s);  // names an unknown learner
-    }
-    eo.learners = learners;
-  }
-  const pipeline::EvaluationReport rep = pipeline::evaluate(db, problem, eo, log);
-  const pipeline::Dataset data = pipeline::loadDataset(db, problem);
-  const pipeline::TrainedModel t = pipeline::train(data, problem, rep.overall.spec, rep.overall.cv_mse);
-  store::ModelRow m;
-  m.learner = t.info.learner;
-  m.spec = t.info.spec;
-  m.cv_mse = t.info.cv_mse;
-  m.train_samples = t.info.train_samples;
-  m.bytes = learn::serializeModel(*t.learner, t.info);
-  db.saveModel(m, wallNow());
-  if (!out.empty()) learn::writeModelFile(out, *t.learner, t.info);
-  if (json) {
-    nlohmann::json j = {{"curation", {{"points", cur.points}, {"components", cur.components}, {"kept", cur.kept},
-                                      {"switched", cur.switched}, {"dropped", cur.dropped},
-                                      {"mse_before", cur.mse_before}, {"mse_after", cur.mse_after}}},
-                        {"best", nlohmann::json::array()},
-                        {"selected", learn::describe(rep.overall.spec)},
-                        {"selected_cv_mse", rep.overall.cv_mse}};
-    for (const pipeline::LearnerResult& b : rep.best)
-      j["best"].push_back({{"learner", b.spec.kind}, {"spec", learn::describe(b.spec)}, {"cv_mse", b.cv_mse}});
-    j["rows"] = nlohmann::json::array();
-    for (const store::EvaluationRow& r : rep.rows) j["rows"].push_back(rowJson(r));
-    if (!out.empty()) j["model"] = out;
-    std::cout << j.dump() << "\n";
-  } else if (!quiet) {
-    std::printf("\nbest setting per learner (%d-fold CV, MSE in p):\n", eo.folds);
-    for (const pipeline::LearnerResult& b : rep.best)
-      std::printf("  %-8s %-60s %.3e\n", b.spec.kind.c_str(), learn::describe(b.spec).c_str(), b.cv_mse);
-    std::printf("selected: %s (MSE %.3e), stored in the database%s%s\n", learn::describe(rep.overall.spec).c_str(),
-                rep.overall.cv_mse, out.empty() ? "" : " and written to ", out.c_str());
-  }
-  return 0;
+void printLearning(const pipeline::LearningReport& r, const std::string& model_path, bool json) {
+  if (json) std::cout << learningJson(r, model_path).dump() << "\n";
+  else printLearningText(r, model_path);
 }
 
 void addLearnCommands(CLI::App& app) {
-  {
-    struct Args {
-      std::string db = "gaitsweep.db", out;
-      bool json = false, quick = false;
-      std::vector<std::string> learners;
-    };
-    auto a = std::make_shared<Args>();
-    CLI::App* cmd = app.add_subcommand(
-        "evaluate", "Curate the results, grid-search and cross-validate every learner, measure runtime and "
-                    "sampling density, train and store the best model");
-    cmd->add_option("--db", a->db, "Sweep database")->capture_default_str()->check(CLI::ExistingFile);
-    cmd->add_option("--out", a->out, "Also write the best model to this file");
-    cmd->add_flag("--quick", a->quick, "Small hyperparameter grids (a smoke run)");
-    cmd->add_option("--learners", a->learners, "Only these learners (default all: knn,tree,poly,epssvr,nusvr,gpr); "
-                                               "the others' stored rows are kept, and the model trained is the best "
-                                               "of these")
-        ->delimiter(',');
-    cmd->add_flag("--json", a->json, "Print one JSON object");
-    cmd->callback([a] {
-      store::Store db(a->db);
-      runLearningStages(db, a->out, a->quick, a->json, false, a->learners);
-    });
-  }
-  {
-    struct Args {
-      std::string db = "gaitsweep.db";
-      bool json = false;
-      pipeline::CurateOptions o;
-    };
-    auto a = std::make_shared<Args>();
-    CLI::App* cmd = app.add_subcommand("curate", "Choose each point's result, separating local-minimum branches");
-    cmd->add_option("--db", a->db, "Sweep database")->capture_default_str()->check(CLI::ExistingFile);
-    cmd->add_option("--cost-slack", a->o.cost_slack, "Relative extra cost allowed to stay on the main branch")
-        ->capture_default_str();
-    cmd->add_flag("--json", a->json, "Print one JSON object");
-    cmd->callback([a] {
-      store::Store db(a->db);
-      const pipeline::Problem problem = pipeline::problemFromStore(db);
-      const pipeline::CurationReport r = pipeline::curate(db, problem, a->o, [&](const std::string& s) {
-        if (!a->json) std::printf("%s\n", s.c_str());
-      });
-      if (a->json)
-        std::cout << nlohmann::json{{"points", r.points}, {"components", r.components}, {"kept", r.kept},
-                                    {"switched", r.switched}, {"dropped", r.dropped}, {"mse_before", r.mse_before},
-                                    {"mse_after", r.mse_after}}
-                         .dump()
-                  << "\n";
-    });
-  }
-  {
-    struct Args {
-      std::string db = "gaitsweep.db", out;
-      bool json = false;
-      learn::LearnerSpec spec;
-    };
-    auto a = std::make_shared<Args>();
-    CLI::App* cmd = app.add_subcommand("train", "Train one learner on the curated results and write a model file");
-    cmd->add_option("--db", a->db, "Sweep database")->capture_default_str()->check(CLI::ExistingFile);
-    cmd->add_option("--out", a->out, "Model file to write")->required();
-    cmd->add_flag("--json", a->json, "Print one JSON object");
-    addSpecOptions(cmd, a->spec);
-    cmd->callback([a] {
-      learn::validate(a->spec);
-      store::Store db(a->db);
-      const pipeline::Problem problem = pipeline::problemFromStore(db);
-      const pipeline::Dataset data = pipeline::loadDataset(db, problem);
-      const pipeline::TrainedModel t = pipeline::train(data, problem, a->spec, std::nan(""));
-      learn::writeModelFile(a->out, *t.learner, t.info);
-      store::ModelRow m{0, t.info.learner, t.info.spec, t.info.cv_mse, t.info.train_samples,
-                        learn::serializeModel(*t.learner, t.info)};
-      db.saveModel(m, wallNow());
-      if (a->json) std::cout << modelSummary(t.info, a->out).dump() << "\n";
-      else
-        std::printf("trained %s on %d points; wrote %s\n", t.info.spec.c_str(), t.info.train_samples, a->out.c_str());
-    });
-  }
-  {
-    struct Args {
-      std::string db = "gaitsweep.db", out;
-      bool json = false;
-    };
-    auto a = std::make_shared<Args>();
-    CLI::App* cmd = app.add_subcommand("export", "Write the database's latest model (from evaluate or train) to a file");
-    cmd->add_option("--db", a->db, "Sweep database")->capture_default_str()->check(CLI::ExistingFile);
-    cmd->add_option("--out", a->out, "Model file to write")->required();
-    cmd->add_flag("--json", a->json, "Print one JSON object");
-    cmd->callback([a] {
-      store::Store db(a->db, store::Access::kRead);
-      const std::optional<store::ModelRow> m = db.latestModel();
-      if (!m) throw UsageError("the database '" + a->db + "' holds no model; run `gaitsweep evaluate` or `train` first");
-      const learn::Predictor p = [&] {
-        try {
-          return learn::Predictor::fromBytes(m->bytes, "the database's model " + std::to_string(m->id));
-        } catch (const learn::ModelFileError& e) {
-          throw UsageError(e.what());
-        }
-      }();
-      std::ofstream out(a->out, std::ios::binary | std::ios::trunc);
-      out.write(m->bytes.data(), static_cast<std::streamsize>(m->bytes.size()));
-      if (!out) throw UsageError("--out: cannot write '" + a->out + "'");
-      if (a->json) std::cout << modelSummary(p.info(), a->out).dump() << "\n";
-      else std::printf("exported model %lld (%s) to %s\n", static_cast<long long>(m->id), m->spec.c_str(), a->out.c_str());
-    });
-  }
-  {
-    struct Args {
-      std::string model, trajectory, urdf;
-      double ks = 0.6, kt = 0.8, dt = 0.01;
-      bool json = false, strict = false, score = false;
-    };
-    auto a = std::make_shared<Args>();
-    CLI::App* cmd = app.add_subcommand("predict", "Predict the optimal gait of a task point from a model file");
-    cmd->add_option("--model", a->model, "Model file")->required()->check(CLI::ExistingFile);
-    cmd->add_option("--ks", a->ks, "Stride length k_s, m")->required()->check(finiteIn(gait::kKsMin, gait::kKsMax, "m"));
-    cmd->add_option("--kt", a->kt, "Step time k_t, s")->required()->check(finiteIn(gait::kKtMin, gait::kKtMax, "s"));
-    cmd->add_flag("--json", a->json, "Print one JSON object");
-    cmd->add_option("--trajectory", a->trajectory, "Write the trajectory (q, q̇, q̈, torques, wrenches) as CSV");
-    cmd->add_option("--dt", a->dt, "Time step of the trajectory CSV, s")->capture_default_str()->check(finiteIn(1e-5, 0.1, "s"));
-    cmd->add_flag("--strict", a->strict, "Refuse task points outside the trained range (exit 2)");
-    cmd->add_flag("--score", a->score, "Also evaluate the NLP's cost and constraints at the prediction");
-    cmd->add_option("--urdf", a->urdf, "Check that the model was trained for this robot")->check(CLI::ExistingFile);
-    cmd->callback([a] {
-      const learn::Predictor pred = loadPredictor(a->model);
-      const learn::ModelInfo& info = pred.info();
-      if (!a->urdf.empty()) {
-        std::ifstream in(a->urdf);
-        std::ostringstream text;
-        text << in.rdbuf();
-        try {
-          pred.checkRobot(text.str());
-        } catch (const learn::ModelFileError& e) {
-          throw UsageError(e.what());
-        }
-      }
-      if (!std::isfinite(a->ks) || !std::isfinite(a->kt) || a->kt <= 0.0)
-        throw UsageError("--ks, --kt: need finite values and kt > 0");
-      const Eigen::Vector2d k(a->ks, a->kt);
-      const bool inside = pred.inRange(k);
-      char range[200];
-      std::snprintf(range, sizeof range, "(ks, kt) = (%g, %g) is outside the trained range ks [%g, %g], kt [%g, %g]",
-                    a->ks, a->kt, info.ks_min, info.ks_max, info.kt_min, info.kt_max);
-      if (!inside && a->strict) throw UsageError(std::string(range) + "; --strict refuses to extrapolate");
-      if (!inside) std::fprintf(stderr, "gaitsweep: warning: %s; extrapolating\n", range);
-      Eigen::VectorXd x(pred.outputs()), p(pred.pDim());
-      pred.predict(k, x, p);
-      nlohmann::json j = {{"ks", a->ks}, {"kt", a->kt}, {"learner", info.spec}, {"in_range", inside},
-                          {"p", std::vector<double>(p.data(), p.data() + p.size())},
-                          {"z", std::vector<double>(x.data(), x.data() + pred.zDim())},
-                          {"w", std::vector<double>(x.data() + pred.zDim(), x.data() + x.size())}};
-      if (a->score || !a->trajectory.empty()) {
-        const config::Config cfg = config::parseConfig(info.config_text, ".", "the model's config");
-        const std::unique_ptr<const config::Setup> setup = config::makeSetup(cfg, &info.urdf_text);
-        const gait::GaitProblem nlp(setup->model, setup->trajectory, setup->cyclic, cfg.problem, {a->ks, a->kt},
-                                    gait::parseCost(info.cost));
-        if (a->score) {
-          const gait::Score s = gait::score(nlp, x);
-          j["cost"] = s.cost;
-          j["max_violation"] = s.max_violation;
-          j["max_violation_dense"] = s.max_violation_dense;
-          j["worst_constraint"] = s.worst.worst_block;
-          j["worst_constraint_t"] = s.worst.worst_t;
-        }
-        if (!a->trajectory.empty()) {
-          std::ofstream csv(a->trajectory);
-          if (!csv) throw UsageError("--trajectory: cannot write '" + a->trajectory + "'");
-          const gait::ContactSchedule schedule = [&](double s) { return nlp.contactAt(x, s); };
-          gait::writeTrajectoryCsv(csv, setup->model,
-                                   gait::sampleTrajectory(setup->model, setup->trajectory, p, nlp.task(),
-                                                          cfg.problem.single_support_ratio, a->dt, schedule));
-          j["trajectory"] = a->trajectory;
-        }
-      }
-      if (a->json) {
-        std::cout << j.dump() << "\n";
-        return;
-      }
-      std::printf("%s at ks %.4g m, kt %.4g s%s\n", info.spec.c_str(), a->ks, a->kt, inside ? "" : " (extrapolated)");
-      if (j.contains("cost"))
-        std::printf("cost %.6g  max violation %.3e (dense %.3e)\n", j["cost"].get<double>(),
-                    j["max_violation"].get<double>(), j["max_violation_dense"].get<double>());
-      std::printf("p (%d, joint-major):", pred.pDim());
-      for (int i = 0; i < p.size(); ++i) std::printf("%s%.6g", i % 8 == 0 ? "\n  " : " ", p[i]);
-      std::printf("\nz (%d):", pred.zDim());
-      for (int i = 0; i < pred.zDim(); ++i) std::printf("%s%.6g", i % 8 == 0 ? "\n  " : " ", x[i]);
-      std::printf("\nw (%d):", pred.wDim());
-      for (int i = pred.zDim(); i < x.size(); ++i) std::printf(" %.6g", x[i]);
-      std::printf("\n");
-    });
-  }
+  addEvaluateCommand(app);
+  addCurateCommand(app);
+  addTrainCommand(app);
+  addExportCommand(app);
+  addPredictCommand(app);
 }
 
 }  // namespace gaitsweep::cli

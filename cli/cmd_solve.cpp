@@ -48,6 +48,31 @@ void printResult(const gait::SolveResult& r, const std::string& stage) {
               r.score.worst.worst_t, r.iterations, r.seconds);
 }
 
+/// One solve (and, asked, its refine), printed or as JSON; exit 3 when it did not converge.
+template <class Args>
+void solveCommand(const Args& a) {
+  const gait::Cost cost = gait::parseCost(a.cost);
+  const config::Config cfg = config::loadConfig(a.config);
+  const std::unique_ptr<const config::Setup> setup = config::makeSetup(cfg);
+  const gait::GaitProblem problem(setup->model, setup->trajectory, setup->cyclic, cfg.problem, {a.ks, a.kt}, cost);
+  gait::SolveResult result = gait::solve(problem, cfg.start, a.seed);
+  nlohmann::json out = resultJson(result, problem, "solve");
+  if (!a.json) printResult(result, "solve");
+  if (a.refine) {
+    const gait::SolveResult refined = gait::refine(problem, result.x);
+    if (!a.json) printResult(refined, "refine");
+    nlohmann::json r = resultJson(refined, problem, "refine");
+    r["solve"] = out;
+    for (const char* key : {"p", "z", "w"}) r["solve"].erase(key);
+    out = r;
+    result = refined;
+  }
+  out["seed"] = a.seed;
+  if (!a.trajectory.empty()) problem.writeTrajectory(a.trajectory, result.x, a.dt);
+  if (a.json) std::cout << out.dump() << "\n";
+  if (!result.converged()) throw ExitCode{3};
+}
+
 }  // namespace
 
 void addSolveCommand(CLI::App& app) {
@@ -82,42 +107,7 @@ void addSolveCommand(CLI::App& app) {
   cmd->add_option("--dt", args->dt, "Time step of the trajectory CSV, s")
       ->capture_default_str()
       ->check(finiteIn(1e-5, 0.1, "s"));
-  cmd->callback([args] {
-    const gait::Cost cost = gait::parseCost(args->cost);
-    const config::Config cfg = config::loadConfig(args->config);
-    const std::unique_ptr<const config::Setup> setup = config::makeSetup(cfg);
-    const model::Model& m = setup->model;
-    const spline::SplineTrajectory& traj = setup->trajectory;
-    const spline::CyclicSubspace& cyclic = setup->cyclic;
-    const gait::GaitProblem problem(m, traj, cyclic, cfg.problem, {args->ks, args->kt}, cost);
-
-    gait::SolveResult result = gait::solve(problem, cfg.start, args->seed);
-    nlohmann::json out = resultJson(result, problem, "solve");
-    if (!args->json) printResult(result, "solve");
-    if (args->refine) {
-      const gait::SolveResult refined = gait::refine(problem, result.x);
-      if (!args->json) printResult(refined, "refine");
-      nlohmann::json r = resultJson(refined, problem, "refine");
-      r["solve"] = out;
-      r["solve"].erase("p");
-      r["solve"].erase("z");
-      r["solve"].erase("w");
-      out = r;
-      result = refined;
-    }
-    out["seed"] = args->seed;
-    if (!args->trajectory.empty()) {
-      std::ofstream csv(args->trajectory);
-      if (!csv) throw std::invalid_argument("--trajectory: cannot write '" + args->trajectory + "'");
-      const gait::ContactSchedule schedule = [&](double s) { return problem.contactAt(result.x, s); };
-      gait::writeTrajectoryCsv(
-          csv, m,
-          gait::sampleTrajectory(m, traj, result.p, problem.task(),
-                                 cfg.problem.single_support_ratio, args->dt, schedule));
-    }
-    if (args->json) std::cout << out.dump() << "\n";
-    if (!result.converged()) throw ExitCode{3};
-  });
+  cmd->callback([args] { solveCommand(*args); });
 }
 
 }  // namespace gaitsweep::cli

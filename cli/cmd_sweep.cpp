@@ -27,18 +27,6 @@
 namespace gaitsweep::cli {
 namespace {
 
-std::atomic<bool> g_stop{false};
-
-void onSignal(int) { g_stop.store(true); }
-
-void installSignalHandlers() {
-  struct sigaction sa {};
-  sa.sa_handler = onSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
-
 nlohmann::json statusJson(const store::Store& s) {
   const store::Progress p = s.progress();
   const double t = coordinator::now();
@@ -120,19 +108,6 @@ void printBestTable(const std::vector<store::BestRow>& rows) {
                 b.max_violation, b.max_violation_dense, static_cast<long long>(b.result_id));
 }
 
-/// The sentence that ends an unfinished sweep, and its exit code.
-int outcomeCode(coordinator::Outcome o, const std::string& db) {
-  if (o == coordinator::Outcome::kStopped) return 130;
-  if (o == coordinator::Outcome::kIncomplete) {
-    std::fprintf(stderr,
-                 "gaitsweep: sweep incomplete: some tasks failed for good (`gaitsweep status --db %s` lists them; "
-                 "`gaitsweep retry --db %s` puts them back)\n",
-                 db.c_str(), db.c_str());
-    return kExitIncomplete;
-  }
-  return 0;
-}
-
 void addCoordinatorCommand(CLI::App& app) {
   struct Args {
     std::string config = "configs/default.toml", db = "gaitsweep.db", bind = "tcp://0.0.0.0:5555";
@@ -153,7 +128,7 @@ void addCoordinatorCommand(CLI::App& app) {
   cmd->add_option("--curve-dir", a->curve_dir,
                   "CURVE keys: coordinator.key, and the allowed workers' *.pub (see keygen)");
   cmd->callback([a] {
-    installSignalHandlers();
+    const std::atomic<bool>& stop = stopFlag();
     const config::Config cfg = config::loadConfig(a->config);
     // Endpoint and keys first: a bad --bind or --curve-dir fails before the database exists.
     coordinator::Coordinator coord(cfg, coordinator::optionsFrom(cfg, a->bind, a->curve_dir));
@@ -161,14 +136,15 @@ void addCoordinatorCommand(CLI::App& app) {
     std::fprintf(stderr, "coordinator: serving %s on %s\n", a->db.c_str(), coord.endpoint().c_str());
     std::fprintf(stderr, "coordinator: sweep of config hash %s, URDF hash %s\n", coord.configHash().c_str(),
                  coord.urdfHash().c_str());
-    const coordinator::Outcome outcome = coord.serve(db, g_stop);
-    std::fprintf(stderr, "coordinator: sweep %s\n", coordinator::outcomeName(outcome));
-    if (outcome == coordinator::Outcome::kStopped) throw ExitCode{130};
-    if (!a->no_learn && cfg.sweep.solver != "synthetic") {
-      std::fprintf(stderr, "coordinator: curation, evaluation and training\n");
-      runLearningStages(db, a->model, false, false, false);
-    }
-    if (const int code = outcomeCode(outcome, a->db)) throw ExitCode{code};
+    coordinator::StageOptions stages;
+    stages.learn = !a->no_learn;
+    stages.learning.model_path = a->model;
+    stages.log = [](const std::string& line) { std::fprintf(stderr, "coordinator: %s\n", line.c_str()); };
+    const coordinator::StageReport r = coordinator::serveStages(coord, db, cfg, stages, stop, [](const store::Progress&) {});
+    std::fprintf(stderr, "coordinator: sweep %s\n", coordinator::outcomeName(r.sweep));
+    if (r.learning)
+      std::fprintf(stderr, "coordinator: model %s written to %s\n", r.learning->model.spec.c_str(), a->model.c_str());
+    if (const int code = outcomeCode(r.sweep, a->db)) throw ExitCode{code};
   });
 }
 
@@ -201,13 +177,13 @@ void addWorkerCommand(CLI::App& app) {
       ->check(hexHash())
       ->excludes(config);
   cmd->callback([a] {
-    installSignalHandlers();
+    const std::atomic<bool>& stop = stopFlag();
     if (!a->config.empty()) {
       const config::Config cfg = config::loadConfig(a->config);
       a->o.expect_config_hash = model::hashHex(cfg.text);
       a->o.expect_urdf_hash = model::hashHex(model::loadModel(cfg.robot.urdf, cfg.robot.gravity).urdf_text);
     }
-    const worker::WorkerReport r = worker::runWorker(a->o, g_stop);
+    const worker::WorkerReport r = worker::runWorker(a->o, stop);
     if (!a->quiet) {
       const char* how = r.exit == worker::WorkerExit::kShutdown ? "shut down" :
                         r.exit == worker::WorkerExit::kGaveUp ? "gave up" : "stopped";
@@ -248,42 +224,16 @@ void addStatusCommand(CLI::App& app) {
   cmd->add_flag("--json", a->json, "Print one JSON object");
   cmd->add_flag("--watch", a->watch, "Refresh every 2 s until the sweep has finished");
   cmd->callback([a] {
-    installSignalHandlers();
+    const std::atomic<bool>& stop = stopFlag();
     store::Store db(a->db, store::Access::kRead);
     do {
       const nlohmann::json j = statusJson(db);
       if (a->json) std::cout << j.dump() << std::endl;
       else printStatus(j);
       if (!a->watch || j["finished"].get<bool>()) break;
-      for (int i = 0; i < 20 && !g_stop.load(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    } while (!g_stop.load());
+      for (int i = 0; i < 20 && !stop.load(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    } while (!stop.load());
   });
-}
-
-void printBest(const std::vector<store::BestRow>& rows, bool json, bool csv) {
-  if (json) {
-    nlohmann::json out = nlohmann::json::array();
-    for (const store::BestRow& b : rows)
-      out.push_back({{"ks", b.ks}, {"kt", b.kt}, {"cost", b.cost}, {"max_violation", b.max_violation},
-                     {"max_violation_dense", b.max_violation_dense}, {"kind", b.kind},
-                     {"result_id", b.result_id}, {"p", b.p}, {"w", b.w}});
-    std::cout << out.dump() << "\n";
-  } else if (csv) {
-    std::printf("ks,kt,cost,max_violation,max_violation_dense,kind,result_id");
-    const std::size_t np = rows.empty() ? 0 : rows[0].p.size(), nw = rows.empty() ? 0 : rows[0].w.size();
-    for (std::size_t i = 0; i < np; ++i) std::printf(",p%zu", i);
-    for (std::size_t i = 0; i < nw; ++i) std::printf(",w%zu", i);
-    std::printf("\n");
-    for (const store::BestRow& b : rows) {
-      std::printf("%.17g,%.17g,%.17g,%.17g,%.17g,%s,%lld", b.ks, b.kt, b.cost, b.max_violation,
-                  b.max_violation_dense, b.kind.c_str(), static_cast<long long>(b.result_id));
-      for (const double v : b.p) std::printf(",%.17g", v);
-      for (const double v : b.w) std::printf(",%.17g", v);
-      std::printf("\n");
-    }
-  } else {
-    printBestTable(rows);
-  }
 }
 
 void addBestCommand(CLI::App& app) {
@@ -348,28 +298,42 @@ void addRetryCommand(CLI::App& app) {
 
 }  // namespace
 
-int runEmbeddedSweep(const config::Config& cfg, store::Store& db, int workers, bool quiet, int prefetch) {
-  installSignalHandlers();
-  const std::string& db_path = db.path();
-  Progress bar("sweep");
-  const int expected = cfg.grid.ks.points * cfg.grid.kt.points * (cfg.sweep.starts_per_point + 1);
-  if (!quiet)
-    std::printf("\nsweep: %s cost, %d start(s) per point, %s solver, %d local worker(s), database %s\n",
-                gait::costName(cfg.sweep.cost), cfg.sweep.starts_per_point, cfg.sweep.solver.c_str(), workers,
-                db_path.c_str());
-  coordinator::LocalSweepOptions o;
-  o.workers = workers;
-  o.prefetch = prefetch;
-  const coordinator::Outcome outcome = coordinator::runLocalSweep(db, cfg, o, g_stop, [&](const store::Progress& p) {
-    if (!quiet) bar.update(p.tasks_done + p.tasks_failed, std::max(expected, p.tasks_total));
-  });
-  if (!quiet) {
-    const store::Progress p = db.progress();
-    std::printf("sweep %s: %d tasks done, %d failed, %d results (%d converged)\n", coordinator::outcomeName(outcome),
-                p.tasks_done, p.tasks_failed, p.results_total, p.results_converged);
-    printBestTable(db.bestPerPoint());
+int outcomeCode(coordinator::Outcome o, const std::string& db) {
+  if (o == coordinator::Outcome::kStopped) return 130;
+  if (o == coordinator::Outcome::kIncomplete) {
+    std::fprintf(stderr,
+                 "gaitsweep: sweep incomplete: some tasks failed for good (`gaitsweep status --db %s` lists them; "
+                 "`gaitsweep retry --db %s` puts them back)\n",
+                 db.c_str(), db.c_str());
+    return kExitIncomplete;
   }
-  return outcomeCode(outcome, db_path);
+  return 0;
+}
+
+void printBest(const std::vector<store::BestRow>& rows, bool json, bool csv) {
+  if (json) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const store::BestRow& b : rows)
+      out.push_back({{"ks", b.ks}, {"kt", b.kt}, {"cost", b.cost}, {"max_violation", b.max_violation},
+                     {"max_violation_dense", b.max_violation_dense}, {"kind", b.kind},
+                     {"result_id", b.result_id}, {"p", b.p}, {"w", b.w}});
+    std::cout << out.dump() << "\n";
+  } else if (csv) {
+    std::printf("ks,kt,cost,max_violation,max_violation_dense,kind,result_id");
+    const std::size_t np = rows.empty() ? 0 : rows[0].p.size(), nw = rows.empty() ? 0 : rows[0].w.size();
+    for (std::size_t i = 0; i < np; ++i) std::printf(",p%zu", i);
+    for (std::size_t i = 0; i < nw; ++i) std::printf(",w%zu", i);
+    std::printf("\n");
+    for (const store::BestRow& b : rows) {
+      std::printf("%.17g,%.17g,%.17g,%.17g,%.17g,%s,%lld", b.ks, b.kt, b.cost, b.max_violation,
+                  b.max_violation_dense, b.kind.c_str(), static_cast<long long>(b.result_id));
+      for (const double v : b.p) std::printf(",%.17g", v);
+      for (const double v : b.w) std::printf(",%.17g", v);
+      std::printf("\n");
+    }
+  } else {
+    printBestTable(rows);
+  }
 }
 
 void addSweepCommands(CLI::App& app) {

@@ -2,6 +2,7 @@
 // Subcommand registration. Each command parses its flags, calls the libraries and prints;
 // it holds no domain logic.
 
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -26,24 +27,27 @@ struct ExitCode {
 constexpr int kExitIncomplete = 4;
 
 void addRunCommand(CLI::App& app);
+void addScanCommand(CLI::App& app);
 void addSolveCommand(CLI::App& app);
 void addSweepCommands(CLI::App& app);
 
 }  // namespace gaitsweep::cli
 
-#include "gaitsweep/config/config.hpp"
+#include "gaitsweep/coordinator/stages.hpp"
+#include "gaitsweep/pipeline/stages.hpp"
 #include "gaitsweep/store/store.hpp"
 
 namespace gaitsweep::cli {
-/// An embedded coordinator on an ephemeral loopback port with `workers` local worker
-/// processes, until the sweep has finished (0; kExitIncomplete with failed tasks) or a
-/// signal stops it (130).
-int runEmbeddedSweep(const config::Config& cfg, store::Store& db, int workers, bool quiet, int prefetch = 1);
 void addRobotCommand(CLI::App& app);
 void addLearnCommands(CLI::App& app);
-/// Curation, evaluation and training of the best learner on a finished sweep database
-/// (stored there, and written to `out` when given). `quick`: small grids.
-int runLearningStages(store::Store& db, const std::string& out, bool quick, bool json, bool quiet,
-                      const std::vector<std::string>& learners = {});
+/// Prints the learning stages' report: a summary, or (json) one object.
+void printLearning(const pipeline::LearningReport& report, const std::string& model_path, bool json);
+/// The exit code of a sweep's outcome (0, kExitIncomplete or 130), saying what to do on stderr
+/// when it finished with failed tasks.
+int outcomeCode(coordinator::Outcome outcome, const std::string& db);
+/// The best result per point as a table, a JSON list (`json`) or CSV (`csv`).
+void printBest(const std::vector<store::BestRow>& rows, bool json, bool csv);
+/// The stop flag that SIGINT and SIGTERM set (installed on first use).
+const std::atomic<bool>& stopFlag();
 
 }  // namespace gaitsweep::cli

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough(false);
   gaitsweep::cli::addRunCommand(app);
+  gaitsweep::cli::addScanCommand(app);
   gaitsweep::cli::addRobotCommand(app);
   gaitsweep::cli::addSolveCommand(app);
   gaitsweep::cli::addSweepCommands(app);

@@ -225,7 +225,10 @@ TEST(Config, GridAxisWithSeveralPointsOnAnEmptyRangeIsRejected) {
 TEST(Config, GridAxisOutOfRangeIsRejected) {
   EXPECT_THAT(configError(std::string(kMinimal) +
                           "[sweep.grid]\nkt = { min = 0.0, max = 1.0, points = 3 }\n"),
-              AllOf(HasSubstr("[sweep.grid.kt] min = 0"), HasSubstr("must be in [0.1, 5]")));
+              AllOf(HasSubstr("[sweep.grid.kt] min = 0"), HasSubstr("must be in [0.3, 2]")));
+  // The grid is the task space a solve accepts: a stride beyond it would fail every task.
+  EXPECT_THAT(configError(std::string(kMinimal) + "[sweep.grid]\nks = { min = 0.0, max = 2.0, points = 3 }\n"),
+              AllOf(HasSubstr("[sweep.grid.ks] max = 2"), HasSubstr("must be in [0, 1.5]")));
 }
 
 TEST(Config, SyntaxErrorReportsSourceLineAndColumn) {

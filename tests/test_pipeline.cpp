@@ -31,7 +31,7 @@ std::string readFile(const std::string& path) {
 struct SyntheticSweep {
   std::string path;
   std::unique_ptr<store::Store> db;
-  std::unique_ptr<Problem> problem;
+  std::unique_ptr<config::Definition> problem;
   explicit SyntheticSweep(const std::string& name, bool branches)
       : path((std::filesystem::temp_directory_path() / (std::to_string(getpid()) + "-" + name)).string()) {
     for (const char* suffix : {"", "-wal", "-shm", ".lock"}) std::remove((path + suffix).c_str());
@@ -39,7 +39,7 @@ struct SyntheticSweep {
     const std::string cfg = readFile(std::string(GAITSWEEP_SOURCE_DIR) + "/configs/default.toml");
     const std::string urdf = readFile(std::string(GAITSWEEP_SOURCE_DIR) + "/models/biped6.urdf");
     const auto sweep = db->openSweep({cfg, learn::hashHex(cfg), urdf, learn::hashHex(urdf), "velocity", "ipopt"}, 0.0);
-    problem = std::make_unique<Problem>(problemFromStore(*db));
+    problem = std::make_unique<config::Definition>(sweepDefinition(*db));
     std::vector<store::PlannedPoint> points;
     for (int i = 0; i < 6; ++i)
       for (int j = 0; j < 5; ++j) points.push_back({0.2 * i, 0.5 + 0.145 * j, {1, 2}});

@@ -1,4 +1,5 @@
 #include "gaitsweep/config/config.hpp"
+#include "gaitsweep/gait/task.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -136,21 +137,9 @@ std::vector<double> GridAxis::values() const {
   return v;
 }
 
-Config parseConfig(const std::string& text, const std::string& base_dir,
-                   const std::string& source_name) {
-  toml::table root;
-  try {
-    root = toml::parse(text, source_name);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream s;
-    s << source_name << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
-      << e.description();
-    throw std::invalid_argument(s.str());
-  }
-  Config c;
-  c.text = text;
-  Table top(&root, "", source_name);
+namespace {
 
+void readRobot(Table& top, const std::string& base_dir, const std::string& source_name, Config& c) {
   Table robot(top.subtable("robot"), "robot", source_name);
   const std::string urdf = robot.string("urdf", "");
   if (urdf.empty()) robot.fail("urdf", "\"\"", "the robot's URDF file is required");
@@ -161,7 +150,9 @@ Config parseConfig(const std::string& text, const std::string& base_dir,
                                                .string();
   c.robot.gravity = robot.number("gravity", 9.81, 0.1, 100.0, "must be in [0.1, 100] m/s^2");
   robot.rejectUnknown();
+}
 
+void readSpline(Table& top, const std::string& source_name, Config& c) {
   Table spline(top.subtable("spline"), "spline", source_name);
   c.spline.degree = spline.integer("degree", 5, 3, 9);
   c.spline.control_points = spline.integer("control_points", 32, 8, 200);
@@ -174,7 +165,21 @@ Config parseConfig(const std::string& text, const std::string& base_dir,
       c.spline.control_points < c.spline.degree + 1)
     spline.fail("control_points", std::to_string(c.spline.control_points),
                 "must be at least degree + 1 and 2 * cyclic_orders + 1");
+}
 
+/// A named choice ("split", "hessian", "cost"): parse(value), or fail naming what is allowed.
+template <class Parse>
+auto choice(Table& table, const std::string& key, const std::string& fallback, const char* allowed, Parse parse)
+    -> decltype(parse(std::string())) {
+  const std::string value = table.string(key, fallback);
+  try {
+    return parse(value);
+  } catch (const std::invalid_argument&) {
+    table.fail(key, "\"" + value + "\"", std::string("allowed: ") + allowed);
+  }
+}
+
+void readProblem(Table& top, const std::string& source_name, Config& c) {
   Table problem(top.subtable("problem"), "problem", source_name);
   gait::ProblemOptions& p = c.problem;
   const gait::ProblemOptions d;
@@ -186,14 +191,7 @@ Config parseConfig(const std::string& text, const std::string& base_dir,
   if (p.collocation_double % p.planted_every != 0)
     problem.fail("planted_every", std::to_string(p.planted_every),
                  "must divide collocation_double = " + std::to_string(p.collocation_double));
-  {
-    const std::string split = problem.string("split", gait::splitName(d.split));
-    try {
-      p.split = gait::parseSplit(split);
-    } catch (const std::invalid_argument&) {
-      problem.fail("split", "\"" + split + "\"", "allowed: load_share, least_squares");
-    }
-  }
+  p.split = choice(problem, "split", gait::splitName(d.split), "load_share, least_squares", gait::parseSplit);
   p.load_share_points = problem.integer("load_share_points", d.load_share_points, 3, 50);
   p.friction = problem.number("friction", d.friction, 0.01, 5.0, "must be in [0.01, 5]");
   p.zmp_margin = problem.number("zmp_margin", d.zmp_margin, 0.0, 0.1, "must be in [0, 0.1] m");
@@ -215,20 +213,16 @@ Config parseConfig(const std::string& text, const std::string& base_dir,
   p.refine_tol = problem.number("refine_tol", d.refine_tol, 1e-14, 1e-2, "must be in [1e-14, 1e-2]");
   p.max_iter = problem.integer("max_iter", d.max_iter, 1, 100000);
   p.lbfgs_memory = problem.integer("lbfgs_memory", d.lbfgs_memory, 1, 500);
-  {
-    const std::string hessian = problem.string("hessian", gait::hessianName(d.hessian));
-    try {
-      p.hessian = gait::parseHessian(hessian);
-    } catch (const std::invalid_argument&) {
-      problem.fail("hessian", "\"" + hessian + "\"", "allowed: limited-memory, finite-difference");
-    }
-  }
+  p.hessian = choice(problem, "hessian", gait::hessianName(d.hessian), "limited-memory, finite-difference",
+                     gait::parseHessian);
   p.max_seconds =
       problem.number("max_seconds", d.max_seconds, 0.01, 1e6, "must be in [0.01, 1e6] s");
   p.print_level = problem.integer("print_level", d.print_level, 0, 12);
   p.dense_dt = problem.number("dense_dt", d.dense_dt, 1e-5, 0.05, "must be in [1e-5, 0.05] s");
   problem.rejectUnknown();
+}
 
+void readStart(Table& top, const std::string& source_name, Config& c) {
   Table start(top.subtable("start"), "start", source_name);
   const gait::StartOptions ds;
   c.start.base_height = start.number("base_height", ds.base_height, 0.0, 2.0,
@@ -238,16 +232,11 @@ Config parseConfig(const std::string& text, const std::string& base_dir,
   c.start.noise = start.number("noise", ds.noise, 0.0, 1.0, "must be in [0, 1] rad");
   c.start.noise_modes = start.integer("noise_modes", ds.noise_modes, 1, 20);
   start.rejectUnknown();
+}
 
+void readSweep(Table& top, const std::string& source_name, Config& c) {
   Table sweep(top.subtable("sweep"), "sweep", source_name);
-  {
-    const std::string cost = sweep.string("cost", "velocity");
-    try {
-      c.sweep.cost = gait::parseCost(cost);
-    } catch (const std::invalid_argument&) {
-      sweep.fail("cost", "\"" + cost + "\"", "allowed: velocity, torque");
-    }
-  }
+  c.sweep.cost = choice(sweep, "cost", "velocity", "velocity, torque", gait::parseCost);
   c.sweep.starts_per_point = sweep.integer("starts_per_point", 2, 1, 10000);
   c.sweep.seed = static_cast<std::uint64_t>(sweep.integer("seed", 1, 0, 2147483647));
   c.sweep.max_attempts = sweep.integer("max_attempts", 3, 1, 1000);
@@ -260,11 +249,34 @@ Config parseConfig(const std::string& text, const std::string& base_dir,
       sweep.number("heartbeat_seconds", 1.0, 0.01, 60.0, "must be in [0.01, 60] s");
   c.sweep.liveness = sweep.integer("liveness", 3, 1, 100);
   Table grid(sweep.subtable("grid"), "sweep.grid", source_name);
-  c.grid.ks = readAxis(grid, "ks", c.grid.ks, 0.0, 3.0, source_name);
-  c.grid.kt = readAxis(grid, "kt", c.grid.kt, 0.1, 5.0, source_name);
+  // The task space every solve accepts (a grid beyond it would fail every task).
+  c.grid.ks = readAxis(grid, "ks", c.grid.ks, gait::kKsMin, gait::kKsMax, source_name);
+  c.grid.kt = readAxis(grid, "kt", c.grid.kt, gait::kKtMin, gait::kKtMax, source_name);
   grid.rejectUnknown();
   sweep.rejectUnknown();
+}
 
+}  // namespace
+
+Config parseConfig(const std::string& text, const std::string& base_dir,
+                   const std::string& source_name) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source_name);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream s;
+    s << source_name << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
+      << e.description();
+    throw std::invalid_argument(s.str());
+  }
+  Config c;
+  c.text = text;
+  Table top(&root, "", source_name);
+  readRobot(top, base_dir, source_name, c);
+  readSpline(top, source_name, c);
+  readProblem(top, source_name, c);
+  readStart(top, source_name, c);
+  readSweep(top, source_name, c);
   top.rejectUnknown();
   return c;
 }

@@ -12,4 +12,12 @@ std::unique_ptr<const Setup> makeSetup(const Config& config, const std::string* 
   return std::make_unique<const Setup>(Setup{std::move(m), std::move(traj), std::move(cyclic)});
 }
 
+Definition fromTexts(const std::string& config_text, const std::string& urdf_text, const std::string& source) {
+  Definition d;
+  d.config = parseConfig(config_text, ".", source);
+  d.urdf_text = urdf_text;
+  d.setup = makeSetup(d.config, &d.urdf_text);
+  return d;
+}
+
 }  // namespace gaitsweep::config

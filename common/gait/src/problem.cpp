@@ -1,6 +1,8 @@
 #include "gaitsweep/gait/problem.hpp"
+#include "gaitsweep/gait/trajectory.hpp"
 
 #include <algorithm>
+#include <fstream>
 #include <cmath>
 #include <map>
 #include <unordered_map>
@@ -672,6 +674,16 @@ Violation GaitProblem::violation(const Eigen::VectorXd& x) const {
     consider(exceed / (xu[i] - xl[i]), i < nz_ ? "joint_position" : "load_share", -1.0, i);
   }
   return v;
+}
+
+void GaitProblem::writeTrajectory(const std::string& path, const Eigen::VectorXd& x, double dt) const {
+  std::ofstream csv(path);
+  if (!csv) throw std::invalid_argument("--trajectory: cannot write '" + path + "'");
+  const ContactSchedule schedule = [&](double s) { return contactAt(x, s); };
+  writeTrajectoryCsv(csv, model_,
+                     sampleTrajectory(model_, traj_, splineParameters(x), task_, options_.single_support_ratio, dt,
+                                      schedule));
+  if (!csv) throw std::invalid_argument("--trajectory: cannot write '" + path + "'");
 }
 
 }  // namespace gaitsweep::gait

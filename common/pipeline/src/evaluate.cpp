@@ -1,6 +1,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdarg>
+#include <cstdio>
 #include <exception>
 #include <functional>
 #include <mutex>
@@ -102,7 +104,7 @@ void parallelFor(int n, int threads, const std::function<void(int)>& fn) {
 
 }  // namespace
 
-Scorers::Scorers(const Dataset& data, const Problem& problem, const CvPlan& plan, int threads)
+Scorers::Scorers(const Dataset& data, const config::Definition& problem, const CvPlan& plan, int threads)
     : by_row_(data.size()) {
   const config::Setup& setup = *problem.setup;
   std::vector<int> rows;
@@ -111,7 +113,7 @@ Scorers::Scorers(const Dataset& data, const Problem& problem, const CvPlan& plan
   parallelFor(static_cast<int>(rows.size()), threadCount(threads), [&](int c) {
     const int i = rows[c];
     by_row_[i] = std::make_unique<gait::Scorer>(setup.model, setup.trajectory, setup.cyclic, problem.config.problem,
-                                                gait::Task{data.K(i, 0), data.K(i, 1)}, problem.cost);
+                                                gait::Task{data.K(i, 0), data.K(i, 1)}, problem.config.sweep.cost);
   });
 }
 
@@ -123,47 +125,69 @@ const gait::Scorer& Scorers::at(int row) const {
   return *by_row_[row];
 }
 
-FoldPredictions predictFolds(const Dataset& data, const CvPlan& plan, const learn::LearnerSpec& spec, int axis,
-                             int stride, int threads) {
+namespace {
+
+/// Which rows train and test each fold, and where each fold's predictions go.
+struct FoldLayout {
+  std::vector<std::vector<int>> train, test;
+  std::vector<int> first;  //!< slot of each used fold's first prediction (-1: fold unused)
+};
+
+/// The layout of a cross-validation, and `out` sized for its predictions.
+FoldLayout layoutFolds(const Dataset& data, const CvPlan& plan, int axis, int stride, FoldPredictions& out) {
   const std::vector<int> line = axis >= 0 ? gridLine(data.K, axis) : std::vector<int>(data.size(), 0);
-  std::vector<std::vector<int>> train(plan.folds), test(plan.folds);
+  FoldLayout L;
+  L.train.resize(plan.folds);
+  L.test.resize(plan.folds);
+  L.first.assign(plan.folds, -1);
   for (int f = 0; f < plan.folds; ++f)
     for (int i = 0; i < data.size(); ++i) {
       if (plan.fold[i] == f) {
-        if (plan.testable[i]) test[f].push_back(i);
+        if (plan.testable[i]) L.test[f].push_back(i);
       } else if (axis < 0 || line[i] % stride == 0) {
-        train[f].push_back(i);
+        L.train[f].push_back(i);
       }
     }
-  FoldPredictions out;
-  std::vector<int> first(plan.folds, -1);  // each used fold's first slot
+  out = FoldPredictions{};
   for (int f = 0; f < plan.folds; ++f) {
-    if (test[f].empty() || static_cast<int>(train[f].size()) < 2) continue;
-    first[f] = static_cast<int>(out.row.size());
-    for (const int i : test[f]) out.row.push_back(i);
-    out.train_samples += static_cast<double>(train[f].size());
+    if (L.test[f].empty() || static_cast<int>(L.train[f].size()) < 2) continue;
+    L.first[f] = static_cast<int>(out.row.size());
+    for (const int i : L.test[f]) out.row.push_back(i);
+    out.train_samples += static_cast<double>(L.train[f].size());
     ++out.folds_used;
   }
   out.x.resize(static_cast<Eigen::Index>(out.row.size()), data.X.cols());
+  return L;
+}
+
+/// One cell: fold f's model, fitted on its training rows, at its test rows.
+void fitFold(const Dataset& data, const FoldLayout& L, const learn::LearnerSpec& spec, int f, FoldPredictions& out) {
+  if (L.first[f] < 0) return;
+  const Dataset tr = data.subset(L.train[f]);
+  const std::unique_ptr<learn::Learner> l = learn::makeLearner(spec);
+  l->fit(tr.K, tr.X);
+  Eigen::VectorXd x(data.X.cols());
+  for (std::size_t t = 0; t < L.test[f].size(); ++t) {
+    const int i = L.test[f][t];
+    l->predict(Eigen::Vector2d(data.K(i, 0), data.K(i, 1)), x);
+    out.x.row(L.first[f] + static_cast<Eigen::Index>(t)) = x.transpose();
+  }
+}
+
+}  // namespace
+
+FoldPredictions predictFolds(const Dataset& data, const CvPlan& plan, const learn::LearnerSpec& spec, int axis,
+                             int stride, int threads) {
+  FoldPredictions out;
+  const FoldLayout L = layoutFolds(data, plan, axis, stride, out);
   const int n_threads = threadCount(threads);
   learn::LearnerSpec cell = spec;
   if (n_threads > 1) cell.threads = 1;  // the folds are the parallel cells
-  parallelFor(plan.folds, n_threads, [&](int f) {
-    if (first[f] < 0) return;
-    const Dataset tr = data.subset(train[f]);
-    const std::unique_ptr<learn::Learner> l = learn::makeLearner(cell);
-    l->fit(tr.K, tr.X);
-    Eigen::VectorXd x(data.X.cols());
-    for (std::size_t t = 0; t < test[f].size(); ++t) {
-      const int i = test[f][t];
-      l->predict(Eigen::Vector2d(data.K(i, 0), data.K(i, 1)), x);
-      out.x.row(first[f] + static_cast<Eigen::Index>(t)) = x.transpose();
-    }
-  });
+  parallelFor(plan.folds, n_threads, [&](int f) { fitFold(data, L, cell, f, out); });
   return out;
 }
 
-CvResult summarize(const Dataset& data, const Problem& problem, const FoldPredictions& pred, const Scorers* scorers,
+CvResult summarize(const Dataset& data, const config::Definition& problem, const FoldPredictions& pred, const Scorers* scorers,
                    int threads) {
   const config::Setup& setup = *problem.setup;
   const int n = static_cast<int>(pred.row.size());
@@ -200,7 +224,7 @@ CvResult summarize(const Dataset& data, const Problem& problem, const FoldPredic
   return r;
 }
 
-CvResult crossValidate(const Dataset& data, const Problem& problem, const CvPlan& plan, const learn::LearnerSpec& spec,
+CvResult crossValidate(const Dataset& data, const config::Definition& problem, const CvPlan& plan, const learn::LearnerSpec& spec,
                        int axis, int stride, bool score) {
   const FoldPredictions pred = predictFolds(data, plan, spec, axis, stride, 1);
   if (!score) return summarize(data, problem, pred, nullptr, 1);
@@ -211,70 +235,6 @@ CvResult crossValidate(const Dataset& data, const Problem& problem, const CvPlan
 }  // namespace gaitsweep::pipeline
 
 namespace gaitsweep::pipeline {
-
-std::vector<learn::LearnerSpec> hyperparameterGrid(const std::string& kind, bool quick) {
-  std::vector<learn::LearnerSpec> grid;
-  learn::LearnerSpec base;
-  base.kind = kind;
-  if (kind == "knn") {
-    for (const char* w : {"uniform", "distance"})
-      for (int n = 1; n <= 7; ++n) {
-        if (quick && n != 1 && n != 5) continue;
-        learn::LearnerSpec s = base;
-        s.neighbors = n;
-        s.weights = w;
-        grid.push_back(s);
-      }
-  } else if (kind == "tree") {
-    for (const int d : {3, 4, 5, 6, 7, 0}) {
-      if (quick && d != 3 && d != 5) continue;
-      learn::LearnerSpec s = base;
-      s.max_depth = d;
-      grid.push_back(s);
-    }
-  } else if (kind == "poly") {
-    for (int d = 1; d <= 7; ++d)
-      for (const double a : {1e-6, 1e-3, 1e-1}) {
-        if (quick && ((d != 3 && d != 5) || a != 1e-6)) continue;
-        learn::LearnerSpec s = base;
-        s.degree = d;
-        s.alpha = a;
-        grid.push_back(s);
-      }
-  } else if (kind == "epssvr" || kind == "nusvr") {
-    // Bounded: libsvm's time grows steeply with C on these smooth targets (one nu-SVR fit with
-    // C = 1e3, the paper's setting, takes about 6 min on 2 cores for 242 points x 178 outputs).
-    const bool eps = kind == "epssvr";
-    const std::vector<double> Cs = eps ? std::vector<double>{1.0, 10.0, 100.0} : std::vector<double>{1.0, 10.0};
-    const std::vector<double> vs = eps ? std::vector<double>{0.01, 0.1} : std::vector<double>{0.25, 0.473, 0.75};
-    for (const char* kernel : {"rbf", "poly"})
-      for (const double C : Cs)
-        for (const double v : vs) {
-          if (std::string(kernel) == "poly" && C != 1.0) continue;
-          if (quick && (std::string(kernel) != "rbf" || C != 10.0 || (v != 0.1 && v != 0.473))) continue;
-          learn::LearnerSpec s = base;
-          s.kernel = kernel;
-          s.C = C;
-          (eps ? s.epsilon : s.nu) = v;
-          s.gamma = 0.5;
-          s.kernel_degree = 3;
-          grid.push_back(s);
-        }
-  } else if (kind == "gpr") {
-    for (const char* c : {"squared_exponential", "absolute_exponential", "cubic", "linear"})
-      for (const double nugget : {1e-3, 1e-2, 3e-2, 1e-1}) {
-        if (quick && (std::string(c) != "squared_exponential" || nugget != 1e-2)) continue;
-        learn::LearnerSpec s = base;
-        s.correlation = c;
-        s.nugget = nugget;
-        s.restarts = quick ? 0 : 2;
-        grid.push_back(s);
-      }
-  } else {
-    throw std::invalid_argument("learner = " + kind + " (allowed: knn, tree, poly, epssvr, nusvr, gpr)");
-  }
-  return grid;
-}
 
 namespace {
 
@@ -348,33 +308,180 @@ struct SettingRun {
   double seconds = 0.0;
 };
 
-std::vector<SettingRun> gridSearch(const Dataset& data, const Problem& problem, const CvPlan& plan,
+std::vector<SettingRun> gridSearch(const Dataset& data, const config::Definition& problem, const CvPlan& plan,
                                    const std::vector<learn::LearnerSpec>& grid, int threads) {
-  std::vector<SettingRun> runs(grid.size());
-  parallelFor(static_cast<int>(grid.size()), threads, [&](int c) {
-    SettingRun& run = runs[c];
-    run.spec = grid[c];
-    if (threads > 1) run.spec.threads = 1;  // settings are the parallel cells
+  const int n = static_cast<int>(grid.size());
+  std::vector<SettingRun> runs(n);
+  // GPR's θ per setting first (on the whole dataset), then every (setting, fold) is a cell:
+  // settings differ a lot in cost (an SVR with C = 100 takes 40 times one with C = 1), folds
+  // do not, so these cells keep the cores busy to the end.
+  parallelFor(n, threads, [&](int c) {
+    runs[c].spec = grid[c];
+    if (threads > 1) runs[c].spec.threads = 1;
     const double t0 = seconds();
     try {
-      run.spec = fixTheta(run.spec, data);
-      run.predictions = predictFolds(data, plan, run.spec, -1, 1, 1);
-      run.cv = summarize(data, problem, run.predictions, nullptr, 1);
+      runs[c].spec = fixTheta(runs[c].spec, data);
+    } catch (const std::invalid_argument& e) {
+      runs[c].skipped = e.what();
+    }
+    runs[c].seconds = seconds() - t0;
+  });
+  FoldPredictions shape;
+  const FoldLayout L = layoutFolds(data, plan, -1, 1, shape);
+  for (SettingRun& run : runs) run.predictions = shape;
+  std::vector<std::string> errors(static_cast<std::size_t>(n) * plan.folds);
+  std::vector<double> cell_seconds(errors.size(), 0.0);
+  parallelFor(n * plan.folds, threads, [&](int cell) {
+    const int c = cell / plan.folds, f = cell % plan.folds;
+    if (!runs[c].skipped.empty()) return;
+    const double t0 = seconds();
+    try {
+      fitFold(data, L, runs[c].spec, f, runs[c].predictions);
     } catch (const std::invalid_argument& e) {  // e.g. more neighbours than a fold's samples
-      run.skipped = e.what();
+      errors[cell] = e.what();
+    }
+    cell_seconds[cell] = seconds() - t0;
+  });
+  for (int c = 0; c < n; ++c) {
+    SettingRun& run = runs[c];
+    for (int f = 0; f < plan.folds; ++f) {
+      run.seconds += cell_seconds[c * plan.folds + f];
+      if (run.skipped.empty() && !errors[c * plan.folds + f].empty()) run.skipped = errors[c * plan.folds + f];
+    }
+    if (run.skipped.empty()) {
+      try {
+        run.cv = summarize(data, problem, run.predictions, nullptr, 1);
+      } catch (const std::invalid_argument& e) {
+        run.skipped = e.what();
+      }
     }
     run.spec.threads = grid[c].threads;
-    run.seconds = seconds() - t0;
-  });
+  }
   return runs;
 }
 
 }  // namespace
 
-EvaluationReport evaluate(store::Store& db, const Problem& problem, const EvaluateOptions& o, const Log& log) {
-  const auto say = [&](const std::string& s) {
-    if (log) log(s);
-  };
+namespace {
+
+/// What one evaluation shares: the data, the folds, the scorers, the log and the report.
+struct Evaluation {
+  const Dataset& data;
+  const config::Definition& problem;
+  const EvaluateOptions& o;
+  const CvPlan& plan;
+  const Scorers& scorers;
+  int threads;
+  const Log& log;
+  EvaluationReport& report;
+
+  void say(const char* format, ...) const __attribute__((format(printf, 2, 3))) {
+    if (!log) return;
+    char buf[320];
+    va_list args;
+    va_start(args, format);
+    std::vsnprintf(buf, sizeof buf, format, args);
+    va_end(args);
+    log(buf);
+  }
+
+  /// The grid search of one kind; the selected run (nullptr when no setting could be evaluated).
+  const SettingRun* searchGrid(const std::string& kind, std::vector<SettingRun>& runs) const {
+    std::vector<learn::LearnerSpec> grid = learn::hyperparameterGrid(kind, o.quick);
+    for (learn::LearnerSpec& spec : grid) spec.threads = o.threads;
+    runs = gridSearch(data, problem, plan, grid, threads);
+    const SettingRun* best = nullptr;
+    std::size_t best_row = 0;
+    for (const SettingRun& run : runs) {
+      if (!run.skipped.empty()) {
+        say("grid search  %s skipped: %s", learn::describe(run.spec).c_str(), run.skipped.c_str());
+        continue;
+      }
+      report.rows.push_back(row("grid_search", run.spec, run.cv));
+      say("grid search  %-60s MSE %.3e  (%.1f s)", learn::describe(run.spec).c_str(), run.cv.mse, run.seconds);
+      if (!best || run.cv.mse < best->cv.mse) best = &run, best_row = report.rows.size() - 1;
+    }
+    if (best) report.rows[best_row].selected = true;
+    return best;
+  }
+
+  /// The selected setting, scored with the NLP (its grid-search fold models' predictions).
+  CvResult scoreSelected(const SettingRun& best) const {
+    const CvResult cv = summarize(data, problem, best.predictions, &scorers, threads);
+    report.rows.push_back(row("cross_validation", best.spec, cv));
+    say("cross-validation %-56s MSE %.3e  loss %+.2f %%  violation %.2e (dense %.2e)",
+        learn::describe(best.spec).c_str(), cv.mse, 100 * cv.optimality_loss, cv.max_violation,
+        cv.max_violation_dense);
+    return cv;
+  }
+
+  /// Table II: prediction runtime against the training set size (one at a time, alone).
+  void runtimeStudy(const learn::LearnerSpec& spec) const {
+    for (const int size : o.runtime_sizes) {
+      if (size > data.size() || size < 2) continue;
+      std::vector<int> rows;
+      for (int i = 0; i < size; ++i) rows.push_back(static_cast<int>(static_cast<long long>(i) * data.size() / size));
+      const Dataset sub = data.subset(rows);
+      const std::unique_ptr<learn::Learner> l = learn::makeLearner(spec);
+      l->fit(sub.K, sub.X);
+      store::EvaluationRow r;
+      r.study = "runtime";
+      r.learner = spec.kind;
+      r.spec = learn::describe(spec);
+      r.train_samples = size;
+      r.mse = r.optimality_loss = r.max_violation = r.max_violation_dense = std::nan("");
+      r.predict_seconds = predictionSeconds(*l, data);
+      report.rows.push_back(r);
+      say("runtime      %-8s %4d samples: %.3g us per prediction", spec.kind.c_str(), size, 1e6 * r.predict_seconds);
+    }
+  }
+
+  /// Figs. 4-5: sampling density along k_s and along k_t (every line kept: `full`).
+  void densityStudy(const learn::LearnerSpec& spec, const CvResult& full) const {
+    for (int axis = 0; axis < 2; ++axis) {
+      const std::vector<int> line = gridLine(data.K, axis);
+      const int lines = *std::max_element(line.begin(), line.end()) + 1;
+      const char* name = axis == 0 ? "ks" : "kt";
+      for (const int stride : o.density_strides) {
+        if (stride < 1 || (lines + stride - 1) / stride < 2) continue;
+        CvResult d = full;
+        try {
+          if (stride > 1)
+            d = summarize(data, problem, predictFolds(data, plan, spec, axis, stride, threads), &scorers, threads);
+        } catch (const std::invalid_argument& e) {
+          say("density      %s %s 1/%d skipped: %s", spec.kind.c_str(), name, stride, e.what());
+          continue;
+        }
+        store::EvaluationRow r = row("density", spec, d);
+        r.axis = name;
+        r.density = 1.0 / stride;
+        report.rows.push_back(r);
+        say("density      %-8s %s 1/%d: MSE %.3e  loss %+.2f %%  violation %.2e (dense %.2e)", spec.kind.c_str(), name,
+            stride, d.mse, 100 * d.optimality_loss, d.max_violation, d.max_violation_dense);
+      }
+    }
+  }
+
+  void learner(const std::string& kind) const {
+    const double t0 = seconds();
+    std::vector<SettingRun> runs;
+    const SettingRun* best = searchGrid(kind, runs);
+    if (!best) {
+      say("no setting of %s could be evaluated on %d points", kind.c_str(), data.size());
+      return;
+    }
+    report.best.push_back({best->spec, best->cv.mse});
+    if (best->cv.mse < report.overall.cv_mse) report.overall = report.best.back();
+    const CvResult cv = scoreSelected(*best);
+    runtimeStudy(best->spec);
+    densityStudy(best->spec, cv);
+    say("evaluated    %-8s in %.1f s", kind.c_str(), seconds() - t0);
+  }
+};
+
+}  // namespace
+
+EvaluationReport evaluate(store::Store& db, const config::Definition& problem, const EvaluateOptions& o, const Log& log) {
   const Dataset data = loadDataset(db, problem);
   const CvPlan plan = planFolds(data, o.folds, o.edge, o.seed);
   const int threads = threadCount(o.threads);
@@ -386,90 +493,8 @@ EvaluationReport evaluate(store::Store& db, const Problem& problem, const Evalua
     if (r.study == "curation" || std::find(o.learners.begin(), o.learners.end(), r.learner) == o.learners.end())
       report.rows.push_back(r);
   report.overall.cv_mse = std::numeric_limits<double>::infinity();
-  char buf[256];
-  for (const std::string& kind : o.learners) {
-    std::vector<learn::LearnerSpec> grid = hyperparameterGrid(kind, o.quick);
-    for (learn::LearnerSpec& spec : grid) spec.threads = o.threads;
-    const std::vector<SettingRun> runs = gridSearch(data, problem, plan, grid, threads);
-    LearnerResult best{learn::LearnerSpec{}, std::numeric_limits<double>::infinity()};
-    std::size_t best_row = 0;
-    const SettingRun* best_run = nullptr;
-    for (const SettingRun& run : runs) {
-      if (!run.skipped.empty()) {
-        say("grid search  " + learn::describe(run.spec) + " skipped: " + run.skipped);
-        continue;
-      }
-      report.rows.push_back(row("grid_search", run.spec, run.cv));
-      std::snprintf(buf, sizeof buf, "grid search  %-60s MSE %.3e  (%.1f s)", learn::describe(run.spec).c_str(),
-                    run.cv.mse, run.seconds);
-      say(buf);
-      if (run.cv.mse < best.cv_mse) {
-        best = {run.spec, run.cv.mse};
-        best_row = report.rows.size() - 1;
-        best_run = &run;
-      }
-    }
-    if (!best_run) {
-      say("no setting of " + kind + " could be evaluated on " + std::to_string(data.size()) + " points");
-      continue;
-    }
-    report.rows[best_row].selected = true;
-    report.best.push_back(best);
-    if (best.cv_mse < report.overall.cv_mse) report.overall = best;
-    // The selected setting, scored with the NLP (its grid-search fold models' predictions).
-    const CvResult cv = summarize(data, problem, best_run->predictions, &scorers, threads);
-    report.rows.push_back(row("cross_validation", best.spec, cv));
-    std::snprintf(buf, sizeof buf, "cross-validation %-56s MSE %.3e  loss %+.2f %%  violation %.2e (dense %.2e)",
-                  learn::describe(best.spec).c_str(), cv.mse, 100 * cv.optimality_loss, cv.max_violation,
-                  cv.max_violation_dense);
-    say(buf);
-    // Table II: prediction runtime against the training set size (one at a time, alone).
-    for (const int size : o.runtime_sizes) {
-      if (size > data.size() || size < 2) continue;
-      std::vector<int> rows;
-      for (int i = 0; i < size; ++i) rows.push_back(static_cast<int>(static_cast<long long>(i) * data.size() / size));
-      const Dataset sub = data.subset(rows);
-      const std::unique_ptr<learn::Learner> l = learn::makeLearner(best.spec);
-      l->fit(sub.K, sub.X);
-      store::EvaluationRow r;
-      r.study = "runtime";
-      r.learner = kind;
-      r.spec = learn::describe(best.spec);
-      r.train_samples = size;
-      r.mse = r.optimality_loss = r.max_violation = r.max_violation_dense = std::nan("");
-      r.predict_seconds = predictionSeconds(*l, data);
-      report.rows.push_back(r);
-      std::snprintf(buf, sizeof buf, "runtime      %-8s %4d samples: %.3g us per prediction", kind.c_str(), size,
-                    1e6 * r.predict_seconds);
-      say(buf);
-    }
-    // Figs. 4-5: sampling density along k_s and along k_t (every line kept: the run above).
-    for (int axis = 0; axis < 2; ++axis) {
-      const std::vector<int> line = gridLine(data.K, axis);
-      const int lines = *std::max_element(line.begin(), line.end()) + 1;
-      for (const int stride : o.density_strides) {
-        if (stride < 1 || (lines + stride - 1) / stride < 2) continue;
-        CvResult d = cv;
-        if (stride > 1) {
-          try {
-            d = summarize(data, problem, predictFolds(data, plan, best.spec, axis, stride, threads), &scorers, threads);
-          } catch (const std::invalid_argument& e) {
-            say("density      " + kind + (axis == 0 ? " ks 1/" : " kt 1/") + std::to_string(stride) + " skipped: " +
-                e.what());
-            continue;
-          }
-        }
-        store::EvaluationRow r = row("density", best.spec, d);
-        r.axis = axis == 0 ? "ks" : "kt";
-        r.density = 1.0 / stride;
-        report.rows.push_back(r);
-        std::snprintf(buf, sizeof buf, "density      %-8s %s 1/%d: MSE %.3e  loss %+.2f %%  violation %.2e (dense %.2e)",
-                      kind.c_str(), r.axis.c_str(), stride, d.mse, 100 * d.optimality_loss, d.max_violation,
-                      d.max_violation_dense);
-        say(buf);
-      }
-    }
-  }
+  const Evaluation e{data, problem, o, plan, scorers, threads, log, report};
+  for (const std::string& kind : o.learners) e.learner(kind);
   db.replaceEvaluations(report.rows, std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
   return report;
 }

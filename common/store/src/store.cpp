@@ -785,51 +785,42 @@ std::vector<std::pair<std::string, int>> Store::leasesByOwner() const {
   return out;
 }
 
-IntakeOutcome Store::recordResult(const ResultRecord& r, double now, const std::string& reject_reason,
-                                  int max_attempts) {
-  Tx tx(*this);
+namespace {
+
+/// The task a result names, as result intake needs it.
+struct TaskState {
+  bool known = false;
   std::string status, kind, owner;
   std::uint64_t lease = 0;
   std::int64_t point = -1;
   int attempts = 0;
-  bool known = false;
-  {
-    Stmt task(db_, "SELECT status, lease_id, kind, point_id, lease_owner, attempts FROM task WHERE id = ?1");
-    if (task.bind(1, r.task_id).step()) {
-      known = true;
-      status = task.text(0);
-      lease = task.isNull(1) ? 0 : task.unsigned64(1);
-      kind = task.text(2);
-      point = task.integer(3);
-      owner = task.text(4);
-      attempts = static_cast<int>(task.integer(5));
-    }
-  }
-  const bool holder = known && status == "leased" && r.lease_id != 0 && lease == r.lease_id && owner == r.worker_id;
-  std::int64_t lapsed_row = 0;
-  if (!holder && known && r.lease_id != 0) {
-    Stmt lapsed(db_,
-                "SELECT lease_id FROM lapsed_lease WHERE lease_id = ?1 AND task_id = ?2 AND owner = ?3 AND "
-                "result_id IS NULL");
-    if (lapsed.bind(1, r.lease_id).bind(2, r.task_id).bind(3, r.worker_id).step()) lapsed_row = 1;
-  }
-  if (!holder && !(lapsed_row && reject_reason.empty())) {
-    tx.commit();
-    if (!known) return {Intake::kDropped, "unknown task"};
-    if (lapsed_row) return {Intake::kDropped, "invalid late result"};
-    if (status == "done" && lease == r.lease_id && owner.empty()) return {Intake::kDropped, "duplicate result"};
-    return {Intake::kDropped, "not the lease holder"};
-  }
+};
+
+TaskState taskState(sqlite3* db, std::int64_t task_id) {
+  TaskState t;
+  Stmt task(db, "SELECT status, lease_id, kind, point_id, lease_owner, attempts FROM task WHERE id = ?1");
+  if (!task.bind(1, task_id).step()) return t;
+  t.known = true;
+  t.status = task.text(0);
+  t.lease = task.isNull(1) ? 0 : task.unsigned64(1);
+  t.kind = task.text(2);
+  t.point = task.integer(3);
+  t.owner = task.text(4);
+  t.attempts = static_cast<int>(task.integer(5));
+  return t;
+}
+
+/// Stores a result row (a rejected one without its payload); returns its id.
+std::int64_t insertResult(sqlite3* db, const ResultRecord& r, bool counted, const std::string& reject_reason,
+                          double now) {
   const bool valid = reject_reason.empty();
-  const bool counted = holder && valid;
-  const bool converged = valid && r.solver_status == "success";
-  Stmt insert(db_,
+  Stmt insert(db,
               "INSERT INTO result (task_id, lease_id, worker_id, solver_status, converged, cost, "
               "max_violation, max_violation_dense, iterations, seconds, p, w, synthetic, counted, "
               "rejected_reason, received_at) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, "
               "?11, ?12, ?13, ?14, ?15, ?16)");
   insert.bind(1, r.task_id).bind(2, r.lease_id).bind(3, bounded(r.worker_id)).bind(4, bounded(r.solver_status, 64))
-      .bind(5, converged ? 1 : 0);
+      .bind(5, valid && r.solver_status == "success" ? 1 : 0);
   const auto real = [&](int i, double v) {
     if (std::isfinite(v)) insert.bind(i, v);
     else insert.bindNull(i);
@@ -839,25 +830,48 @@ IntakeOutcome Store::recordResult(const ResultRecord& r, double now, const std::
   real(8, r.max_violation_dense);
   insert.bind(9, r.iterations);
   real(10, r.seconds);
-  if (valid) insert.bind(11, r.p).bind(12, r.w);  // a rejected result keeps no payload
+  if (valid) insert.bind(11, r.p).bind(12, r.w);
   else insert.bindNull(11).bindNull(12);
   insert.bind(13, r.synthetic ? 1 : 0).bind(14, counted ? 1 : 0);
   if (valid) insert.bindNull(15);
   else insert.bind(15, bounded(reject_reason));
   insert.bind(16, now).step();
-  const std::int64_t result_id = sqlite3_last_insert_rowid(db_);
+  return sqlite3_last_insert_rowid(db);
+}
+
+}  // namespace
+
+IntakeOutcome Store::recordResult(const ResultRecord& r, double now, const std::string& reject_reason,
+                                  int max_attempts) {
+  Tx tx(*this);
+  const TaskState t = taskState(db_, r.task_id);
+  const bool holder = t.known && t.status == "leased" && r.lease_id != 0 && t.lease == r.lease_id && t.owner == r.worker_id;
+  bool lapsed = false;  // the sender held this lease once, and it lapsed without a late result yet
+  if (!holder && t.known && r.lease_id != 0) {
+    Stmt q(db_, "SELECT 1 FROM lapsed_lease WHERE lease_id = ?1 AND task_id = ?2 AND owner = ?3 AND result_id IS NULL");
+    lapsed = q.bind(1, r.lease_id).bind(2, r.task_id).bind(3, r.worker_id).step();
+  }
+  const bool valid = reject_reason.empty();
+  if (!holder && !(lapsed && valid)) {
+    tx.commit();
+    if (!t.known) return {Intake::kDropped, "unknown task"};
+    if (lapsed) return {Intake::kDropped, "invalid late result"};
+    if (t.status == "done" && t.lease == r.lease_id && t.owner.empty()) return {Intake::kDropped, "duplicate result"};
+    return {Intake::kDropped, "not the lease holder"};
+  }
+  const std::int64_t result_id = insertResult(db_, r, holder && valid, reject_reason, now);
   IntakeOutcome out;
-  if (counted) {
+  if (holder && valid) {
     Stmt done(db_, "UPDATE task SET status = 'done', result_id = ?1, lease_owner = NULL WHERE id = ?2");
     done.bind(1, result_id).bind(2, r.task_id).step();
     Stmt worker(db_, "UPDATE worker SET tasks_done = tasks_done + 1 WHERE id = ?1");
     worker.bind(1, r.worker_id).step();
-    if (kind == "optimize") maybeQueueRefine(db_, point);
+    if (t.kind == "optimize") maybeQueueRefine(db_, t.point);
     out.intake = Intake::kCounted;
   } else if (holder) {
     // An invalid result ends its lease and costs an attempt: one stored row per lease,
     // however often it is sent.
-    const bool failed = attempts + 1 >= max_attempts;
+    const bool failed = t.attempts + 1 >= max_attempts;
     Stmt end(db_,
              "UPDATE task SET attempts = attempts + 1, lease_owner = NULL, lease_expiry = NULL, "
              "status = ?1, failure_reason = ?2 WHERE id = ?3");
@@ -865,7 +879,7 @@ IntakeOutcome Store::recordResult(const ResultRecord& r, double now, const std::
         .bind(2, "rejected result: " + bounded(reject_reason))
         .bind(3, r.task_id)
         .step();
-    if (failed) maybeQueueRefine(db_, point);
+    if (failed) maybeQueueRefine(db_, t.point);
     out = {Intake::kRejected, reject_reason};
   } else {
     Stmt used(db_, "UPDATE lapsed_lease SET result_id = ?1 WHERE lease_id = ?2");

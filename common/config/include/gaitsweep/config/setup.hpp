@@ -22,4 +22,15 @@ struct Setup {
 /// received) and builds the [spline] objects.
 std::unique_ptr<const Setup> makeSetup(const Config& config, const std::string* urdf_text = nullptr);
 
+/// What the two texts of a sweep describe, as a database, a model file or a worker's Welcome
+/// keeps them: the parsed config, the URDF text and the setup built from both. fromTexts() is
+/// the one place where texts become a setup.
+struct Definition {
+  Config config;
+  std::string urdf_text;
+  std::unique_ptr<const Setup> setup;
+};
+/// Throws std::invalid_argument naming `source` (e.g. "the database's config") for a bad text.
+Definition fromTexts(const std::string& config_text, const std::string& urdf_text, const std::string& source);
+
 }  // namespace gaitsweep::config

@@ -138,6 +138,10 @@ class GaitProblem {
   double loadShare(const Eigen::VectorXd& w, double u) const;
   /// The double-support contact at normalized time s for the distribution in x.
   model::ContactT<double> contactAt(const Eigen::VectorXd& x, double s) const;
+  /// Writes the trajectory of x as CSV every dt (gait::writeTrajectoryCsv: joints, torques,
+  /// wrenches by inverse dynamics with this problem's contact split). Throws
+  /// std::invalid_argument naming the file when it cannot be written.
+  void writeTrajectory(const std::string& path, const Eigen::VectorXd& x, double dt) const;
   /// The initial distribution parameters: λ = u (a linear ramp).
   Eigen::VectorXd defaultDistribution() const;
 

@@ -11,6 +11,8 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <functional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -108,6 +110,26 @@ void validate(const LearnerSpec& spec);
 std::unique_ptr<Learner> makeLearner(const LearnerSpec& spec);
 /// A learner rebuilt from its state (kind from s.kind); throws std::runtime_error.
 std::unique_ptr<Learner> restoreLearner(const LearnerState& s);
+/// The names of the registered kinds, in registry order.
 const std::vector<std::string>& learnerKinds();
+/// The hyperparameter grid that the evaluation searches for a kind (quick: a handful).
+std::vector<LearnerSpec> hyperparameterGrid(const std::string& kind, bool quick);
+
+/// Reports a bad field of a spec (throws): field, value, what is allowed.
+using SpecFail = std::function<void(const std::string&, const std::string&, const std::string&)>;
+
+/// One learner kind: the registry's entry (src/registry.cpp). Adding a learner is one entry.
+struct LearnerKind {
+  std::string name;     //!< as the CLI, the database and the model file name it
+  std::string summary;  //!< one line for help texts
+  void (*describe)(const LearnerSpec&, std::ostream&);   //!< its fields, after the name
+  void (*validate)(const LearnerSpec&, const SpecFail&);
+  std::unique_ptr<Learner> (*make)(const LearnerSpec&);
+  std::unique_ptr<Learner> (*blank)();                   //!< to restore a stored state into
+  std::vector<LearnerSpec> (*grid)(const LearnerSpec& base, bool quick);
+};
+const std::vector<LearnerKind>& learnerRegistry();
+/// The entry of `name`; throws std::invalid_argument listing the kinds.
+const LearnerKind& learnerKind(const std::string& name);
 
 }  // namespace gaitsweep::learn

@@ -23,15 +23,9 @@
 
 namespace gaitsweep::pipeline {
 
-/// The sweep's problem, rebuilt from the database (config text and URDF text of the sweep).
-struct Problem {
-  config::Config config;
-  std::string urdf_text;
-  std::unique_ptr<const config::Setup> setup;
-  gait::Cost cost = gait::Cost::kVelocity;
-};
+/// The sweep's definition rebuilt from the database (the sweep's config and URDF texts).
 /// Throws std::invalid_argument when the database holds no sweep or no robot.
-Problem problemFromStore(const store::Store& db);
+config::Definition sweepDefinition(const store::Store& db);
 
 /// Training data: one row per point. X = [z, w] (the learners' targets), P the spline
 /// parameters (errors are reported in p).
@@ -45,7 +39,7 @@ struct Dataset {
 };
 /// The curated training set (dataset rows kept) when curation has run, otherwise the best
 /// result per point. Throws std::invalid_argument when fewer than 2 points have a result.
-Dataset loadDataset(const store::Store& db, const Problem& problem, bool curated = true);
+Dataset loadDataset(const store::Store& db, const config::Definition& problem, bool curated = true);
 
 using Log = std::function<void(const std::string&)>;
 
@@ -54,6 +48,8 @@ using Log = std::function<void(const std::string&)>;
 struct CurateOptions {
   double cost_slack = 0.05;    //!< a candidate on the main branch may cost this much more (relative)
   std::uint64_t seed = 1;
+  int folds = 11;              //!< of the kNN cross-validation that decides whether dropping pays
+  double edge = 0.3;           //!< its edge zone (see EvaluateOptions::edge)
 };
 
 struct CurationReport {
@@ -67,7 +63,7 @@ struct CurationReport {
 /// of z between neighbours): points off the largest branch take a start that joins it (within
 /// cost_slack) or are dropped, if dropping them lowers the cross-validated error. Writes the dataset table and a
 /// "curation" evaluation pair (before, after).
-CurationReport curate(store::Store& db, const Problem& problem, const CurateOptions& options, const Log& log = {});
+CurationReport curate(store::Store& db, const config::Definition& problem, const CurateOptions& options, const Log& log = {});
 
 // ---- evaluation ------------------------------------------------------------------------
 
@@ -93,12 +89,10 @@ struct EvaluationReport {
   LearnerResult overall;            //!< lowest CV MSE
 };
 
-/// The hyperparameter grid of one learner kind (quick: a handful of settings).
-std::vector<learn::LearnerSpec> hyperparameterGrid(const std::string& kind, bool quick);
 
 /// Grid search with k-fold cross-validation, the runtime study and the sampling-density study;
 /// replaces the evaluation rows (keeping curation's).
-EvaluationReport evaluate(store::Store& db, const Problem& problem, const EvaluateOptions& options,
+EvaluationReport evaluate(store::Store& db, const config::Definition& problem, const EvaluateOptions& options,
                           const Log& log = {});
 
 // ---- training and export ---------------------------------------------------------------
@@ -108,7 +102,7 @@ struct TrainedModel {
   std::unique_ptr<learn::Learner> learner;
   learn::ModelInfo info;
 };
-TrainedModel train(const Dataset& data, const Problem& problem, const learn::LearnerSpec& spec, double cv_mse);
+TrainedModel train(const Dataset& data, const config::Definition& problem, const learn::LearnerSpec& spec, double cv_mse);
 
 /// Cross-validated metrics of one learner setting.
 struct CvResult {
@@ -127,7 +121,7 @@ CvPlan planFolds(const Dataset& data, int folds, double edge, std::uint64_t seed
 /// once (in parallel) for all the scored cross-validations of an evaluation.
 class Scorers {
  public:
-  Scorers(const Dataset& data, const Problem& problem, const CvPlan& plan, int threads = 0);
+  Scorers(const Dataset& data, const config::Definition& problem, const CvPlan& plan, int threads = 0);
   ~Scorers();
   const gait::Scorer& at(int row) const;  //!< throws std::logic_error for a row that is not testable
 
@@ -149,13 +143,13 @@ FoldPredictions predictFolds(const Dataset& data, const CvPlan& plan, const lear
                              int stride, int threads);
 /// MSE in p of the predictions and, with `scorers`, the NLP's optimality loss (mean) and
 /// violations (max); sums run in prediction order, so threads do not change the numbers.
-CvResult summarize(const Dataset& data, const Problem& problem, const FoldPredictions& predictions,
+CvResult summarize(const Dataset& data, const config::Definition& problem, const FoldPredictions& predictions,
                    const Scorers* scorers, int threads);
 /// MSE in p over the test points of every fold (each fold's model trained on the others).
 /// axis −1: all training rows; 0/1: keep only every `stride`-th grid line along k_s / k_t.
 /// With `score`, every prediction is also scored with the NLP: optimality loss
 /// (Γ(p̂) − Γ(p*)) / Γ(p*) (mean) and the largest constraint violation (max).
-CvResult crossValidate(const Dataset& data, const Problem& problem, const CvPlan& plan, const learn::LearnerSpec& spec,
+CvResult crossValidate(const Dataset& data, const config::Definition& problem, const CvPlan& plan, const learn::LearnerSpec& spec,
                        int axis = -1, int stride = 1, bool score = false);
 
 }  // namespace gaitsweep::pipeline

@@ -4,18 +4,13 @@
 
 namespace gaitsweep::pipeline {
 
-Problem problemFromStore(const store::Store& db) {
+config::Definition sweepDefinition(const store::Store& db) {
   const std::optional<store::SweepInfo> sweep = db.sweep();
   if (!sweep) throw std::invalid_argument("the database holds no sweep; run a sweep first");
   if (sweep->urdf_text.empty())
     throw std::invalid_argument("the database's sweep has no robot recorded (made before schema version 2); "
                                 "open it once with `gaitsweep coordinator` or `run` to record it");
-  Problem p;
-  p.config = config::parseConfig(sweep->config_text, ".", "the database's config");
-  p.urdf_text = sweep->urdf_text;
-  p.setup = config::makeSetup(p.config, &p.urdf_text);
-  p.cost = gait::parseCost(sweep->cost);
-  return p;
+  return config::fromTexts(sweep->config_text, sweep->urdf_text, "the database's config");
 }
 
 Dataset Dataset::subset(const std::vector<int>& rows) const {
@@ -42,7 +37,7 @@ Dataset Dataset::subset(const std::vector<int>& rows) const {
 namespace {
 
 template <class Row>
-Dataset fromRows(const std::vector<Row>& rows, const Problem& problem) {
+Dataset fromRows(const std::vector<Row>& rows, const config::Definition& problem) {
   const spline::CyclicSubspace& cyclic = problem.setup->cyclic;
   const int np = cyclic.P().rows(), nz = cyclic.dimension();
   const int nw = rows.empty() ? 0 : static_cast<int>(rows.front().w.size());
@@ -75,7 +70,7 @@ Dataset fromRows(const std::vector<Row>& rows, const Problem& problem) {
 
 }  // namespace
 
-Dataset loadDataset(const store::Store& db, const Problem& problem, bool curated) {
+Dataset loadDataset(const store::Store& db, const config::Definition& problem, bool curated) {
   Dataset d;
   std::vector<store::DatasetRow> rows = curated ? db.dataset() : std::vector<store::DatasetRow>{};
   if (!rows.empty()) {
@@ -92,7 +87,7 @@ Dataset loadDataset(const store::Store& db, const Problem& problem, bool curated
   return d;
 }
 
-TrainedModel train(const Dataset& data, const Problem& problem, const learn::LearnerSpec& spec, double cv_mse) {
+TrainedModel train(const Dataset& data, const config::Definition& problem, const learn::LearnerSpec& spec, double cv_mse) {
   TrainedModel t;
   t.learner = learn::makeLearner(spec);
   t.learner->fit(data.K, data.X);
@@ -110,7 +105,7 @@ TrainedModel train(const Dataset& data, const Problem& problem, const learn::Lea
   info.layout.leg_swap.assign(problem.setup->model.leg_swap.begin(), problem.setup->model.leg_swap.end());
   info.robot_hash = learn::hashHex(problem.urdf_text);
   info.problem_hash = learn::hashHex(cfg.text);
-  info.cost = gait::costName(problem.cost);
+  info.cost = gait::costName(problem.config.sweep.cost);
   info.ks_min = data.K.col(0).minCoeff();
   info.ks_max = data.K.col(0).maxCoeff();
   info.kt_min = data.K.col(1).minCoeff();

@@ -1,0 +1,44 @@
+#pragma once
+/// \file
+/// The coordinator owns the stage transitions: the sweep, then, once it has finished, the
+/// learning stages (curation, evaluation, the best model), whether it serves remote workers or
+/// local ones (`gaitsweep run`).
+
+#include <atomic>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "gaitsweep/config/config.hpp"
+#include "gaitsweep/coordinator/coordinator.hpp"
+#include "gaitsweep/coordinator/local_sweep.hpp"
+#include "gaitsweep/pipeline/stages.hpp"
+#include "gaitsweep/store/store.hpp"
+
+namespace gaitsweep::coordinator {
+
+struct StageOptions {
+  bool learn = true;                   //!< run the learning stages when the sweep has finished
+  pipeline::LearningOptions learning;
+  pipeline::Log log;                   //!< the learning stages' lines
+};
+
+struct StageReport {
+  Outcome sweep = Outcome::kStopped;
+  std::optional<pipeline::LearningReport> learning;  //!< when the learning stages ran
+  std::string not_learned;                           //!< why they did not ("" when they did)
+};
+
+/// Serves the sweep in `store` and, when it has finished (complete, or incomplete: the learners
+/// train on what there is) and options.learn is set, runs the learning stages; not after a
+/// stop, and not for the synthetic solver (its results are not gaits).
+StageReport serveStages(Coordinator& coordinator, store::Store& store, const config::Config& config,
+                        const StageOptions& options, const std::atomic<bool>& stop,
+                        const std::function<void(const store::Progress&)>& progress = {});
+
+/// The same with local workers (runLocalSweep).
+StageReport runLocalStages(store::Store& store, const config::Config& config, const LocalSweepOptions& local,
+                           const StageOptions& options, const std::atomic<bool>& stop,
+                           const std::function<void(const store::Progress&)>& progress = {});
+
+}  // namespace gaitsweep::coordinator
