@@ -103,13 +103,7 @@ GaitProblem::GaitProblem(const model::Model& model, const spline::SplineTrajecto
 
 GaitProblem::~GaitProblem() = default;
 
-void GaitProblem::build(std::vector<Knot> knots) {
-  knots_ = std::move(knots);
-  nz_ = cyclic_.dimension();
-  const bool shares = options_.split == Split::kLoadShare;
-  const int n_share = share_basis_.size();
-  nw_ = shares ? n_share - 2 : 0;
-
+void GaitProblem::makeBlocks() {
   const BlockContext ctx{model_, options_, task_};
   blocks_.clear();
   if (!limits_on_control_points_) {
@@ -122,91 +116,101 @@ void GaitProblem::build(std::vector<Knot> knots) {
   blocks_.push_back(std::make_unique<ClearanceBlock>(ctx));
   blocks_.push_back(std::make_unique<LiftOffBlock>(ctx));
   blocks_.push_back(std::make_unique<PlantedBlock>(ctx));
+}
 
-  // Rows of P, for the chain rule p → z.
-  const Eigen::SparseMatrix<double, Eigen::RowMajor> P = cyclic_.P();
+void GaitProblem::layoutSupport(const Knot& k, KnotLayout& L, const Eigen::SparseMatrix<double, Eigen::RowMajor>& P) const {
   const int n = traj_.spline().size();
   const double kt = task_.kt_s;
+  const bool shares = options_.split == Split::kLoadShare;
+  const int n_share = share_basis_.size();
+  traj_.spline().basis(k.s, 2, L.basis);
+  L.time_scale = {1.0, 1.0 / kt, 1.0 / (kt * kt)};
+  std::map<int, int> position;  // x index → position in support
+  std::vector<std::vector<std::pair<int, double>>> raw(6 * L.basis.count);
+  for (int j = 0; j < 6; ++j)
+    for (int b = 0; b < L.basis.count; ++b) {
+      const int pi = j * n + L.basis.first + b;
+      for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(P, pi); it; ++it) {
+        raw[j * L.basis.count + b].emplace_back(static_cast<int>(it.col()), it.value());
+        position[static_cast<int>(it.col())] = 0;
+      }
+    }
+  const bool ds_shares = shares && k.phase == model::Phase::kDoubleSupport;
+  if (ds_shares)
+    for (int m = 0; m < n_share - 2; ++m) position[nz_ + m] = 0;
+  L.support.clear();
+  for (auto& [index, pos] : position) {
+    pos = static_cast<int>(L.support.size());
+    L.support.push_back(index);
+  }
+  L.pmap.resize(raw.size());
+  for (std::size_t r = 0; r < raw.size(); ++r)
+    for (const auto& [col, value] : raw[r]) L.pmap[r].emplace_back(position[col], value);
+  if (ds_shares) {
+    spline::BasisRow share;
+    share_basis_.basis(k.u, 0, share);
+    std::vector<double> value(n_share, 0.0);
+    for (int b = 0; b < share.count; ++b) value[share.first + b] = share.value[0][b];
+    for (int m = 0; m < n_share - 2; ++m) L.lambda_map.emplace_back(position[nz_ + m], value[m + 1]);
+  }
+  L.B.setZero(kLocalInputs, static_cast<int>(L.support.size()));
+  for (int j = 0; j < 6; ++j)
+    for (int b = 0; b < L.basis.count; ++b)
+      for (const auto& [pos, value] : L.pmap[j * L.basis.count + b])
+        for (int o = 0; o < 3; ++o) L.B(6 * o + j, pos) += L.basis.value[o][b] * L.time_scale[o] * value;
+  for (const auto& [pos, value] : L.lambda_map) L.B(18, pos) = value;
+  for (int r = 0; r < kLocalInputs; ++r) {
+    L.B_rows[r].clear();
+    for (int c = 0; c < L.B.cols(); ++c)
+      if (L.B(r, c) != 0.0) L.B_rows[r].emplace_back(c, L.B(r, c));
+  }
+}
 
+void GaitProblem::layoutRows(const Knot& k, KnotLayout& L) {
+  L.row_begin = num_rows_;
+  L.jac_begin = jac_nnz_;
+  L.block_rows.clear();
+  L.row_columns.clear();
+  L.row_scale.clear();
+  for (const auto& block : blocks_) {
+    const int nr = block->rows(k);
+    L.block_rows.push_back(nr);
+    for (int r = 0; r < nr; ++r) {
+      L.row_scale.push_back(block->scale(k, r));
+      const unsigned mask = block->jointMask(k, r);
+      auto [it, fresh] = L.columns_by_mask.try_emplace(mask);
+      if (fresh) {  // the support columns that the joints of `mask` (and λ with all six) touch
+        std::vector<char> used(L.support.size(), 0);
+        for (int j = 0; j < 6; ++j) {
+          if (!(mask & (1u << j))) continue;
+          for (int b = 0; b < L.basis.count; ++b)
+            for (const auto& [pos, value] : L.pmap[j * L.basis.count + b]) used[pos] = 1;
+        }
+        if (mask == 0x3fu)
+          for (const auto& [pos, value] : L.lambda_map) used[pos] = 1;
+        for (std::size_t c = 0; c < used.size(); ++c)
+          if (used[c]) it->second.push_back(static_cast<int>(c));
+      }
+      L.row_columns.push_back(&it->second);
+      jac_nnz_ += static_cast<int>(it->second.size());
+    }
+  }
+  L.rows = static_cast<int>(L.row_columns.size());
+  num_rows_ += L.rows;
+}
+
+void GaitProblem::build(std::vector<Knot> knots) {
+  knots_ = std::move(knots);
+  nz_ = cyclic_.dimension();
+  nw_ = options_.split == Split::kLoadShare ? share_basis_.size() - 2 : 0;
+  makeBlocks();
+  const Eigen::SparseMatrix<double, Eigen::RowMajor> P = cyclic_.P();  // rows of P, for the chain rule p → z
   layouts_.assign(knots_.size(), KnotLayout{});
   num_rows_ = 0;
   jac_nnz_ = 0;
   for (std::size_t i = 0; i < knots_.size(); ++i) {
-    const Knot& k = knots_[i];
-    KnotLayout& L = layouts_[i];
-    traj_.spline().basis(k.s, 2, L.basis);
-    L.time_scale = {1.0, 1.0 / kt, 1.0 / (kt * kt)};
-    std::map<int, int> position;  // x index → position in support
-    std::vector<std::vector<std::pair<int, double>>> raw(6 * L.basis.count);
-    for (int j = 0; j < 6; ++j)
-      for (int b = 0; b < L.basis.count; ++b) {
-        const int pi = j * n + L.basis.first + b;
-        for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(P, pi); it; ++it) {
-          raw[j * L.basis.count + b].emplace_back(static_cast<int>(it.col()), it.value());
-          position[static_cast<int>(it.col())] = 0;
-        }
-      }
-    const bool ds_shares = shares && k.phase == model::Phase::kDoubleSupport;
-    if (ds_shares)
-      for (int m = 0; m < n_share - 2; ++m) position[nz_ + m] = 0;
-    L.support.clear();
-    for (auto& [index, pos] : position) {
-      pos = static_cast<int>(L.support.size());
-      L.support.push_back(index);
-    }
-    L.pmap.resize(raw.size());
-    for (std::size_t r = 0; r < raw.size(); ++r)
-      for (const auto& [col, value] : raw[r]) L.pmap[r].emplace_back(position[col], value);
-    if (ds_shares) {
-      spline::BasisRow share;
-      share_basis_.basis(k.u, 0, share);
-      std::vector<double> value(n_share, 0.0);
-      for (int b = 0; b < share.count; ++b) value[share.first + b] = share.value[0][b];
-      for (int m = 0; m < n_share - 2; ++m)
-        L.lambda_map.emplace_back(position[nz_ + m], value[m + 1]);
-    }
-    L.B.setZero(kLocalInputs, static_cast<int>(L.support.size()));
-    for (int j = 0; j < 6; ++j)
-      for (int b = 0; b < L.basis.count; ++b)
-        for (const auto& [pos, value] : L.pmap[j * L.basis.count + b])
-          for (int o = 0; o < 3; ++o)
-            L.B(6 * o + j, pos) += L.basis.value[o][b] * L.time_scale[o] * value;
-    for (const auto& [pos, value] : L.lambda_map) L.B(18, pos) = value;
-    for (int r = 0; r < kLocalInputs; ++r) {
-      L.B_rows[r].clear();
-      for (int c = 0; c < L.B.cols(); ++c)
-        if (L.B(r, c) != 0.0) L.B_rows[r].emplace_back(c, L.B(r, c));
-    }
-    L.row_begin = num_rows_;
-    L.jac_begin = jac_nnz_;
-    L.block_rows.clear();
-    L.row_columns.clear();
-    L.row_scale.clear();
-    for (const auto& block : blocks_) {
-      const int nr = block->rows(k);
-      L.block_rows.push_back(nr);
-      for (int r = 0; r < nr; ++r) {
-        L.row_scale.push_back(block->scale(k, r));
-        const unsigned mask = block->jointMask(k, r);
-        auto [it, fresh] = L.columns_by_mask.try_emplace(mask);
-        if (fresh) {
-          std::vector<char> used(L.support.size(), 0);
-          for (int j = 0; j < 6; ++j) {
-            if (!(mask & (1u << j))) continue;
-            for (int b = 0; b < L.basis.count; ++b)
-              for (const auto& [pos, value] : L.pmap[j * L.basis.count + b]) used[pos] = 1;
-          }
-          if (mask == 0x3fu)
-            for (const auto& [pos, value] : L.lambda_map) used[pos] = 1;
-          for (std::size_t c = 0; c < used.size(); ++c)
-            if (used[c]) it->second.push_back(static_cast<int>(c));
-        }
-        L.row_columns.push_back(&it->second);
-        jac_nnz_ += static_cast<int>(it->second.size());
-      }
-    }
-    L.rows = static_cast<int>(L.row_columns.size());
-    num_rows_ += L.rows;
+    layoutSupport(knots_[i], layouts_[i], P);
+    layoutRows(knots_[i], layouts_[i]);
   }
   buildLinearRows();
   linear_row_begin_ = num_rows_;

@@ -231,6 +231,67 @@ std::string hashHex(const std::string& bytes) {
   return buf;
 }
 
+namespace {
+
+/// The leg-swapped cyclic gait needs identical legs: every joint, link and sole the same.
+void requireSymmetricLegs(const std::array<LegJoints, 2>& legs) {
+  for (int i = 0; i < kJointsPerLeg; ++i) {
+    const urdf::Joint& a = *legs[0].joints[i];
+    const urdf::Joint& b = *legs[1].joints[i];
+    const BodyInertia ia = readInertia(*legs[0].links[i]);
+    const BodyInertia ib = readInertia(*legs[1].links[i]);
+    const std::string& la = ia.link;
+    const std::string& lb = ib.link;
+    requireSame("mass", ia.mass, ib.mass, la, lb);
+    requireSame("com x", ia.com.x(), ib.com.x(), la, lb);
+    requireSame("com z", ia.com.y(), ib.com.y(), la, lb);
+    requireSame("iyy", ia.inertia, ib.inertia, la, lb);
+    requireSame("origin x", a.parent_to_joint_origin_transform.position.x,
+                b.parent_to_joint_origin_transform.position.x, a.name, b.name);
+    requireSame("origin z", a.parent_to_joint_origin_transform.position.z,
+                b.parent_to_joint_origin_transform.position.z, a.name, b.name);
+    requireSame("origin pitch", pitchOnly(a.parent_to_joint_origin_transform.rotation, "joint '" + a.name + "'"),
+                pitchOnly(b.parent_to_joint_origin_transform.rotation, "joint '" + b.name + "'"), a.name, b.name);
+    requireSame("axis y", a.axis.y, b.axis.y, a.name, b.name);
+    requireSame("lower limit", a.limits->lower, b.limits->lower, a.name, b.name);
+    requireSame("upper limit", a.limits->upper, b.limits->upper, a.name, b.name);
+    requireSame("velocity limit", a.limits->velocity, b.limits->velocity, a.name, b.name);
+    requireSame("effort limit", a.limits->effort, b.limits->effort, a.name, b.name);
+  }
+  const Sole sole0 = readSole(*legs[0].links[2]);
+  const Sole sole1 = readSole(*legs[1].links[2]);
+  const std::string& f0 = legs[0].links[2]->name;
+  const std::string& f1 = legs[1].links[2]->name;
+  requireSame("sole heel", sole0.heel_x, sole1.heel_x, f0, f1);
+  requireSame("sole toe", sole0.toe_x, sole1.toe_x, f0, f1);
+  requireSame("sole z", sole0.z, sole1.z, f0, f1);
+}
+
+/// The chain: stance leg reversed (joints 2 hip, 1 knee, 0 ankle), swing leg forward (3, 4, 5).
+void buildChain(const std::array<LegJoints, 2>& legs, Model& m) {
+  for (int leg = 0; leg < 2; ++leg) {
+    for (int i = 0; i < kJointsPerLeg; ++i) {
+      const urdf::Joint& j = *legs[leg].joints[i];
+      const int qi = leg * kJointsPerLeg + i;
+      m.joint_names[qi] = j.name;
+      m.limits[qi] = {j.limits->lower, j.limits->upper, j.limits->velocity, j.limits->effort};
+      m.leg_swap[qi] = (1 - leg) * kJointsPerLeg + i;
+      ChainJoint cj;
+      const urdf::Pose& o = j.parent_to_joint_origin_transform;
+      cj.origin = Vec2(o.position.x, o.position.z);
+      cj.origin_pitch = pitchOnly(o.rotation, "joint '" + j.name + "'");
+      cj.axis_sign = j.axis.y > 0 ? 1.0 : -1.0;
+      cj.q_index = qi;
+      cj.reversed = leg == 0;
+      const int k = leg == 0 ? kJointsPerLeg - 1 - i : kJointsPerLeg + i;
+      m.chain[k] = cj;
+      m.bodies[leg == 0 ? kJointsPerLeg - 1 - i : kJointsPerLeg + 1 + i] = readInertia(*legs[leg].links[i]);
+    }
+  }
+}
+
+}  // namespace
+
 Model parseModel(const std::string& urdf_text, double gravity) {
   if (!(gravity > 0.0) || !std::isfinite(gravity))
     throw std::invalid_argument("gravity " + num(gravity) + " must be positive and finite");
@@ -260,62 +321,9 @@ Model parseModel(const std::string& urdf_text, double gravity) {
   m.urdf_text = urdf_text;
   m.urdf_hash = fnv1a64(urdf_text);
   const BodyInertia base = readInertia(*root);
-
-  // Symmetry of the legs, then the chain (stance leg reversed, swing leg forward).
-  for (int i = 0; i < kJointsPerLeg; ++i) {
-    const urdf::Joint& a = *legs[0].joints[i];
-    const urdf::Joint& b = *legs[1].joints[i];
-    const BodyInertia ia = readInertia(*legs[0].links[i]);
-    const BodyInertia ib = readInertia(*legs[1].links[i]);
-    const std::string& la = ia.link;
-    const std::string& lb = ib.link;
-    requireSame("mass", ia.mass, ib.mass, la, lb);
-    requireSame("com x", ia.com.x(), ib.com.x(), la, lb);
-    requireSame("com z", ia.com.y(), ib.com.y(), la, lb);
-    requireSame("iyy", ia.inertia, ib.inertia, la, lb);
-    requireSame("origin x", a.parent_to_joint_origin_transform.position.x,
-                b.parent_to_joint_origin_transform.position.x, a.name, b.name);
-    requireSame("origin z", a.parent_to_joint_origin_transform.position.z,
-                b.parent_to_joint_origin_transform.position.z, a.name, b.name);
-    requireSame("origin pitch", pitchOnly(a.parent_to_joint_origin_transform.rotation, "joint '" + a.name + "'"),
-                pitchOnly(b.parent_to_joint_origin_transform.rotation, "joint '" + b.name + "'"),
-                a.name, b.name);
-    requireSame("axis y", a.axis.y, b.axis.y, a.name, b.name);
-    requireSame("lower limit", a.limits->lower, b.limits->lower, a.name, b.name);
-    requireSame("upper limit", a.limits->upper, b.limits->upper, a.name, b.name);
-    requireSame("velocity limit", a.limits->velocity, b.limits->velocity, a.name, b.name);
-    requireSame("effort limit", a.limits->effort, b.limits->effort, a.name, b.name);
-  }
-  const Sole sole0 = readSole(*legs[0].links[2]);
-  const Sole sole1 = readSole(*legs[1].links[2]);
-  requireSame("sole heel", sole0.heel_x, sole1.heel_x, legs[0].links[2]->name,
-              legs[1].links[2]->name);
-  requireSame("sole toe", sole0.toe_x, sole1.toe_x, legs[0].links[2]->name,
-              legs[1].links[2]->name);
-  requireSame("sole z", sole0.z, sole1.z, legs[0].links[2]->name, legs[1].links[2]->name);
-  m.sole = sole0;
-
-  for (int leg = 0; leg < 2; ++leg) {
-    for (int i = 0; i < kJointsPerLeg; ++i) {
-      const urdf::Joint& j = *legs[leg].joints[i];
-      const int qi = leg * kJointsPerLeg + i;
-      m.joint_names[qi] = j.name;
-      m.limits[qi] = {j.limits->lower, j.limits->upper, j.limits->velocity, j.limits->effort};
-      m.leg_swap[qi] = (1 - leg) * kJointsPerLeg + i;
-      ChainJoint cj;
-      const urdf::Pose& o = j.parent_to_joint_origin_transform;
-      cj.origin = Vec2(o.position.x, o.position.z);
-      cj.origin_pitch = pitchOnly(o.rotation, "joint '" + j.name + "'");
-      cj.axis_sign = j.axis.y > 0 ? 1.0 : -1.0;
-      cj.q_index = qi;
-      cj.reversed = leg == 0;
-      // Stance leg: chain joints 2 (hip), 1 (knee), 0 (ankle); swing: 3, 4, 5.
-      const int k = leg == 0 ? kJointsPerLeg - 1 - i : kJointsPerLeg + i;
-      m.chain[k] = cj;
-      m.bodies[leg == 0 ? kJointsPerLeg - 1 - i : kJointsPerLeg + 1 + i] =
-          readInertia(*legs[leg].links[i]);
-    }
-  }
+  requireSymmetricLegs(legs);
+  m.sole = readSole(*legs[0].links[2]);
+  buildChain(legs, m);
   m.bodies[body::kBase] = base;
   for (const BodyInertia& b : m.bodies) m.total_mass += b.mass;
   return m;

@@ -160,6 +160,11 @@ class GaitProblem {
   struct KnotLayout;
   using Local = Eigen::Matrix<double, kLocalInputs, 1>;
   void build(std::vector<Knot> knots);
+  void makeBlocks();
+  /// A knot's support (the x entries it touches) and its map from x to the local inputs.
+  void layoutSupport(const Knot& k, KnotLayout& L, const Eigen::SparseMatrix<double, Eigen::RowMajor>& P) const;
+  /// A knot's constraint rows, their scales and Jacobian columns (appended to the totals).
+  void layoutRows(const Knot& k, KnotLayout& L);
   void buildHessianPattern() const;
   /// Constraint bounds in the blocks' own units (before the row scales Ipopt sees).
   void unscaledBounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const;
