@@ -15,6 +15,7 @@
 #include "gaitsweep/pipeline/pipeline.hpp"
 #include "gaitsweep/pipeline/predict.hpp"
 #include "gaitsweep/pipeline/stages.hpp"
+#include "progress.hpp"
 #include "validators.hpp"
 
 namespace gaitsweep::cli {
@@ -127,7 +128,7 @@ void addEvaluateCommand(CLI::App& app) {
   struct Args {
     std::string db = "gaitsweep.db";
     pipeline::LearningOptions o;
-    bool json = false;
+    bool json = false, verbose = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -144,10 +145,13 @@ void addEvaluateCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(0, 256));
   cmd->add_flag("--json", a->json, "Print one JSON object");
+  cmd->add_flag("--verbose", a->verbose, "Print every measured line (they are also in the evaluation table)");
   cmd->callback([a] {
     store::Store db(a->db);
+    Progress bar("evaluate");
+    if (!a->json && !a->verbose) a->o.progress = [&](int done, int total) { bar.update(done, total); };
     const pipeline::LearningReport r = pipeline::runLearningStages(db, a->o, [&](const std::string& s) {
-      if (!a->json) std::printf("%s\n", s.c_str()), std::fflush(stdout);
+      if (!a->json && a->verbose) std::printf("%s\n", s.c_str()), std::fflush(stdout);
     });
     printLearning(r, a->o.model_path, a->json);
   });

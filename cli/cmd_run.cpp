@@ -66,9 +66,14 @@ void runMainJob(Args& run) {
     printBest(db.bestPerPoint(), false, false);
     if (stages.learn) std::printf("\nlearning: curation, evaluation and the best learner (%s)\n", run.db.c_str());
   };
+  Progress learning_bar("learning");
   stages.log = [&](const std::string& line) {
     printSweep();
-    if (!run.json) std::printf("%s\n", line.c_str()), std::fflush(stdout);
+    if (!run.json && run.verbose) std::printf("%s\n", line.c_str()), std::fflush(stdout);
+  };
+  stages.learning.progress = [&](int done, int total) {
+    printSweep();
+    if (!run.json && !run.verbose) learning_bar.update(done, total);
   };
   const coordinator::StageReport r =
       coordinator::runLocalStages(db, cfg, local, stages, stopFlag(), [&](const store::Progress& p) {
@@ -87,7 +92,7 @@ void addRunCommand(CLI::App& app) {
     std::string config = "configs/default.toml", db = "gaitsweep.db";
     coordinator::LocalSweepOptions local;
     coordinator::StageOptions stages;
-    bool json = false, no_learn = false;
+    bool json = false, no_learn = false, verbose = false;
   };
   auto run = std::make_shared<RunArgs>();
   run->stages.learning.model_path = "gaitsweep.model";
@@ -107,6 +112,8 @@ void addRunCommand(CLI::App& app) {
   rcmd->add_option("--model", run->stages.learning.model_path, "Where the best learner's model file goes")
       ->capture_default_str();
   rcmd->add_flag("--no-learn", run->no_learn, "Stop after the sweep (no curation, evaluation or training)");
+  rcmd->add_flag("--verbose", run->verbose,
+                 "Print every line of the learning stages (each setting's CV MSE; they are also in the database)");
   rcmd->callback([run] { runMainJob(*run); });
 }
 

@@ -29,7 +29,7 @@ namespace {
 
 nlohmann::json statusJson(const store::Store& s) {
   const store::Progress p = s.progress();
-  const double t = coordinator::now();
+  const double t = store::now();
   const int recent = s.resultsSince(t - 60.0);
   const double throughput = recent / 60.0;
   const int remaining = p.tasks_pending + p.tasks_leased;

@@ -177,3 +177,13 @@ TEST(Pipeline, EvaluationStoresEveryStudyAndSelectsOneSettingPerLearner) {
 
 }  // namespace
 }  // namespace gaitsweep::pipeline
+
+namespace gaitsweep::pipeline {
+namespace {
+
+TEST(Policies, TheStoresConvergedStatusIsTheSolversSuccess) {
+  EXPECT_STREQ(store::kConvergedStatus, gait::statusName(gait::SolveStatus::kSuccess));
+}
+
+}  // namespace
+}  // namespace gaitsweep::pipeline

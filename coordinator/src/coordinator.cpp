@@ -48,10 +48,6 @@ const char* outcomeName(Outcome outcome) {
   return "?";
 }
 
-double now() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
 namespace {
 
 bool finite(const google::protobuf::RepeatedField<double>& v) {
@@ -225,7 +221,7 @@ struct Coordinator::Impl {
 
   /// Hands one task to an established peer; false when none is pending.
   bool assign(store::Store& store, const std::string& to, Peer& peer) {
-    const double t = now();
+    const double t = store::now();
     const std::optional<store::Lease> lease =
         store.leaseNext(peer.name, t, t + leaseSeconds(), proto::randomId());
     if (!lease) return false;
@@ -376,7 +372,7 @@ struct Coordinator::Impl {
   }
 
   void onMessage(store::Store& store, const std::string& from, const wire::Envelope& e) {
-    const double t = now();
+    const double t = store::now();
     switch (e.body_case()) {
       case wire::Envelope::kHello: return onHello(from, e.hello(), t);
       case wire::Envelope::kReady: return onReady(store, from, e.ready(), t);
@@ -531,7 +527,7 @@ const std::string& Coordinator::urdfHash() const { return impl_->urdf_hash; }
 Outcome Coordinator::serve(store::Store& store, const std::atomic<bool>& stop,
                            const std::function<void(const store::Progress&)>& progress) {
   Impl& m = *impl_;
-  m.openSweep(store, now());
+  m.openSweep(store, store::now());
   double last_beat = 0.0, last_expiry = 0.0;
   while (!stop.load()) {
     counters_.handshakes_refused = m.refused.load();
@@ -542,7 +538,7 @@ Outcome Coordinator::serve(store::Store& store, const std::atomic<bool>& stop,
       if (e.num() != EINTR) throw;  // a signal: the loop checks `stop`
       continue;
     }
-    const double t = now();
+    const double t = store::now();
     // Lease expiry is checked a few times per heartbeat, not on every drained batch.
     const bool expiry_due = t - last_expiry >= 0.25 * m.options.heartbeat_seconds;
     const bool beat_due = t - last_beat >= m.options.heartbeat_seconds;

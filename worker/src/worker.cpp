@@ -93,7 +93,6 @@ wire::Result realSolve(const Definition& p, const wire::Assignment& a) {
   r.set_seconds(s.seconds);
   for (int i = 0; i < s.p.size(); ++i) r.add_p(s.p[i]);
   for (int i = 0; i < s.w.size(); ++i) r.add_w(s.w[i]);
-  for (int i = 0; i < s.z.size(); ++i) r.add_z(s.z[i]);
   return r;
 }
 

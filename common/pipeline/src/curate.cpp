@@ -266,10 +266,6 @@ std::vector<store::DatasetRow> datasetRows(const Candidates& c, const std::vecto
   return rows;
 }
 
-double wallNow() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
 /// Stores the rows; dropping a branch must pay for itself: unless it cuts the cross-validated
 /// error by a fifth, the mixture's components are taken as one curved branch and every point
 /// stays. Fills the report's MSEs; returns the dataset before curation.
@@ -330,7 +326,7 @@ CurationReport curate(store::Store& db, const config::Definition& problem, const
   std::vector<int> branch = b.label;
   rep.switched += joinMainBranch(c, nb, b, o.cost_slack, pick, Z, branch, reason);
   std::vector<store::DatasetRow> rows = datasetRows(c, pick, branch, b.main, o.cost_slack, reason, rep);
-  const double now = wallNow();
+  const double now = store::now();
   const Dataset before = storeRows(db, problem, o, rows, rep, log, now);
   storeCurationRows(db, before.size(), loadDataset(db, problem, true).size(), rep, now);
   std::ostringstream s;

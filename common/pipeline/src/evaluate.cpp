@@ -374,6 +374,13 @@ struct Evaluation {
   int threads;
   const Log& log;
   EvaluationReport& report;
+  mutable int done = 0;
+  int total = 0;
+
+  void step(int n = 1) const {
+    done += n;
+    if (o.progress) o.progress(std::min(done, total), total);
+  }
 
   void say(const char* format, ...) const __attribute__((format(printf, 2, 3))) {
     if (!log) return;
@@ -390,6 +397,7 @@ struct Evaluation {
     std::vector<learn::LearnerSpec> grid = learn::hyperparameterGrid(kind, o.quick);
     for (learn::LearnerSpec& spec : grid) spec.threads = o.threads;
     runs = gridSearch(data, problem, plan, grid, threads);
+    step(static_cast<int>(grid.size()));
     const SettingRun* best = nullptr;
     std::size_t best_row = 0;
     for (const SettingRun& run : runs) {
@@ -409,6 +417,7 @@ struct Evaluation {
   CvResult scoreSelected(const SettingRun& best) const {
     const CvResult cv = summarize(data, problem, best.predictions, &scorers, threads);
     report.rows.push_back(row("cross_validation", best.spec, cv));
+    step();
     say("cross-validation %-56s MSE %.3e  loss %+.2f %%  violation %.2e (dense %.2e)",
         learn::describe(best.spec).c_str(), cv.mse, 100 * cv.optimality_loss, cv.max_violation,
         cv.max_violation_dense);
@@ -444,6 +453,7 @@ struct Evaluation {
       const char* name = axis == 0 ? "ks" : "kt";
       for (const int stride : o.density_strides) {
         if (stride < 1 || (lines + stride - 1) / stride < 2) continue;
+        step();
         CvResult d = full;
         try {
           if (stride > 1)
@@ -493,9 +503,14 @@ EvaluationReport evaluate(store::Store& db, const config::Definition& problem, c
     if (r.study == "curation" || std::find(o.learners.begin(), o.learners.end(), r.learner) == o.learners.end())
       report.rows.push_back(r);
   report.overall.cv_mse = std::numeric_limits<double>::infinity();
-  const Evaluation e{data, problem, o, plan, scorers, threads, log, report};
+  int total = 0;
+  for (const std::string& kind : o.learners)
+    total += static_cast<int>(learn::hyperparameterGrid(kind, o.quick).size()) + 1 + 2 * static_cast<int>(o.density_strides.size());
+  const Evaluation e{data, problem, o, plan, scorers, threads, log, report, 0, total};
+  if (o.progress) o.progress(0, total);
   for (const std::string& kind : o.learners) e.learner(kind);
-  db.replaceEvaluations(report.rows, std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
+  if (o.progress) o.progress(total, total);
+  db.replaceEvaluations(report.rows, store::now());
   return report;
 }
 

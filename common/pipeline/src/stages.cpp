@@ -11,8 +11,7 @@ std::int64_t saveModel(store::Store& db, const TrainedModel& t) {
   m.cv_mse = t.info.cv_mse;
   m.train_samples = t.info.train_samples;
   m.bytes = learn::serializeModel(*t.learner, t.info);
-  const double now = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-  return db.saveModel(m, now);
+  return db.saveModel(m, store::now());
 }
 
 LearningReport runLearningStages(store::Store& db, const LearningOptions& options, const Log& log) {
@@ -20,6 +19,7 @@ LearningReport runLearningStages(store::Store& db, const LearningOptions& option
   EvaluateOptions eo;
   eo.quick = options.quick;
   eo.threads = options.threads;
+  eo.progress = options.progress;
   if (!options.learners.empty()) {
     for (const std::string& l : options.learners) {
       learn::LearnerSpec s;

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -333,6 +334,10 @@ std::string holderText() {
 }
 
 }  // namespace
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
 
 const char* taskKindName(TaskKind kind) {
   return kind == TaskKind::kOptimize ? "optimize" : "refine";
@@ -820,7 +825,7 @@ std::int64_t insertResult(sqlite3* db, const ResultRecord& r, bool counted, cons
               "rejected_reason, received_at) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, "
               "?11, ?12, ?13, ?14, ?15, ?16)");
   insert.bind(1, r.task_id).bind(2, r.lease_id).bind(3, bounded(r.worker_id)).bind(4, bounded(r.solver_status, 64))
-      .bind(5, valid && r.solver_status == "success" ? 1 : 0);
+      .bind(5, valid && r.solver_status == kConvergedStatus ? 1 : 0);
   const auto real = [&](int i, double v) {
     if (std::isfinite(v)) insert.bind(i, v);
     else insert.bindNull(i);

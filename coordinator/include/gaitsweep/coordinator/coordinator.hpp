@@ -100,7 +100,4 @@ class Coordinator {
   Counters counters_;
 };
 
-/// Seconds since the epoch (the store's clock).
-double now();
-
 }  // namespace gaitsweep::coordinator

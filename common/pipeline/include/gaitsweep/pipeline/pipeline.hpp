@@ -42,6 +42,8 @@ struct Dataset {
 Dataset loadDataset(const store::Store& db, const config::Definition& problem, bool curated = true);
 
 using Log = std::function<void(const std::string&)>;
+/// Progress of a long stage: steps done of the total (called from the calling thread).
+using ProgressFn = std::function<void(int done, int total)>;
 
 // ---- curation --------------------------------------------------------------------------
 
@@ -76,6 +78,7 @@ struct EvaluateOptions {
   std::vector<int> runtime_sizes{220, 110, 55, 28};
   std::vector<int> density_strides{1, 2, 3, 4};
   int threads = 0;  //!< threads for the evaluation's independent cells (settings, folds, scores); 0: all cores
+  ProgressFn progress;  //!< steps: each learner's settings, its scored run and its density runs
 };
 
 struct LearnerResult {

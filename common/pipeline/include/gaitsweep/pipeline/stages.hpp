@@ -18,6 +18,7 @@ struct LearningOptions {
   bool quick = false;                 //!< small hyperparameter grids (smoke runs)
   std::vector<std::string> learners;  //!< only these kinds (empty: all); the others' rows are kept
   int threads = 0;                    //!< evaluation threads; 0: all cores
+  ProgressFn progress;                //!< the evaluation's steps (see EvaluateOptions::progress)
 };
 
 struct LearningReport {

@@ -31,6 +31,13 @@ namespace gaitsweep::store {
 
 constexpr int kSchemaVersion = 3;
 
+/// Seconds since the epoch: the clock of every time the database keeps.
+double now();
+
+/// The solver status whose results count as converged (gait::statusName of a success; a test
+/// keeps the two equal).
+constexpr const char* kConvergedStatus = "success";
+
 /// A fault of the database file or of its disk (full, I/O error, deleted while open); the
 /// message names the file. Bad input (a foreign file, a held lock) is std::invalid_argument.
 struct StoreError : std::runtime_error {
