@@ -10,9 +10,15 @@ target_link_libraries(gaitsweep-solve-bench PRIVATE gaitsweep::config gaitsweep:
 
 add_executable(gaitsweep-learn-bench bench_learn.cpp)
 target_compile_options(gaitsweep-learn-bench PRIVATE ${GAITSWEEP_WARNINGS})
-target_link_libraries(gaitsweep-learn-bench PRIVATE gaitsweep::learn benchmark::benchmark)
+find_package(libsvm REQUIRED)
+target_link_libraries(gaitsweep-learn-bench PRIVATE gaitsweep::learn benchmark::benchmark libsvm::libsvm)
 
 find_package(cppzmq REQUIRED)
 add_executable(gaitsweep-peers hostile_peers.cpp)
 target_compile_options(gaitsweep-peers PRIVATE ${GAITSWEEP_WARNINGS})
 target_link_libraries(gaitsweep-peers PRIVATE gaitsweep::proto cppzmq)
+
+add_executable(gaitsweep-svr-fit-bench bench_svr_fit.cpp)
+target_compile_options(gaitsweep-svr-fit-bench PRIVATE ${GAITSWEEP_WARNINGS})
+target_link_libraries(gaitsweep-svr-fit-bench PRIVATE gaitsweep::learn gaitsweep::pipeline gaitsweep::store
+                                                      benchmark::benchmark libsvm::libsvm)

@@ -19,6 +19,7 @@
 #include "gaitsweep/gait/task.hpp"
 #include "gaitsweep/keys/keys.hpp"
 #include "gaitsweep/model/model.hpp"
+#include "gaitsweep/pipeline/status.hpp"
 #include "gaitsweep/store/store.hpp"
 #include "gaitsweep/worker/worker.hpp"
 #include "progress.hpp"
@@ -27,27 +28,16 @@
 namespace gaitsweep::cli {
 namespace {
 
-nlohmann::json statusJson(const store::Store& s) {
-  const store::Progress p = s.progress();
-  const double t = store::now();
-  const int recent = s.resultsSince(t - 60.0);
-  const double throughput = recent / 60.0;
-  const int remaining = p.tasks_pending + p.tasks_leased;
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  const std::vector<store::BestRow> best = s.bestPerPoint();
-  for (const store::BestRow& b : best) {
-    lo = std::min(lo, b.cost);
-    hi = std::max(hi, b.cost);
-  }
+nlohmann::json statusJson(const pipeline::SweepStatus& s) {
+  const store::Progress& p = s.progress;
   nlohmann::json failed = nlohmann::json::array();
-  for (const store::FailedTask& f : s.failedTasks())
+  for (const store::FailedTask& f : s.failed_tasks)
     failed.push_back({{"task_id", f.task_id}, {"ks", f.ks}, {"kt", f.kt}, {"kind", f.kind},
                       {"attempts", f.attempts}, {"reason", f.reason}});
   nlohmann::json dropped = nlohmann::json::object();
-  for (const store::DroppedCount& d : s.dropped()) dropped[d.reason] = d.count;
-  const std::optional<store::SweepInfo> sweep = s.sweep();
+  for (const store::DroppedCount& d : s.dropped_messages) dropped[d.reason] = d.count;
   nlohmann::json j{{"points_total", p.points_total},
-                   {"points_with_best", best.size()},
+                   {"points_with_best", s.points_with_best},
                    {"tasks_total", p.tasks_total},
                    {"tasks_pending", p.tasks_pending},
                    {"tasks_leased", p.tasks_leased},
@@ -55,18 +45,17 @@ nlohmann::json statusJson(const store::Store& s) {
                    {"tasks_failed", p.tasks_failed},
                    {"failed_tasks", failed},
                    {"results_total", p.results_total},
-                   {"converged_fraction",
-                    p.results_total ? double(p.results_converged) / p.results_total : 0.0},
+                   {"converged_fraction", s.converged_fraction},
                    {"workers_total", p.workers_total},
-                   {"workers_alive", s.workersSeenSince(t - 10.0)},
-                   {"throughput_per_second", throughput},
-                   {"eta_seconds", remaining == 0 ? 0.0 : throughput > 0 ? remaining / throughput : -1.0},
-                   {"complete", s.complete() && p.tasks_failed == 0},
-                   {"finished", s.complete()},
+                   {"workers_alive", s.workers_alive},
+                   {"throughput_per_second", s.throughput_per_second},
+                   {"eta_seconds", s.eta_seconds},
+                   {"complete", s.complete},
+                   {"finished", s.finished},
                    {"dropped_messages", dropped},
-                   {"config_hash", sweep ? sweep->config_hash : ""},
-                   {"urdf_hash", sweep ? sweep->urdf_hash : ""}};
-  if (!best.empty()) j["best_cost_range"] = {lo, hi};
+                   {"config_hash", s.config_hash},
+                   {"urdf_hash", s.urdf_hash}};
+  if (s.best_cost_range) j["best_cost_range"] = {s.best_cost_range->first, s.best_cost_range->second};
   return j;
 }
 
@@ -227,7 +216,7 @@ void addStatusCommand(CLI::App& app) {
     const std::atomic<bool>& stop = stopFlag();
     store::Store db(a->db, store::Access::kRead);
     do {
-      const nlohmann::json j = statusJson(db);
+      const nlohmann::json j = statusJson(pipeline::sweepStatus(db));
       if (a->json) std::cout << j.dump() << std::endl;
       else printStatus(j);
       if (!a->watch || j["finished"].get<bool>()) break;
@@ -254,14 +243,10 @@ void addBestCommand(CLI::App& app) {
     store::Store db(a->db, store::Access::kRead);
     std::vector<store::BestRow> rows = db.bestPerPoint();
     if (a->ks) {
-      if (rows.empty()) throw UsageError("database '" + a->db + "' has no converged result yet");
-      std::size_t k = 0;
-      double best = std::numeric_limits<double>::infinity();
-      for (std::size_t i = 0; i < rows.size(); ++i) {
-        const double d = std::hypot(rows[i].ks - *a->ks, rows[i].kt - *a->kt);
-        if (d < best) best = d, k = i;
-      }
-      if (best > 1e-9)
+      const auto near = pipeline::nearest(rows, *a->ks, *a->kt);
+      if (!near) throw UsageError("database '" + a->db + "' has no converged result yet");
+      const std::size_t k = near->first;
+      if (near->second > 1e-9)
         std::fprintf(stderr, "best: (%g, %g) is not a grid point; the nearest is (%g, %g)\n", *a->ks, *a->kt,
                      rows[k].ks, rows[k].kt);
       rows = {rows[k]};

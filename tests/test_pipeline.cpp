@@ -13,6 +13,7 @@
 
 #include "gaitsweep/learn/model_file.hpp"
 #include "gaitsweep/pipeline/pipeline.hpp"
+#include "gaitsweep/pipeline/status.hpp"
 
 namespace gaitsweep::pipeline {
 namespace {
@@ -180,6 +181,61 @@ TEST(Pipeline, EvaluationStoresEveryStudyAndSelectsOneSettingPerLearner) {
 
 namespace gaitsweep::pipeline {
 namespace {
+
+TEST(Status, AFinishedSweepHasNoEtaAndItsCounts) {
+  SyntheticSweep s("pipeline_status.db", false);  // every result received at t = 2 s
+  const SweepStatus st = sweepStatus(*s.db, 30.0);
+  EXPECT_EQ(st.progress.points_total, 30);
+  EXPECT_EQ(st.points_with_best, 30);
+  EXPECT_EQ(st.progress.tasks_pending + st.progress.tasks_leased, 0);
+  EXPECT_TRUE(st.finished);
+  EXPECT_TRUE(st.complete);
+  EXPECT_EQ(st.eta_seconds, 0.0);
+  EXPECT_DOUBLE_EQ(st.throughput_per_second, st.progress.results_total / 60.0);
+  EXPECT_DOUBLE_EQ(st.converged_fraction, 1.0);
+  EXPECT_TRUE(st.failed_tasks.empty());
+  EXPECT_EQ(st.config_hash.size(), 16u);
+  ASSERT_TRUE(st.best_cost_range.has_value());
+  EXPECT_DOUBLE_EQ(st.best_cost_range->first, 1.0);  // ks = 0: cost 1 + ks² / kt
+  EXPECT_DOUBLE_EQ(st.best_cost_range->second, 1.0 + 1.0 * 1.0 / 0.5);
+  // A minute later nothing arrived recently: the throughput is 0 (and the ETA still 0: done).
+  const SweepStatus later = sweepStatus(*s.db, 100.0);
+  EXPECT_EQ(later.throughput_per_second, 0.0);
+  EXPECT_EQ(later.eta_seconds, 0.0);
+}
+
+TEST(Status, AnUnstartedSweepHasAnUnknownEta) {
+  const std::string path = (std::filesystem::temp_directory_path() / (std::to_string(getpid()) + "-status.db")).string();
+  for (const char* suffix : {"", "-wal", "-shm", ".lock"}) std::remove((path + suffix).c_str());
+  {
+    store::Store db(path);
+    const std::string cfg = readFile(std::string(GAITSWEEP_SOURCE_DIR) + "/configs/default.toml");
+    const auto sweep = db.openSweep({cfg, learn::hashHex(cfg), "<robot/>", learn::hashHex("<robot/>"), "velocity", "ipopt"}, 0.0);
+    db.planTasks(sweep, {{0.2, 0.8, {1, 2}}});
+    const SweepStatus st = sweepStatus(db, 10.0);
+    EXPECT_EQ(st.progress.tasks_pending, 2);
+    EXPECT_EQ(st.eta_seconds, -1.0);
+    EXPECT_FALSE(st.finished);
+    EXPECT_FALSE(st.complete);
+    EXPECT_EQ(st.points_with_best, 0);
+    EXPECT_FALSE(st.best_cost_range.has_value());
+  }
+  for (const char* suffix : {"", "-wal", "-shm", ".lock"}) std::remove((path + suffix).c_str());
+}
+
+TEST(Status, NearestIsTheClosestGridPointAndTheFirstOnATie) {
+  std::vector<store::BestRow> rows(3);
+  rows[0].ks = 0.2, rows[0].kt = 0.5;
+  rows[1].ks = 0.4, rows[1].kt = 0.5;
+  rows[2].ks = 0.2, rows[2].kt = 0.7;
+  EXPECT_FALSE(nearest({}, 0.3, 0.5).has_value());
+  const auto a = nearest(rows, 0.39, 0.52);
+  ASSERT_TRUE(a.has_value());
+  EXPECT_EQ(a->first, 1u);
+  EXPECT_NEAR(a->second, std::hypot(0.01, 0.02), 1e-12);
+  EXPECT_EQ(nearest(rows, 0.3, 0.5)->first, 0u);  // equidistant from 0 and 1
+  EXPECT_EQ(nearest(rows, 0.2, 0.7)->second, 0.0);
+}
 
 TEST(Policies, TheStoresConvergedStatusIsTheSolversSuccess) {
   EXPECT_STREQ(store::kConvergedStatus, gait::statusName(gait::SolveStatus::kSuccess));

@@ -3,25 +3,15 @@
 #include <array>
 #include <atomic>
 #include <cmath>
-#include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 #include <vector>
 
-#include <libsvm/svm.h>
+#include "smo.hpp"
 
 namespace gaitsweep::learn {
-
-namespace {
-
-void quiet(const char*) {}
-
-struct ModelDeleter {
-  void operator()(svm_model* m) const { svm_free_and_destroy_model(&m); }
-};
-
-}  // namespace
 
 SvrLearner::SvrLearner(const SvrOptions& options) : o_(options) {}
 
@@ -45,61 +35,51 @@ double SvrLearner::kernel(const Eigen::Vector2d& a, const Eigen::Vector2d& b) co
 
 void SvrLearner::fit(const Eigen::MatrixXd& K, const Eigen::MatrixXd& Z) {
   checkFitShapes(o_.type == SvrType::kEpsilon ? "epssvr" : "nusvr", K, Z, 2);
+  if (!(o_.C > 0.0) || !(o_.tolerance > 0.0) || !(o_.epsilon >= 0.0) || !(o_.nu > 0.0 && o_.nu <= 1.0) ||
+      !(o_.gamma > 0.0) || o_.degree < 1)
+    throw std::invalid_argument("svr: needs C > 0, tolerance > 0, epsilon >= 0, nu in (0, 1], gamma > 0, degree >= 1");
   const int n = static_cast<int>(K.rows()), m = static_cast<int>(Z.cols());
   scaler_.fit(K);
   Standardizer ys;
   ys.fit(Z);
-  std::vector<std::array<svm_node, 3>> nodes(n);
-  std::vector<svm_node*> rows(n);
   std::vector<Eigen::Vector2d> X(n);
-  for (int i = 0; i < n; ++i) {
-    X[i] = scaler_.apply(Eigen::Vector2d(K(i, 0), K(i, 1)));
-    nodes[i] = {svm_node{1, X[i][0]}, svm_node{2, X[i][1]}, svm_node{-1, 0.0}};
-    rows[i] = nodes[i].data();
-  }
-  svm_parameter param{};
-  param.svm_type = o_.type == SvrType::kEpsilon ? EPSILON_SVR : NU_SVR;
-  param.kernel_type = o_.kernel == SvrKernel::kRbf ? RBF : POLY;
-  param.degree = o_.degree;
-  param.gamma = o_.gamma;
-  param.coef0 = o_.coef0;
-  param.cache_size = 100;
-  param.eps = o_.tolerance;
-  param.C = o_.C;
-  param.nu = o_.nu;
-  param.p = o_.epsilon;
-  param.shrinking = 1;
-  param.probability = 0;
-  svm_set_print_string_function(&quiet);
+  for (int i = 0; i < n; ++i) X[i] = scaler_.apply(Eigen::Vector2d(K(i, 0), K(i, 1)));
+  Eigen::MatrixXd kernel_matrix(n, n);
+  for (int c = 0; c < n; ++c)
+    for (int r = 0; r <= c; ++r) kernel_matrix(r, c) = kernel_matrix(c, r) = kernel(X[r], X[c]);
+  const detail::SmoKernel gram(std::move(kernel_matrix));  // shared by every output's dual
 
   // Dense dual coefficients per training point (n × m), filled by the output threads.
   Eigen::MatrixXd dual = Eigen::MatrixXd::Zero(n, m);
   Eigen::VectorXd rho(m);
+  // Outputs in fixed chains of neighbours: each starts from the previous one's dual (a feasible
+  // point of the same problem, and near the optimum: neighbouring spline coefficients are alike).
+  // The chains, not the threads, fix every start, so the model does not depend on the threads.
+  constexpr int kChain = 8;
+  const int chains = (m + kChain - 1) / kChain;
   std::atomic<int> next{0};
-  std::mutex error_mutex;
-  std::string error;
   const auto work = [&] {
-    std::vector<double> y(n);
-    svm_problem prob{n, y.data(), rows.data()};
-    for (int j = next++; j < m; j = next++) {
-      for (int i = 0; i < n; ++i) y[i] = (Z(i, j) - ys.mean[j]) / ys.scale[j];
-      if (const char* e = svm_check_parameter(&prob, &param)) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        error = e;
-        return;
+    Eigen::VectorXd y(n);
+    for (int c = next++; c < chains; c = next++) {
+      detail::SmoSolution previous;
+      for (int j = c * kChain; j < std::min(m, (c + 1) * kChain); ++j) {
+        y = (Z.col(j).array() - ys.mean[j]) / ys.scale[j];
+        const detail::SmoSolution* start = j > c * kChain ? &previous : nullptr;
+        detail::SmoSolution s = o_.type == SvrType::kEpsilon
+                                    ? detail::solveEpsilonSvr(gram, y, o_.C, o_.epsilon, o_.tolerance, start)
+                                    : detail::solveNuSvr(gram, y, o_.C, o_.nu, o_.tolerance, start);
+        dual.col(j) = s.coef;
+        rho[j] = s.rho;
+        previous = std::move(s);
       }
-      const std::unique_ptr<svm_model, ModelDeleter> model(svm_train(&prob, &param));
-      for (int s = 0; s < model->l; ++s) dual(model->sv_indices[s] - 1, j) = model->sv_coef[0][s];
-      rho[j] = model->rho[0];
     }
   };
   const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  const int threads = std::max(1, std::min<int>(m, o_.threads > 0 ? o_.threads : static_cast<int>(hw)));
+  const int threads = std::max(1, std::min<int>(chains, o_.threads > 0 ? o_.threads : static_cast<int>(hw)));
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(work);
   work();
   for (std::thread& t : pool) t.join();
-  if (!error.empty()) throw std::invalid_argument("libsvm: " + error);
 
   std::vector<int> used;
   for (int i = 0; i < n; ++i)

@@ -1,0 +1,246 @@
+#include "smo.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+namespace gaitsweep::learn::detail {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kTau = 1e-12;  // curvature floor of a two-variable step (a flat pair)
+
+/// The dual in 2n variables: α_k (sign +1) and α*_k (sign −1) for each training point k. With
+/// c = α − α* and the residual w = z − K c, the negative signed gradient −y_t ∇_t is
+/// v(α_k) = w_k − s and v(α*_k) = w_k + s, where s is ε (ε-SVR) or 0 (ν-SVR). Variable t may
+/// move up (in the direction that raises v's owner's sign) when it is in I_up (α < C, α* > 0)
+/// and down when it is in I_low (α > 0, α* < C); the KKT conditions hold to `tolerance` when
+/// max over I_up of v − min over I_low of v < tolerance (for ν-SVR, within each sign).
+/// The working pair is chosen by second-order gain (Fan, Chen and Lin, JMLR 6, 2005), and a
+/// step moves c_i up and c_j down by the same λ, which keeps Σ c (and, within one sign,
+/// Σ(α + α*)) fixed, and updates w with two kernel columns.
+class Smo {
+ public:
+  Smo(const SmoKernel& K, const Eigen::VectorXd& z, double C, double shift, bool nu, double tolerance)
+      : K_(K.K), R_(K.inverse_curvature), n_(static_cast<int>(z.size())), C_(C), s_(shift), nu_(nu),
+        tol_(tolerance), a_(Eigen::ArrayXd::Zero(n_)), b_(Eigen::ArrayXd::Zero(n_)), w_(z.array()) {
+    for (int sign = 0; sign < 2; ++sign) {
+      up_[sign].resize(n_);
+      low_[sign].resize(n_);
+      in_low_[sign].resize(n_);
+      gain_[sign].resize(n_);
+    }
+  }
+
+  /// ν-SVR's feasible start (libsvm's): Σ(α + α*) = C ν n, filled point by point.
+  void startNu(double nu) {
+    double sum = C_ * nu * n_ / 2.0;
+    for (int k = 0; k < n_; ++k) {
+      a_[k] = b_[k] = std::min(sum, C_);
+      sum -= a_[k];
+    }  // c = α − α* = 0, so w = z still
+  }
+
+  /// Starts from another output's dual variables (same K, C, ε or ν, so feasible here).
+  void startFrom(const SmoSolution& s) {
+    if (s.alpha.size() != n_ || s.alpha_star.size() != n_) throw std::invalid_argument("svr: start of another size");
+    a_ = s.alpha.array();
+    b_ = s.alpha_star.array();
+    w_ -= (K_ * (s.alpha - s.alpha_star)).array();
+  }
+
+  SmoSolution solve() {
+    SmoSolution out;
+    const long limit = std::max<long>(10000000L, 200L * n_);
+    for (int k = 0; k < n_; ++k) mark(k);
+    int i = -1, j = -1;
+    while (out.iterations < limit && select(i, j)) {
+      step(i, j);
+      ++out.iterations;
+    }
+    out.converged = out.iterations < limit;
+    out.alpha = a_.matrix();
+    out.alpha_star = b_.matrix();
+    out.coef = out.alpha - out.alpha_star;
+    out.rho = nu_ ? rhoNu() : rhoEpsilon();
+    return out;
+  }
+
+ private:
+  double v(int t) const { return t < n_ ? w_[t] - s_ : w_[t - n_] + s_; }
+
+  /// The set memberships of point k's two variables as additive and multiplicative masks, so
+  /// that the scans below are arithmetic only (and vectorize): up_ 0 or −∞ (in I_up or not),
+  /// low_ 0 or +∞ and in_low_ 1 or 0 (in I_low or not); index 0 is α, 1 is α*.
+  void mark(int k) {
+    up_[0][k] = a_[k] < C_ ? 0.0 : -kInf;
+    up_[1][k] = b_[k] > 0.0 ? 0.0 : -kInf;
+    low_[0][k] = a_[k] > 0.0 ? 0.0 : kInf;
+    low_[1][k] = b_[k] < C_ ? 0.0 : kInf;
+    in_low_[0][k] = a_[k] > 0.0 ? 1.0 : 0.0;
+    in_low_[1][k] = b_[k] < C_ ? 1.0 : 0.0;
+  }
+
+  /// The maximal violator of I_up of one sign (v = w − s for α, w + s for α*): the max first (a
+  /// reduction), then the first index that attains it; −1 when the set is empty.
+  int maxUp(int sign, double& vmax) const {
+    const double *w = w_.data(), *up = up_[sign].data(), shift = sign == 0 ? -s_ : s_;
+    double m = -kInf;
+#pragma omp simd reduction(max : m)
+    for (int k = 0; k < n_; ++k) {
+      const double x = w[k] + shift + up[k];
+      m = x > m ? x : m;
+    }
+    vmax = m;
+    if (!(m > -kInf)) return -1;
+    for (int k = 0; k < n_; ++k)
+      if (w[k] + shift + up[k] == m) return sign * n_ + k;
+    return -1;
+  }
+
+  /// For the partners of i of one sign (in I_low): the least v, for the stopping test, and the
+  /// partner with the largest second-order decrease (gap² / curvature; 0 for none).
+  struct Partner {
+    double vmin = kInf, gain = 0.0;
+    int j = -1;
+  };
+  Partner bestLow(int sign, int i, double vmax) {
+    Partner p;
+    if (i < 0) return p;
+    const double *w = w_.data(), *Ri = R_.col(i % n_).data(), *low = low_[sign].data(),
+                 *in_low = in_low_[sign].data();
+    const double shift = sign == 0 ? -s_ : s_;
+    double* gain = gain_[sign].data();
+    // Three plain loops (a map and two reductions): each vectorizes, fused they did not.
+    for (int k = 0; k < n_; ++k) {
+      const double gap = vmax - (w[k] + shift), positive = gap > 0.0 ? gap : 0.0;
+      gain[k] = positive * positive * Ri[k] * in_low[k];
+    }
+    double vmin = kInf, best = 0.0;
+#pragma omp simd reduction(min : vmin)
+    for (int k = 0; k < n_; ++k) {
+      const double m = w[k] + shift + low[k];
+      vmin = m < vmin ? m : vmin;
+    }
+#pragma omp simd reduction(max : best)
+    for (int k = 0; k < n_; ++k) best = gain[k] > best ? gain[k] : best;
+    p.vmin = vmin;
+    p.gain = best;
+    if (best > 0.0) p.j = sign * n_ + static_cast<int>(std::find(gain, gain + n_, best) - gain);
+    return p;
+  }
+
+  /// The working pair (i up, j down); false when the KKT conditions hold to the tolerance.
+  bool select(int& i, int& j) {
+    double va, vb;
+    const int ia = maxUp(0, va), ib = maxUp(1, vb);
+    if (!nu_) {  // one pool: the best violator of either sign, partners of either sign
+      i = va >= vb ? ia : ib;
+      const double vmax = std::max(va, vb);
+      const Partner pa = bestLow(0, i, vmax), pb = bestLow(1, i, vmax);
+      j = pb.gain > pa.gain ? pb.j : pa.j;
+      return j >= 0 && vmax - std::min(pa.vmin, pb.vmin) >= tol_;
+    }
+    const Partner pa = bestLow(0, ia, va), pb = bestLow(1, ib, vb);
+    if (std::max(va - pa.vmin, vb - pb.vmin) < tol_) return false;
+    if (pb.gain > pa.gain) i = ib, j = pb.j;
+    else i = ia, j = pa.j;
+    return j >= 0;
+  }
+
+  void step(int i, int j) {
+    const int ki = i % n_, kj = j % n_;
+    const double cap_i = i < n_ ? C_ - a_[ki] : b_[ki], cap_j = j < n_ ? a_[kj] : C_ - b_[kj];
+    const double lambda = std::min({(v(i) - v(j)) * R_(ki, kj), cap_i, cap_j});
+    if (i < n_) a_[ki] = lambda == cap_i ? C_ : std::min(C_, a_[ki] + lambda);
+    else b_[ki] = lambda == cap_i ? 0.0 : std::max(0.0, b_[ki] - lambda);
+    if (j < n_) a_[kj] = lambda == cap_j ? 0.0 : std::max(0.0, a_[kj] - lambda);
+    else b_[kj] = lambda == cap_j ? C_ : std::min(C_, b_[kj] + lambda);
+    mark(ki);
+    mark(kj);
+    const double *Ki = K_.col(ki).data(), *Kj = K_.col(kj).data();
+    double* w = w_.data();
+#pragma omp simd
+    for (int k = 0; k < n_; ++k) w[k] -= lambda * (Ki[k] - Kj[k]);
+  }
+
+  /// The offset from one sign's variables as bias values x(t): free variables give it exactly
+  /// (averaged), bounded ones bracket it.
+  template <class Value>
+  double bias(int sign, Value value) const {
+    double upper = kInf, lower = -kInf, sum = 0.0;
+    int free = 0;
+    const auto take = [&](double x, bool at_upper, bool at_lower) {
+      if (at_upper) lower = std::max(lower, x);
+      else if (at_lower) upper = std::min(upper, x);
+      else sum += x, ++free;
+    };
+    if (sign >= 0)
+      for (int k = 0; k < n_; ++k) take(value(k), a_[k] >= C_, a_[k] <= 0.0);
+    if (sign <= 0)
+      for (int k = 0; k < n_; ++k) take(value(n_ + k), b_[k] <= 0.0, b_[k] >= C_);
+    return free > 0 ? sum / free : (upper + lower) / 2.0;
+  }
+
+  /// ε-SVR: ρ = y_t ∇_t = −v(t) on the free variables.
+  double rhoEpsilon() const {
+    return bias(0, [&](int t) { return -v(t); });
+  }
+
+  /// ν-SVR: each sign has its own level r± of ∇ (∇ = −v for α, +v for α*); ρ = (r+ − r−)/2.
+  double rhoNu() const {
+    const double rp = bias(+1, [&](int t) { return -v(t); });
+    const double rn = -bias(-1, [&](int t) { return -v(t); });
+    return (rp - rn) / 2.0;
+  }
+
+  const Eigen::MatrixXd& K_;
+  const Eigen::MatrixXd& R_;
+  int n_;
+  double C_, s_;
+  bool nu_;
+  double tol_;
+  Eigen::ArrayXd a_, b_, w_;
+  Eigen::ArrayXd up_[2], low_[2], in_low_[2];  // set memberships (see mark)
+  Eigen::ArrayXd gain_[2];                     // scratch of the partner search
+};
+
+void checkInputs(const SmoKernel& K, const Eigen::VectorXd& z, double C, double tolerance) {
+  if (K.size() != z.size() || z.size() < 1)
+    throw std::invalid_argument("svr: kernel matrix and targets disagree in size");
+  if (!(C > 0.0) || !(tolerance > 0.0)) throw std::invalid_argument("svr: C and the tolerance must be > 0");
+}
+
+}  // namespace
+
+SmoKernel::SmoKernel(Eigen::MatrixXd kernel) : K(std::move(kernel)), inverse_curvature(K.rows(), K.cols()) {
+  if (K.rows() != K.cols()) throw std::invalid_argument("svr: kernel matrix not square");
+  for (Eigen::Index c = 0; c < K.cols(); ++c)
+    for (Eigen::Index r = 0; r < K.rows(); ++r)
+      inverse_curvature(r, c) = 1.0 / std::max(kTau, K(r, r) + K(c, c) - 2.0 * K(r, c));
+}
+
+SmoSolution solveEpsilonSvr(const SmoKernel& K, const Eigen::VectorXd& z, double C, double epsilon,
+                            double tolerance, const SmoSolution* start) {
+  checkInputs(K, z, C, tolerance);
+  if (!(epsilon >= 0.0)) throw std::invalid_argument("svr: epsilon must be >= 0");
+  Smo smo(K, z, C, epsilon, false, tolerance);
+  if (start) smo.startFrom(*start);
+  return smo.solve();
+}
+
+SmoSolution solveNuSvr(const SmoKernel& K, const Eigen::VectorXd& z, double C, double nu, double tolerance,
+                       const SmoSolution* start) {
+  checkInputs(K, z, C, tolerance);
+  if (!(nu > 0.0 && nu <= 1.0)) throw std::invalid_argument("svr: nu must be in (0, 1]");
+  Smo smo(K, z, C, 0.0, true, tolerance);
+  if (start) smo.startFrom(*start);
+  else smo.startNu(nu);
+  return smo.solve();
+}
+
+}  // namespace gaitsweep::learn::detail

@@ -1,0 +1,48 @@
+#include "gaitsweep/pipeline/status.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace gaitsweep::pipeline {
+
+SweepStatus sweepStatus(const store::Store& db, double now) {
+  SweepStatus s;
+  s.progress = db.progress();
+  const store::Progress& p = s.progress;
+  const std::vector<store::BestRow> best = db.bestPerPoint();
+  s.points_with_best = static_cast<int>(best.size());
+  s.converged_fraction = p.results_total ? double(p.results_converged) / p.results_total : 0.0;
+  s.workers_alive = db.workersSeenSince(now - kAliveSeconds);
+  s.throughput_per_second = db.resultsSince(now - kThroughputSeconds) / kThroughputSeconds;
+  const int remaining = p.tasks_pending + p.tasks_leased;
+  s.eta_seconds = remaining == 0 ? 0.0 : s.throughput_per_second > 0.0 ? remaining / s.throughput_per_second : -1.0;
+  s.finished = db.complete();
+  s.complete = s.finished && p.tasks_failed == 0;
+  s.failed_tasks = db.failedTasks();
+  s.dropped_messages = db.dropped();
+  if (const std::optional<store::SweepInfo> sweep = db.sweep()) {
+    s.config_hash = sweep->config_hash;
+    s.urdf_hash = sweep->urdf_hash;
+  }
+  if (!best.empty()) {
+    const auto [lo, hi] = std::minmax_element(best.begin(), best.end(), [](const store::BestRow& a, const store::BestRow& b) {
+      return a.cost < b.cost;
+    });
+    s.best_cost_range = std::make_pair(lo->cost, hi->cost);
+  }
+  return s;
+}
+
+std::optional<std::pair<std::size_t, double>> nearest(const std::vector<store::BestRow>& rows, double ks, double kt) {
+  if (rows.empty()) return std::nullopt;
+  std::size_t k = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const double d = std::hypot(rows[i].ks - ks, rows[i].kt - kt);
+    if (d < best) best = d, k = i;
+  }
+  return std::make_pair(k, best);
+}
+
+}  // namespace gaitsweep::pipeline
