@@ -91,8 +91,11 @@ set_tests_properties(service_netns_cut_link PROPERTIES SKIP_RETURN_CODE 77 TIMEO
 add_test(NAME deploy_recipes_parse COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy_recipes.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(deploy_recipes_parse PROPERTIES PASS_REGULAR_EXPRESSION "deploy recipes ok")
 
+gaitsweep_add_test(test_learn SOURCES test_learn.cpp DEPS gaitsweep::learn nlohmann_json::nlohmann_json)
+# The SVR dual solver is private to learn: its test reads the module's src/ and compares with libsvm.
 find_package(libsvm REQUIRED)
-gaitsweep_add_test(test_learn SOURCES test_learn.cpp DEPS gaitsweep::learn nlohmann_json::nlohmann_json libsvm::libsvm)
+gaitsweep_add_test(test_smo SOURCES test_smo.cpp DEPS gaitsweep::learn libsvm::libsvm)
+target_include_directories(test_smo PRIVATE ${PROJECT_SOURCE_DIR}/common/learn/src)
 gaitsweep_add_test(test_model_file SOURCES test_model_file.cpp
                    DEPS gaitsweep::learn gaitsweep::config gaitsweep::model gaitsweep::proto)
 
