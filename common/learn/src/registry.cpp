@@ -176,18 +176,7 @@ void validateGpr(const LearnerSpec& s, const SpecFail& fail) {
   if (s.restarts < 0 || s.restarts > 100) fail("restarts", std::to_string(s.restarts), "0 to 100");
 }
 
-std::unique_ptr<Learner> makeGpr(const LearnerSpec& s) {
-  GprOptions o;
-  o.correlation = correlationFromName(s.correlation);
-  o.nugget = s.nugget;
-  o.theta0 = Eigen::Vector2d(s.theta0, s.theta0_kt > 0.0 ? s.theta0_kt : s.theta0);
-  o.theta_lower = s.theta_lower;
-  o.theta_upper = s.theta_upper;
-  o.optimize = s.optimize_theta;
-  o.restarts = s.restarts;
-  o.seed = s.seed;
-  return std::make_unique<GprLearner>(o);
-}
+std::unique_ptr<Learner> makeGpr(const LearnerSpec& s) { return std::make_unique<GprLearner>(gprOptions(s)); }
 
 std::vector<LearnerSpec> gridGpr(const LearnerSpec& base, bool quick) {
   std::vector<LearnerSpec> grid;
@@ -277,6 +266,19 @@ std::vector<LearnerSpec> hyperparameterGrid(const std::string& name, bool quick)
   LearnerSpec base;
   base.kind = name;
   return learnerKind(name).grid(base, quick);
+}
+
+GprOptions gprOptions(const LearnerSpec& s) {
+  GprOptions o;
+  o.correlation = correlationFromName(s.correlation);
+  o.nugget = s.nugget;
+  o.theta0 = Eigen::Vector2d(s.theta0, s.theta0_kt > 0.0 ? s.theta0_kt : s.theta0);
+  o.theta_lower = s.theta_lower;
+  o.theta_upper = s.theta_upper;
+  o.optimize = s.optimize_theta;
+  o.restarts = s.restarts;
+  o.seed = s.seed;
+  return o;
 }
 
 }  // namespace gaitsweep::learn

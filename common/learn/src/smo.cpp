@@ -85,67 +85,75 @@ class Smo {
     in_low_[1][k] = b_[k] < C_ ? 1.0 : 0.0;
   }
 
-  /// The maximal violator of I_up of one sign (v = w − s for α, w + s for α*): the max first (a
-  /// reduction), then the first index that attains it; −1 when the set is empty.
-  int maxUp(int sign, double& vmax) const {
-    const double *w = w_.data(), *up = up_[sign].data(), shift = sign == 0 ? -s_ : s_;
-    double m = -kInf;
-#pragma omp simd reduction(max : m)
-    for (int k = 0; k < n_; ++k) {
-      const double x = w[k] + shift + up[k];
-      m = x > m ? x : m;
+  /// The maximal violators of I_up of both signs (v = w − s for α, w + s for α*): the maxima
+  /// first (one pass, two independent reductions), then the first index attaining each; −1
+  /// for an empty set.
+  void maxUp(int& ia, double& va, int& ib, double& vb) const {
+    const int n = n_;
+    const double *w = w_.data(), *ua = up_[0].data(), *ub = up_[1].data(), s = s_;
+    double ma = -kInf, mb = -kInf;
+#pragma omp simd reduction(max : ma, mb)
+    for (int k = 0; k < n; ++k) {
+      const double xa = w[k] - s + ua[k], xb = w[k] + s + ub[k];
+      ma = xa > ma ? xa : ma;
+      mb = xb > mb ? xb : mb;
     }
-    vmax = m;
-    if (!(m > -kInf)) return -1;
-    for (int k = 0; k < n_; ++k)
-      if (w[k] + shift + up[k] == m) return sign * n_ + k;
-    return -1;
+    va = ma;
+    vb = mb;
+    ia = ib = -1;
+    for (int k = 0; k < n && ia < 0 && ma > -kInf; ++k)
+      if (w[k] - s + ua[k] == ma) ia = k;
+    for (int k = 0; k < n && ib < 0 && mb > -kInf; ++k)
+      if (w[k] + s + ub[k] == mb) ib = n + k;
   }
 
-  /// For the partners of i of one sign (in I_low): the least v, for the stopping test, and the
-  /// partner with the largest second-order decrease (gap² / curvature; 0 for none).
+  /// The partners in I_low of both signs: of α-variables for the violator ia (level va), of
+  /// α*-variables for ib (level vb): per sign the least v, for the stopping test, and the partner
+  /// with the largest second-order decrease gap² / curvature (gain 0: none). One pass for the
+  /// gains and the four reductions (independent chains), then the first index of each best.
   struct Partner {
     double vmin = kInf, gain = 0.0;
     int j = -1;
   };
-  Partner bestLow(int sign, int i, double vmax) {
-    Partner p;
-    if (i < 0) return p;
-    const double *w = w_.data(), *Ri = R_.col(i % n_).data(), *low = low_[sign].data(),
-                 *in_low = in_low_[sign].data();
-    const double shift = sign == 0 ? -s_ : s_;
-    double* gain = gain_[sign].data();
-    // Three plain loops (a map and two reductions): each vectorizes, fused they did not.
-    for (int k = 0; k < n_; ++k) {
-      const double gap = vmax - (w[k] + shift), positive = gap > 0.0 ? gap : 0.0;
-      gain[k] = positive * positive * Ri[k] * in_low[k];
+  void bestLow(int ia, double va, int ib, double vb, Partner& pa, Partner& pb) {
+    const int n = n_;
+    const double* w = w_.data();
+    const double *Ra = R_.col(ia >= 0 ? ia % n : 0).data(), *Rb = R_.col(ib >= 0 ? ib % n : 0).data();
+    const double *la = low_[0].data(), *lb = low_[1].data(), *ina = in_low_[0].data(), *inb = in_low_[1].data();
+    double *ga = gain_[0].data(), *gb = gain_[1].data();
+    const double s = s_, level_a = ia >= 0 ? va : -kInf, level_b = ib >= 0 ? vb : -kInf;
+    double vmin_a = kInf, vmin_b = kInf, best_a = 0.0, best_b = 0.0;
+#pragma omp simd reduction(min : vmin_a, vmin_b) reduction(max : best_a, best_b)
+    for (int k = 0; k < n; ++k) {
+      const double vta = w[k] - s, vtb = w[k] + s;
+      const double gap_a = std::max(level_a - vta, 0.0), gap_b = std::max(level_b - vtb, 0.0);
+      const double gain_a = gap_a * gap_a * Ra[k] * ina[k], gain_b = gap_b * gap_b * Rb[k] * inb[k];
+      ga[k] = gain_a;
+      gb[k] = gain_b;
+      const double ma = vta + la[k], mb = vtb + lb[k];
+      vmin_a = ma < vmin_a ? ma : vmin_a;
+      vmin_b = mb < vmin_b ? mb : vmin_b;
+      best_a = gain_a > best_a ? gain_a : best_a;
+      best_b = gain_b > best_b ? gain_b : best_b;
     }
-    double vmin = kInf, best = 0.0;
-#pragma omp simd reduction(min : vmin)
-    for (int k = 0; k < n_; ++k) {
-      const double m = w[k] + shift + low[k];
-      vmin = m < vmin ? m : vmin;
-    }
-#pragma omp simd reduction(max : best)
-    for (int k = 0; k < n_; ++k) best = gain[k] > best ? gain[k] : best;
-    p.vmin = vmin;
-    p.gain = best;
-    if (best > 0.0) p.j = sign * n_ + static_cast<int>(std::find(gain, gain + n_, best) - gain);
-    return p;
+    pa = {vmin_a, best_a, best_a > 0.0 ? static_cast<int>(std::find(ga, ga + n, best_a) - ga) : -1};
+    pb = {vmin_b, best_b, best_b > 0.0 ? n + static_cast<int>(std::find(gb, gb + n, best_b) - gb) : -1};
   }
 
   /// The working pair (i up, j down); false when the KKT conditions hold to the tolerance.
   bool select(int& i, int& j) {
+    int ia, ib;
     double va, vb;
-    const int ia = maxUp(0, va), ib = maxUp(1, vb);
+    maxUp(ia, va, ib, vb);
+    Partner pa, pb;
     if (!nu_) {  // one pool: the best violator of either sign, partners of either sign
       i = va >= vb ? ia : ib;
       const double vmax = std::max(va, vb);
-      const Partner pa = bestLow(0, i, vmax), pb = bestLow(1, i, vmax);
+      bestLow(i, vmax, i, vmax, pa, pb);
       j = pb.gain > pa.gain ? pb.j : pa.j;
       return j >= 0 && vmax - std::min(pa.vmin, pb.vmin) >= tol_;
     }
-    const Partner pa = bestLow(0, ia, va), pb = bestLow(1, ib, vb);
+    bestLow(ia, va, ib, vb, pa, pb);
     if (std::max(va - pa.vmin, vb - pb.vmin) < tol_) return false;
     if (pb.gain > pa.gain) i = ib, j = pb.j;
     else i = ia, j = pa.j;
@@ -164,8 +172,9 @@ class Smo {
     mark(kj);
     const double *Ki = K_.col(ki).data(), *Kj = K_.col(kj).data();
     double* w = w_.data();
+    const int n = n_;
 #pragma omp simd
-    for (int k = 0; k < n_; ++k) w[k] -= lambda * (Ki[k] - Kj[k]);
+    for (int k = 0; k < n; ++k) w[k] -= lambda * (Ki[k] - Kj[k]);
   }
 
   /// The offset from one sign's variables as bias values x(t): free variables give it exactly

@@ -243,15 +243,7 @@ namespace {
 /// the folds share).
 learn::LearnerSpec fixTheta(const learn::LearnerSpec& spec, const Dataset& data) {
   if (spec.kind != "gpr" || !spec.optimize_theta) return spec;
-  learn::GprOptions o;
-  o.correlation = learn::correlationFromName(spec.correlation);
-  o.nugget = spec.nugget;
-  o.theta0 = Eigen::Vector2d(spec.theta0, spec.theta0_kt > 0 ? spec.theta0_kt : spec.theta0);
-  o.theta_lower = spec.theta_lower;
-  o.theta_upper = spec.theta_upper;
-  o.restarts = spec.restarts;
-  o.seed = spec.seed;
-  learn::GprLearner g(o);
+  learn::GprLearner g(learn::gprOptions(spec));
   g.fit(data.K, data.X);
   learn::LearnerSpec fixed = spec;
   fixed.optimize_theta = false;

@@ -28,6 +28,9 @@ struct GprOptions {
   std::uint64_t seed = 1;
 };
 
+/// The options of a `gpr` learner spec (the registry's conversion, also for fixing θ).
+GprOptions gprOptions(const LearnerSpec& spec);
+
 /// Gaussian process regression (paper Sec. VI): universal kriging with a constant trend, the
 /// algorithm of scikit-learn's old GaussianProcess. X and every output standardized (population
 /// std); R = r(θ, |x_i − x_j|) + nugget·I; the constant trend β by generalized least squares
