@@ -26,14 +26,10 @@ constexpr double kTau = 1e-12;  // curvature floor of a two-variable step (a fla
 class Smo {
  public:
   Smo(const SmoKernel& K, const Eigen::VectorXd& z, double C, double shift, bool nu, double tolerance)
-      : K_(K.K), R_(K.inverse_curvature), n_(static_cast<int>(z.size())), C_(C), s_(shift), nu_(nu),
-        tol_(tolerance), a_(Eigen::ArrayXd::Zero(n_)), b_(Eigen::ArrayXd::Zero(n_)), w_(z.array()) {
-    for (int sign = 0; sign < 2; ++sign) {
-      up_[sign].resize(n_);
-      low_[sign].resize(n_);
-      in_low_[sign].resize(n_);
-      gain_[sign].resize(n_);
-    }
+      : full_K_(K.K), full_R_(K.inverse_curvature), z_(z), all_(static_cast<int>(z.size())), n_(all_), C_(C),
+        s_(shift), nu_(nu), tol_(tolerance), a_(Eigen::ArrayXd::Zero(n_)), b_(Eigen::ArrayXd::Zero(n_)),
+        w_(z.array()) {
+    resizeScratch();
   }
 
   /// ν-SVR's feasible start (libsvm's): Σ(α + α*) = C ν n, filled point by point.
@@ -50,18 +46,35 @@ class Smo {
     if (s.alpha.size() != n_ || s.alpha_star.size() != n_) throw std::invalid_argument("svr: start of another size");
     a_ = s.alpha.array();
     b_ = s.alpha_star.array();
-    w_ -= (K_ * (s.alpha - s.alpha_star)).array();
+    w_ -= (full_K_ * (s.alpha - s.alpha_star)).array();
   }
 
   SmoSolution solve() {
     SmoSolution out;
-    const long limit = std::max<long>(10000000L, 200L * n_);
+    const long limit = std::max<long>(10000000L, 200L * all_);
+    const int period = std::min(all_, 1000);  // iterations between two shrinkings
     for (int k = 0; k < n_; ++k) mark(k);
-    int i = -1, j = -1;
-    while (out.iterations < limit && select(i, j)) {
+    int i = -1, j = -1, countdown = period;
+    bool near = false;  // the gap has once been within 10 tolerances: everything was put back then
+    while (out.iterations < limit) {
+      if (--countdown == 0) countdown = period, shrink();
+      if (!select(i, j)) {
+        if (n_ == all_) break;  // optimal on every variable
+        unshrink();             // optimal on the active ones: check them all
+        countdown = period;
+        if (!select(i, j)) break;
+      } else if (!near && gap_ <= 10.0 * tol_) {
+        near = true;
+        if (n_ < all_) {
+          unshrink();
+          countdown = period;
+          continue;
+        }
+      }
       step(i, j);
       ++out.iterations;
     }
+    if (n_ < all_) unshrink();
     out.converged = out.iterations < limit;
     out.alpha = a_.matrix();
     out.alpha_star = b_.matrix();
@@ -72,6 +85,78 @@ class Smo {
 
  private:
   double v(int t) const { return t < n_ ? w_[t] - s_ : w_[t - n_] + s_; }
+
+  void resizeScratch() {
+    for (int sign = 0; sign < 2; ++sign) {
+      up_[sign].resize(n_);
+      low_[sign].resize(n_);
+      in_low_[sign].resize(n_);
+      gain_[sign].resize(n_);
+    }
+  }
+
+  /// Shrinking (libsvm's heuristic, here per training point): a variable only in I_up whose v
+  /// lies below the least v of I_low, or only in I_low and above the largest v of I_up, is not
+  /// chosen while that holds; a point both of whose variables are such leaves the active set,
+  /// so the scans get shorter. The active points' K and 1/curvature are copied compactly.
+  bool idle(double v, bool is_up, bool is_low, int sign) const {
+    if (is_up && is_low) return false;
+    return is_up ? v < low_level_[sign] : v > up_level_[sign];
+  }
+  void shrink() {
+    std::vector<int> keep;
+    keep.reserve(n_);
+    for (int k = 0; k < n_; ++k) {
+      const bool idle_a = idle(w_[k] - s_, a_[k] < C_, a_[k] > 0.0, 0);
+      const bool idle_b = idle(w_[k] + s_, b_[k] > 0.0, b_[k] < C_, 1);
+      if (!(idle_a && idle_b)) keep.push_back(k);
+    }
+    if (keep.size() < 2 || static_cast<int>(keep.size()) > n_ - n_ / 8) return;  // not worth a copy
+    store();
+    std::vector<int> index(keep.size());
+    for (std::size_t m = 0; m < keep.size(); ++m) index[m] = active_.empty() ? keep[m] : active_[keep[m]];
+    const Eigen::ArrayXd w = w_;
+    n_ = static_cast<int>(keep.size());
+    a_.resize(n_);
+    b_.resize(n_);
+    w_.resize(n_);
+    for (int m = 0; m < n_; ++m) {
+      a_[m] = all_a_[index[m]];
+      b_[m] = all_b_[index[m]];
+      w_[m] = w[keep[m]];
+    }
+    active_ = std::move(index);
+    local_K_ = full_K_(active_, active_);
+    local_R_ = full_R_(active_, active_);
+    resizeScratch();
+    for (int k = 0; k < n_; ++k) mark(k);
+  }
+  /// Writes the active variables back into the full arrays.
+  void store() {
+    if (all_a_.size() == 0) {
+      all_a_ = a_;
+      all_b_ = b_;
+      return;
+    }
+    for (int m = 0; m < n_; ++m) {
+      const int g = active_.empty() ? m : active_[m];
+      all_a_[g] = a_[m];
+      all_b_[g] = b_[m];
+    }
+  }
+  /// Every variable active again; w recomputed from the dual (z − K c), not accumulated.
+  void unshrink() {
+    store();
+    n_ = all_;
+    a_ = all_a_;
+    b_ = all_b_;
+    w_ = (z_ - full_K_ * (a_ - b_).matrix()).array();
+    active_.clear();
+    resizeScratch();
+    for (int k = 0; k < n_; ++k) mark(k);
+  }
+  const Eigen::MatrixXd& K() const { return active_.empty() ? full_K_ : local_K_; }
+  const Eigen::MatrixXd& R() const { return active_.empty() ? full_R_ : local_R_; }
 
   /// The set memberships of point k's two variables as additive and multiplicative masks, so
   /// that the scans below are arithmetic only (and vectorize): up_ 0 or −∞ (in I_up or not),
@@ -118,7 +203,7 @@ class Smo {
   void bestLow(int ia, double va, int ib, double vb, Partner& pa, Partner& pb) {
     const int n = n_;
     const double* w = w_.data();
-    const double *Ra = R_.col(ia >= 0 ? ia % n : 0).data(), *Rb = R_.col(ib >= 0 ? ib % n : 0).data();
+    const double *Ra = R().col(ia >= 0 ? ia % n : 0).data(), *Rb = R().col(ib >= 0 ? ib % n : 0).data();
     const double *la = low_[0].data(), *lb = low_[1].data(), *ina = in_low_[0].data(), *inb = in_low_[1].data();
     double *ga = gain_[0].data(), *gb = gain_[1].data();
     const double s = s_, level_a = ia >= 0 ? va : -kInf, level_b = ib >= 0 ? vb : -kInf;
@@ -151,10 +236,15 @@ class Smo {
       const double vmax = std::max(va, vb);
       bestLow(i, vmax, i, vmax, pa, pb);
       j = pb.gain > pa.gain ? pb.j : pa.j;
-      return j >= 0 && vmax - std::min(pa.vmin, pb.vmin) >= tol_;
+      up_level_[0] = up_level_[1] = vmax;
+      low_level_[0] = low_level_[1] = std::min(pa.vmin, pb.vmin);
+      gap_ = vmax - low_level_[0];
+      return j >= 0 && gap_ >= tol_;
     }
     bestLow(ia, va, ib, vb, pa, pb);
-    if (std::max(va - pa.vmin, vb - pb.vmin) < tol_) return false;
+    up_level_[0] = va, up_level_[1] = vb, low_level_[0] = pa.vmin, low_level_[1] = pb.vmin;
+    gap_ = std::max(va - pa.vmin, vb - pb.vmin);
+    if (gap_ < tol_) return false;
     if (pb.gain > pa.gain) i = ib, j = pb.j;
     else i = ia, j = pa.j;
     return j >= 0;
@@ -163,14 +253,14 @@ class Smo {
   void step(int i, int j) {
     const int ki = i % n_, kj = j % n_;
     const double cap_i = i < n_ ? C_ - a_[ki] : b_[ki], cap_j = j < n_ ? a_[kj] : C_ - b_[kj];
-    const double lambda = std::min({(v(i) - v(j)) * R_(ki, kj), cap_i, cap_j});
+    const double lambda = std::min({(v(i) - v(j)) * R()(ki, kj), cap_i, cap_j});
     if (i < n_) a_[ki] = lambda == cap_i ? C_ : std::min(C_, a_[ki] + lambda);
     else b_[ki] = lambda == cap_i ? 0.0 : std::max(0.0, b_[ki] - lambda);
     if (j < n_) a_[kj] = lambda == cap_j ? 0.0 : std::max(0.0, a_[kj] - lambda);
     else b_[kj] = lambda == cap_j ? C_ : std::min(C_, b_[kj] + lambda);
     mark(ki);
     mark(kj);
-    const double *Ki = K_.col(ki).data(), *Kj = K_.col(kj).data();
+    const double *Ki = K().col(ki).data(), *Kj = K().col(kj).data();
     double* w = w_.data();
     const int n = n_;
 #pragma omp simd
@@ -207,13 +297,19 @@ class Smo {
     return (rp - rn) / 2.0;
   }
 
-  const Eigen::MatrixXd& K_;
-  const Eigen::MatrixXd& R_;
-  int n_;
+  const Eigen::MatrixXd& full_K_;
+  const Eigen::MatrixXd& full_R_;
+  const Eigen::VectorXd& z_;
+  int all_;  // training points
+  int n_;    // active points (all_ unless shrunk)
   double C_, s_;
   bool nu_;
   double tol_;
   Eigen::ArrayXd a_, b_, w_;
+  Eigen::ArrayXd all_a_, all_b_;               // every point's α, α* while some are shrunk
+  std::vector<int> active_;                    // the active points (empty: all, in order)
+  Eigen::MatrixXd local_K_, local_R_;          // K and 1/curvature of the active points
+  double up_level_[2] = {kInf, kInf}, low_level_[2] = {-kInf, -kInf}, gap_ = kInf;  // of the last select
   Eigen::ArrayXd up_[2], low_[2], in_low_[2];  // set memberships (see mark)
   Eigen::ArrayXd gain_[2];                     // scratch of the partner search
 };
