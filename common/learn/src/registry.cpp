@@ -130,8 +130,8 @@ std::unique_ptr<Learner> makeSvr(const LearnerSpec& s) {
   return std::make_unique<SvrLearner>(o);
 }
 
-/// Bounded: libsvm's time grows steeply with C on these smooth targets (one nu-SVR fit with
-/// C = 1e3, the paper's setting, takes about 6 min on 2 cores for 242 points x 178 outputs).
+/// Bounded: SMO's time grows steeply with C on these smooth targets (with libsvm, one nu-SVR
+/// fit with C = 1e3, the paper's setting, took about 6 min on 2 cores for 242 points x 178 outputs).
 std::vector<LearnerSpec> gridSvr(const LearnerSpec& base, bool quick) {
   std::vector<LearnerSpec> grid;
   const bool eps = base.kind == "epssvr";

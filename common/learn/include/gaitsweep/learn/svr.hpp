@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// ε- and ν-support vector regression (libsvm), one model per output.
+/// ε- and ν-support vector regression, one model per output (our SMO, libsvm's formulation).
 
 #include "gaitsweep/learn/learner.hpp"
 
@@ -18,17 +18,20 @@ struct SvrOptions {
   double gamma = 0.5;    //!< always explicit (the paper-era default was 1 / n_features = 0.5)
   double coef0 = 1.0;    //!< poly kernel (γ x·y + coef0)^degree
   int degree = 3;
-  double tolerance = 1e-3;  //!< libsvm's stopping tolerance (scikit-learn's tol)
+  double tolerance = 1e-3;  //!< stopping tolerance on the KKT violation (libsvm's eps, scikit-learn's tol)
   int threads = 0;          //!< training threads over outputs; 0: all cores
 };
 
-/// Support vector regression (paper Sec. VI) trained with libsvm, one model per output, on
-/// standardized k and standardized outputs (each output (z − mean) / std, so that one ε or ν
-/// suits all; the scikit-learn reference applies StandardScaler to X and to each y alike).
-/// Training runs the outputs in parallel. Prediction does not call libsvm: every model's
-/// support vectors are training points, so one kernel row k(x, x_i) over the union of support
-/// vectors serves all outputs, and out = offset + Aᵀ k with the dual coefficients (already
-/// scaled back to the outputs' units) in A.
+/// Support vector regression (paper Sec. VI), one model per output, on standardized k and
+/// standardized outputs (each output (z − mean) / std, so that one ε or ν suits all; the
+/// scikit-learn reference applies StandardScaler to X and to each y alike). Each output's dual
+/// is solved by our SMO (libsvm's formulation and stopping rule, second-order working sets,
+/// shrinking) on one kernel matrix shared by every output; the outputs run in fixed chains of
+/// neighbours, each warm-started from the previous one's dual, the chains in parallel (the
+/// model does not depend on the thread count). Prediction: every model's support vectors are
+/// training points, so one kernel row k(x, x_i) over the union of support vectors serves all
+/// outputs, and out = offset + Aᵀ k with the dual coefficients (already scaled back to the
+/// outputs' units) in A.
 class SvrLearner : public Learner {
  public:
   explicit SvrLearner(const SvrOptions& options);
