@@ -1,13 +1,18 @@
 // Solve benchmark: a fixed set of 20 (k, seed) pairs across the paper's task range, for one
 // cost. Prints every solve and the summary: convergence rate, median and 90th-percentile
-// wall time, iterations. Build Release and pin one core:
+// wall time, iterations, dense violation, refinement rounds. With --dense-tol X every pair
+// is solved twice, side by side in one run: as configured, then with adaptive collocation
+// (dense_tol = X, max_refinements from --max-refinements, default 3). Release, one core:
 //   taskset -c 1 build/bench/gaitsweep-solve-bench --cost velocity [--config FILE] [--json]
+//       [--dense-tol 1e-3 [--max-refinements 3]]
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -29,66 +34,108 @@ double percentile(std::vector<double> v, double q) {
   return v[lo] + (pos - lo) * (v[hi] - v[lo]);
 }
 
+
+struct Variant {
+  Variant(std::string n, const gait::ProblemOptions& o) : name(std::move(n)), options(o) {}
+  std::string name;
+  gait::ProblemOptions options;
+  std::vector<double> seconds, iterations, dense, refinements;
+  int success = 0, acceptable = 0, dense_infeasible = 0, total = 0;
+  nlohmann::json runs = nlohmann::json::array();
+
+  void add(double ks, double kt, std::uint64_t seed, const gait::SolveResult& r, bool print) {
+    ++total;
+    success += r.status == gait::SolveStatus::kSuccess;
+    acceptable += r.status == gait::SolveStatus::kAcceptable;
+    dense_infeasible += r.status == gait::SolveStatus::kDenseInfeasible;
+    seconds.push_back(r.seconds);
+    iterations.push_back(r.iterations);
+    dense.push_back(r.score.max_violation_dense);
+    refinements.push_back(r.refinements);
+    runs.push_back({{"variant", name}, {"ks", ks}, {"kt", kt}, {"seed", seed}, {"status", gait::statusName(r.status)},
+                    {"cost", r.score.cost}, {"max_violation", r.score.max_violation},
+                    {"max_violation_dense", r.score.max_violation_dense}, {"worst_constraint", r.score.worst.worst_block},
+                    {"refinements", r.refinements}, {"iterations", r.iterations}, {"seconds", r.seconds}});
+    if (print)
+      std::printf("%-8s ks %.2f kt %.2f seed %llu  %-16s cost %-10.5g viol %.1e dense %.1e (%s)  %d ref  %4d it  %.3f s\n",
+                  name.c_str(), ks, kt, static_cast<unsigned long long>(seed), gait::statusName(r.status),
+                  r.score.cost, r.score.max_violation, r.score.max_violation_dense,
+                  r.score.worst.worst_block.c_str(), r.refinements, r.iterations, r.seconds);
+  }
+
+  nlohmann::json summary(const std::string& cost_name) const {
+    return {{"variant", name},
+            {"cost", cost_name},
+            {"solves", total},
+            {"success", success},
+            {"acceptable", acceptable},
+            {"dense_infeasible", dense_infeasible},
+            {"success_rate", double(success) / total},
+            {"converged_rate", double(success + acceptable) / total},
+            {"median_seconds", percentile(seconds, 0.5)},
+            {"p90_seconds", percentile(seconds, 0.9)},
+            {"median_iterations", percentile(iterations, 0.5)},
+            {"p90_iterations", percentile(iterations, 0.9)},
+            {"median_dense", percentile(dense, 0.5)},
+            {"max_dense", percentile(dense, 1.0)},
+            {"median_refinements", percentile(refinements, 0.5)}};
+  }
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string cost_name = "velocity", config_path = GAITSWEEP_SOURCE_DIR "/configs/default.toml";
   bool json = false;
+  double dense_tol = 0.0;
+  int max_refinements = 3;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--cost") && i + 1 < argc) cost_name = argv[++i];
     else if (!std::strcmp(argv[i], "--config") && i + 1 < argc) config_path = argv[++i];
+    else if (!std::strcmp(argv[i], "--dense-tol") && i + 1 < argc) dense_tol = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--max-refinements") && i + 1 < argc) max_refinements = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--json")) json = true;
     else {
-      std::fprintf(stderr, "usage: %s [--cost velocity|torque] [--config FILE] [--json]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--cost velocity|torque] [--config FILE] [--json] [--dense-tol X "
+                           "[--max-refinements N]]\n", argv[0]);
       return 2;
     }
   }
   const gait::Cost cost = gait::parseCost(cost_name);
   const config::Config cfg = config::loadConfig(config_path);
   const std::unique_ptr<const config::Setup> setup = config::makeSetup(cfg);
-
+  std::vector<Variant> variants{Variant("config", cfg.problem)};
+  if (dense_tol > 0.0) {
+    Variant adaptive("adaptive", cfg.problem);
+    adaptive.options.dense_tol = dense_tol;
+    adaptive.options.max_refinements = max_refinements;
+    variants.push_back(adaptive);
+  }
   const double ks[] = {0.0, 0.3, 0.6, 0.9, 1.2};
   const double kt[] = {0.5, 0.7, 0.9, 1.08};
-  std::vector<double> seconds, iterations;
-  int success = 0, acceptable = 0, total = 0;
-  nlohmann::json runs = nlohmann::json::array();
   for (int a = 0; a < 5; ++a)
     for (int b = 0; b < 4; ++b) {
       const std::uint64_t seed = 1 + (a * 4 + b) % 3;
-      const gait::GaitProblem problem(setup->model, setup->trajectory, setup->cyclic, cfg.problem, {ks[a], kt[b]}, cost);
-      const gait::SolveResult r = gait::solve(problem, cfg.start, seed);
-      ++total;
-      success += r.status == gait::SolveStatus::kSuccess;
-      acceptable += r.status == gait::SolveStatus::kAcceptable;
-      seconds.push_back(r.seconds);
-      iterations.push_back(r.iterations);
-      runs.push_back({{"ks", ks[a]}, {"kt", kt[b]}, {"seed", seed}, {"status", gait::statusName(r.status)},
-                      {"cost", r.score.cost}, {"max_violation", r.score.max_violation},
-                      {"max_violation_dense", r.score.max_violation_dense},
-                      {"iterations", r.iterations}, {"seconds", r.seconds}});
-      if (!json)
-        std::printf("ks %.2f kt %.2f seed %llu  %-14s cost %-10.5g viol %.1e dense %.1e  %4d it  %.3f s\n",
-                    ks[a], kt[b], static_cast<unsigned long long>(seed), gait::statusName(r.status),
-                    r.score.cost, r.score.max_violation, r.score.max_violation_dense, r.iterations,
-                    r.seconds);
+      for (Variant& v : variants) {
+        const gait::GaitProblem problem(setup->model, setup->trajectory, setup->cyclic, v.options, {ks[a], kt[b]}, cost);
+        v.add(ks[a], kt[b], seed, gait::solve(problem, cfg.start, seed), !json);
+      }
     }
-  const nlohmann::json summary{{"cost", cost_name},
-                               {"solves", total},
-                               {"success", success},
-                               {"acceptable", acceptable},
-                               {"success_rate", double(success) / total},
-                               {"converged_rate", double(success + acceptable) / total},
-                               {"median_seconds", percentile(seconds, 0.5)},
-                               {"p90_seconds", percentile(seconds, 0.9)},
-                               {"median_iterations", percentile(iterations, 0.5)},
-                               {"p90_iterations", percentile(iterations, 0.9)}};
-  if (json) {
-    std::cout << nlohmann::json{{"summary", summary}, {"runs", runs}}.dump(2) << "\n";
-  } else {
-    std::printf("%s: %d/%d success, %d acceptable; wall time median %.3f s, p90 %.3f s; "
-                "iterations median %.0f, p90 %.0f\n",
-                cost_name.c_str(), success, total, acceptable, percentile(seconds, 0.5),
-                percentile(seconds, 0.9), percentile(iterations, 0.5), percentile(iterations, 0.9));
+  nlohmann::json summaries = nlohmann::json::array(), runs = nlohmann::json::array();
+  for (const Variant& v : variants) {
+    summaries.push_back(v.summary(cost_name));
+    for (const auto& r : v.runs) runs.push_back(r);
   }
+  if (json) {
+    std::cout << nlohmann::json{{"summary", summaries}, {"runs", runs}}.dump(2) << "\n";
+    return 0;
+  }
+  for (const Variant& v : variants)
+    std::printf("%s %s: %d/%d success, %d acceptable, %d dense_infeasible; wall time median %.3f s, p90 %.3f s; "
+                "iterations median %.0f, p90 %.0f; dense violation median %.2g, max %.2g; refinements median %.0f\n",
+                cost_name.c_str(), v.name.c_str(), v.success, v.total, v.acceptable, v.dense_infeasible,
+                percentile(v.seconds, 0.5), percentile(v.seconds, 0.9), percentile(v.iterations, 0.5),
+                percentile(v.iterations, 0.9), percentile(v.dense, 0.5), percentile(v.dense, 1.0),
+                percentile(v.refinements, 0.5));
   return 0;
 }

@@ -29,6 +29,8 @@ nlohmann::json resultJson(const gait::SolveResult& r, const gait::GaitProblem& p
                    {"worst_constraint_t", r.score.worst.worst_t},
                    {"iterations", r.iterations},
                    {"seconds", r.seconds},
+                   {"refinements", r.refinements},
+                   {"collocation", r.collocation},
                    {"ks", problem.task().ks_m},
                    {"kt", problem.task().kt_s},
                    {"cost_function", gait::costName(problem.cost())},
@@ -41,11 +43,11 @@ nlohmann::json resultJson(const gait::SolveResult& r, const gait::GaitProblem& p
 
 void printResult(const gait::SolveResult& r, const std::string& stage) {
   std::printf("%-7s %-12s cost %.6g  max_violation %.3g (dense %.3g, %s at t = %.3f s)  "
-              "%d iterations  %.3f s\n",
+              "%d iterations  %.3f s  %d refinement(s), %zu added knot(s)\n",
               stage.c_str(), gait::statusName(r.status), r.score.cost, r.score.max_violation,
               r.score.max_violation_dense,
               r.score.worst.worst_block.empty() ? "-" : r.score.worst.worst_block.c_str(),
-              r.score.worst.worst_t, r.iterations, r.seconds);
+              r.score.worst.worst_t, r.iterations, r.seconds, r.refinements, r.collocation.size());
 }
 
 /// One solve (and, asked, its refine), printed or as JSON; exit 3 when it did not converge.
@@ -59,7 +61,7 @@ void solveCommand(const Args& a) {
   nlohmann::json out = resultJson(result, problem, "solve");
   if (!a.json) printResult(result, "solve");
   if (a.refine) {
-    const gait::SolveResult refined = gait::refine(problem, result.x);
+    const gait::SolveResult refined = gait::refine(problem, result.x, result.collocation);
     if (!a.json) printResult(refined, "refine");
     nlohmann::json r = resultJson(refined, problem, "refine");
     r["solve"] = out;

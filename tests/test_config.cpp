@@ -1,6 +1,7 @@
 // The TOML configuration: the shipped default, the built-in defaults, grid axes, and
 // rejection of bad input with messages naming the table, key and value.
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -186,6 +187,19 @@ TEST(Config, OutOfRangeValueNamesTableKeyAndValue) {
   EXPECT_THAT(configError(std::string(kMinimal) + "[problem]\nsingle_support_ratio = 1.5\n"),
               AllOf(StartsWith("test.toml: "), HasSubstr("[problem] single_support_ratio = 1.5"),
                     HasSubstr("must be in [0.05, 0.95]")));
+}
+
+TEST(Config, DenseFeasibilityIsOptInAndItsKeysAreChecked) {
+  const Config off = parseConfig(kMinimal, "/base");
+  EXPECT_FALSE(std::isfinite(off.problem.dense_tol));  // not enforced unless set
+  EXPECT_EQ(off.problem.max_refinements, 3);
+  const Config on = parseConfig(std::string(kMinimal) + "[problem]\ndense_tol = 1e-3\nmax_refinements = 5\n", "/base");
+  EXPECT_DOUBLE_EQ(on.problem.dense_tol, 1e-3);
+  EXPECT_EQ(on.problem.max_refinements, 5);
+  EXPECT_THAT(configError(std::string(kMinimal) + "[problem]\ndense_tol = -1\n"),
+              AllOf(HasSubstr("[problem] dense_tol = -1"), HasSubstr("must be in [1e-9, 10]")));
+  EXPECT_THAT(configError(std::string(kMinimal) + "[problem]\nmax_refinements = 21\n"),
+              AllOf(HasSubstr("[problem] max_refinements = 21"), HasSubstr("[0, 20]")));
 }
 
 TEST(Config, OutOfRangeIntegerNamesTheRange) {

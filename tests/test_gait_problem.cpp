@@ -1,6 +1,7 @@
 // The gait NLP: every block's Jacobian against central differences, the fixed sparsity
 // pattern, Ipopt's own derivative checker, status mapping and input checks.
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
@@ -29,6 +30,7 @@ struct FdCase {
   Split split;
   Cost cost;
   double ks, kt;
+  std::vector<double> extra = {};  //!< added collocation times
 };
 
 class BlockDerivatives : public ::testing::TestWithParam<FdCase> {};
@@ -36,8 +38,8 @@ class BlockDerivatives : public ::testing::TestWithParam<FdCase> {};
 TEST_P(BlockDerivatives, JacobianAndGradientEqualCentralDifferences) {
   Fixture s;
   s.options.split = GetParam().split;
-  const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {GetParam().ks, GetParam().kt},
-                      GetParam().cost);
+  const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {GetParam().ks, GetParam().kt}, GetParam().cost,
+                      GetParam().extra);
   for (const std::uint64_t seed : {3u, 17u}) {
     Eigen::VectorXd x = drawStart(p, s.start, seed);
     // Move the load share off its ramp so that its derivatives are exercised too.
@@ -84,7 +86,44 @@ INSTANTIATE_TEST_SUITE_P(
     Cases, BlockDerivatives,
     ::testing::Values(FdCase{Split::kLoadShare, Cost::kVelocity, 0.6, 0.8},
                       FdCase{Split::kLoadShare, Cost::kTorque, 1.0, 0.6},
-                      FdCase{Split::kLeastSquares, Cost::kTorque, 0.3, 1.0}));
+                      FdCase{Split::kLeastSquares, Cost::kTorque, 0.3, 1.0},
+                      FdCase{Split::kLoadShare, Cost::kTorque, 0.6, 0.8, {0.137, 0.5, 0.91}}));
+
+TEST(GaitProblem, AddedKnotsCarryTheInequalityRowsOnly) {
+  Fixture s;
+  const GaitProblem base(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, Cost::kVelocity);
+  const std::vector<double> extra{0.1234, 0.9};  // one in single support, one in double support
+  const GaitProblem more(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, Cost::kVelocity, extra);
+  EXPECT_EQ(more.knots().size(), base.knots().size() + 2);
+  EXPECT_EQ(more.extraTimes(), extra);
+  EXPECT_GT(more.numConstraints(), base.numConstraints());
+  const Eigen::VectorXd x = drawStart(base, s.start, 3);
+  Evaluation a, b;
+  base.evaluate(x, true, a);
+  more.evaluate(x, true, b);
+  EXPECT_EQ(a.cost, b.cost);  // no cost weight: the paper's cost is unchanged
+  EXPECT_EQ(a.gradient, b.gradient);
+  std::set<std::string> added;
+  for (int r = 0; r < more.numConstraints(); ++r) {
+    const GaitProblem::RowInfo info = more.rowInfo(r);
+    if (info.block == "load_share" || info.block == "joint_position" || info.block == "joint_velocity") continue;
+    const Knot& k = more.knots()[info.knot];
+    if (k.weight == 0.0 && (k.s == extra[0] || k.s == extra[1])) added.insert(info.block);
+  }
+  EXPECT_TRUE(added.count("torque"));
+  EXPECT_TRUE(added.count("contact"));
+  EXPECT_TRUE(added.count("posture"));
+  EXPECT_FALSE(added.count("planted"));
+  EXPECT_FALSE(added.count("liftoff"));
+  const std::vector<double> v = more.knotViolations(x);
+  ASSERT_EQ(v.size(), more.knots().size());
+  EXPECT_GT(*std::max_element(v.begin(), v.end()), 0.0);
+  EXPECT_LE(*std::max_element(v.begin(), v.end()), more.violation(x).max);
+  EXPECT_THROW(GaitProblem(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, Cost::kVelocity, std::vector<double>{1.0}),
+               std::invalid_argument);
+  EXPECT_THROW(GaitProblem(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, Cost::kVelocity, std::vector<double>{0.0}),
+               std::invalid_argument);
+}
 
 TEST(GaitProblem, SparsityPatternIsIndependentOfX) {
   Fixture s;

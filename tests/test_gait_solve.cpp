@@ -2,6 +2,7 @@
 // trajectory (not only on Ipopt's word), the torque cost, the corners of the task range,
 // refinement and bit-for-bit reproducibility.
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -203,6 +204,64 @@ TEST(Solve, LeastSquaresSplitIsSelectable) {
   const SolveResult r = solve(p, s.start, 1);
   EXPECT_EQ(r.w.size(), 0);
   EXPECT_TRUE(r.converged() || r.status == SolveStatus::kAcceptable) << statusName(r.status);
+}
+
+// Adaptive collocation (dense_tol, max_refinements): opt-in, and its result reproducible.
+
+TEST(AdaptiveCollocation, IsOffUnlessDenseTolIsSet) {
+  Fixture s;
+  const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.4, 0.5}, Cost::kVelocity);
+  const SolveResult r = solve(p, s.start, 1);
+  EXPECT_TRUE(r.converged());
+  EXPECT_GT(r.score.max_violation_dense, 1e-3);  // today's optimum violates between the knots
+  EXPECT_EQ(r.refinements, 0);
+  EXPECT_TRUE(r.collocation.empty());
+}
+
+TEST(AdaptiveCollocation, WithoutRoundsADenseViolationEndsDenseInfeasible) {
+  Fixture s;
+  s.options.dense_tol = 1e-3;
+  s.options.max_refinements = 0;
+  const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.0, 0.5}, Cost::kVelocity);
+  const SolveResult r = solve(p, s.start, 1);
+  EXPECT_EQ(std::string(statusName(r.status)), "dense_infeasible");
+  EXPECT_FALSE(r.converged());
+  EXPECT_GT(r.score.max_violation_dense, 1e-3);
+  EXPECT_EQ(r.refinements, 0);
+}
+
+TEST(AdaptiveCollocation, RoundsAddKnotsAtThePeaksAndTheRecordedCollocationRebuildsTheScore) {
+  Fixture s;
+  const GaitProblem plain(s.m, s.traj, s.cyclic, s.options, {0.4, 0.5}, Cost::kVelocity);
+  const SolveResult before = solve(plain, s.start, 1);
+  ASSERT_TRUE(before.converged());
+  s.options.dense_tol = 1e-3;
+  s.options.max_refinements = 3;
+  const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.4, 0.5}, Cost::kVelocity);
+  const GaitProblem dense(s.m, s.traj, s.cyclic, s.options, {0.4, 0.5}, Cost::kVelocity, s.options.dense_dt);
+  // The peaks of the unrefined optimum: inside (0, 1), above the bound, not at its knots.
+  const std::vector<double> peaks = violationPeaks(p, dense, before.x, 1e-3);
+  ASSERT_FALSE(peaks.empty());
+  for (const double t : peaks) {
+    EXPECT_GT(t, 0.0);
+    EXPECT_LT(t, 1.0);
+  }
+  EXPECT_TRUE(violationPeaks(p, dense, before.x, 1e9).empty());
+
+  const SolveResult r = solve(p, s.start, 1);
+  EXPECT_GE(r.refinements, 1);
+  EXPECT_LE(r.refinements, 3);
+  ASSERT_FALSE(r.collocation.empty());
+  EXPECT_TRUE(std::is_sorted(r.collocation.begin(), r.collocation.end()));
+  EXPECT_LT(r.score.max_violation_dense, 0.1 * before.score.max_violation_dense);
+  EXPECT_TRUE(r.status == SolveStatus::kSuccess || r.status == SolveStatus::kDenseInfeasible) << statusName(r.status);
+  EXPECT_EQ(r.converged(), r.score.max_violation_dense <= 1e-3);
+  // The problem rebuilt from the recorded collocation scores the solution bit for bit.
+  const GaitProblem again(s.m, s.traj, s.cyclic, s.options, {0.4, 0.5}, Cost::kVelocity, r.collocation);
+  const Score sc = score(again, r.x);
+  EXPECT_EQ(sc.cost, r.score.cost);
+  EXPECT_EQ(sc.max_violation, r.score.max_violation);
+  EXPECT_EQ(sc.max_violation_dense, r.score.max_violation_dense);
 }
 
 }  // namespace

@@ -219,6 +219,8 @@ void readProblem(Table& top, const std::string& source_name, Config& c) {
       problem.number("max_seconds", d.max_seconds, 0.01, 1e6, "must be in [0.01, 1e6] s");
   p.print_level = problem.integer("print_level", d.print_level, 0, 12);
   p.dense_dt = problem.number("dense_dt", d.dense_dt, 1e-5, 0.05, "must be in [1e-5, 0.05] s");
+  p.dense_tol = problem.number("dense_tol", d.dense_tol, 1e-9, 10.0, "must be in [1e-9, 10]");
+  p.max_refinements = problem.integer("max_refinements", d.max_refinements, 0, 20);
   problem.rejectUnknown();
 }
 

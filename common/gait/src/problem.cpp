@@ -101,6 +101,32 @@ GaitProblem::GaitProblem(const model::Model& model, const spline::SplineTrajecto
   build(uniformKnots(task.kt_s, options.single_support_ratio, ns, nd, 1));
 }
 
+GaitProblem::GaitProblem(const model::Model& model, const spline::SplineTrajectory& traj,
+                         const spline::CyclicSubspace& cyclic, const ProblemOptions& options, Task task,
+                         Cost cost, const std::vector<double>& extra_s)
+    : model_(model), traj_(traj), cyclic_(cyclic), options_(options), task_(task), cost_(cost),
+      share_basis_(kShareDegree, std::max(options.load_share_points, kShareDegree + 1)), extra_s_(extra_s) {
+  checkTask(task);
+  std::vector<Knot> knots = uniformKnots(task.kt_s, options.single_support_ratio, options.collocation_single,
+                                         options.collocation_double, options.planted_every);
+  const double ts = options.single_support_ratio * task.kt_s;
+  for (const double s : extra_s) {
+    if (!(s > 0.0 && s < 1.0))
+      throw std::invalid_argument("collocation: added time " + std::to_string(s) + " is outside (0, 1)");
+    Knot k;  // inequality rows only: no cost weight, no planted-foot equalities
+    k.s = s;
+    k.t = s * task.kt_s;
+    k.weight = 0.0;
+    if (k.t >= ts) {
+      k.phase = model::Phase::kDoubleSupport;
+      k.u = (k.t - ts) / (task.kt_s - ts);
+    }
+    knots.push_back(k);
+  }
+  std::stable_sort(knots.begin(), knots.end(), [](const Knot& a, const Knot& b) { return a.t < b.t; });
+  build(std::move(knots));
+}
+
 GaitProblem::~GaitProblem() = default;
 
 void GaitProblem::makeBlocks() {
@@ -627,19 +653,11 @@ void GaitProblem::linearRows(const Eigen::VectorXd& x, Evaluation& out, bool der
   }
 }
 
-Violation GaitProblem::violation(const Eigen::VectorXd& x) const {
+template <typename Visit>
+void GaitProblem::forEachKnotViolation(const Eigen::VectorXd& x, Visit visit) const {
   const Eigen::VectorXd p = splineParameters(x);
   Eigen::VectorXd lo, up;
   unscaledBounds(lo, up);
-  Violation v;
-  // Keeps the largest violation and where it is (NaN counts as infinite).
-  const auto consider = [&v](double viol, const std::string& block, double t, int row) {
-    if (viol <= v.max) return;
-    v.max = std::isnan(viol) ? kInf : viol;
-    v.worst_block = block;
-    v.worst_t = t;
-    v.worst_row = row;
-  };
   KnotEval<double> e(model_);
   std::vector<double> g;
   for (std::size_t i = 0; i < knots_.size(); ++i) {
@@ -652,13 +670,34 @@ Violation GaitProblem::violation(const Eigen::VectorXd& x) const {
       if (nr == 0) continue;
       g.resize(nr);
       blocks_[b]->eval(e, g.data());
-      for (int r = 0; r < nr; ++r) {
-        consider(blocks_[b]->violation(e, r, g[r], lo[row + r], up[row + r]), blocks_[b]->name(),
-                 knots_[i].t, r);
-      }
+      for (int r = 0; r < nr; ++r)
+        visit(static_cast<int>(i), blocks_[b]->violation(e, r, g[r], lo[row + r], up[row + r]), b, r);
       row += nr;
     }
   }
+}
+
+std::vector<double> GaitProblem::knotViolations(const Eigen::VectorXd& x) const {
+  std::vector<double> v(knots_.size(), 0.0);
+  forEachKnotViolation(x, [&v](int knot, double viol, std::size_t, int) {
+    v[knot] = std::isnan(viol) ? kInf : std::max(v[knot], viol);
+  });
+  return v;
+}
+
+Violation GaitProblem::violation(const Eigen::VectorXd& x) const {
+  Violation v;
+  // Keeps the largest violation and where it is (NaN counts as infinite).
+  const auto consider = [&v](double viol, const std::string& block, double t, int row) {
+    if (viol <= v.max) return;
+    v.max = std::isnan(viol) ? kInf : viol;
+    v.worst_block = block;
+    v.worst_t = t;
+    v.worst_row = row;
+  };
+  forEachKnotViolation(x, [&](int knot, double viol, std::size_t block, int row) {
+    consider(viol, blocks_[block]->name(), knots_[knot].t, row);
+  });
   Evaluation lin;
   lin.g.resize(num_rows_);
   linearRows(x, lin, false);

@@ -1,6 +1,8 @@
 #include "gaitsweep/gait/solver.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <memory>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -158,6 +160,7 @@ class GaitTNLP : public Ipopt::TNLP {
 const char* statusName(SolveStatus s) {
   switch (s) {
     case SolveStatus::kSuccess: return "success";
+    case SolveStatus::kDenseInfeasible: return "dense_infeasible";
     case SolveStatus::kAcceptable: return "acceptable";
     case SolveStatus::kInfeasible: return "infeasible";
     case SolveStatus::kSmallStep: return "small_step";
@@ -263,7 +266,10 @@ Eigen::VectorXd drawStart(const GaitProblem& problem, const StartOptions& start,
   return x;
 }
 
-SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, double tol) {
+namespace {
+
+/// One Ipopt run, scored with the dense problem `dense`.
+SolveResult ipoptRun(const GaitProblem& problem, const GaitProblem& dense, const Eigen::VectorXd& x0, double tol) {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   const ProblemOptions& o = problem.options();
   app->Options()->SetIntegerValue("print_level", o.print_level);
@@ -304,7 +310,55 @@ SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, dou
   r.z = r.x.head(problem.numZ());
   r.w = r.x.tail(problem.numW());
   r.p = problem.splineParameters(r.x);
-  if (r.x.allFinite()) r.score = score(problem, r.x);
+  if (r.x.allFinite()) r.score = scoreWith(problem, dense, r.x);
+  r.collocation = problem.extraTimes();
+  return r;
+}
+
+}  // namespace
+
+std::vector<double> violationPeaks(const GaitProblem& problem, const GaitProblem& dense, const Eigen::VectorXd& x,
+                                   double tol) {
+  const std::vector<double> v = dense.knotViolations(x);
+  const std::vector<Knot>& grid = dense.knots();
+  std::vector<double> existing;
+  for (const Knot& k : problem.knots()) existing.push_back(k.s);
+  std::vector<double> peaks;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!(v[i] > tol)) continue;
+    const bool left = i == 0 || v[i] >= v[i - 1], right = i + 1 == v.size() || v[i] >= v[i + 1];
+    const double s = grid[i].s;
+    if (!left || !right || !(s > 0.0 && s < 1.0)) continue;
+    const bool known = std::any_of(existing.begin(), existing.end(), [s](double e) { return std::abs(e - s) < 1e-9; });
+    if (!known && (peaks.empty() || std::abs(peaks.back() - s) > 1e-9)) peaks.push_back(s);
+  }
+  return peaks;
+}
+
+SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, double tol) {
+  const ProblemOptions& o = problem.options();
+  const GaitProblem dense(problem.model(), problem.trajectory(), problem.cyclic(), o, problem.task(), problem.cost(),
+                          o.dense_dt);
+  SolveResult r = ipoptRun(problem, dense, x0, tol);
+  std::vector<double> extra = problem.extraTimes();
+  std::unique_ptr<GaitProblem> refined;  // the last round's problem
+  for (int round = 1; round <= o.max_refinements && r.converged() && r.score.max_violation_dense > o.dense_tol;
+       ++round) {
+    const std::vector<double> add = violationPeaks(refined ? *refined : problem, dense, r.x, o.dense_tol);
+    if (add.empty()) break;
+    extra.insert(extra.end(), add.begin(), add.end());
+    std::sort(extra.begin(), extra.end());
+    refined = std::make_unique<GaitProblem>(problem.model(), problem.trajectory(), problem.cyclic(), o,
+                                            problem.task(), problem.cost(), extra);
+    const SolveResult next = ipoptRun(*refined, dense, r.x, tol);
+    const int iterations = r.iterations + next.iterations;
+    const double seconds = r.seconds + next.seconds;
+    r = next;
+    r.iterations = iterations;
+    r.seconds = seconds;
+    r.refinements = round;
+  }
+  if (r.converged() && !(r.score.max_violation_dense <= o.dense_tol)) r.status = SolveStatus::kDenseInfeasible;
   return r;
 }
 
@@ -351,8 +405,12 @@ SolveResult solve(const GaitProblem& problem, const StartOptions& start, std::ui
   return solveFrom(problem, drawStart(problem, start, seed), problem.options().tol);
 }
 
-SolveResult refine(const GaitProblem& problem, const Eigen::VectorXd& x) {
-  return solveFrom(problem, x, problem.options().refine_tol);
+SolveResult refine(const GaitProblem& problem, const Eigen::VectorXd& x, const std::vector<double>& collocation) {
+  if (collocation.empty() || collocation == problem.extraTimes())
+    return solveFrom(problem, x, problem.options().refine_tol);
+  const GaitProblem start(problem.model(), problem.trajectory(), problem.cyclic(), problem.options(), problem.task(),
+                          problem.cost(), collocation);
+  return solveFrom(start, x, problem.options().refine_tol);
 }
 
 }  // namespace gaitsweep::gait

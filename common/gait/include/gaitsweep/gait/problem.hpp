@@ -94,6 +94,12 @@ class GaitProblem {
   GaitProblem(const model::Model& model, const spline::SplineTrajectory& traj,
               const spline::CyclicSubspace& cyclic, const ProblemOptions& options, Task task,
               Cost cost, double dt);
+  /// Collocation as the first constructor plus knots at the normalized times `extra_s`
+  /// (each in (0, 1)) that carry the inequality rows only: no cost weight and no planted-foot
+  /// equalities (adaptive collocation adds them where the dense check finds a violation).
+  GaitProblem(const model::Model& model, const spline::SplineTrajectory& traj,
+              const spline::CyclicSubspace& cyclic, const ProblemOptions& options, Task task,
+              Cost cost, const std::vector<double>& extra_s);
   ~GaitProblem();
   GaitProblem(const GaitProblem&) = delete;
   GaitProblem& operator=(const GaitProblem&) = delete;
@@ -103,6 +109,8 @@ class GaitProblem {
   int numW() const { return nw_; }  //!< distribution parameters (0 for least squares)
   int numConstraints() const { return num_rows_; }
   const std::vector<Knot>& knots() const { return knots_; }
+  /// The added collocation times (normalized; empty for the uniform collocation).
+  const std::vector<double>& extraTimes() const { return extra_s_; }
   const Task& task() const { return task_; }
   Cost cost() const { return cost_; }
   const ProblemOptions& options() const { return options_; }
@@ -131,6 +139,9 @@ class GaitProblem {
 
   /// Normalized constraint violation at x.
   Violation violation(const Eigen::VectorXd& x) const;
+  /// The largest normalized violation of each knot's rows at x (the linear rows and the
+  /// variable bounds, which are not tied to a time, left out), in knot order.
+  std::vector<double> knotViolations(const Eigen::VectorXd& x) const;
 
   /// Split x into p (spline parameters) and w.
   Eigen::VectorXd splineParameters(const Eigen::VectorXd& x) const;
@@ -166,6 +177,9 @@ class GaitProblem {
   /// A knot's constraint rows, their scales and Jacobian columns (appended to the totals).
   void layoutRows(const Knot& k, KnotLayout& L);
   void buildHessianPattern() const;
+  /// visit(knot, violation, block, row) for every row of every knot at x.
+  template <typename Visit>
+  void forEachKnotViolation(const Eigen::VectorXd& x, Visit visit) const;
   /// Constraint bounds in the blocks' own units (before the row scales Ipopt sees).
   void unscaledBounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const;
   void buildLinearRows();
@@ -202,6 +216,7 @@ class GaitProblem {
   std::vector<KnotLayout> layouts_;
   std::vector<std::unique_ptr<Block>> blocks_;
   spline::BSpline share_basis_;
+  std::vector<double> extra_s_;
   // Hessian of the Lagrangian (built on first use): lower-triangle pattern and, per knot,
   // the value index of each (a ≥ b) pair of its support.
   mutable std::vector<int> hess_rows_, hess_cols_;

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -16,7 +17,8 @@ namespace gaitsweep::gait {
 
 /// Every Ipopt ApplicationReturnStatus maps to one of these.
 enum class SolveStatus {
-  kSuccess,             //!< Solve_Succeeded
+  kSuccess,             //!< Solve_Succeeded, and feasible on the dense grid (max_violation_dense ≤ dense_tol)
+  kDenseInfeasible,     //!< Ipopt converged, but no refinement of the collocation met dense_tol
   kAcceptable,          //!< Solved_To_Acceptable_Level
   kInfeasible,          //!< Infeasible_Problem_Detected
   kSmallStep,           //!< Search_Direction_Becomes_Too_Small
@@ -71,8 +73,10 @@ struct SolveResult {
   SolveStatus status = SolveStatus::kInternalError;
   bool converged() const { return status == SolveStatus::kSuccess; }
   Score score;
-  int iterations = 0;
-  double seconds = 0.0;      //!< wall time of the Ipopt call
+  int iterations = 0;        //!< Ipopt iterations, summed over the refinement rounds
+  double seconds = 0.0;      //!< wall time of the Ipopt calls
+  int refinements = 0;       //!< rounds of adaptive collocation used
+  std::vector<double> collocation;  //!< the added collocation times (normalized) it was finally solved with
   Eigen::VectorXd x;         //!< [z; w]
   Eigen::VectorXd z;         //!< cyclic-subspace coordinates
   Eigen::VectorXd w;         //!< double-support distribution parameters (may be empty)
@@ -86,14 +90,25 @@ struct SolveResult {
 Eigen::VectorXd drawStart(const GaitProblem& problem, const StartOptions& start,
                           std::uint64_t seed);
 
-/// Ipopt from x0 with tolerance `tol` (options().tol for a solve, refine_tol to refine).
+/// Ipopt from x0 with tolerance `tol` (options().tol for a solve, refine_tol to refine), then
+/// adaptive collocation: while the converged solution violates the dense grid by more than
+/// options().dense_tol, knots carrying the inequality rows are added at the local maxima of
+/// the dense violation and the problem is solved again from the last solution, at most
+/// options().max_refinements times. `success` needs the dense bound; a converged solve that
+/// cannot meet it ends `dense_infeasible`.
 SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, double tol);
+
+/// The normalized times of the local maxima of the dense violation of x that exceed `tol`,
+/// except where `problem` already has a knot (what one refinement round adds).
+std::vector<double> violationPeaks(const GaitProblem& problem, const GaitProblem& dense, const Eigen::VectorXd& x,
+                                   double tol);
 
 /// solveFrom(drawStart(seed), options().tol).
 SolveResult solve(const GaitProblem& problem, const StartOptions& start, std::uint64_t seed);
 
-/// Re-solves from a solution with options().refine_tol (paper Sec. V).
-SolveResult refine(const GaitProblem& problem, const Eigen::VectorXd& x);
+/// Re-solves from a solution with options().refine_tol (paper Sec. V), on the collocation
+/// the solution was found with (`collocation`: its added times; empty: problem's own).
+SolveResult refine(const GaitProblem& problem, const Eigen::VectorXd& x, const std::vector<double>& collocation = {});
 
 /// Runs Ipopt's own derivative checker (derivative_test, forward differences of relative
 /// step `perturbation`, tolerance `tol`) at x without iterating; `second_order` also checks
