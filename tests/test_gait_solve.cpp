@@ -264,5 +264,37 @@ TEST(AdaptiveCollocation, RoundsAddKnotsAtThePeaksAndTheRecordedCollocationRebui
   EXPECT_EQ(sc.max_violation_dense, r.score.max_violation_dense);
 }
 
+TEST(AdaptiveCollocation, TheStepThatRanOffItsHeelTodayHoldsEveryMillisecond) {
+  // (0 m, 0.5 s), velocity: today's optimum puts the stance centre of pressure 5 cm behind
+  // the heel between two collocation times and its hip torque 25 % over the limit.
+  Fixture s;
+  s.options.dense_tol = 1e-3;
+  s.options.max_refinements = 6;
+  const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.0, 0.5}, Cost::kVelocity);
+  const SolveResult r = solve(p, s.start, 1);
+  ASSERT_EQ(std::string(statusName(r.status)), "success");
+  EXPECT_LE(r.score.max_violation_dense, 1e-3);
+  EXPECT_GE(r.refinements, 1);
+  // Checked on its dumped trajectory, every 1 ms, in physical units.
+  const model::Model& m = p.model();
+  const Csv csv = dumpAndRead(p, r, 0.001);
+  const double weight = m.total_mass * m.gravity;
+  double worst_torque = 0.0, heel = 1.0, toe = -1.0;
+  for (std::size_t i = 0; i + 1 < csv.rows.size(); ++i) {
+    for (int j = 0; j < 6; ++j)
+      worst_torque = std::max(worst_torque, std::abs(csv.get(i, "tau_" + m.joint_names[j])) / m.limits[j].effort);
+    const double fz = csv.get(i, "stance_fz_N") + csv.get(i, "swing_fz_N");
+    EXPECT_LE(std::abs(csv.get(i, "stance_fx_N") + csv.get(i, "swing_fx_N")), p.options().friction * fz + 1e-3 * weight);
+    const double f = csv.get(i, "stance_fz_N");
+    if (f < 1e-3 * fz) continue;
+    const double offset = -csv.get(i, "stance_my_Nm") / f;
+    heel = std::min(heel, offset);
+    toe = std::max(toe, offset);
+  }
+  EXPECT_LE(worst_torque, 1.002);
+  EXPECT_GE(heel, m.sole.heel_x);
+  EXPECT_LE(toe, m.sole.toe_x);
+}
+
 }  // namespace
 }  // namespace gaitsweep::gait

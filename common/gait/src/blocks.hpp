@@ -346,6 +346,26 @@ class PlantedBlock : public FootAtRestBlock<PlantedBlock> {
   double targetX() const { return 0.5 * ctx_.task.ks_m; }
 };
 
+/// Adaptive collocation's added double-support knots: the planted foot's pose and velocity
+/// kept within ±dense_tol / 2 of rest (inequalities, not equalities: more planted equalities
+/// make the equality Jacobian rank-deficient, see PlantedBlock). Violations in the rows' own
+/// units, as the planted rows' are in the dense check.
+class PlantedBandBlock : public FootAtRestBlock<PlantedBandBlock> {
+ public:
+  explicit PlantedBandBlock(const BlockContext& c) : FootAtRestBlock("planted_band", c) {}
+  int rows(const Knot& k) const override { return k.band ? 6 : 0; }
+  void bounds(const Knot& k, double* lo, double* up) const override {
+    const double half = 0.5 * ctx_.options.dense_tol;
+    for (int i = 0; i < rows(k); ++i) lo[i] = -half, up[i] = half;
+  }
+  double violation(const KnotEval<double>& e, int r, double g, double lo, double up) const override {
+    (void)e;
+    (void)r;
+    return std::max({0.0, lo - g, g - up});
+  }
+  double targetX() const { return 0.5 * ctx_.task.ks_m; }
+};
+
 /// The cost integrand at a knot: |q̇|² or |τ|².
 template <typename S>
 S costIntegrand(Cost cost, const KnotEval<S>& e) {

@@ -120,6 +120,7 @@ GaitProblem::GaitProblem(const model::Model& model, const spline::SplineTrajecto
     if (k.t >= ts) {
       k.phase = model::Phase::kDoubleSupport;
       k.u = (k.t - ts) / (task.kt_s - ts);
+      k.band = true;
     }
     knots.push_back(k);
   }
@@ -142,6 +143,7 @@ void GaitProblem::makeBlocks() {
   blocks_.push_back(std::make_unique<ClearanceBlock>(ctx));
   blocks_.push_back(std::make_unique<LiftOffBlock>(ctx));
   blocks_.push_back(std::make_unique<PlantedBlock>(ctx));
+  blocks_.push_back(std::make_unique<PlantedBandBlock>(ctx));
 }
 
 void GaitProblem::layoutSupport(const Knot& k, KnotLayout& L, const Eigen::SparseMatrix<double, Eigen::RowMajor>& P) const {

@@ -47,6 +47,7 @@ struct Knot {
   bool constrained = true;  //!< false for t = k_t: its constraints equal those at t = 0
   bool liftoff = false;     //!< t = 0
   bool planted = false;     //!< double-support knot that carries the planted-foot equalities
+  bool band = false;        //!< added double-support knot: the planted foot within ±dense_tol / 2
 };
 
 /// The state and dynamics at a knot, in scalar S.
