@@ -8,6 +8,7 @@
 #include <benchmark/benchmark.h>
 
 #include "gaitsweep/learn/learner.hpp"
+#include "synthetic_tasks.hpp"
 
 namespace {
 
@@ -16,16 +17,7 @@ using gaitsweep::learn::LearnerSpec;
 
 struct Data {
   Eigen::MatrixXd K, Z;
-  Data() {
-    // 20 x 11 points over the paper's task range, smooth targets of mixed frequency.
-    K.resize(220, 2);
-    Z.resize(220, 178);
-    for (int i = 0; i < 220; ++i) {
-      K.row(i) << 1.2 * (i / 11) / 19.0, 0.5 + 0.58 * (i % 11) / 10.0;
-      for (int j = 0; j < 178; ++j)
-        Z(i, j) = std::sin(0.05 * j + 2.0 * K(i, 0)) * K(i, 1) + 0.1 * std::cos(0.3 * j * K(i, 1)) + 0.01 * j;
-    }
-  }
+  Data() { gaitsweep::bench::syntheticTasks(K, Z); }
 };
 
 const Data& data() {

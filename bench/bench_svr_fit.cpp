@@ -19,6 +19,7 @@
 #include "gaitsweep/learn/svr.hpp"
 #include "gaitsweep/pipeline/pipeline.hpp"
 #include "gaitsweep/store/store.hpp"
+#include "synthetic_tasks.hpp"
 
 namespace {
 
@@ -40,13 +41,7 @@ struct Data {
       source = db;
       return;
     }
-    K.resize(220, 2);
-    Z.resize(220, 178);
-    for (int i = 0; i < 220; ++i) {
-      K.row(i) << 1.2 * (i / 11) / 19.0, 0.5 + 0.58 * (i % 11) / 10.0;
-      for (int j = 0; j < 178; ++j)
-        Z(i, j) = std::sin(0.05 * j + 2.0 * K(i, 0)) * K(i, 1) + 0.1 * std::cos(0.3 * j * K(i, 1)) + 0.01 * j;
-    }
+    gaitsweep::bench::syntheticTasks(K, Z);
     source = "synthetic";
   }
 };
