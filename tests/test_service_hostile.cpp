@@ -321,6 +321,46 @@ TEST_F(HostileTest, JunkResultsDoNotGrowTheDatabase) {
   EXPECT_LT(size, 2u << 20) << "the database stays small";
 }
 
+// Collocation times from a worker are checked like the rest of a result: increasing, within
+// (0, 1), at most 4,096; a valid list is stored and reaches the point's refine.
+TEST_F(HostileTest, ACollocationIsCheckedStoredAndHandedToTheRefine) {
+  const config::Config cfg = config::loadConfig(writeConfig("solver = \"synthetic\"\nstarts_per_point = 2", 1, 1));
+  const std::string db = dir + "/sweep.db";
+  InProcessCoordinator c(db, cfg);
+  zmq::context_t ctx;
+  TestPeer peer(ctx, c.endpoint, "peer");
+  ASSERT_TRUE(peer.handshake(2));
+  const std::optional<wire::Envelope> a = peer.receive(wire::Envelope::kAssignment);
+  const std::optional<wire::Envelope> b = peer.receive(wire::Envelope::kAssignment);
+  ASSERT_TRUE(a && b);
+  wire::Envelope bad = TestPeer::result(a->assignment().task_id(), a->assignment().lease_id(), 1.0);
+  for (const double t : {0.5, 0.3}) bad.mutable_result()->add_collocation(t);
+  peer.send(bad);
+  wire::Envelope good = TestPeer::result(b->assignment().task_id(), b->assignment().lease_id(), 2.0);
+  for (const double t : {0.2, 0.7}) good.mutable_result()->add_collocation(t);
+  peer.send(good);
+  for (int i = 0; i < 5; ++i) {  // a live peer heartbeats
+    peer.heartbeat({});
+    std::this_thread::sleep_for(100ms);
+  }
+  EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM result WHERE rejected_reason LIKE 'collocation times must increase%'"), 1);
+  EXPECT_EQ(scalar(db, "SELECT length(collocation) FROM result WHERE counted = 1"), 16);
+  // The rejected start comes back; answered (dearer, no added times), the refine follows
+  // from the best start, with its collocation.
+  std::optional<wire::Envelope> next;
+  for (int i = 0; i < 3; ++i) {
+    peer.ready(1);
+    next = peer.receive(wire::Envelope::kAssignment, 5.0);
+    ASSERT_TRUE(next);
+    if (next->assignment().kind() == wire::REFINE) break;
+    peer.send(TestPeer::result(next->assignment().task_id(), next->assignment().lease_id(), 3.0));
+  }
+  ASSERT_EQ(next->assignment().kind(), wire::REFINE);
+  ASSERT_EQ(next->assignment().warm_collocation_size(), 2);
+  EXPECT_EQ(next->assignment().warm_collocation(0), 0.2);
+  EXPECT_EQ(next->assignment().warm_collocation(1), 0.7);
+}
+
 // 11. Keys: a secret that others may read is refused; a refused worker says so and fails.
 TEST_F(HostileTest, KeysMustBeSecretAndARefusedWorkerSaysSo) {
   const std::string keys = dir + "/keys", rogue = dir + "/rogue";

@@ -75,7 +75,7 @@ TEST_F(StoreTest, NewDatabaseHasTheSchemaInWalMode) {
     EXPECT_EQ(s.schemaVersion(), kSchemaVersion);
   }
   EXPECT_EQ(query("PRAGMA journal_mode"), "wal");
-  EXPECT_EQ(query("SELECT version FROM schema_version"), "3");
+  EXPECT_EQ(query("SELECT version FROM schema_version"), "4");
   for (const char* name : {"sweep", "point", "task", "result", "worker", "dataset", "evaluation", "model", "progress",
                            "best_per_point", "training_set"})
     EXPECT_EQ(query(std::string("SELECT COUNT(*) FROM sqlite_master WHERE name = '") + name + "'"), "1")
@@ -388,6 +388,7 @@ TEST_F(StoreTest, SchemaVersion1IsMigrated) {
   query("ALTER TABLE sweep DROP COLUMN urdf_text");
   query("ALTER TABLE sweep DROP COLUMN urdf_hash");
   query("ALTER TABLE task DROP COLUMN lease_seq");
+  query("ALTER TABLE result DROP COLUMN collocation");
   query("UPDATE schema_version SET version = 1");
   ASSERT_EQ(query("SELECT version FROM schema_version"), "1");
   Store s(path);
@@ -411,6 +412,7 @@ TEST_F(StoreTest, SchemaVersion2IsMigratedKeepingItsLeases) {
   query("DROP INDEX task_by_owner");
   query("ALTER TABLE sweep DROP COLUMN urdf_hash");
   query("ALTER TABLE task DROP COLUMN lease_seq");
+  query("ALTER TABLE result DROP COLUMN collocation");
   query("UPDATE schema_version SET version = 2");
   EXPECT_THAT([&] { Store r(path, Access::kRead); },
               ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("migrates it")));
@@ -419,6 +421,49 @@ TEST_F(StoreTest, SchemaVersion2IsMigratedKeepingItsLeases) {
   EXPECT_EQ(query("SELECT COUNT(*) FROM task WHERE status = 'leased' AND lease_seq IS NOT NULL"), "1");
   EXPECT_EQ(s.sweep()->urdf_hash, "");
   EXPECT_EQ(s.expireLeases(20.0, 3).size(), 1u);
+}
+
+TEST_F(StoreTest, ARefineStartsFromTheCollocationItsStartWasSolvedOn) {
+  Store s(path);
+  s.planTasks(s.openSweep(identity(), 0.0), {{0.3, 0.7, {1, 2}}});
+  const Lease a = *lease(s, "w1", 0, 10), b = *lease(s, "w1", 0, 10);
+  ResultRecord ra = result(a, 2.0), rb = result(b, 5.0);
+  ra.collocation = {0.125, 0.5, 0.875};
+  s.recordResult(ra, 1);
+  s.recordResult(rb, 1);  // no added times: stored as an empty blob, not NULL
+  const Lease refine = *lease(s, "w1", 2, 10);
+  ASSERT_EQ(refine.kind, TaskKind::kRefine);
+  EXPECT_EQ(refine.warm_collocation, (std::vector<double>{0.125, 0.5, 0.875}));
+  EXPECT_EQ(query("SELECT COUNT(*) FROM result WHERE collocation IS NULL"), "0");
+  EXPECT_EQ(query("SELECT length(collocation) FROM result WHERE cost = 5.0"), "0");
+}
+
+TEST_F(StoreTest, SchemaVersion3IsMigratedAndOldResultsMeetDenseTolOrStopCounting) {
+  {
+    Store s(path);
+    s.planTasks(s.openSweep(identity(), 0.0), {{0.3, 0.7, {1, 2}}});
+    const Lease a = *lease(s, "w1", 0, 10), b = *lease(s, "w1", 0, 10);
+    ResultRecord ra = result(a, 2.0), rb = result(b, 5.0);
+    ra.max_violation_dense = 0.4;  // today's optimum between the knots
+    rb.max_violation_dense = 2e-4;
+    s.recordResult(ra, 1);
+    s.recordResult(rb, 1);
+  }
+  query("ALTER TABLE result DROP COLUMN collocation");
+  query("UPDATE schema_version SET version = 3");
+  Store s(path);
+  EXPECT_EQ(s.schemaVersion(), kSchemaVersion);
+  EXPECT_EQ(query("SELECT COUNT(*) FROM result WHERE collocation IS NULL"), "2");
+  EXPECT_EQ(s.bestPerPoint().at(0).cost, 2.0);
+  EXPECT_EQ(s.requireDense(1e-3), 1);  // the 0.4 one stops counting as converged
+  EXPECT_EQ(s.bestPerPoint().at(0).cost, 5.0);
+  EXPECT_EQ(s.requireDense(1e-3), 0);
+  // A result with a recorded collocation is judged by its own solver status, not again here.
+  const Lease refine = *lease(s, "w1", 2, 10);
+  ResultRecord rr = result(refine, 4.0);
+  rr.max_violation_dense = 0.5;
+  s.recordResult(rr, 3);
+  EXPECT_EQ(s.requireDense(1e-3), 0);
 }
 
 TEST_F(StoreTest, StateSurvivesReopening) {

@@ -67,6 +67,8 @@ std::string peerName(const std::string& routing_id) {
   return out;
 }
 
+constexpr int kMaxCollocation = 4096;  // added collocation times in one result
+
 bool knownStatus(const std::string& s) {
   for (int i = 0; i <= static_cast<int>(gait::SolveStatus::kInternalError); ++i)
     if (s == gait::statusName(static_cast<gait::SolveStatus>(i))) return true;
@@ -236,6 +238,7 @@ struct Coordinator::Impl {
     a->set_cost(gait::costName(config.sweep.cost));
     for (const double v : lease->warm_p) a->add_warm_start(v);
     for (const double v : lease->warm_w) a->add_warm_start(v);
+    for (const double v : lease->warm_collocation) a->add_warm_collocation(v);
     --peer.want;
     ++held[peer.name];
     send(to, e);
@@ -257,6 +260,12 @@ struct Coordinator::Impl {
       return "p has " + std::to_string(r.p_size()) + " entries; expected " + std::to_string(n_spline);
     if (r.w_size() > 64) return "w has " + std::to_string(r.w_size()) + " entries; at most 64 are allowed";
     if (!finite(r.p()) || !finite(r.w())) return "non-finite p or w";
+    if (r.collocation_size() > kMaxCollocation)
+      return "collocation has " + std::to_string(r.collocation_size()) + " times; at most " +
+             std::to_string(kMaxCollocation) + " are allowed";
+    for (int i = 0; i < r.collocation_size(); ++i)
+      if (!(r.collocation(i) > 0.0 && r.collocation(i) < 1.0) || (i > 0 && !(r.collocation(i) > r.collocation(i - 1))))
+        return "collocation times must increase within (0, 1)";
     return "";
   }
 
@@ -347,6 +356,7 @@ struct Coordinator::Impl {
     if (reason.empty()) {
       rec.p.assign(r.p().begin(), r.p().end());
       rec.w.assign(r.w().begin(), r.w().end());
+      rec.collocation.assign(r.collocation().begin(), r.collocation().end());
     }
     const store::IntakeOutcome intake = store.recordResult(rec, t, reason, options.max_attempts);
     const auto it = peers.find(from);
@@ -497,6 +507,8 @@ struct Coordinator::Impl {
         ++index;
       }
     store.planTasks(sweep_id, points);
+    // Results from before collocations were recorded count only where they meet the bound.
+    if (std::isfinite(config.problem.dense_tol)) store.requireDense(config.problem.dense_tol);
     // The workers of a previous coordinator get one more lease period to come back.
     store.extendLeases(t + 2 * leaseSeconds());
     held.clear();

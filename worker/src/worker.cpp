@@ -80,7 +80,7 @@ wire::Result realSolve(const Definition& p, const wire::Assignment& a) {
     Eigen::VectorXd x(problem.numVariables());
     x << s0.cyclic.toZ(pvec),
         Eigen::Map<const Eigen::VectorXd>(a.warm_start().data() + np, problem.numW());
-    s = gait::refine(problem, x);
+    s = gait::refine(problem, x, std::vector<double>(a.warm_collocation().begin(), a.warm_collocation().end()));
   } else {
     s = gait::solve(problem, p.config.start, a.seed());
   }
@@ -93,6 +93,7 @@ wire::Result realSolve(const Definition& p, const wire::Assignment& a) {
   r.set_seconds(s.seconds);
   for (int i = 0; i < s.p.size(); ++i) r.add_p(s.p[i]);
   for (int i = 0; i < s.w.size(); ++i) r.add_w(s.w[i]);
+  for (const double t : s.collocation) r.add_collocation(t);
   return r;
 }
 

@@ -78,7 +78,8 @@ CREATE TABLE IF NOT EXISTS result (
   synthetic INTEGER NOT NULL DEFAULT 0,
   counted INTEGER NOT NULL,
   rejected_reason TEXT,
-  received_at REAL NOT NULL
+  received_at REAL NOT NULL,
+  collocation BLOB
 );
 CREATE INDEX IF NOT EXISTS result_by_task ON result (task_id);
 CREATE TABLE IF NOT EXISTS worker (
@@ -249,6 +250,10 @@ class Stmt {
   Stmt& bind(int i, const std::vector<double>& v) {
     return check(sqlite3_bind_blob(stmt_, i, v.data(), static_cast<int>(v.size() * sizeof(double)),
                                    SQLITE_TRANSIENT));
+  }
+  /// A blob even when v is empty (bind() of an empty vector binds NULL).
+  Stmt& bindBlob(int i, const std::vector<double>& v) {
+    return v.empty() ? check(sqlite3_bind_zeroblob(stmt_, i, 0)) : bind(i, v);
   }
   /// True while there is a row.
   bool step() {
@@ -554,6 +559,8 @@ void Store::migrate(int from) {
     exec("ALTER TABLE task ADD COLUMN lease_seq INTEGER");
     exec("UPDATE task SET lease_seq = id WHERE status = 'leased'");
   }
+  // The collocation a result was solved on; NULL: solved before adaptive collocation existed.
+  if (from < 4) exec("ALTER TABLE result ADD COLUMN collocation BLOB");
   exec(("UPDATE schema_version SET version = " + std::to_string(kSchemaVersion)).c_str());
 }
 
@@ -696,10 +703,11 @@ std::optional<Lease> Store::leaseNext(const std::string& owner, double now, doub
   l.ks = next.real(3);
   l.kt = next.real(4);
   if (!next.isNull(5)) {
-    Stmt warm(db_, "SELECT p, w FROM result WHERE id = ?1");
+    Stmt warm(db_, "SELECT p, w, collocation FROM result WHERE id = ?1");
     if (warm.bind(1, next.integer(5)).step()) {
       l.warm_p = warm.doubles(0);
       l.warm_w = warm.doubles(1);
+      l.warm_collocation = warm.doubles(2);
     }
   }
   if (next_seq_ == 0) {
@@ -822,8 +830,8 @@ std::int64_t insertResult(sqlite3* db, const ResultRecord& r, bool counted, cons
   Stmt insert(db,
               "INSERT INTO result (task_id, lease_id, worker_id, solver_status, converged, cost, "
               "max_violation, max_violation_dense, iterations, seconds, p, w, synthetic, counted, "
-              "rejected_reason, received_at) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, "
-              "?11, ?12, ?13, ?14, ?15, ?16)");
+              "rejected_reason, received_at, collocation) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, "
+              "?11, ?12, ?13, ?14, ?15, ?16, ?17)");
   insert.bind(1, r.task_id).bind(2, r.lease_id).bind(3, bounded(r.worker_id)).bind(4, bounded(r.solver_status, 64))
       .bind(5, valid && r.solver_status == kConvergedStatus ? 1 : 0);
   const auto real = [&](int i, double v) {
@@ -840,7 +848,10 @@ std::int64_t insertResult(sqlite3* db, const ResultRecord& r, bool counted, cons
   insert.bind(13, r.synthetic ? 1 : 0).bind(14, counted ? 1 : 0);
   if (valid) insert.bindNull(15);
   else insert.bind(15, bounded(reject_reason));
-  insert.bind(16, now).step();
+  insert.bind(16, now);
+  if (valid) insert.bindBlob(17, r.collocation);  // an empty one is X'', not NULL
+  else insert.bindNull(17);
+  insert.step();
   return sqlite3_last_insert_rowid(db);
 }
 
@@ -1172,6 +1183,17 @@ std::vector<FailedTask> Store::failedTasks() const {
   while (s.step())
     out.push_back({s.integer(0), s.real(1), s.real(2), s.text(3), static_cast<int>(s.integer(4)), s.text(5)});
   return out;
+}
+
+int Store::requireDense(double dense_tol) {
+  Tx tx(*this);
+  Stmt update(db_,
+              "UPDATE result SET converged = 0 WHERE converged = 1 AND collocation IS NULL AND "
+              "(max_violation_dense IS NULL OR max_violation_dense > ?1)");
+  update.bind(1, dense_tol).step();
+  const int n = sqlite3_changes(db_);
+  tx.commit();
+  return n;
 }
 
 int Store::retryFailed(std::optional<std::int64_t> task_id) {

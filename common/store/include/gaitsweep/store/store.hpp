@@ -29,7 +29,7 @@ struct sqlite3;
 
 namespace gaitsweep::store {
 
-constexpr int kSchemaVersion = 3;
+constexpr int kSchemaVersion = 4;
 
 /// Seconds since the epoch: the clock of every time the database keeps.
 double now();
@@ -73,6 +73,7 @@ struct Lease {
   double ks = 0.0, kt = 0.0;
   std::uint64_t seed = 0;
   std::vector<double> warm_p, warm_w;  //!< refine: the best start's p and w
+  std::vector<double> warm_collocation;  //!< refine: the added collocation times it was solved on
 };
 
 /// A lease that lapsed (its owner stopped renewing it).
@@ -93,6 +94,7 @@ struct ResultRecord {
   int iterations = 0;
   double seconds = 0.0;
   std::vector<double> p, w;
+  std::vector<double> collocation;  //!< the added collocation times (normalized) it was solved on
   bool synthetic = false;
 };
 
@@ -277,6 +279,10 @@ class Store {
   /// marks the sweep unfinished. Returns how many; throws std::invalid_argument for a task id
   /// that does not exist or has not failed.
   int retryFailed(std::optional<std::int64_t> task_id = std::nullopt);
+  /// A sweep that requires dense feasibility (the config's dense_tol): results stored before
+  /// collocations were recorded (collocation NULL) count as converged only where their
+  /// max_violation_dense is at most `dense_tol`. Returns how many stopped counting as converged.
+  int requireDense(double dense_tol);
 
   /// Throws StoreError when the database file was deleted, moved or replaced since it was
   /// opened (writes would go to a file nobody can open again).
