@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -208,6 +209,19 @@ TEST(Solve, LeastSquaresSplitIsSelectable) {
 
 // Adaptive collocation (dense_tol, max_refinements): opt-in, and its result reproducible.
 
+/// One solve with adaptive collocation to dense_tol = 1e-3 in at most `rounds` rounds.
+struct AdaptiveSolve {
+  Fixture s;
+  std::unique_ptr<GaitProblem> p;
+  SolveResult r;
+  AdaptiveSolve(Task task, Cost cost, int rounds, std::uint64_t seed = 1) {
+    s.options.dense_tol = 1e-3;
+    s.options.max_refinements = rounds;
+    p = std::make_unique<GaitProblem>(s.m, s.traj, s.cyclic, s.options, task, cost);
+    r = solve(*p, s.start, seed);
+  }
+};
+
 TEST(AdaptiveCollocation, IsOffUnlessDenseTolIsSet) {
   Fixture s;
   const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.4, 0.5}, Cost::kVelocity);
@@ -219,11 +233,8 @@ TEST(AdaptiveCollocation, IsOffUnlessDenseTolIsSet) {
 }
 
 TEST(AdaptiveCollocation, WithoutRoundsADenseViolationEndsDenseInfeasible) {
-  Fixture s;
-  s.options.dense_tol = 1e-3;
-  s.options.max_refinements = 0;
-  const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.0, 0.5}, Cost::kVelocity);
-  const SolveResult r = solve(p, s.start, 1);
+  const AdaptiveSolve a({0.0, 0.5}, Cost::kVelocity, 0);
+  const SolveResult& r = a.r;
   EXPECT_EQ(std::string(statusName(r.status)), "dense_infeasible");
   EXPECT_FALSE(r.converged());
   EXPECT_GT(r.score.max_violation_dense, 1e-3);
@@ -267,11 +278,9 @@ TEST(AdaptiveCollocation, RoundsAddKnotsAtThePeaksAndTheRecordedCollocationRebui
 TEST(AdaptiveCollocation, TheStepThatRanOffItsHeelTodayHoldsEveryMillisecond) {
   // (0 m, 0.5 s), velocity: today's optimum puts the stance centre of pressure 5 cm behind
   // the heel between two collocation times and its hip torque 25 % over the limit.
-  Fixture s;
-  s.options.dense_tol = 1e-3;
-  s.options.max_refinements = 6;
-  const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.0, 0.5}, Cost::kVelocity);
-  const SolveResult r = solve(p, s.start, 1);
+  const AdaptiveSolve a({0.0, 0.5}, Cost::kVelocity, 6);
+  const GaitProblem& p = *a.p;
+  const SolveResult& r = a.r;
   ASSERT_EQ(std::string(statusName(r.status)), "success");
   EXPECT_LE(r.score.max_violation_dense, 1e-3);
   EXPECT_GE(r.refinements, 1);

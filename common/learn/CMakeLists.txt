@@ -2,7 +2,7 @@
 find_package(Threads REQUIRED)
 
 gaitsweep_add_library(learn
-  SOURCES src/learner.cpp src/registry.cpp src/knn.cpp src/tree.cpp src/poly.cpp src/svr.cpp src/smo.cpp src/gpr.cpp src/gmm.cpp
+  SOURCES src/learner.cpp src/registry.cpp src/knn.cpp src/tree.cpp src/poly.cpp src/svr.cpp src/smo.cpp src/parallel.cpp src/gpr.cpp src/gmm.cpp
           src/model_file.cpp
   DEPS Eigen3::Eigen gaitsweep::spline
   PRIVATE_DEPS Threads::Threads gaitsweep::proto gaitsweep::model)

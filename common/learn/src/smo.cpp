@@ -133,15 +133,14 @@ class Smo {
   }
   /// Writes the active variables back into the full arrays.
   void store() {
-    if (all_a_.size() == 0) {
+    if (active_.empty()) {
       all_a_ = a_;
       all_b_ = b_;
       return;
     }
     for (int m = 0; m < n_; ++m) {
-      const int g = active_.empty() ? m : active_[m];
-      all_a_[g] = a_[m];
-      all_b_[g] = b_[m];
+      all_a_[active_[m]] = a_[m];
+      all_b_[active_[m]] = b_[m];
     }
   }
   /// Every variable active again; w recomputed from the dual (z − K c), not accumulated.
@@ -267,10 +266,10 @@ class Smo {
     for (int k = 0; k < n; ++k) w[k] -= lambda * (Ki[k] - Kj[k]);
   }
 
-  /// The offset from one sign's variables as bias values x(t): free variables give it exactly
-  /// (averaged), bounded ones bracket it.
+  /// The offset from the α variables and/or the α* ones, as bias values x(t): free variables
+  /// give it exactly (averaged), bounded ones bracket it.
   template <class Value>
-  double bias(int sign, Value value) const {
+  double bias(bool alpha, bool alpha_star, Value value) const {
     double upper = kInf, lower = -kInf, sum = 0.0;
     int free = 0;
     const auto take = [&](double x, bool at_upper, bool at_lower) {
@@ -278,22 +277,22 @@ class Smo {
       else if (at_lower) upper = std::min(upper, x);
       else sum += x, ++free;
     };
-    if (sign >= 0)
+    if (alpha)
       for (int k = 0; k < n_; ++k) take(value(k), a_[k] >= C_, a_[k] <= 0.0);
-    if (sign <= 0)
+    if (alpha_star)
       for (int k = 0; k < n_; ++k) take(value(n_ + k), b_[k] <= 0.0, b_[k] >= C_);
     return free > 0 ? sum / free : (upper + lower) / 2.0;
   }
 
   /// ε-SVR: ρ = y_t ∇_t = −v(t) on the free variables.
   double rhoEpsilon() const {
-    return bias(0, [&](int t) { return -v(t); });
+    return bias(true, true, [&](int t) { return -v(t); });
   }
 
   /// ν-SVR: each sign has its own level r± of ∇ (∇ = −v for α, +v for α*); ρ = (r+ − r−)/2.
   double rhoNu() const {
-    const double rp = bias(+1, [&](int t) { return -v(t); });
-    const double rn = -bias(-1, [&](int t) { return -v(t); });
+    const double rp = bias(true, false, [&](int t) { return -v(t); });
+    const double rn = -bias(false, true, [&](int t) { return -v(t); });
     return (rp - rn) / 2.0;
   }
 

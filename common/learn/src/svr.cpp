@@ -1,14 +1,13 @@
 #include "gaitsweep/learn/svr.hpp"
 
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 #include <utility>
 #include <vector>
 
+#include "gaitsweep/learn/parallel.hpp"
 #include "smo.hpp"
 
 namespace gaitsweep::learn {
@@ -57,29 +56,20 @@ void SvrLearner::fit(const Eigen::MatrixXd& K, const Eigen::MatrixXd& Z) {
   // The chains, not the threads, fix every start, so the model does not depend on the threads.
   constexpr int kChain = 8;
   const int chains = (m + kChain - 1) / kChain;
-  std::atomic<int> next{0};
-  const auto work = [&] {
+  parallelFor(chains, std::min(chains, threadCount(o_.threads)), [&](int c) {
     Eigen::VectorXd y(n);
-    for (int c = next++; c < chains; c = next++) {
-      detail::SmoSolution previous;
-      for (int j = c * kChain; j < std::min(m, (c + 1) * kChain); ++j) {
-        y = (Z.col(j).array() - ys.mean[j]) / ys.scale[j];
-        const detail::SmoSolution* start = j > c * kChain ? &previous : nullptr;
-        detail::SmoSolution s = o_.type == SvrType::kEpsilon
-                                    ? detail::solveEpsilonSvr(gram, y, o_.C, o_.epsilon, o_.tolerance, start)
-                                    : detail::solveNuSvr(gram, y, o_.C, o_.nu, o_.tolerance, start);
-        dual.col(j) = s.coef;
-        rho[j] = s.rho;
-        previous = std::move(s);
-      }
+    detail::SmoSolution previous;
+    for (int j = c * kChain; j < std::min(m, (c + 1) * kChain); ++j) {
+      y = (Z.col(j).array() - ys.mean[j]) / ys.scale[j];
+      const detail::SmoSolution* start = j > c * kChain ? &previous : nullptr;
+      detail::SmoSolution s = o_.type == SvrType::kEpsilon
+                                  ? detail::solveEpsilonSvr(gram, y, o_.C, o_.epsilon, o_.tolerance, start)
+                                  : detail::solveNuSvr(gram, y, o_.C, o_.nu, o_.tolerance, start);
+      dual.col(j) = s.coef;
+      rho[j] = s.rho;
+      previous = std::move(s);
     }
-  };
-  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  const int threads = std::max(1, std::min<int>(chains, o_.threads > 0 ? o_.threads : static_cast<int>(hw)));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
+  });
 
   std::vector<int> used;
   for (int i = 0; i < n; ++i)

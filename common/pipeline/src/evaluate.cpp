@@ -1,12 +1,8 @@
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstdarg>
 #include <cstdio>
-#include <exception>
 #include <functional>
-#include <mutex>
-#include <thread>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -18,6 +14,7 @@
 #include "gaitsweep/gait/problem.hpp"
 #include "gaitsweep/gait/solver.hpp"
 #include "gaitsweep/learn/gpr.hpp"
+#include "gaitsweep/learn/parallel.hpp"
 #include "gaitsweep/pipeline/pipeline.hpp"
 
 namespace gaitsweep::pipeline {
@@ -68,41 +65,8 @@ CvPlan planFolds(const Dataset& data, int folds, double edge, std::uint64_t seed
   return plan;
 }
 
-namespace {
-
-int threadCount(int requested) {
-  return requested > 0 ? requested : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-}
-
-/// fn(i) for every i in [0, n) on `threads` threads (1: in order, inline). Cells write only
-/// their own slots; the first exception is rethrown once all threads have stopped.
-void parallelFor(int n, int threads, const std::function<void(int)>& fn) {
-  if (threads <= 1 || n <= 1) {
-    for (int i = 0; i < n; ++i) fn(i);
-    return;
-  }
-  std::atomic<int> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  const auto work = [&] {
-    for (int i = next++; i < n; i = next++) {
-      try {
-        fn(i);
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        next = n;  // no new cells
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::min(threads, n); ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
-}
-
-}  // namespace
+using learn::parallelFor;
+using learn::threadCount;
 
 Scorers::Scorers(const Dataset& data, const config::Definition& problem, const CvPlan& plan, int threads)
     : by_row_(data.size()) {
