@@ -1,8 +1,9 @@
 // Solve benchmark: a fixed set of 20 (k, seed) pairs across the paper's task range, for one
 // cost. Prints every solve and the summary: convergence rate, median and 90th-percentile
-// wall time, iterations, dense violation, refinement rounds. With --dense-tol X every pair
-// is solved twice, side by side in one run: as configured, then with adaptive collocation
-// (dense_tol = X, max_refinements from --max-refinements, default 3). Release, one core:
+// wall time, iterations, dense violation, refinement rounds. Every pair is solved twice, side
+// by side in one run: "uniform" on the collocation alone (dense_tol = inf, as before adaptive
+// collocation), then "config" as configured (default dense_tol = 1e-3, 3 rounds; --dense-tol X
+// and --max-refinements N override them). Release, one core:
 //   taskset -c 1 build/bench/gaitsweep-solve-bench --cost velocity [--config FILE] [--json]
 //       [--dense-tol 1e-3 [--max-refinements 3]]
 
@@ -11,6 +12,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -87,8 +89,8 @@ struct Variant {
 int main(int argc, char** argv) {
   std::string cost_name = "velocity", config_path = GAITSWEEP_SOURCE_DIR "/configs/default.toml";
   bool json = false;
-  double dense_tol = 0.0;
-  int max_refinements = 3;
+  double dense_tol = -1.0;
+  int max_refinements = -1;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--cost") && i + 1 < argc) cost_name = argv[++i];
     else if (!std::strcmp(argv[i], "--config") && i + 1 < argc) config_path = argv[++i];
@@ -104,13 +106,10 @@ int main(int argc, char** argv) {
   const gait::Cost cost = gait::parseCost(cost_name);
   const config::Config cfg = config::loadConfig(config_path);
   const std::unique_ptr<const config::Setup> setup = config::makeSetup(cfg);
-  std::vector<Variant> variants{Variant("config", cfg.problem)};
-  if (dense_tol > 0.0) {
-    Variant adaptive("adaptive", cfg.problem);
-    adaptive.options.dense_tol = dense_tol;
-    adaptive.options.max_refinements = max_refinements;
-    variants.push_back(adaptive);
-  }
+  std::vector<Variant> variants{Variant("uniform", cfg.problem), Variant("config", cfg.problem)};
+  variants[0].options.dense_tol = std::numeric_limits<double>::infinity();
+  if (dense_tol > 0.0) variants[1].options.dense_tol = dense_tol;
+  if (max_refinements >= 0) variants[1].options.max_refinements = max_refinements;
   const double ks[] = {0.0, 0.3, 0.6, 0.9, 1.2};
   const double kt[] = {0.5, 0.7, 0.9, 1.08};
   for (int a = 0; a < 5; ++a)

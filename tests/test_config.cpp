@@ -189,15 +189,18 @@ TEST(Config, OutOfRangeValueNamesTableKeyAndValue) {
                     HasSubstr("must be in [0.05, 0.95]")));
 }
 
-TEST(Config, DenseFeasibilityIsOptInAndItsKeysAreChecked) {
-  const Config off = parseConfig(kMinimal, "/base");
-  EXPECT_FALSE(std::isfinite(off.problem.dense_tol));  // not enforced unless set
-  EXPECT_EQ(off.problem.max_refinements, 3);
-  const Config on = parseConfig(std::string(kMinimal) + "[problem]\ndense_tol = 1e-3\nmax_refinements = 5\n", "/base");
-  EXPECT_DOUBLE_EQ(on.problem.dense_tol, 1e-3);
+TEST(Config, DenseFeasibilityIsRequiredByDefaultAndItsKeysAreChecked) {
+  const Config def = parseConfig(kMinimal, "/base");
+  EXPECT_DOUBLE_EQ(def.problem.dense_tol, 1e-3);  // enforced by default
+  EXPECT_FALSE(std::isfinite(parseConfig(std::string(kMinimal) + "[problem]\ndense_tol = inf\n", "/base").problem.dense_tol));
+  EXPECT_EQ(def.problem.max_refinements, 3);
+  const Config on = parseConfig(std::string(kMinimal) + "[problem]\ndense_tol = 1e-2\nmax_refinements = 5\n", "/base");
+  EXPECT_DOUBLE_EQ(on.problem.dense_tol, 1e-2);
   EXPECT_EQ(on.problem.max_refinements, 5);
   EXPECT_THAT(configError(std::string(kMinimal) + "[problem]\ndense_tol = -1\n"),
-              AllOf(HasSubstr("[problem] dense_tol = -1"), HasSubstr("must be in [1e-9, 10]")));
+              AllOf(HasSubstr("[problem] dense_tol = -1"), HasSubstr("must be in [1e-9, 10], or inf (off)")));
+  EXPECT_THAT(configError(std::string(kMinimal) + "[problem]\ndense_tol = -inf\n"), HasSubstr("[problem] dense_tol"));
+  EXPECT_THAT(configError(std::string(kMinimal) + "[problem]\ndense_tol = nan\n"), HasSubstr("[problem] dense_tol"));
   EXPECT_THAT(configError(std::string(kMinimal) + "[problem]\nmax_refinements = 21\n"),
               AllOf(HasSubstr("[problem] max_refinements = 21"), HasSubstr("[0, 20]")));
 }

@@ -125,6 +125,36 @@ TEST(GaitProblem, AddedKnotsCarryTheInequalityRowsOnly) {
                std::invalid_argument);
 }
 
+TEST(GaitProblem, RowsInMapsEveryRowOfTheSameKnotAndNoneOfAnAddedOne) {
+  Fixture s;
+  const GaitProblem base(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, Cost::kVelocity);
+  const GaitProblem more(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, Cost::kVelocity,
+                         std::vector<double>{0.1234, 0.9});
+  const std::vector<int> map = more.rowsIn(base);
+  ASSERT_EQ(static_cast<int>(map.size()), more.numConstraints());
+  const Eigen::VectorXd x = drawStart(base, s.start, 3);
+  Evaluation a, b;
+  base.evaluate(x, false, a);
+  more.evaluate(x, false, b);
+  int unmapped = 0;
+  for (int r = 0; r < more.numConstraints(); ++r) {
+    const GaitProblem::RowInfo info = more.rowInfo(r);
+    if (map[r] < 0) {
+      ++unmapped;
+      ASSERT_GE(info.knot, 0) << "a linear row went unmapped";
+      EXPECT_EQ(more.knots()[info.knot].weight, 0.0) << "row " << r << " of an original knot went unmapped";
+      continue;
+    }
+    const GaitProblem::RowInfo from = base.rowInfo(map[r]);
+    EXPECT_EQ(info.block, from.block);
+    EXPECT_EQ(info.row_in_block, from.row_in_block);
+    EXPECT_EQ(b.g[r], a.g[map[r]]) << "row " << r;  // the same row: the same value at any x
+  }
+  EXPECT_EQ(unmapped, more.numConstraints() - base.numConstraints());
+  const std::vector<int> back = base.rowsIn(more);  // every base row is in the refined problem
+  EXPECT_EQ(std::count(back.begin(), back.end(), -1), 0);
+}
+
 TEST(GaitProblem, SparsityPatternIsIndependentOfX) {
   Fixture s;
   const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, Cost::kVelocity);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <sstream>
 
@@ -207,7 +208,7 @@ TEST(Solve, LeastSquaresSplitIsSelectable) {
   EXPECT_TRUE(r.converged() || r.status == SolveStatus::kAcceptable) << statusName(r.status);
 }
 
-// Adaptive collocation (dense_tol, max_refinements): opt-in, and its result reproducible.
+// Adaptive collocation (dense_tol, max_refinements): on by default, and its result reproducible.
 
 /// One solve with adaptive collocation to dense_tol = 1e-3 in at most `rounds` rounds.
 struct AdaptiveSolve {
@@ -222,8 +223,11 @@ struct AdaptiveSolve {
   }
 };
 
-TEST(AdaptiveCollocation, IsOffUnlessDenseTolIsSet) {
+TEST(AdaptiveCollocation, IsOnByDefaultAndOffWithAnInfiniteDenseTol) {
   Fixture s;
+  EXPECT_EQ(ProblemOptions{}.dense_tol, 1e-3);
+  EXPECT_EQ(ProblemOptions{}.max_refinements, 3);
+  s.options.dense_tol = std::numeric_limits<double>::infinity();
   const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.4, 0.5}, Cost::kVelocity);
   const SolveResult r = solve(p, s.start, 1);
   EXPECT_TRUE(r.converged());
@@ -243,6 +247,7 @@ TEST(AdaptiveCollocation, WithoutRoundsADenseViolationEndsDenseInfeasible) {
 
 TEST(AdaptiveCollocation, RoundsAddKnotsAtThePeaksAndTheRecordedCollocationRebuildsTheScore) {
   Fixture s;
+  s.options.dense_tol = std::numeric_limits<double>::infinity();
   const GaitProblem plain(s.m, s.traj, s.cyclic, s.options, {0.4, 0.5}, Cost::kVelocity);
   const SolveResult before = solve(plain, s.start, 1);
   ASSERT_TRUE(before.converged());

@@ -203,7 +203,13 @@ TEST_F(ServiceTest, RealSolverSweepOfATinyGridHasOneBestRowPerPoint) {
   reap(w);
   expectEveryTaskOnce(db);
   EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM best_per_point"), 2);
-  EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM best_per_point WHERE kind = 'refine'"), 2);
+  // Each point's best start was refined. The refine is the best unless it ends on a dearer
+  // optimum than its start (adaptive collocation may add knots that the start never had).
+  EXPECT_EQ(scalar(db, "SELECT COUNT(DISTINCT t.point_id) FROM result r JOIN task t ON t.id = r.task_id "
+                       "WHERE t.kind = 'refine' AND r.counted = 1 AND r.converged = 1"), 2);
+  EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM best_per_point b WHERE b.kind = 'refine' OR b.cost < (SELECT MIN(r.cost) "
+                       "FROM result r JOIN task t ON t.id = r.task_id WHERE t.point_id = b.point_id AND "
+                       "t.kind = 'refine' AND r.counted = 1 AND r.converged = 1)"), 2);
   EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM result WHERE synthetic = 1"), 0);
   EXPECT_EQ(scalar(db, "SELECT MIN(length(p)) FROM result WHERE counted = 1"), 192 * 8);
 }

@@ -40,6 +40,17 @@ class Table {
     return *v;
   }
 
+  /// As number(), and also +inf (TOML `inf`): a bound that is switched off.
+  double numberOrInf(const std::string& key, double fallback, double lo, double hi, const std::string& allowed) {
+    if (table_)
+      if (const toml::node* node = table_->get(key))
+        if (const auto v = node->value<double>(); v && std::isinf(*v) && *v > 0) {
+          used_.insert(key);
+          return *v;
+        }
+    return number(key, fallback, lo, hi, allowed);
+  }
+
   int integer(const std::string& key, int fallback, int lo, int hi) {
     used_.insert(key);
     if (!table_) return fallback;
@@ -219,7 +230,7 @@ void readProblem(Table& top, const std::string& source_name, Config& c) {
       problem.number("max_seconds", d.max_seconds, 0.01, 1e6, "must be in [0.01, 1e6] s");
   p.print_level = problem.integer("print_level", d.print_level, 0, 12);
   p.dense_dt = problem.number("dense_dt", d.dense_dt, 1e-5, 0.05, "must be in [1e-5, 0.05] s");
-  p.dense_tol = problem.number("dense_tol", d.dense_tol, 1e-9, 10.0, "must be in [1e-9, 10]");
+  p.dense_tol = problem.numberOrInf("dense_tol", d.dense_tol, 1e-9, 10.0, "must be in [1e-9, 10], or inf (off)");
   p.max_refinements = problem.integer("max_refinements", d.max_refinements, 0, 20);
   problem.rejectUnknown();
 }

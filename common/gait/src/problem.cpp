@@ -309,6 +309,26 @@ GaitProblem::RowInfo GaitProblem::rowInfo(int row) const {
   throw std::out_of_range("constraint row " + std::to_string(row) + " does not exist");
 }
 
+std::vector<int> GaitProblem::rowsIn(const GaitProblem& other) const {
+  std::vector<int> map(num_rows_, -1);
+  std::size_t j = 0;  // both knot lists are sorted by time; one time may hold two knots (touchdown)
+  for (std::size_t i = 0; i < knots_.size(); ++i) {
+    const Knot& k = knots_[i];
+    while (j < other.knots_.size() && other.knots_[j].t < k.t - 1e-12) ++j;
+    for (std::size_t c = j; c < other.knots_.size() && other.knots_[c].t <= k.t + 1e-12; ++c) {
+      const Knot& o = other.knots_[c];
+      const KnotLayout &L = layouts_[i], &M = other.layouts_[c];
+      if (o.phase != k.phase || o.planted != k.planted || o.band != k.band || L.block_rows != M.block_rows) continue;
+      for (int r = 0; r < L.rows; ++r) map[L.row_begin + r] = M.row_begin + r;
+      break;
+    }
+  }
+  if (linear_.size() == other.linear_.size())
+    for (std::size_t r = 0; r < linear_.size(); ++r)
+      map[linear_row_begin_ + r] = other.linear_row_begin_ + static_cast<int>(r);
+  return map;
+}
+
 std::vector<std::string> GaitProblem::blockNames() const {
   std::vector<std::string> names;
   for (const auto& b : blocks_) names.push_back(b->name());

@@ -21,11 +21,17 @@
 namespace gaitsweep::gait {
 namespace {
 
+/// The multipliers of a solution: of the constraint rows and of the variable bounds.
+struct Duals {
+  Eigen::VectorXd lambda, z_lower, z_upper;
+  bool empty() const { return lambda.size() == 0; }
+};
+
 /// Translates between Ipopt and GaitProblem; holds no modelling logic.
 class GaitTNLP : public Ipopt::TNLP {
  public:
-  GaitTNLP(const GaitProblem& problem, Eigen::VectorXd x0)
-      : problem_(problem), x0_(std::move(x0)),
+  GaitTNLP(const GaitProblem& problem, Eigen::VectorXd x0, const Duals* warm = nullptr)
+      : problem_(problem), x0_(std::move(x0)), warm_(warm),
         exact_(problem.options().hessian == Hessian::kFiniteDifference) {
     problem_.jacobianPattern(jac_rows_, jac_cols_);
     if (exact_) problem_.hessianPattern(hess_rows_, hess_cols_);
@@ -58,10 +64,17 @@ class GaitTNLP : public Ipopt::TNLP {
   }
 
   bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z,
-                          Ipopt::Number*, Ipopt::Number*, Ipopt::Index, bool init_lambda,
-                          Ipopt::Number*) override {
-    if (!init_x || init_z || init_lambda) return false;
+                          Ipopt::Number* z_l, Ipopt::Number* z_u, Ipopt::Index m, bool init_lambda,
+                          Ipopt::Number* lambda) override {
+    if (!init_x || ((init_z || init_lambda) && !warm_)) return false;
     for (int i = 0; i < n; ++i) x[i] = x0_[i];
+    if (init_z)
+      for (int i = 0; i < n; ++i) {
+        z_l[i] = warm_->z_lower[i];
+        z_u[i] = warm_->z_upper[i];
+      }
+    if (init_lambda)
+      for (int i = 0; i < m; ++i) lambda[i] = warm_->lambda[i];
     return true;
   }
 
@@ -118,13 +131,17 @@ class GaitTNLP : public Ipopt::TNLP {
   }
 
   void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
-                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
-                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number,
+                         const Ipopt::Number* z_l, const Ipopt::Number* z_u, Ipopt::Index m,
+                         const Ipopt::Number*, const Ipopt::Number* lambda, Ipopt::Number,
                          const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     solution_ = Eigen::Map<const Eigen::VectorXd>(x, n);
+    duals_.z_lower = Eigen::Map<const Eigen::VectorXd>(z_l, n);
+    duals_.z_upper = Eigen::Map<const Eigen::VectorXd>(z_u, n);
+    duals_.lambda = Eigen::Map<const Eigen::VectorXd>(lambda, m);
   }
 
   const Eigen::VectorXd& solution() const { return solution_; }
+  const Duals& duals() const { return duals_; }
 
  private:
   /// Evaluates at x once per new point; derivatives only when asked for.
@@ -146,6 +163,8 @@ class GaitTNLP : public Ipopt::TNLP {
 
   const GaitProblem& problem_;
   Eigen::VectorXd x0_;
+  const Duals* warm_;
+  Duals duals_;
   Eigen::VectorXd x_;
   Evaluation eval_;
   bool have_values_ = false, have_derivatives_ = false;
@@ -268,8 +287,10 @@ Eigen::VectorXd drawStart(const GaitProblem& problem, const StartOptions& start,
 
 namespace {
 
-/// One Ipopt run, scored with the dense problem `dense`.
-SolveResult ipoptRun(const GaitProblem& problem, const GaitProblem& dense, const Eigen::VectorXd& x0, double tol) {
+/// One Ipopt run, scored with the dense problem `dense`; from the multipliers `warm` when
+/// given (a refinement round), and with the solution's multipliers written to `duals`.
+SolveResult ipoptRun(const GaitProblem& problem, const GaitProblem& dense, const Eigen::VectorXd& x0, double tol,
+                     const Duals* warm = nullptr, Duals* duals = nullptr) {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   const ProblemOptions& o = problem.options();
   app->Options()->SetIntegerValue("print_level", o.print_level);
@@ -294,12 +315,22 @@ SolveResult ipoptRun(const GaitProblem& problem, const GaitProblem& dense, const
   app->Options()->SetIntegerValue("limited_memory_max_history", o.lbfgs_memory);
   app->Options()->SetNumericValue("obj_scaling_factor", problem.objectiveScale());
   app->Options()->SetNumericValue("max_cpu_time", o.max_seconds);
+  if (warm) {
+    // From the last round's primal-dual point: measured on the benchmark's pairs, pushes and
+    // a barrier of 1e-3 need about half the iterations of a cold re-start, while pushes of
+    // 1e-6 pin the previously active rows to their bounds and stall in restoration.
+    app->Options()->SetStringValue("warm_start_init_point", "yes");
+    app->Options()->SetNumericValue("mu_init", 1e-3);
+    for (const char* push : {"warm_start_bound_push", "warm_start_bound_frac", "warm_start_slack_bound_push",
+                             "warm_start_slack_bound_frac", "warm_start_mult_bound_push"})
+      app->Options()->SetNumericValue(push, 1e-3);
+  }
   SolveResult r;
   if (app->Initialize() != Ipopt::Solve_Succeeded) {
     r.status = SolveStatus::kInvalidOption;
     return r;
   }
-  Ipopt::SmartPtr<GaitTNLP> nlp = new GaitTNLP(problem, x0);
+  Ipopt::SmartPtr<GaitTNLP> nlp = new GaitTNLP(problem, x0, warm);
   const auto t0 = std::chrono::steady_clock::now();
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -312,7 +343,17 @@ SolveResult ipoptRun(const GaitProblem& problem, const GaitProblem& dense, const
   r.p = problem.splineParameters(r.x);
   if (r.x.allFinite()) r.score = scoreWith(problem, dense, r.x);
   r.collocation = problem.extraTimes();
+  if (duals) *duals = nlp->duals();
   return r;
+}
+
+/// The multipliers of `from` carried over to `to` (rows `to` adds start at zero).
+Duals carryOver(const Duals& d, const GaitProblem& from, const GaitProblem& to) {
+  Duals w{Eigen::VectorXd::Zero(to.numConstraints()), d.z_lower, d.z_upper};
+  const std::vector<int> map = to.rowsIn(from);
+  for (std::size_t r = 0; r < map.size(); ++r)
+    if (map[r] >= 0) w.lambda[static_cast<Eigen::Index>(r)] = d.lambda[map[r]];
+  return w;
 }
 
 }  // namespace
@@ -324,13 +365,25 @@ std::vector<double> violationPeaks(const GaitProblem& problem, const GaitProblem
   std::vector<double> existing;
   for (const Knot& k : problem.knots()) existing.push_back(k.s);
   std::vector<double> peaks;
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    if (!(v[i] > tol)) continue;
-    const bool left = i == 0 || v[i] >= v[i - 1], right = i + 1 == v.size() || v[i] >= v[i + 1];
+  const auto add = [&](std::size_t i) {
     const double s = grid[i].s;
-    if (!left || !right || !(s > 0.0 && s < 1.0)) continue;
+    if (!(s > 0.0 && s < 1.0)) return;
     const bool known = std::any_of(existing.begin(), existing.end(), [s](double e) { return std::abs(e - s) < 1e-9; });
     if (!known && (peaks.empty() || std::abs(peaks.back() - s) > 1e-9)) peaks.push_back(s);
+  };
+  // Each run of violating grid times: its ends and, between them, its local maxima.
+  for (std::size_t i = 0; i < v.size();) {
+    if (!(v[i] > tol)) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j + 1 < v.size() && v[j + 1] > tol) ++j;
+    add(i);
+    for (std::size_t k = i + 1; k < j; ++k)
+      if (v[k] >= v[k - 1] && v[k] >= v[k + 1]) add(k);
+    if (j > i) add(j);
+    i = j + 1;
   }
   return peaks;
 }
@@ -339,18 +392,22 @@ SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, dou
   const ProblemOptions& o = problem.options();
   const GaitProblem dense(problem.model(), problem.trajectory(), problem.cyclic(), o, problem.task(), problem.cost(),
                           o.dense_dt);
-  SolveResult r = ipoptRun(problem, dense, x0, tol);
+  Duals duals;
+  SolveResult r = ipoptRun(problem, dense, x0, tol, nullptr, &duals);
   std::vector<double> extra = problem.extraTimes();
   std::unique_ptr<GaitProblem> refined;  // the last round's problem
   for (int round = 1; round <= o.max_refinements && r.converged() && r.score.max_violation_dense > o.dense_tol;
        ++round) {
-    const std::vector<double> add = violationPeaks(refined ? *refined : problem, dense, r.x, o.dense_tol);
+    const GaitProblem& last = refined ? *refined : problem;
+    const std::vector<double> add = violationPeaks(last, dense, r.x, o.dense_tol);
     if (add.empty()) break;
     extra.insert(extra.end(), add.begin(), add.end());
     std::sort(extra.begin(), extra.end());
-    refined = std::make_unique<GaitProblem>(problem.model(), problem.trajectory(), problem.cyclic(), o,
-                                            problem.task(), problem.cost(), extra);
-    const SolveResult next = ipoptRun(*refined, dense, r.x, tol);
+    auto next_problem = std::make_unique<GaitProblem>(problem.model(), problem.trajectory(), problem.cyclic(), o,
+                                                      problem.task(), problem.cost(), extra);
+    const Duals warm = carryOver(duals, last, *next_problem);
+    refined = std::move(next_problem);
+    const SolveResult next = ipoptRun(*refined, dense, r.x, tol, &warm, &duals);
     const int iterations = r.iterations + next.iterations;
     const double seconds = r.seconds + next.seconds;
     r = next;

@@ -58,10 +58,10 @@ struct ProblemOptions {
   int lbfgs_memory = 6;               //!< Ipopt limited_memory_max_history [6]
   double max_seconds = 60.0;          //!< Ipopt max_cpu_time [60]
   double dense_dt = 0.001;            //!< s, time step of max_violation_dense [0.001]
-  /// `success` needs max_violation_dense ≤ dense_tol; not enforced while unset [unset]. With a
-  /// value, a converged solve that cannot meet it after max_refinements rounds of adaptive
-  /// collocation ends `dense_infeasible`.
-  double dense_tol = std::numeric_limits<double>::infinity();
+  /// `success` needs max_violation_dense ≤ dense_tol [1e-3]: a converged solve that cannot
+  /// meet it after max_refinements rounds of adaptive collocation ends `dense_infeasible`.
+  /// +inf switches the requirement (and the refinement) off.
+  double dense_tol = 1e-3;
   int max_refinements = 3;            //!< rounds of adaptive collocation after Ipopt converges [3]
   int print_level = 0;                //!< Ipopt print_level, 0 = silent [0]
 };

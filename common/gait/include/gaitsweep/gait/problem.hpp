@@ -164,6 +164,10 @@ class GaitProblem {
     int row_in_block = 0;
   };
   RowInfo rowInfo(int row) const;
+  /// For every constraint row of this problem, the same row of `other` (same knot time,
+  /// same block and row; the linear rows by position), or -1 where `other` has no such row:
+  /// how a refinement round carries the multipliers of the previous round over.
+  std::vector<int> rowsIn(const GaitProblem& other) const;
 
   /// Names of the blocks in row order within a knot.
   std::vector<std::string> blockNames() const;
