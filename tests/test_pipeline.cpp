@@ -28,12 +28,13 @@ std::string readFile(const std::string& path) {
 /// A 6 x 5 grid with 2 starts per point. Start 0 lies on the main branch z_A(k) (cubic in k),
 /// start 1 on a second branch z_A + offset. In a corner (`trap`, 6 points) the second branch
 /// is 3 % cheaper, so the refine starts from it and "best result" picks it; elsewhere it is
-/// 10 % dearer.
+/// 10 % dearer. With `stripes`, every other k_s line (all its starts) is shifted by 0.2: steep
+/// slopes between all lines, no second population of points.
 struct SyntheticSweep {
   std::string path;
   std::unique_ptr<store::Store> db;
   std::unique_ptr<config::Definition> problem;
-  explicit SyntheticSweep(const std::string& name, bool branches)
+  explicit SyntheticSweep(const std::string& name, bool branches, bool stripes = false)
       : path((std::filesystem::temp_directory_path() / (std::to_string(getpid()) + "-" + name)).string()) {
     for (const char* suffix : {"", "-wal", "-shm", ".lock"}) std::remove((path + suffix).c_str());
     db = std::make_unique<store::Store>(path);
@@ -55,7 +56,8 @@ struct SyntheticSweep {
       Eigen::VectorXd z(cyclic.dimension());
       for (int c = 0; c < z.size(); ++c)
         z[c] = 0.05 * std::sin(0.1 * c) * (1.0 + l->ks - 0.5 * l->ks * l->kt + 0.3 * l->kt * l->kt * l->kt) +
-               (branches && second ? 0.2 : 0.0);
+               (branches && second ? 0.2 : 0.0) +
+               (stripes && static_cast<int>(std::lround(l->ks / 0.2)) % 2 == 0 ? 0.2 : 0.0);
       store::ResultRecord r;
       r.task_id = l->task_id;
       r.lease_id = l->lease_id;
@@ -138,6 +140,17 @@ TEST(Pipeline, CurationSwitchesTrappedPointsBackToTheMainBranch) {
   for (const store::DatasetRow& r : s.db->dataset())
     reasons += r.reason.rfind("continuity", 0) == 0 || r.reason.rfind("switched", 0) == 0;
   EXPECT_EQ(reasons, rep.switched);
+}
+
+TEST(Pipeline, CurationThatWouldShatterTheGridKeepsOneBranch) {
+  // Cutting the steep edges would leave six k_s lines of five points each: no main branch
+  // holds most points, so the slopes are one population and nothing is dropped.
+  SyntheticSweep s("pipeline_stripes.db", false, true);
+  const CurationReport rep = curate(*s.db, *s.problem, CurateOptions{});
+  EXPECT_EQ(rep.points, 30);
+  EXPECT_EQ(rep.components, 1) << rep.summary;
+  EXPECT_EQ(rep.dropped, 0) << rep.summary;
+  EXPECT_EQ(loadDataset(*s.db, *s.problem, true).size(), 30);
 }
 
 TEST(Pipeline, EvaluationStoresEveryStudyAndSelectsOneSettingPerLearner) {

@@ -257,6 +257,39 @@ TEST_F(StoreTest, ARefineTaskFollowsThePointsStartsFromTheBestConvergedOne) {
   EXPECT_EQ(query("SELECT tasks FROM progress WHERE kind = 'refine' AND status = 'done'"), "1");
 }
 
+TEST_F(StoreTest, APointWithoutAConvergedStartRefinesTheOneClosestToTheDenseBound) {
+  const std::vector<PlannedPoint> plan{{0.3, 0.7, {1, 2, 3}}};
+  {
+    Store s(path);
+    s.planTasks(s.openSweep(identity(), 0.0), plan);
+    const Lease a = *lease(s, "w1", 0, 10), b = *lease(s, "w1", 0, 10), c = *lease(s, "w1", 0, 10);
+    ResultRecord ra = result(a, 1.0, "dense_infeasible"), rb = result(b, 3.0, "dense_infeasible"),
+                 rc = result(c, 0.5, "max_iterations");
+    ra.max_violation_dense = 3e-3;
+    rb.max_violation_dense = 1.2e-3;  // dearer, but closest to the bound
+    rc.max_violation_dense = 1e-4;    // Ipopt did not converge: not a start to refine
+    s.recordResult(ra, 1);
+    s.recordResult(rb, 1);
+    s.recordResult(rc, 1);
+    const std::optional<Lease> refine = lease(s, "w1", 2, 10);
+    ASSERT_TRUE(refine);
+    EXPECT_EQ(refine->kind, TaskKind::kRefine);
+    EXPECT_EQ(refine->warm_p, (std::vector<double>{1.0, 2.0, 3.0})) << "warm start from the 1.2e-3 one";
+    EXPECT_TRUE(s.bestPerPoint().empty());
+    s.recordResult(result(*refine, 2.9), 3);
+    ASSERT_EQ(s.bestPerPoint().size(), 1u);
+    EXPECT_EQ(s.bestPerPoint()[0].kind, "refine");
+  }
+  // A database whose starts all finished without a refine being queued gets it on resume.
+  query("DELETE FROM result WHERE task_id IN (SELECT id FROM task WHERE kind = 'refine')");
+  query("DELETE FROM task WHERE kind = 'refine'");
+  Store s(path);
+  s.planTasks(s.openSweep(identity(), 1.0), plan);
+  EXPECT_EQ(query("SELECT COUNT(*) FROM task WHERE kind = 'refine' AND status = 'pending'"), "1");
+  s.planTasks(s.openSweep(identity(), 2.0), plan);  // and only once
+  EXPECT_EQ(query("SELECT COUNT(*) FROM task WHERE kind = 'refine'"), "1");
+}
+
 TEST_F(StoreTest, ARefineReplacesItsStartOnlyWhenNotWorse) {
   Store s(path);
   s.planTasks(s.openSweep(identity(), 0.0), {{0.0, 0.5, {1}}, {0.6, 0.8, {2}}, {1.2, 1.0, {3}}});

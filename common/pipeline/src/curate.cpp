@@ -166,18 +166,28 @@ Branches findBranches(const Eigen::MatrixXd& Z, const Neighbours& nb, std::uint6
       }
     }
   }
-  std::vector<int> parent(n);
-  std::iota(parent.begin(), parent.end(), 0);
-  const std::function<int(int)> root = [&](int x) { return parent[x] == x ? x : parent[x] = root(parent[x]); };
-  for (std::size_t e = 0; e < edges.size(); ++e)
-    if (!cut[e]) parent[root(edges[e].first)] = root(edges[e].second);
-  std::map<int, int> component;
-  b.label.resize(n);
-  for (int i = 0; i < n; ++i) b.label[i] = component.emplace(root(i), static_cast<int>(component.size())).first->second;
-  b.components = static_cast<int>(component.size());
-  std::vector<int> count(b.components, 0);
-  for (int i = 0; i < n; ++i) ++count[b.label[i]];
-  b.main = static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
+  const auto components = [&] {
+    std::vector<int> parent(n);
+    std::iota(parent.begin(), parent.end(), 0);
+    const std::function<int(int)> root = [&](int x) { return parent[x] == x ? x : parent[x] = root(parent[x]); };
+    for (std::size_t e = 0; e < edges.size(); ++e)
+      if (!cut[e]) parent[root(edges[e].first)] = root(edges[e].second);
+    std::map<int, int> component;
+    b.label.resize(n);
+    for (int i = 0; i < n; ++i) b.label[i] = component.emplace(root(i), static_cast<int>(component.size())).first->second;
+    b.components = static_cast<int>(component.size());
+    std::vector<int> count(b.components, 0);
+    for (int i = 0; i < n; ++i) ++count[b.label[i]];
+    b.main = static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
+    return count[b.main];
+  };
+  // A main branch must hold most points: when the cuts shatter the grid instead (a broad
+  // tail of steep edges, not a second population), the slopes are taken as one branch.
+  if (2 * components() < n) {
+    std::fill(cut.begin(), cut.end(), false);
+    b.smooth_limit = std::exp(logslope.maxCoeff());
+    components();
+  }
   return b;
 }
 

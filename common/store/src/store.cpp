@@ -317,10 +317,14 @@ void maybeQueueRefine(sqlite3* db, std::int64_t point_id) {
             "AND status NOT IN ('done', 'failed')");
   open.bind(1, point_id).step();
   if (open.integer(0) > 0) return;
+  // The cheapest converged start; without one, the start that came closest to the dense
+  // bound after Ipopt converged (dense_infeasible): its refine gets more rounds of adaptive
+  // collocation on the start's collocation.
   Stmt best(db,
             "SELECT r.id FROM result r JOIN task t ON t.id = r.task_id WHERE t.point_id = ?1 "
-            "AND t.kind = 'optimize' AND r.counted = 1 AND r.converged = 1 "
-            "ORDER BY r.cost ASC, r.id ASC LIMIT 1");
+            "AND t.kind = 'optimize' AND r.counted = 1 AND (r.converged = 1 OR r.solver_status = "
+            "'dense_infeasible') ORDER BY r.converged DESC, CASE WHEN r.converged = 1 THEN r.cost "
+            "ELSE r.max_violation_dense END ASC, r.id ASC LIMIT 1");
   if (!best.bind(1, point_id).step()) return;  // no converged start: nothing to refine
   Stmt insert(db,
               "INSERT OR IGNORE INTO task (point_id, kind, start_index, seed, status, "
@@ -679,6 +683,9 @@ void Store::planTasks(std::int64_t sweep_id, const std::vector<PlannedPoint>& po
           .bind(3, static_cast<std::int64_t>(p.seeds[k]))
           .step();
     }
+    // A resumed sweep whose starts had all finished without their refine being queued (a
+    // database from before the dense_infeasible fallback) gets it now.
+    maybeQueueRefine(db_, pid);
   }
   tx.commit();
 }
