@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -120,6 +121,26 @@ TEST(Pipeline, CrossValidationIsExactForAPolynomialOfTheLearnersDegree) {
   // Training only on every 2nd k_s line: fewer samples, larger error.
   const CvResult sparse = crossValidate(d, *s.problem, plan, knn, 0, 2);
   EXPECT_LT(sparse.train_samples, r.train_samples);
+}
+
+TEST(Pipeline, ScoredCrossValidationReportsTheMedianAndTheShareWithinDenseTol) {
+  SyntheticSweep s("pipeline_cv_scored.db", false);
+  const Dataset d = loadDataset(*s.db, *s.problem, false);
+  const CvPlan plan = planFolds(d, 5, 0.0, 3);
+  learn::LearnerSpec knn;
+  knn.kind = "knn";
+  knn.neighbors = 3;
+  s.problem->config.problem.dense_tol = std::numeric_limits<double>::infinity();
+  const CvResult all = crossValidate(d, *s.problem, plan, knn, -1, 1, true);
+  EXPECT_EQ(all.dense_feasible_share, 1.0);
+  EXPECT_GT(all.median_violation_dense, 0.0);  // synthetic trajectories are no gaits
+  EXPECT_LE(all.median_violation_dense, all.max_violation_dense);
+  // A bound between the median and the max: at least half of the points, not all of them.
+  s.problem->config.problem.dense_tol = 0.5 * (all.median_violation_dense + all.max_violation_dense);
+  const CvResult some = crossValidate(d, *s.problem, plan, knn, -1, 1, true);
+  EXPECT_GE(some.dense_feasible_share, 0.5);
+  EXPECT_LT(some.dense_feasible_share, 1.0);
+  EXPECT_EQ(some.median_violation_dense, all.median_violation_dense);
 }
 
 TEST(Pipeline, CurationSwitchesTrappedPointsBackToTheMainBranch) {

@@ -171,6 +171,7 @@ CvResult summarize(const Dataset& data, const config::Definition& problem, const
   r.mse = sq / static_cast<double>(entries);
   if (!scorers) {
     r.optimality_loss = r.max_violation = r.max_violation_dense = std::nan("");
+    r.median_violation_dense = r.dense_feasible_share = std::nan("");
     return r;
   }
   std::vector<gait::Score> scores(n);
@@ -178,13 +179,22 @@ CvResult summarize(const Dataset& data, const config::Definition& problem, const
     scores[j] = scorers->at(pred.row[j]).score(pred.x.row(j).transpose());
   });
   double loss = 0.0;
+  std::vector<double> dense(n);
+  int feasible = 0;
   for (int j = 0; j < n; ++j) {
     const double c = data.cost[pred.row[j]];
     loss += (scores[j].cost - c) / std::max(1e-12, std::abs(c));
     r.max_violation = std::max(r.max_violation, scores[j].max_violation);
     r.max_violation_dense = std::max(r.max_violation_dense, scores[j].max_violation_dense);
+    dense[j] = scores[j].max_violation_dense;
+    feasible += dense[j] <= problem.config.problem.dense_tol;
   }
   r.optimality_loss = loss / n;
+  if (n > 0) {
+    std::sort(dense.begin(), dense.end());
+    r.median_violation_dense = n % 2 ? dense[n / 2] : 0.5 * (dense[n / 2 - 1] + dense[n / 2]);
+    r.dense_feasible_share = static_cast<double>(feasible) / n;
+  }
   return r;
 }
 
@@ -374,9 +384,10 @@ struct Evaluation {
     const CvResult cv = summarize(data, problem, best.predictions, &scorers, threads);
     report.rows.push_back(row("cross_validation", best.spec, cv));
     step();
-    say("cross-validation %-56s MSE %.3e  loss %+.2f %%  violation %.2e (dense %.2e)",
+    say("cross-validation %-56s MSE %.3e  loss %+.2f %%  violation %.2e (dense %.2e, median %.2e, %.0f %% within "
+        "dense_tol)",
         learn::describe(best.spec).c_str(), cv.mse, 100 * cv.optimality_loss, cv.max_violation,
-        cv.max_violation_dense);
+        cv.max_violation_dense, cv.median_violation_dense, 100 * cv.dense_feasible_share);
     return cv;
   }
 

@@ -110,6 +110,9 @@ TrainedModel train(const Dataset& data, const config::Definition& problem, const
 /// Cross-validated metrics of one learner setting.
 struct CvResult {
   double mse = 0.0, optimality_loss = 0.0, max_violation = 0.0, max_violation_dense = 0.0;
+  /// The median over the test points of max_violation_dense, and the share of test points
+  /// whose max_violation_dense meets the problem's dense_tol (the worst one says little alone).
+  double median_violation_dense = 0.0, dense_feasible_share = 0.0;
   int test_samples = 0;
   double train_samples = 0.0;  //!< mean over folds
 };
