@@ -410,10 +410,13 @@ SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, dou
     const SolveResult next = ipoptRun(*refined, dense, r.x, tol, &warm, &duals);
     const int iterations = r.iterations + next.iterations;
     const double seconds = r.seconds + next.seconds;
-    r = next;
+    // A round that does not converge keeps the last converged solution (and its collocation):
+    // a KKT point that misses the dense bound, which a refine can still take further.
+    if (next.converged()) r = next;
     r.iterations = iterations;
     r.seconds = seconds;
     r.refinements = round;
+    if (!next.converged()) break;
   }
   if (r.converged() && !(r.score.max_violation_dense <= o.dense_tol)) r.status = SolveStatus::kDenseInfeasible;
   return r;

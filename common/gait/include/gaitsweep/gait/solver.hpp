@@ -92,10 +92,11 @@ Eigen::VectorXd drawStart(const GaitProblem& problem, const StartOptions& start,
 
 /// Ipopt from x0 with tolerance `tol` (options().tol for a solve, refine_tol to refine), then
 /// adaptive collocation: while the converged solution violates the dense grid by more than
-/// options().dense_tol, knots carrying the inequality rows are added at the local maxima of
-/// the dense violation and the problem is solved again from the last solution, at most
-/// options().max_refinements times. `success` needs the dense bound; a converged solve that
-/// cannot meet it ends `dense_infeasible`.
+/// options().dense_tol, knots carrying the inequality rows are added where the dense grid
+/// violates it (each violating run's ends and local maxima) and the problem is solved again
+/// from the last primal-dual point, at most options().max_refinements times. `success` needs
+/// the dense bound; a converged solve that cannot meet it (or whose next round does not
+/// converge: the last converged round is kept) ends `dense_infeasible`.
 SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, double tol);
 
 /// The normalized times of the local maxima of the dense violation of x that exceed `tol`,
