@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
-#include <memory>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -24,7 +24,6 @@ namespace {
 /// The multipliers of a solution: of the constraint rows and of the variable bounds.
 struct Duals {
   Eigen::VectorXd lambda, z_lower, z_upper;
-  bool empty() const { return lambda.size() == 0; }
 };
 
 /// Translates between Ipopt and GaitProblem; holds no modelling logic.

@@ -166,7 +166,8 @@ Branches findBranches(const Eigen::MatrixXd& Z, const Neighbours& nb, std::uint6
       }
     }
   }
-  const auto components = [&] {
+  // Labels the connected components of the uncut edges; returns the main one's size.
+  const auto labelComponents = [&] {
     std::vector<int> parent(n);
     std::iota(parent.begin(), parent.end(), 0);
     const std::function<int(int)> root = [&](int x) { return parent[x] == x ? x : parent[x] = root(parent[x]); };
@@ -183,10 +184,10 @@ Branches findBranches(const Eigen::MatrixXd& Z, const Neighbours& nb, std::uint6
   };
   // A main branch must hold most points: when the cuts shatter the grid instead (a broad
   // tail of steep edges, not a second population), the slopes are taken as one branch.
-  if (2 * components() < n) {
+  if (2 * labelComponents() < n) {
     std::fill(cut.begin(), cut.end(), false);
     b.smooth_limit = std::exp(logslope.maxCoeff());
-    components();
+    labelComponents();
   }
   return b;
 }
