@@ -2,6 +2,7 @@ gaitsweep_add_test(test_spline SOURCES test_spline.cpp DEPS gaitsweep::spline)
 gaitsweep_add_test(test_dynamics SOURCES test_dynamics.cpp DEPS gaitsweep::model)
 gaitsweep_add_test(test_dynamics_simbody SOURCES test_dynamics_simbody.cpp
                    DEPS gaitsweep::model gaitsweep::sim)
+gaitsweep_use_simbody(test_dynamics_simbody)
 gaitsweep_add_test(test_no_allocation SOURCES test_no_allocation.cpp
                    DEPS gaitsweep::model gaitsweep::spline gaitsweep::gait)
 gaitsweep_add_test(test_nominal SOURCES test_nominal.cpp DEPS gaitsweep::gait)
@@ -141,3 +142,5 @@ add_test(NAME cli_coordinator_learns
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(cli_coordinator_learns PROPERTIES TIMEOUT 300
                      PASS_REGULAR_EXPRESSION "coordinator exit=0.*\"in_range\":true")
+gaitsweep_add_test(test_rollout SOURCES test_rollout.cpp DEPS gaitsweep::sim gaitsweep::gait)
+gaitsweep_use_simbody(test_rollout)

@@ -1,6 +1,14 @@
 gaitsweep_add_library(sim
-  SOURCES src/simbody_biped.cpp
-  DEPS Eigen3::Eigen SimTKsimbody
-  PRIVATE_DEPS urdfdom::urdfdom_model)
-# Simbody's headers use std::iterator (deprecated in C++17).
-target_compile_options(gaitsweep_sim PUBLIC -Wno-deprecated-declarations)
+  SOURCES src/simbody_biped.cpp src/options.cpp src/rollout.cpp
+  DEPS Eigen3::Eigen gaitsweep::model gaitsweep::gait
+  PRIVATE_DEPS SimTKsimbody urdfdom::urdfdom_model)
+# Debian's SimTKcommon is built without NDEBUG, and the layout of its inline StateImpl depends on
+# it: every translation unit that includes Simbody's headers must be compiled without NDEBUG
+# too (gaitsweep_use_simbody), or the executable's copies of those inline functions break
+# Simbody's own. The public headers rollout.hpp and options.hpp include no Simbody header.
+function(gaitsweep_use_simbody target)
+  target_link_libraries(${target} PRIVATE SimTKsimbody)
+  # Simbody's headers use std::iterator (deprecated in C++17).
+  target_compile_options(${target} PRIVATE -UNDEBUG -Wno-deprecated-declarations)
+endfunction()
+gaitsweep_use_simbody(gaitsweep_sim)

@@ -45,6 +45,7 @@ std::vector<TrajectorySample> sampleTrajectory(const model::Model& model,
     x.zmp_swing = data.zmp_swing;
     const int b = model::body::kBase, f = model::body::kSwingFoot;
     x.base = Eigen::Vector3d(data.p[b].x(), data.p[b].y(), data.theta[b]);
+    x.base_rate = Eigen::Vector3d(data.v[b].x(), data.v[b].y(), data.omega[b]);
     x.swing = Eigen::Vector3d(data.swing_ref.x(), data.swing_ref.y(), data.theta[f]);
     x.swing_heel = data.swing_heel;
     x.swing_toe = data.swing_toe;

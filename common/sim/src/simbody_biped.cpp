@@ -55,12 +55,36 @@ SimTK::Body::Rigid toSimBody(const urdf::Link& link) {
 
 SimbodyBiped::SimbodyBiped(const std::string& urdf_text, double gravity)
     : matter_(system_), forces_(system_), gravity_(forces_, matter_, -SimTK::YAxis, gravity) {
+  build(urdf_text);
+  system_.realizeTopology();
+}
+
+SimbodyBiped::SimbodyBiped(const std::string& urdf_text, double gravity, const ContactOptions& contact)
+    : matter_(system_), forces_(system_), gravity_(forces_, matter_, -SimTK::YAxis, gravity) {
+  build(urdf_text);
+  addContact(contact);
+  system_.realizeTopology();
+  ground_surface_ = tracker_->getContactSurfaceIndex(SimTK::GroundIndex, 0);
+}
+
+void SimbodyBiped::build(const std::string& urdf_text) {
   const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(urdf_text);
   if (!urdf) throw std::invalid_argument("URDF: parse error");
   const urdf::LinkConstSharedPtr root = urdf->getRoot();
   base_ = SimTK::MobilizedBody::Planar(matter_.Ground(), Transform(), toSimBody(*root),
                                        Transform());
   links_[root->name] = base_.getMobilizedBodyIndex();
+  const auto noteBox = [&](const urdf::Link& link) {
+    if (!link.collision || !link.collision->geometry ||
+        link.collision->geometry->type != urdf::Geometry::BOX)
+      return;
+    const auto& box = static_cast<const urdf::Box&>(*link.collision->geometry);
+    // Robot (x, y, z) half lengths → Simbody (x, z, y).
+    boxes_[link.name] = {toSimTransform(link.collision->origin),
+                         Vec3(box.dim.x / 2, box.dim.z / 2, box.dim.y / 2)};
+    if (link.child_joints.empty()) feet_.push_back(link.name);
+  };
+  noteBox(*root);
 
   const std::function<void(const urdf::Link&, SimTK::MobilizedBody&)> add =
       [&](const urdf::Link& parent, SimTK::MobilizedBody& parent_body) {
@@ -77,11 +101,89 @@ SimbodyBiped::SimbodyBiped(const std::string& urdf_text, double gravity)
           links_[child->name] = pin.getMobilizedBodyIndex();
           joints_[joint->name] = pin.getMobilizedBodyIndex();
           pin_sign_[joint->name] = joint->axis.y > 0 ? -1.0 : 1.0;
+          noteBox(*child);
           add(*child, pin);
         }
       };
   add(*root, base_);
-  system_.realizeTopology();
+}
+
+void SimbodyBiped::addContact(const ContactOptions& o) {
+  if (feet_.empty())
+    throw std::invalid_argument("URDF: no foot (a leaf link with a <collision> box) for the ground contact");
+  tracker_.emplace(system_);
+  contact_.emplace(system_, *tracker_);
+  contact_->setTransitionVelocity(o.transition_velocity);
+  contact_->setTrackDissipatedEnergy(true);
+  const SimTK::ContactMaterial material(o.stiffness, o.dissipation, o.mu_static, o.mu_dynamic, o.mu_viscous);
+  // HalfSpace fills x > 0 of its frame; turned by −90° about z it fills y < 0 (normal +y).
+  matter_.updGround().updBody().addContactSurface(
+      Transform(Rotation(-SimTK::Pi / 2, SimTK::ZAxis)),
+      SimTK::ContactSurface(SimTK::ContactGeometry::HalfSpace(), material));
+  for (const std::string& foot : feet_) {
+    const auto& [pose, half] = boxes_.at(foot);
+    SimTK::ContactSurface surface(SimTK::ContactGeometry::Brick(half), material);
+    surface.joinClique(SimTK::ContactSurface::createNewContactClique());
+    const SimTK::MobilizedBodyIndex body = links_.at(foot);
+    matter_.updMobilizedBody(body).updBody().addContactSurface(pose, surface);
+    foot_bodies_[foot] = body;
+  }
+  control_.emplace(forces_, matter_);
+}
+
+std::vector<std::string> SimbodyBiped::nonFootLinks() const {
+  std::vector<std::string> out;
+  for (const auto& [name, index] : links_)
+    if (!foot_bodies_.count(name)) out.push_back(name);
+  return out;
+}
+
+GroundReaction SimbodyBiped::reaction(const SimTK::State& state, const std::string& foot) const {
+  const SimTK::MobilizedBodyIndex body = foot_bodies_.at(foot);
+  const SimTK::ContactSnapshot& active = tracker_->getActiveContacts(state);
+  GroundReaction r;
+  double moment_sim = 0.0;  // about the origin, Simbody z
+  for (int n = 0; n < contact_->getNumContactForces(state); ++n) {
+    const SimTK::ContactForce& f = contact_->getContactForce(state, n);
+    const SimTK::Contact& c = active.getContactById(f.getContactId());
+    double sign = 0.0;  // +1: surface 2 is this foot, −1: surface 1 is
+    if (c.getSurface2() != ground_surface_ && tracker_->getMobilizedBody(c.getSurface2()).getMobilizedBodyIndex() == body)
+      sign = 1.0;
+    else if (c.getSurface1() != ground_surface_ && tracker_->getMobilizedBody(c.getSurface1()).getMobilizedBodyIndex() == body)
+      sign = -1.0;
+    if (sign == 0.0) continue;
+    const SimTK::Vec3 m = sign * f.getForceOnSurface2()[0];
+    const SimTK::Vec3 force = sign * f.getForceOnSurface2()[1];
+    const SimTK::Vec3& p = f.getContactPoint();
+    moment_sim += m[2] + p[0] * force[1] - p[1] * force[0];
+    r.fx += force[0];
+    r.fz += force[1];
+  }
+  r.moment = -moment_sim;
+  return r;
+}
+
+Eigen::Vector3d SimbodyBiped::basePose(const SimTK::State& state) const {
+  const Vec3 q = base_.getQ(state);
+  return Eigen::Vector3d(q[1], q[2], -q[0]);
+}
+
+Eigen::Vector3d SimbodyBiped::baseRate(const SimTK::State& state) const {
+  const Vec3 u = base_.getU(state);
+  return Eigen::Vector3d(u[1], u[2], -u[0]);
+}
+
+double SimbodyBiped::jointAngle(const SimTK::State& state, const std::string& name) const {
+  return pinSign(name) * joint(name).getOneQ(state, 0);
+}
+
+double SimbodyBiped::jointRate(const SimTK::State& state, const std::string& name) const {
+  return pinSign(name) * joint(name).getOneU(state, 0);
+}
+
+Eigen::Vector2d SimbodyBiped::linkOrigin(const SimTK::State& state, const std::string& name) const {
+  const Vec3 p = link(name).getBodyOriginLocation(state);
+  return Eigen::Vector2d(p[0], p[1]);
 }
 
 const SimTK::MobilizedBody& SimbodyBiped::link(const std::string& name) const {

@@ -28,6 +28,7 @@ struct TrajectorySample {
   model::WrenchT<double> wrench_stance, wrench_swing;  //!< about each sole reference point
   double zmp_stance = 0.0, zmp_swing = 0.0;            //!< m (meaningful where loaded)
   Eigen::Vector3d base;           //!< base (x, z, pitch), m, m, rad
+  Eigen::Vector3d base_rate;      //!< its rate (ẋ, ż, pitch rate), m/s, m/s, rad/s
   Eigen::Vector3d swing;          //!< swing sole reference point (x, z) and foot pitch
   Eigen::Vector2d swing_heel, swing_toe;  //!< swing sole corners (x, z), m
 };

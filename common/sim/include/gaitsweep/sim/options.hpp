@@ -1,0 +1,66 @@
+#pragma once
+/// \file
+/// Typed options of a rollout: the contact model, the integrator, the controller and the
+/// verdict's thresholds. Filled from the `[rollout]` table by gaitsweep::config, which
+/// validates every value; the defaults are the ones that walked the library's gaits.
+
+#include <array>
+#include <string>
+
+namespace gaitsweep::sim {
+
+/// Sole–ground contact: a penalty force f = k x (1 + c ẋ) at each penetrating sole corner,
+/// with Simbody's regularized Stribeck friction.
+struct ContactOptions {
+  double stiffness = 1e6;            //!< N/m per surface (in series: k / 2) [1e6]
+  double dissipation = 1.0;          //!< Hunt–Crossley c, s/m [1]
+  double mu_static = 0.8;            //!< [0.8]
+  double mu_dynamic = 0.6;           //!< [0.6] (the planner's μ)
+  double mu_viscous = 0.0;           //!< [0]
+  double transition_velocity = 0.05; //!< m/s, friction regularization v_t [0.05]
+};
+
+/// The time integrator of a rollout.
+enum class Integrator {
+  kRungeKuttaMerson,     //!< "rkm": 4th order, error-controlled
+  kRungeKutta3,          //!< "rk3"
+  kRungeKuttaFeldberg,   //!< "rkf"
+  kSemiExplicitEuler2,   //!< "semi_explicit_euler2": 1st order with a 2nd-order error estimate
+  kVerlet,               //!< "verlet"
+};
+Integrator parseIntegrator(const std::string& name);
+const char* integratorName(Integrator integrator);
+
+/// Feed-forward + PD + balance (paper eqs. 8–9), evaluated at `control_rate_hz` and held.
+struct ControllerOptions {
+  std::array<double, 3> kp{400.0, 400.0, 200.0};  //!< N·m/rad per hip, knee, ankle
+  std::array<double, 3> kd{20.0, 20.0, 10.0};     //!< N·m·s/rad per hip, knee, ankle
+  std::array<double, 3> base_kp{2000.0, 2000.0, 300.0};  //!< base x, z (N/m), pitch (N·m/rad)
+  std::array<double, 3> base_kd{200.0, 200.0, 30.0};     //!< base x, z (N·s/m), pitch (N·m·s/rad)
+  double feedforward_scale = 1.0;  //!< factor on the planned torque τ* [1] (ablations: 0)
+  bool balance = true;             //!< the base-wrench term Σ c_f A_fᵀ W_B [true]
+  double control_rate_hz = 1000.0; //!< zero-order hold of the torques [1000]
+};
+
+/// Errors are measured from the plan (never absolute heights: a squatting gait is a gait).
+struct Thresholds {
+  double fall_pitch_rad = 0.5;     //!< |base pitch − planned| beyond this: fell (`pitch`)
+  double fall_height_m = 0.3;      //!< |base height − planned| beyond this: fell (`height`)
+  double fall_contact_m = 0.02;    //!< a link origin other than a foot below this: fell (`contact`)
+  double walk_touchdown_m = 0.05;  //!< touchdown placement error below this to walk
+  double walk_slip_m = 0.02;       //!< stance-foot slip below this to walk
+  double walk_pitch_rad = 0.2;     //!< max |pitch error| below this to walk
+};
+
+/// [rollout]
+struct RolloutOptions {
+  ContactOptions contact;
+  Integrator integrator = Integrator::kRungeKuttaMerson;
+  double accuracy = 1e-3;      //!< integrator accuracy [1e-3]
+  double max_step_s = 0.0;     //!< integrator step bound, s; 0 = the hold period [0]
+  ControllerOptions controller;
+  Thresholds thresholds;
+  int steps = 10;              //!< consecutive steps of one rollout [10]
+};
+
+}  // namespace gaitsweep::sim

@@ -1,0 +1,424 @@
+#include "gaitsweep/sim/rollout.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <ostream>
+#include <stdexcept>
+
+#include <Eigen/Dense>
+
+#include "gaitsweep/gait/problem.hpp"
+#include "gaitsweep/sim/simbody_biped.hpp"
+
+namespace gaitsweep::sim {
+
+const char* causeName(Cause cause) {
+  switch (cause) {
+    case Cause::kPitch: return "pitch";
+    case Cause::kHeight: return "height";
+    case Cause::kContact: return "contact";
+    case Cause::kSlip: return "slip";
+    case Cause::kTouchdown: return "touchdown";
+    case Cause::kNone: break;
+  }
+  return "";
+}
+
+PlannedGait planGait(const gait::GaitProblem& problem, const Eigen::VectorXd& x, double dt) {
+  if (!(dt > 0.0)) throw std::invalid_argument("planGait: dt must be positive");
+  PlannedGait g;
+  g.task = problem.task();
+  g.single_support_ratio = problem.options().single_support_ratio;
+  g.dt = dt;
+  const gait::ContactSchedule schedule = [&](double s) { return problem.contactAt(x, s); };
+  g.samples = gait::sampleTrajectory(problem.model(), problem.trajectory(), problem.splineParameters(x), g.task,
+                                     g.single_support_ratio, dt, schedule);
+  return g;
+}
+
+namespace {
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+/// The plan at one instant of a step, in the step's frame (stance foot at the origin).
+struct Reference {
+  Vec6 q, qd, tau;
+  Eigen::Vector3d base, base_rate;
+  Eigen::Vector2d swing;     //!< swing sole reference point (x, z)
+  double share = 0.0;        //!< front foot's load share (0 in single support)
+  bool double_support = false;
+  double zmp = 0.0;          //!< x of the total centre of pressure
+};
+
+Reference referenceOf(const gait::TrajectorySample& s) {
+  Reference r;
+  r.q = s.q;
+  r.qd = s.qd;
+  r.tau = s.tau;
+  r.base = s.base;
+  r.base_rate = s.base_rate;
+  r.swing = s.swing.head<2>();
+  r.double_support = s.phase == model::Phase::kDoubleSupport;
+  r.share = r.double_support ? s.load_share : 0.0;
+  // Each loaded foot's centre of pressure, weighted by its normal force (an unloaded foot's
+  // is undefined).
+  double fz = 0.0, moment = 0.0;
+  const auto add = [&](double f, double zmp) {
+    if (f > 0.0 && std::isfinite(zmp)) {
+      fz += f;
+      moment += f * zmp;
+    }
+  };
+  add(s.wrench_stance.force.y(), s.zmp_stance);
+  if (r.double_support) add(s.wrench_swing.force.y(), s.zmp_swing);
+  r.zmp = fz > 0.0 ? moment / fz : 0.0;
+  return r;
+}
+
+Reference lerp(const Reference& a, const Reference& b, double f) {
+  Reference r = a;
+  r.q = a.q + f * (b.q - a.q);
+  r.qd = a.qd + f * (b.qd - a.qd);
+  r.tau = a.tau + f * (b.tau - a.tau);
+  r.base = a.base + f * (b.base - a.base);
+  r.base_rate = a.base_rate + f * (b.base_rate - a.base_rate);
+  r.swing = a.swing + f * (b.swing - a.swing);
+  r.share = a.share + f * (b.share - a.share);
+  r.zmp = a.zmp + f * (b.zmp - a.zmp);
+  return r;
+}
+
+/// The controller (paper eqs. 8–9) and the referee of one rollout: at every tick it reads
+/// the state, scores it against the plan, and sets the torques held until the next tick.
+class Walk {
+ public:
+  Walk(const model::Model& model, const SimbodyBiped& biped, const PlannedGait& gait, const RolloutOptions& o,
+       bool log)
+      : model_(model), biped_(biped), gait_(gait), o_(o), keep_log_(log) {
+    refs_.reserve(gait.samples.size());
+    for (const auto& s : gait.samples) refs_.push_back(referenceOf(s));
+    const SimTK::State& state = biped.system().getDefaultState();
+    base_u_ = biped.base().getFirstUIndex(state);
+    nu_ = state.getNU();
+    // Parity 0: the plan's q order is the model's; parity 1: legs swapped.
+    for (int parity = 0; parity < 2; ++parity) {
+      Legs& L = legs_[parity];
+      for (int j = 0; j < 6; ++j) {
+        const int mj = parity == 0 ? j : model.leg_swap[j];
+        L.joint[j] = model.joint_names[mj];
+        L.model_index[j] = mj;
+        L.u[j] = biped.joint(L.joint[j]).getFirstUIndex(state);
+        L.sign[j] = biped.pinSign(L.joint[j]);
+        L.effort[j] = model.limits[mj].effort;
+      }
+      const std::string& foot0 = model.bodies[model::body::kStanceFoot].link;
+      const std::string& foot1 = model.bodies[model::body::kSwingFoot].link;
+      L.stance_foot = parity == 0 ? foot0 : foot1;
+      L.swing_foot = parity == 0 ? foot1 : foot0;
+    }
+    sole_station_ = SimbodyBiped::toSim(0.0, model.sole.z);
+    for (const std::string& link : biped.nonFootLinks()) guarded_.push_back(link);
+  }
+
+  double duration() const { return o_.steps * gait_.task.kt_s; }
+
+  /// The plan's first instant, with the base velocity that keeps the stance foot still.
+  void initialState(SimTK::State& state) const {
+    const Reference& r = refs_.front();
+    const Legs& L = legs_[0];
+    biped_.setBase(state, r.base, Eigen::Vector3d::Zero());
+    for (int j = 0; j < 6; ++j) biped_.setJoint(state, L.joint[j], r.q[j], r.qd[j]);
+    biped_.system().realize(state, SimTK::Stage::Position);
+    const Eigen::Matrix3d A = legMap(state, L, L.stance_foot, 0);
+    Eigen::Vector3d qd_pin;
+    for (int i = 0; i < 3; ++i) qd_pin[i] = L.sign[i] * r.qd[i];
+    const Eigen::Vector3d u_base = A * qd_pin;
+    SimTK::Vector& u = state.updU();
+    for (int i = 0; i < 3; ++i) u[base_u_ + i] = u_base[i];
+  }
+
+  void tick(SimTK::State& state) {
+    const double t = state.getTime();
+    const bool repeat = ticked_ && t <= last_tick_ + 1e-12;
+    const double kt = gait_.task.kt_s;
+    // Step index, clamped at the boundaries t = n k_t.
+    int n = static_cast<int>(std::floor(t / kt + 1e-9));
+    n = std::clamp(n, 0, o_.steps - 1);
+    const double tl = std::clamp(t - n * kt, 0.0, kt);
+    const Reference r = referenceAt(tl);
+    const Legs& L = legs_[n % 2];
+    const double x0 = n * gait_.task.ks_m / 2.0;  // the stance foot's world x in step n
+
+    biped_.system().realize(state, SimTK::Stage::Dynamics);
+
+    // Torques: feed-forward + PD (robot convention, plan order) + balance.
+    const auto& c = o_.controller;
+    Vec6 q, qd;
+    for (int j = 0; j < 6; ++j) {
+      q[j] = biped_.jointAngle(state, L.joint[j]);
+      qd[j] = biped_.jointRate(state, L.joint[j]);
+    }
+    Vec6 tau;
+    for (int j = 0; j < 6; ++j)
+      tau[j] = c.feedforward_scale * r.tau[j] + c.kp[j % 3] * (r.q[j] - q[j]) + c.kd[j % 3] * (r.qd[j] - qd[j]);
+    const Eigen::Vector3d pose = biped_.basePose(state), rate = biped_.baseRate(state);
+    const Eigen::Vector3d pose_plan = r.base + Eigen::Vector3d(x0, 0.0, 0.0);
+    if (c.balance) {
+      Eigen::Vector3d w;  // base wrench (F_x, F_z, M_pitch), robot convention
+      for (int i = 0; i < 3; ++i)
+        w[i] = c.base_kp[i] * (pose_plan[i] - pose[i]) + c.base_kd[i] * (r.base_rate[i] - rate[i]);
+      const Eigen::Vector3d w_sim(-w[2], w[0], w[1]);  // Planar's (rotZ, x, y)
+      const double share_front = r.double_support ? r.share : 0.0;
+      const double weights[2] = {1.0 - share_front, share_front};
+      const std::string* feet[2] = {&L.stance_foot, &L.swing_foot};
+      for (int f = 0; f < 2; ++f) {
+        if (weights[f] <= 0.0) continue;
+        const Eigen::Vector3d t_pin = weights[f] * legMap(state, L, *feet[f], 3 * f).transpose() * w_sim;
+        for (int i = 0; i < 3; ++i) tau[3 * f + i] += L.sign[3 * f + i] * t_pin[i];
+      }
+    }
+    SimTK::Vector forces(nu_, 0.0);
+    Vec6 applied;
+    for (int j = 0; j < 6; ++j) {
+      const double e = L.effort[j];
+      applied[j] = std::clamp(tau[j], -e, e);
+      if (!repeat) {
+        metrics_.max_torque_ratio = std::max(metrics_.max_torque_ratio, std::abs(tau[j]) / e);
+        if (std::abs(tau[j]) > e) ++saturated_;
+        ++joint_ticks_;
+      }
+      forces[L.u[j]] = L.sign[j] * applied[j];
+    }
+    biped_.control().setAllMobilityForces(state, forces);
+    if (repeat) return;
+    ticked_ = true;
+    last_tick_ = t;
+
+    // The referee: errors from the plan.
+    const double pitch_err = std::abs(pose[2] - pose_plan[2]);
+    const double height_err = std::abs(pose[1] - pose_plan[1]);
+    metrics_.max_base_x_error = std::max(metrics_.max_base_x_error, std::abs(pose[0] - pose_plan[0]));
+    metrics_.max_base_height_error = std::max(metrics_.max_base_height_error, height_err);
+    metrics_.max_pitch_error = std::max(metrics_.max_pitch_error, pitch_err);
+
+    const Eigen::Vector2d stance = soleRef(state, L.stance_foot), swing = soleRef(state, L.swing_foot);
+    if (n != step_) {  // first tick of step n
+      step_ = n;
+      stance_start_ = stance.x();
+      touchdown_seen_ = false;
+    }
+    metrics_.max_slip = std::max(metrics_.max_slip, std::abs(stance.x() - stance_start_));
+    if (!touchdown_seen_ && tl >= gait_.single_support_ratio * kt) {
+      touchdown_seen_ = true;
+      metrics_.max_touchdown_error =
+          std::max(metrics_.max_touchdown_error, std::abs(swing.x() - (r.swing.x() + x0)));
+    }
+
+    const GroundReaction ra = biped_.reaction(state, L.stance_foot), rb = biped_.reaction(state, L.swing_foot);
+    const double fz = ra.fz + rb.fz;
+    double cop = std::numeric_limits<double>::quiet_NaN();
+    const double zmp_plan = r.zmp + x0;
+    if (fz > 0.05 * model_.total_mass * model_.gravity) {
+      cop = -(ra.moment + rb.moment) / fz;
+      const double e = std::abs(cop - zmp_plan);
+      cop_sq_ += e * e;
+      ++cop_n_;
+      metrics_.cop_max = std::max(metrics_.cop_max, e);
+    }
+
+    if (pitch_err > o_.thresholds.fall_pitch_rad) fall(t, Cause::kPitch);
+    else if (height_err > o_.thresholds.fall_height_m) fall(t, Cause::kHeight);
+    else
+      for (const std::string& link : guarded_)
+        if (biped_.linkOrigin(state, link).y() < o_.thresholds.fall_contact_m) {
+          fall(t, Cause::kContact);
+          break;
+        }
+
+    if (keep_log_) {
+      LogRow row;
+      row.t = t;
+      row.step = n;
+      for (int j = 0; j < 6; ++j) {
+        const int mj = L.model_index[j];
+        row.q_plan[mj] = r.q[j];
+        row.q_sim[mj] = q[j];
+        row.tau_plan[mj] = r.tau[j];
+        row.tau_sim[mj] = applied[j];
+      }
+      row.base_plan = pose_plan;
+      row.base_sim = pose;
+      row.zmp_plan = zmp_plan;
+      row.cop_sim = cop;
+      const int leg_stance = n % 2;
+      row.fx[leg_stance] = ra.fx;
+      row.fz[leg_stance] = ra.fz;
+      row.fx[1 - leg_stance] = rb.fx;
+      row.fz[1 - leg_stance] = rb.fz;
+      log_.push_back(row);
+    }
+  }
+
+  bool fell() const { return cause_ != Cause::kNone; }
+
+  RolloutResult finish(double simulated, double wall) {
+    RolloutResult out;
+    out.metrics = metrics_;
+    out.metrics.cop_rms = cop_n_ > 0 ? std::sqrt(cop_sq_ / cop_n_) : 0.0;
+    out.metrics.saturated_fraction = joint_ticks_ > 0 ? static_cast<double>(saturated_) / joint_ticks_ : 0.0;
+    out.metrics.realtime_factor = wall > 0.0 ? simulated / wall : 0.0;
+    out.simulated_s = simulated;
+    out.seconds = wall;
+    out.steps = o_.steps;
+    out.fell = fell();
+    out.fell_at_s = fell_at_;
+    out.cause = cause_;
+    if (!out.fell) {
+      const Thresholds& th = o_.thresholds;
+      if (metrics_.max_pitch_error >= th.walk_pitch_rad) out.cause = Cause::kPitch;
+      else if (metrics_.max_slip >= th.walk_slip_m) out.cause = Cause::kSlip;
+      else if (metrics_.max_touchdown_error >= th.walk_touchdown_m) out.cause = Cause::kTouchdown;
+    }
+    out.walked = out.cause == Cause::kNone;
+    out.log = std::move(log_);
+    return out;
+  }
+
+ private:
+  struct Legs {
+    std::array<std::string, 6> joint;  //!< Simbody joint of plan joint j
+    std::array<int, 6> model_index{};  //!< model q index of plan joint j
+    std::array<int, 6> u{};            //!< its generalized speed index
+    std::array<double, 6> sign{}, effort{};
+    std::string stance_foot, swing_foot;
+  };
+
+  Reference referenceAt(double tl) const {
+    const double pos = tl / gait_.dt;
+    const int last = static_cast<int>(refs_.size()) - 1;
+    const int i = std::clamp(static_cast<int>(std::floor(pos)), 0, last);
+    if (i >= last) return refs_.back();
+    const double span = gait_.samples[i + 1].t - gait_.samples[i].t;
+    const double f = span > 0.0 ? std::clamp((tl - gait_.samples[i].t) / span, 0.0, 1.0) : 0.0;
+    return lerp(refs_[i], refs_[i + 1], f);
+  }
+
+  /// A = −J_b⁻¹ J_q: the base velocity (Planar u) per pin rate of the leg of `foot`, whose
+  /// pins are plan joints first..first+2, with that foot fixed.
+  Eigen::Matrix3d legMap(const SimTK::State& state, const Legs& L, const std::string& foot, int first) const {
+    SimTK::Matrix J;
+    biped_.matter().calcFrameJacobian(state, biped_.link(foot).getMobilizedBodyIndex(), SimTK::Vec3(0), J);
+    Eigen::Matrix3d jb, jq;
+    const int rows[3] = {2, 3, 4};  // ω_z, v_x, v_y
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        jb(a, b) = J(rows[a], base_u_ + b);
+        jq(a, b) = J(rows[a], L.u[first + b]);
+      }
+    return -jb.partialPivLu().solve(jq);
+  }
+
+  Eigen::Vector2d soleRef(const SimTK::State& state, const std::string& foot) const {
+    const SimTK::Vec3 p = biped_.link(foot).findStationLocationInGround(state, sole_station_);
+    return Eigen::Vector2d(p[0], p[1]);
+  }
+
+  void fall(double t, Cause cause) {
+    cause_ = cause;
+    fell_at_ = t;
+  }
+
+  const model::Model& model_;
+  const SimbodyBiped& biped_;
+  const PlannedGait& gait_;
+  const RolloutOptions& o_;
+  bool keep_log_;
+  std::vector<Reference> refs_;
+  std::array<Legs, 2> legs_;
+  int base_u_ = 0, nu_ = 0;
+  SimTK::Vec3 sole_station_;
+  std::vector<std::string> guarded_;
+
+  bool ticked_ = false;
+  double last_tick_ = 0.0;
+  int step_ = -1;
+  double stance_start_ = 0.0;
+  bool touchdown_seen_ = false;
+  RolloutMetrics metrics_;
+  double cop_sq_ = 0.0;
+  long cop_n_ = 0, saturated_ = 0, joint_ticks_ = 0;
+  Cause cause_ = Cause::kNone;
+  double fell_at_ = 0.0;
+  std::vector<LogRow> log_;
+};
+
+class ControlTick : public SimTK::PeriodicEventHandler {
+ public:
+  ControlTick(Walk& walk, double period) : SimTK::PeriodicEventHandler(period), walk_(walk) {}
+  void handleEvent(SimTK::State& state, SimTK::Real, bool& terminate) const override {
+    walk_.tick(state);
+    terminate = walk_.fell();
+  }
+
+ private:
+  Walk& walk_;
+};
+
+}  // namespace
+
+RolloutResult rollout(const model::Model& model, const PlannedGait& gait, const RolloutOptions& options,
+                      const RolloutRequest& request) {
+  if (gait.samples.size() < 2) throw std::invalid_argument("rollout: the plan has fewer than 2 samples");
+  if (!(gait.dt > 0.0)) throw std::invalid_argument("rollout: the plan's time step must be positive");
+  if (options.steps < 1) throw std::invalid_argument("rollout: steps must be at least 1");
+  const auto start = std::chrono::steady_clock::now();
+  SimbodyBiped biped(model.urdf_text, model.gravity, options.contact);
+  Walk walk(model, biped, gait, options, request.log);
+  const double hold = 1.0 / options.controller.control_rate_hz;
+  biped.system().addEventHandler(new ControlTick(walk, hold));  // the system owns it
+  biped.system().realizeTopology();
+
+  SimTK::State state = biped.system().getDefaultState();
+  walk.initialState(state);
+  walk.tick(state);
+  const std::unique_ptr<SimTK::Integrator> integ = makeIntegrator(biped.system(), options);
+  SimTK::TimeStepper stepper(biped.system(), *integ);
+  stepper.initialize(state);
+  const double end = walk.duration();
+  stepper.stepTo(end);
+  const double simulated = stepper.getTime();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return walk.finish(simulated, wall);
+}
+
+void writeRolloutLog(std::ostream& out, const model::Model& model, const std::vector<LogRow>& log) {
+  out << "t_s,step";
+  for (const char* kind : {"q_plan", "q_sim"})
+    for (const auto& name : model.joint_names) out << ',' << kind << '_' << name << "_rad";
+  for (const char* kind : {"tau_plan", "tau_sim"})
+    for (const auto& name : model.joint_names) out << ',' << kind << '_' << name << "_Nm";
+  out << ",base_x_plan_m,base_z_plan_m,base_pitch_plan_rad,base_x_sim_m,base_z_sim_m,base_pitch_sim_rad"
+         ",zmp_plan_x_m,cop_sim_x_m";
+  for (int leg = 0; leg < 2; ++leg) {
+    const std::string& foot = model.bodies[leg == 0 ? model::body::kStanceFoot : model::body::kSwingFoot].link;
+    out << ",fx_" << foot << "_N,fz_" << foot << "_N";
+  }
+  out << '\n';
+  out.precision(9);
+  for (const LogRow& r : log) {
+    out << r.t << ',' << r.step;
+    for (const auto* a : {&r.q_plan, &r.q_sim, &r.tau_plan, &r.tau_sim})
+      for (double v : *a) out << ',' << v;
+    for (const auto* b : {&r.base_plan, &r.base_sim})
+      for (int i = 0; i < 3; ++i) out << ',' << (*b)[i];
+    out << ',' << r.zmp_plan << ',';
+    if (std::isfinite(r.cop_sim)) out << r.cop_sim;
+    for (int leg = 0; leg < 2; ++leg) out << ',' << r.fx[leg] << ',' << r.fz[leg];
+    out << '\n';
+  }
+}
+
+}  // namespace gaitsweep::sim
