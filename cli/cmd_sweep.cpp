@@ -169,7 +169,7 @@ void addWorkerCommand(CLI::App& app) {
     const std::atomic<bool>& stop = stopFlag();
     if (!a->config.empty()) {
       const config::Config cfg = config::loadConfig(a->config);
-      a->o.expect_config_hash = model::hashHex(cfg.text);
+      a->o.expect_config_hash = model::problemHash(cfg.text);
       a->o.expect_urdf_hash = model::hashHex(model::loadModel(cfg.robot.urdf, cfg.robot.gravity).urdf_text);
     }
     const worker::WorkerReport r = worker::runWorker(a->o, stop);

@@ -23,13 +23,15 @@ struct ExitCode {
 
 /// Exit codes (README, "Exit codes"): 0 done, 1 a fault (internal, or of the database or its
 /// disk), 2 bad input, 3 a solve did not converge, 4 the sweep finished with failed tasks,
-/// 130 stopped by SIGINT/SIGTERM.
+/// 130 stopped by SIGINT/SIGTERM. `rollout` ends with 3 when the gait did not walk.
 constexpr int kExitIncomplete = 4;
 
 void addRunCommand(CLI::App& app);
 void addScanCommand(CLI::App& app);
 void addSolveCommand(CLI::App& app);
 void addSweepCommands(CLI::App& app);
+/// `rollout` and `validate`: gaits walked in Simbody.
+void addSimCommands(CLI::App& app);
 
 }  // namespace gaitsweep::cli
 

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   gaitsweep::cli::addSolveCommand(app);
   gaitsweep::cli::addSweepCommands(app);
   gaitsweep::cli::addLearnCommands(app);
+  gaitsweep::cli::addSimCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

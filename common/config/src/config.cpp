@@ -1,7 +1,10 @@
 #include "gaitsweep/config/config.hpp"
 #include "gaitsweep/gait/task.hpp"
+#include "gaitsweep/model/model.hpp"
 
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -62,6 +65,24 @@ class Table {
     if (!v) fail(key, describe(*node), allowed);
     if (*v < lo || *v > hi) fail(key, std::to_string(*v), allowed);
     return static_cast<int>(*v);
+  }
+
+  /// An array of three numbers, each in [lo, hi].
+  std::array<double, 3> numbers3(const std::string& key, const std::array<double, 3>& fallback, double lo, double hi,
+                                 const std::string& allowed) {
+    used_.insert(key);
+    if (!table_) return fallback;
+    const toml::node* node = table_->get(key);
+    if (!node) return fallback;
+    const toml::array* a = node->as_array();
+    if (!a || a->size() != 3) fail(key, describe(*node), "must be an array of 3 numbers; " + allowed);
+    std::array<double, 3> out{};
+    for (int i = 0; i < 3; ++i) {
+      const auto v = (*a)[i].value<double>();
+      if (!v || !std::isfinite(*v) || *v < lo || *v > hi) fail(key, describe(*node), allowed);
+      out[i] = *v;
+    }
+    return out;
   }
 
   std::string string(const std::string& key, const std::string& fallback) {
@@ -269,6 +290,60 @@ void readSweep(Table& top, const std::string& source_name, Config& c) {
   sweep.rejectUnknown();
 }
 
+void readRollout(Table& top, const std::string& source_name, Config& c) {
+  Table rollout(top.subtable("rollout"), "rollout", source_name);
+  const sim::RolloutOptions d;
+  sim::RolloutOptions& r = c.rollout;
+  r.steps = rollout.integer("steps", d.steps, 1, 1000);
+  r.integrator = choice(rollout, "integrator", sim::integratorName(d.integrator),
+                        "rkm, rk3, rkf, semi_explicit_euler2, verlet", sim::parseIntegrator);
+  r.accuracy = rollout.number("accuracy", d.accuracy, 1e-12, 0.1, "must be in [1e-12, 0.1]");
+  r.max_step_s = rollout.number("max_step_s", d.max_step_s, 0.0, 0.1,
+                                "must be in [0, 0.1] s (0: the control period)");
+
+  Table contact(rollout.subtable("contact"), "rollout.contact", source_name);
+  const sim::ContactOptions dc;
+  r.contact.stiffness = contact.number("stiffness", dc.stiffness, 1e3, 1e10, "must be in [1e3, 1e10] N/m");
+  r.contact.dissipation = contact.number("dissipation", dc.dissipation, 0.0, 100.0, "must be in [0, 100] s/m");
+  r.contact.mu_static = contact.number("mu_static", dc.mu_static, 0.0, 5.0, "must be in [0, 5]");
+  r.contact.mu_dynamic = contact.number("mu_dynamic", dc.mu_dynamic, 0.0, 5.0, "must be in [0, 5]");
+  r.contact.mu_viscous = contact.number("mu_viscous", dc.mu_viscous, 0.0, 100.0, "must be in [0, 100] s/m");
+  r.contact.transition_velocity = contact.number("transition_velocity", dc.transition_velocity, 1e-5, 1.0,
+                                                 "must be in [1e-5, 1] m/s");
+  contact.rejectUnknown();
+  if (r.contact.mu_dynamic > r.contact.mu_static)
+    contact.fail("mu_dynamic", Table::format(r.contact.mu_dynamic),
+                 "must not exceed mu_static = " + Table::format(r.contact.mu_static));
+
+  Table controller(rollout.subtable("controller"), "rollout.controller", source_name);
+  const sim::ControllerOptions dk;
+  auto& k = r.controller;
+  k.kp = controller.numbers3("joint_kp", dk.kp, 0.0, 1e6, "hip, knee, ankle, each in [0, 1e6] N m/rad");
+  k.kd = controller.numbers3("joint_kd", dk.kd, 0.0, 1e5, "hip, knee, ankle, each in [0, 1e5] N m s/rad");
+  k.base_kp = controller.numbers3("base_kp", dk.base_kp, 0.0, 1e7, "x, z (N/m), pitch (N m/rad), each in [0, 1e7]");
+  k.base_kd = controller.numbers3("base_kd", dk.base_kd, 0.0, 1e6, "x, z (N s/m), pitch (N m s/rad), each in [0, 1e6]");
+  k.feedforward_scale = controller.number("feedforward_scale", dk.feedforward_scale, 0.0, 2.0, "must be in [0, 2]");
+  k.balance = controller.boolean("balance", dk.balance);
+  k.control_rate_hz = controller.number("control_rate_hz", dk.control_rate_hz, 10.0, 1e5, "must be in [10, 1e5] Hz");
+  controller.rejectUnknown();
+
+  Table thresholds(rollout.subtable("thresholds"), "rollout.thresholds", source_name);
+  const sim::Thresholds dt;
+  auto& t = r.thresholds;
+  t.fall_pitch_rad = thresholds.number("fall_pitch_rad", dt.fall_pitch_rad, 0.01, 3.2, "must be in [0.01, 3.2] rad");
+  t.fall_height_m = thresholds.number("fall_height_m", dt.fall_height_m, 0.01, 2.0, "must be in [0.01, 2] m");
+  t.fall_contact_m = thresholds.number("fall_contact_m", dt.fall_contact_m, 0.0, 0.5, "must be in [0, 0.5] m");
+  t.walk_touchdown_m = thresholds.number("walk_touchdown_m", dt.walk_touchdown_m, 1e-4, 1.0, "must be in [1e-4, 1] m");
+  t.walk_slip_m = thresholds.number("walk_slip_m", dt.walk_slip_m, 1e-4, 1.0, "must be in [1e-4, 1] m");
+  t.walk_pitch_rad = thresholds.number("walk_pitch_rad", dt.walk_pitch_rad, 1e-3, 3.2, "must be in [1e-3, 3.2] rad");
+  thresholds.rejectUnknown();
+  rollout.rejectUnknown();
+  const double hold = 1.0 / k.control_rate_hz;
+  if (r.max_step_s > hold)
+    rollout.fail("max_step_s", Table::format(r.max_step_s),
+                 "must not exceed the control period 1 / control_rate_hz = " + Table::format(hold) + " s");
+}
+
 }  // namespace
 
 Config parseConfig(const std::string& text, const std::string& base_dir,
@@ -290,9 +365,63 @@ Config parseConfig(const std::string& text, const std::string& base_dir,
   readProblem(top, source_name, c);
   readStart(top, source_name, c);
   readSweep(top, source_name, c);
+  readRollout(top, source_name, c);
   top.rejectUnknown();
   return c;
 }
+
+namespace {
+
+std::string num(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  std::string s(buf);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // a TOML float, not an integer
+  return s;
+}
+
+std::string nums(const std::array<double, 3>& a) { return "[" + num(a[0]) + ", " + num(a[1]) + ", " + num(a[2]) + "]"; }
+
+}  // namespace
+
+std::string rolloutToml(const sim::RolloutOptions& r) {
+  std::ostringstream s;
+  s << "[rollout]\nsteps = " << r.steps << "\nintegrator = \"" << sim::integratorName(r.integrator)
+    << "\"\naccuracy = " << num(r.accuracy) << "\nmax_step_s = " << num(r.max_step_s) << "\n";
+  const auto& c = r.contact;
+  s << "\n[rollout.contact]\nstiffness = " << num(c.stiffness) << "\ndissipation = " << num(c.dissipation)
+    << "\nmu_static = " << num(c.mu_static) << "\nmu_dynamic = " << num(c.mu_dynamic)
+    << "\nmu_viscous = " << num(c.mu_viscous) << "\ntransition_velocity = " << num(c.transition_velocity) << "\n";
+  const auto& k = r.controller;
+  s << "\n[rollout.controller]\njoint_kp = " << nums(k.kp) << "\njoint_kd = " << nums(k.kd)
+    << "\nbase_kp = " << nums(k.base_kp) << "\nbase_kd = " << nums(k.base_kd)
+    << "\nfeedforward_scale = " << num(k.feedforward_scale) << "\nbalance = " << (k.balance ? "true" : "false")
+    << "\ncontrol_rate_hz = " << num(k.control_rate_hz) << "\n";
+  const auto& t = r.thresholds;
+  s << "\n[rollout.thresholds]\nfall_pitch_rad = " << num(t.fall_pitch_rad) << "\nfall_height_m = "
+    << num(t.fall_height_m) << "\nfall_contact_m = " << num(t.fall_contact_m)
+    << "\nwalk_touchdown_m = " << num(t.walk_touchdown_m) << "\nwalk_slip_m = " << num(t.walk_slip_m)
+    << "\nwalk_pitch_rad = " << num(t.walk_pitch_rad) << "\n";
+  return s.str();
+}
+
+sim::RolloutOptions parseRolloutToml(const std::string& text, const std::string& source_name) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source_name);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream s;
+    s << source_name << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
+    throw std::invalid_argument(s.str());
+  }
+  Config c;
+  Table top(&root, "", source_name);
+  readRollout(top, source_name, c);
+  top.rejectUnknown();
+  return c.rollout;
+}
+
+std::string rolloutSettingsHash(const sim::RolloutOptions& options) { return model::hashHex(rolloutToml(options)); }
 
 Config loadConfig(const std::string& path) {
   std::ifstream in(path);

@@ -197,7 +197,7 @@ void Predictor::checkRobot(const std::string& urdf_text) const {
 }
 
 void Predictor::checkProblem(const std::string& config_text) const {
-  const std::string h = hashHex(config_text);
+  const std::string h = model::problemHash(config_text);
   if (h != info_.problem_hash)
     throw ModelFileError("the model was trained for problem " + info_.problem_hash + ", this config hashes to " + h);
 }

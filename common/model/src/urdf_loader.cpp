@@ -231,6 +231,32 @@ std::string hashHex(const std::string& bytes) {
   return buf;
 }
 
+std::string solveDefinitionText(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  bool skipping = false;
+  std::size_t begin = 0;
+  while (begin < text.size()) {
+    std::size_t end = text.find('\n', begin);
+    end = end == std::string::npos ? text.size() : end + 1;
+    const std::string line = text.substr(begin, end - begin);
+    const std::size_t first = line.find_first_not_of(" \t");
+    if (first != std::string::npos && line[first] == '[') {
+      // A table header [name] or [[name]]: is it rollout or one of its subtables?
+      std::size_t a = line.find_first_not_of("[ \t", first);
+      const std::size_t b = line.find(']', first);
+      std::string name = a != std::string::npos && b != std::string::npos && b > a ? line.substr(a, b - a) : "";
+      while (!name.empty() && (name.back() == ' ' || name.back() == '\t')) name.pop_back();
+      skipping = name == "rollout" || name.rfind("rollout.", 0) == 0;
+    }
+    if (!skipping) out += line;
+    begin = end;
+  }
+  return out;
+}
+
+std::string problemHash(const std::string& config_text) { return hashHex(solveDefinitionText(config_text)); }
+
 namespace {
 
 /// The leg-swapped cyclic gait needs identical legs: every joint, link and sole the same.

@@ -104,7 +104,7 @@ TrainedModel train(const Dataset& data, const config::Definition& problem, const
   info.layout.p_dim = static_cast<int>(data.P.cols());
   info.layout.leg_swap.assign(problem.setup->model.leg_swap.begin(), problem.setup->model.leg_swap.end());
   info.robot_hash = learn::hashHex(problem.urdf_text);
-  info.problem_hash = learn::hashHex(cfg.text);
+  info.problem_hash = model::problemHash(cfg.text);
   info.cost = gait::costName(problem.config.sweep.cost);
   info.ks_min = data.K.col(0).minCoeff();
   info.ks_max = data.K.col(0).maxCoeff();

@@ -28,14 +28,29 @@ const char* causeName(Cause cause) {
 }
 
 PlannedGait planGait(const gait::GaitProblem& problem, const Eigen::VectorXd& x, double dt) {
+  if (x.size() != problem.numVariables())
+    throw std::invalid_argument("planGait: x has " + std::to_string(x.size()) + " entries, the problem " +
+                                std::to_string(problem.numVariables()));
+  return planGait(problem, problem.splineParameters(x), x.tail(problem.numW()), dt);
+}
+
+PlannedGait planGait(const gait::GaitProblem& problem, const Eigen::VectorXd& p, const Eigen::VectorXd& w,
+                     double dt) {
   if (!(dt > 0.0)) throw std::invalid_argument("planGait: dt must be positive");
+  if (p.size() != problem.trajectory().numParams() || w.size() != problem.numW())
+    throw std::invalid_argument("planGait: the gait has " + std::to_string(p.size()) + " spline and " +
+                                std::to_string(w.size()) + " load-share parameters, the problem " +
+                                std::to_string(problem.trajectory().numParams()) + " and " +
+                                std::to_string(problem.numW()));
   PlannedGait g;
   g.task = problem.task();
   g.single_support_ratio = problem.options().single_support_ratio;
   g.dt = dt;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(problem.numVariables());
+  x.tail(problem.numW()) = w;  // contactAt reads only the distribution parameters
   const gait::ContactSchedule schedule = [&](double s) { return problem.contactAt(x, s); };
-  g.samples = gait::sampleTrajectory(problem.model(), problem.trajectory(), problem.splineParameters(x), g.task,
-                                     g.single_support_ratio, dt, schedule);
+  g.samples = gait::sampleTrajectory(problem.model(), problem.trajectory(), p, g.task, g.single_support_ratio, dt,
+                                     schedule);
   return g;
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "gaitsweep/gait/options.hpp"
+#include "gaitsweep/sim/options.hpp"
 
 namespace gaitsweep::config {
 
@@ -60,6 +61,7 @@ struct Config {
   gait::StartOptions start;
   GridOptions grid;
   SweepOptions sweep;
+  sim::RolloutOptions rollout;  //!< [rollout]: not part of the sweep's identity (model::problemHash)
 };
 
 /// Parses and validates TOML text; relative paths resolve against `base_dir`.
@@ -67,6 +69,15 @@ struct Config {
 /// "[table] key = value: <what is allowed>" for bad values or unknown keys.
 Config parseConfig(const std::string& text, const std::string& base_dir,
                    const std::string& source_name = "config");
+
+/// The [rollout] options as canonical TOML (every key, full precision, `[rollout]` and its
+/// subtables): what a ROLLOUT assignment carries and what rolloutSettingsHash() hashes.
+std::string rolloutToml(const sim::RolloutOptions& options);
+/// Parses a text of [rollout] tables (as rolloutToml() writes it) with the checks of
+/// parseConfig(); any other table is refused. Throws std::invalid_argument naming the key.
+sim::RolloutOptions parseRolloutToml(const std::string& text, const std::string& source_name);
+/// hashHex(rolloutToml(options)): recorded with every rollout (column settings_hash).
+std::string rolloutSettingsHash(const sim::RolloutOptions& options);
 
 /// Reads a file and calls parseConfig() with the file's directory as base.
 Config loadConfig(const std::string& path);

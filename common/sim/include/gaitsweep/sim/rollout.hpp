@@ -36,6 +36,10 @@ struct PlannedGait {
 
 /// Samples the gait x = [z; w] of `problem` (its task, phases and contact split) every dt.
 PlannedGait planGait(const gait::GaitProblem& problem, const Eigen::VectorXd& x, double dt = 0.001);
+/// The same from the spline parameters p and the distribution parameters w (as the database
+/// stores a result). Throws std::invalid_argument when their sizes do not fit the problem.
+PlannedGait planGait(const gait::GaitProblem& problem, const Eigen::VectorXd& p, const Eigen::VectorXd& w,
+                     double dt = 0.001);
 
 /// Why a rollout failed ("" when it walked).
 enum class Cause { kNone, kPitch, kHeight, kContact, kSlip, kTouchdown };

@@ -1,0 +1,146 @@
+// `gaitsweep rollout`: one gait (the database's optimum at a grid point, or a model's
+// prediction) walked in Simbody, with the verdict and its metrics.
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "gaitsweep/config/config.hpp"
+#include "gaitsweep/gait/task.hpp"
+#include "gaitsweep/pipeline/pipeline.hpp"
+#include "gaitsweep/pipeline/rollout.hpp"
+#include "validators.hpp"
+
+namespace gaitsweep::cli {
+
+nlohmann::json rolloutMetricsJson(const sim::RolloutResult& r) {
+  const sim::RolloutMetrics& m = r.metrics;
+  return {{"walked", r.walked},
+          {"fell", r.fell},
+          {"fell_at_s", r.fell ? nlohmann::json(r.fell_at_s) : nlohmann::json()},
+          {"cause", r.cause == sim::Cause::kNone ? nlohmann::json() : nlohmann::json(sim::causeName(r.cause))},
+          {"steps", r.steps},
+          {"simulated_s", r.simulated_s},
+          {"seconds", r.seconds},
+          {"max_base_x_error", m.max_base_x_error},
+          {"max_base_height_error", m.max_base_height_error},
+          {"max_pitch_error", m.max_pitch_error},
+          {"max_slip", m.max_slip},
+          {"max_touchdown_error", m.max_touchdown_error},
+          {"cop_rms", m.cop_rms},
+          {"cop_max", m.cop_max},
+          {"max_torque_ratio", m.max_torque_ratio},
+          {"saturated_fraction", m.saturated_fraction},
+          {"realtime_factor", m.realtime_factor}};
+}
+
+void printRolloutText(const sim::RolloutResult& r) {
+  const sim::RolloutMetrics& m = r.metrics;
+  if (r.walked)
+    std::printf("walked %d steps (%.2f s simulated)\n", r.steps, r.simulated_s);
+  else if (r.fell)
+    std::printf("fell at %.3f s (%s) of %d steps\n", r.fell_at_s, sim::causeName(r.cause), r.steps);
+  else
+    std::printf("did not walk: %s beyond its threshold over %d steps\n", sim::causeName(r.cause), r.steps);
+  std::printf("  base error  x %.4f m  height %.4f m  pitch %.4f rad\n", m.max_base_x_error, m.max_base_height_error,
+              m.max_pitch_error);
+  std::printf("  stance slip %.4f m  touchdown error %.4f m\n", m.max_slip, m.max_touchdown_error);
+  std::printf("  CoP vs planned ZMP  rms %.4f m  max %.4f m\n", m.cop_rms, m.cop_max);
+  std::printf("  max |tau|/effort %.3f  saturated %.2f %%\n", m.max_torque_ratio, 100.0 * m.saturated_fraction);
+  std::printf("  %.2f s wall, %.2fx real time\n", r.seconds, m.realtime_factor);
+}
+
+namespace {
+
+learn::Predictor loadModelFile(const std::string& path) {
+  try {
+    return learn::Predictor::load(path);
+  } catch (const learn::ModelFileError& e) {
+    throw UsageError(e.what());
+  }
+}
+
+void addRolloutCommand(CLI::App& app) {
+  struct Args {
+    std::string db, model, config, log;
+    double ks = 0.0, kt = 0.0;
+    int steps = 0;
+    bool strict = false, json = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "rollout", "Walk one gait in Simbody: the database's optimum at a grid point, or a model's prediction");
+  auto* db = cmd->add_option("--db", a->db, "Sweep database: walk its best result at the grid point (ks, kt)")
+                 ->check(CLI::ExistingFile);
+  auto* model = cmd->add_option("--model", a->model, "Model file: walk its prediction at (ks, kt)")
+                    ->check(CLI::ExistingFile);
+  db->excludes(model);
+  cmd->add_option("--ks", a->ks, "Stride length k_s, m")->required()->check(finiteIn(gait::kKsMin, gait::kKsMax, "m"));
+  cmd->add_option("--kt", a->kt, "Step time k_t, s")->required()->check(finiteIn(gait::kKtMin, gait::kKtMax, "s"));
+  cmd->add_option("--steps", a->steps, "Steps to walk (default: [rollout] steps)")->check(CLI::Range(1, 1000));
+  cmd->add_option("--config", a->config,
+                  "Take the [rollout] settings from this config (default: those of the database or model)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--log", a->log, "Write the per-millisecond log (planned and simulated q, tau, CoP, forces) as CSV");
+  cmd->add_flag("--strict", a->strict, "With --model: refuse a point outside the trained range (exit 2)");
+  cmd->add_flag("--json", a->json, "Print one JSON object");
+  cmd->callback([a] {
+    if (a->db.empty() == a->model.empty()) throw UsageError("rollout: give exactly one of --db and --model");
+    std::optional<store::Store> store;
+    std::optional<learn::Predictor> predictor;
+    config::Definition def;
+    std::string cost;
+    pipeline::GaitToWalk gait;
+    if (!a->db.empty()) {
+      store.emplace(a->db, store::Access::kRead);
+      def = pipeline::sweepDefinition(*store);
+      cost = gait::costName(def.config.sweep.cost);
+      gait = pipeline::optimalGait(*store, a->ks, a->kt);
+    } else {
+      predictor.emplace(loadModelFile(a->model));
+      const learn::ModelInfo& info = predictor->info();
+      def = config::fromTexts(info.config_text, info.urdf_text, "the model's config");
+      cost = info.cost;
+      gait = pipeline::predictedGait(*predictor, a->ks, a->kt, a->strict);
+      if (!gait.note.empty()) std::fprintf(stderr, "gaitsweep: warning: %s; extrapolating\n", gait.note.c_str());
+    }
+    sim::RolloutOptions options = a->config.empty() ? def.config.rollout : config::loadConfig(a->config).rollout;
+    if (a->steps > 0) options.steps = a->steps;
+    if (!a->log.empty()) {
+      std::ofstream probe(a->log);
+      if (!probe) throw UsageError("--log: cannot write '" + a->log + "'");
+    }
+    const sim::RolloutResult r = pipeline::walkGait(def, gait::parseCost(cost), gait, options, !a->log.empty());
+    if (!a->log.empty()) {
+      std::ofstream out(a->log);
+      sim::writeRolloutLog(out, def.setup->model, r.log);
+      if (!out) throw UsageError("--log: cannot write '" + a->log + "'");
+    }
+    if (a->json) {
+      nlohmann::json j = {{"ks", gait.ks}, {"kt", gait.kt}, {"source", gait.source}, {"cost", cost},
+                          {"settings_hash", config::rolloutSettingsHash(options)}};
+      if (gait.point_id) j["point_id"] = *gait.point_id;
+      if (gait.source == "predicted") {
+        j["learner"] = gait.learner;
+        j["spec"] = gait.spec;
+      }
+      j.update(rolloutMetricsJson(r));
+      if (!a->log.empty()) j["log"] = a->log;
+      std::cout << j.dump() << "\n";
+    } else {
+      std::printf("%s gait at ks %.4g m, kt %.4g s (%s cost%s%s)\n", gait.source.c_str(), gait.ks, gait.kt,
+                  cost.c_str(), gait.spec.empty() ? "" : ", ", gait.spec.c_str());
+      printRolloutText(r);
+    }
+    if (!r.walked) throw ExitCode{3};
+  });
+}
+
+}  // namespace
+
+void addSimCommands(CLI::App& app) { addRolloutCommand(app); }
+
+}  // namespace gaitsweep::cli
