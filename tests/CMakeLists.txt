@@ -144,3 +144,5 @@ set_tests_properties(cli_coordinator_learns PROPERTIES TIMEOUT 300
                      PASS_REGULAR_EXPRESSION "coordinator exit=0.*\"in_range\":true")
 gaitsweep_add_test(test_rollout SOURCES test_rollout.cpp DEPS gaitsweep::sim gaitsweep::gait)
 gaitsweep_use_simbody(test_rollout)
+gaitsweep_add_test(test_simulator SOURCES test_simulator.cpp DEPS gaitsweep::sim gaitsweep::model)
+gaitsweep_use_simbody(test_simulator)
