@@ -22,3 +22,9 @@ add_executable(gaitsweep-svr-fit-bench bench_svr_fit.cpp)
 target_compile_options(gaitsweep-svr-fit-bench PRIVATE ${GAITSWEEP_WARNINGS})
 target_link_libraries(gaitsweep-svr-fit-bench PRIVATE gaitsweep::learn gaitsweep::pipeline gaitsweep::store
                                                       benchmark::benchmark libsvm::libsvm)
+
+add_executable(gaitsweep-rollout-bench bench_rollout.cpp)
+target_compile_options(gaitsweep-rollout-bench PRIVATE ${GAITSWEEP_WARNINGS})
+target_compile_definitions(gaitsweep-rollout-bench PRIVATE GAITSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(gaitsweep-rollout-bench PRIVATE gaitsweep::sim gaitsweep::gait gaitsweep::spline gaitsweep::model
+                                                      benchmark::benchmark)

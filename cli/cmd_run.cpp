@@ -54,6 +54,7 @@ void runMainJob(Args& run) {
   const int expected = cfg.grid.ks.points * cfg.grid.kt.points * (cfg.sweep.starts_per_point + 1);
   coordinator::StageOptions stages = run.stages;
   stages.learn = !run.no_learn;
+  stages.validate = !run.no_validate;
   coordinator::LocalSweepOptions local = run.local;
   bool sweep_printed = false;
   const auto printSweep = [&] {  // once the sweep has finished, before the learning stages' lines
@@ -75,14 +76,32 @@ void runMainJob(Args& run) {
     printSweep();
     if (!run.json && !run.verbose) learning_bar.update(done, total);
   };
+  Progress validation_bar("validate");
+  bool learning_printed = false;
+  const auto printLearned = [&](const std::optional<pipeline::LearningReport>& learning) {
+    if (learning_printed || run.json) return;
+    learning_printed = true;
+    if (learning) printLearning(*learning, stages.learning.model_path, false);
+  };
   const coordinator::StageReport r =
       coordinator::runLocalStages(db, cfg, local, stages, stopFlag(), [&](const store::Progress& p) {
-        if (!run.json) bar.update(p.tasks_done + p.tasks_failed, std::max(expected, p.tasks_total));
+        if (run.json) return;
+        if (p.rollouts_total > 0 && p.tasks_pending + p.tasks_leased == 0)
+          validation_bar.update(p.rollouts_done + p.rollouts_failed, p.rollouts_total);
+        else
+          bar.update(p.tasks_done + p.tasks_failed, std::max(expected, p.tasks_total));
       });
   printSweep();
-  if (r.learning && !run.json) printLearning(*r.learning, stages.learning.model_path, false);
+  printLearned(r.learning);
+  if (r.validation && !run.json) {
+    const store::Progress p = db.progress();
+    std::printf("\nvalidation %s: %d rollouts done, %d failed (Simbody, %d steps each, settings %s)\n",
+                coordinator::outcomeName(r.validated), p.rollouts_done, p.rollouts_failed, cfg.rollout.steps,
+                r.validation->settings_hash.c_str());
+    printRolloutSummary(rolloutSummaryJson(db, r.validation->settings_hash));
+  }
   if (run.json) printBest(db.bestPerPoint(), true, false);
-  if (const int code = outcomeCode(r.sweep, run.db)) throw ExitCode{code};
+  if (const int code = outcomeCode(r.overall(), run.db)) throw ExitCode{code};
 }
 
 }  // namespace
@@ -92,7 +111,7 @@ void addRunCommand(CLI::App& app) {
     std::string config = "configs/default.toml", db = "gaitsweep.db";
     coordinator::LocalSweepOptions local;
     coordinator::StageOptions stages;
-    bool json = false, no_learn = false, verbose = false;
+    bool json = false, no_learn = false, no_validate = false, verbose = false;
   };
   auto run = std::make_shared<RunArgs>();
   run->stages.learning.model_path = "gaitsweep.model";
@@ -112,6 +131,7 @@ void addRunCommand(CLI::App& app) {
   rcmd->add_option("--model", run->stages.learning.model_path, "Where the best learner's model file goes")
       ->capture_default_str();
   rcmd->add_flag("--no-learn", run->no_learn, "Stop after the sweep (no curation, evaluation or training)");
+  rcmd->add_flag("--no-validate", run->no_validate, "Skip the validation (Simbody rollouts of the gaits)");
   rcmd->add_flag("--verbose", run->verbose,
                  "Print every line of the learning stages (each setting's CV MSE; they are also in the database)");
   rcmd->callback([run] { runMainJob(*run); });

@@ -11,7 +11,10 @@
 #include "gaitsweep/config/config.hpp"
 #include "gaitsweep/gait/task.hpp"
 #include "gaitsweep/pipeline/pipeline.hpp"
+#include "gaitsweep/coordinator/local_sweep.hpp"
 #include "gaitsweep/pipeline/rollout.hpp"
+#include "gaitsweep/pipeline/validate.hpp"
+#include "progress.hpp"
 #include "validators.hpp"
 
 namespace gaitsweep::cli {
@@ -141,6 +144,108 @@ void addRolloutCommand(CLI::App& app) {
 
 }  // namespace
 
-void addSimCommands(CLI::App& app) { addRolloutCommand(app); }
+nlohmann::json rolloutSummaryJson(const store::Store& db, const std::string& settings_hash) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const store::RolloutSummaryRow& r : db.rolloutSummary())
+    if (settings_hash.empty() || r.settings_hash == settings_hash)
+      rows.push_back({{"source", r.source}, {"learner", r.learner.empty() ? nlohmann::json() : nlohmann::json(r.learner)},
+                      {"rollouts", r.rollouts}, {"walked", r.walked}, {"success_rate", r.success_rate},
+                      {"settings_hash", r.settings_hash}});
+  return rows;
+}
+
+void printRolloutSummary(const nlohmann::json& rows) {
+  std::printf("%-10s %-8s %9s %7s %8s\n", "source", "learner", "rollouts", "walked", "success");
+  for (const nlohmann::json& r : rows)
+    std::printf("%-10s %-8s %9d %7d %7.1f%%\n", r["source"].get<std::string>().c_str(),
+                r["learner"].is_null() ? "-" : r["learner"].get<std::string>().c_str(), r["rollouts"].get<int>(),
+                r["walked"].get<int>(), 100.0 * r["success_rate"].get<double>());
+}
+
+namespace {
+
+void addValidateCommand(CLI::App& app) {
+  struct Args {
+    std::string db, config;
+    int steps = 0, workers = 2, off_grid = -1;
+    bool json = false, optimal_only = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "validate",
+      "Walk a finished sweep's gaits in Simbody with local workers: every grid point's optimum, each learner's "
+      "cross-validation predictions and the model's at seeded off-grid points (table rollout; resumable)");
+  cmd->add_option("--db", a->db, "Sweep database (finished)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--steps", a->steps, "Steps per rollout (default: [rollout] steps)")->check(CLI::Range(1, 1000));
+  cmd->add_option("--workers", a->workers, "Local worker processes")->capture_default_str()->check(CLI::Range(1, 256));
+  cmd->add_option("--config", a->config,
+                  "Take the [rollout] and [validation] settings from this config (default: the database's)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--off-grid", a->off_grid,
+                  "Rollouts of the final model at seeded points off the grid (default: [validation] off_grid_points)")
+      ->check(CLI::Range(0, 100000));
+  cmd->add_flag("--optimal-only", a->optimal_only, "Only the optimal gaits (no predictions)");
+  cmd->add_flag("--json", a->json, "Print one JSON object");
+  cmd->callback([a] {
+    store::Store db(a->db);
+    const store::Progress before = db.progress();
+    if (before.tasks_pending + before.tasks_leased > 0)
+      throw UsageError("validate: the sweep in '" + a->db + "' has not finished (" +
+                       std::to_string(before.tasks_pending + before.tasks_leased) +
+                       " tasks pending or leased); resume it with `gaitsweep run` or a coordinator first");
+    const config::Definition def = pipeline::sweepDefinition(db);
+    config::Config cfg = def.config;
+    if (!a->config.empty()) {
+      const config::Config other = config::loadConfig(a->config);
+      cfg.rollout = other.rollout;
+      cfg.validation = other.validation;
+    }
+    if (a->steps > 0) cfg.rollout.steps = a->steps;
+    pipeline::ValidationOptions v;
+    v.off_grid_points = a->off_grid >= 0 ? a->off_grid : cfg.validation.off_grid_points;
+    v.seed = cfg.validation.seed;
+    v.predicted = cfg.validation.predicted && !a->optimal_only;
+    const pipeline::Log log = [&](const std::string& line) {
+      if (!a->json) std::printf("%s\n", line.c_str());
+    };
+    const pipeline::ValidationPlan plan = pipeline::planValidation(db, cfg.rollout, v, log);
+    coordinator::LocalSweepOptions local;
+    local.workers = a->workers;
+    local.urdf_text = def.urdf_text;
+    Progress bar("validate");
+    const coordinator::Outcome outcome =
+        coordinator::runLocalSweep(db, cfg, local, stopFlag(), [&](const store::Progress& p) {
+          if (!a->json) bar.update(p.rollouts_done + p.rollouts_failed, p.rollouts_total);
+        });
+    const store::Progress p = db.progress();
+    const nlohmann::json summary = rolloutSummaryJson(db, plan.settings_hash);
+    if (a->json) {
+      std::cout << nlohmann::json{{"db", a->db},
+                                  {"outcome", coordinator::outcomeName(outcome)},
+                                  {"settings_hash", plan.settings_hash},
+                                  {"planned", {{"optimal", plan.optimal}, {"cross_validation", plan.cross_validation},
+                                               {"off_grid", plan.off_grid}, {"added", plan.added}}},
+                                  {"rollouts_total", p.rollouts_total},
+                                  {"rollouts_done", p.rollouts_done},
+                                  {"rollouts_failed", p.rollouts_failed},
+                                  {"rollouts_walked", p.rollouts_walked},
+                                  {"summary", summary}}
+                       .dump()
+                << "\n";
+    } else {
+      std::printf("validation %s: %d rollouts done, %d failed (settings %s)\n", coordinator::outcomeName(outcome),
+                  p.rollouts_done, p.rollouts_failed, plan.settings_hash.c_str());
+      printRolloutSummary(summary);
+    }
+    if (const int code = outcomeCode(outcome, a->db)) throw ExitCode{code};
+  });
+}
+
+}  // namespace
+
+void addSimCommands(CLI::App& app) {
+  addRolloutCommand(app);
+  addValidateCommand(app);
+}
 
 }  // namespace gaitsweep::cli

@@ -44,6 +44,12 @@ nlohmann::json statusJson(const pipeline::SweepStatus& s) {
                    {"tasks_done", p.tasks_done},
                    {"tasks_failed", p.tasks_failed},
                    {"failed_tasks", failed},
+                   {"rollouts_total", p.rollouts_total},
+                   {"rollouts_pending", p.rollouts_pending},
+                   {"rollouts_leased", p.rollouts_leased},
+                   {"rollouts_done", p.rollouts_done},
+                   {"rollouts_failed", p.rollouts_failed},
+                   {"rollouts_walked", p.rollouts_walked},
                    {"results_total", p.results_total},
                    {"converged_fraction", s.converged_fraction},
                    {"workers_total", p.workers_total},
@@ -69,6 +75,10 @@ void printStatus(const nlohmann::json& j) {
               100 * j["converged_fraction"].get<double>(), j["workers_alive"].get<int>(),
               j["workers_total"].get<int>(), j["throughput_per_second"].get<double>(),
               eta < 0 ? "unknown" : (std::to_string(static_cast<int>(eta)) + " s").c_str());
+  if (j["rollouts_total"].get<int>() > 0)
+    std::printf("rollouts %d: %d pending, %d leased, %d done (%d walked), %d failed\n", j["rollouts_total"].get<int>(),
+                j["rollouts_pending"].get<int>(), j["rollouts_leased"].get<int>(), j["rollouts_done"].get<int>(),
+                j["rollouts_walked"].get<int>(), j["rollouts_failed"].get<int>());
   if (j.contains("best_cost_range"))
     std::printf("best cost range [%g, %g]\n", j["best_cost_range"][0].get<double>(),
                 j["best_cost_range"][1].get<double>());
@@ -101,12 +111,14 @@ void addCoordinatorCommand(CLI::App& app) {
   struct Args {
     std::string config = "configs/default.toml", db = "gaitsweep.db", bind = "tcp://0.0.0.0:5555";
     std::string curve_dir, model = "gaitsweep.model";
-    bool no_learn = false;
+    bool no_learn = false, no_validate = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
       "coordinator", "Serve a sweep to remote workers over ZeroMQ; when it has finished, curate, evaluate and "
-                     "train the best learner. Exit 0 complete, 4 incomplete (failed tasks), 130 stopped");
+                     "train the best learner, then serve the validation's rollouts (Simbody) to the same workers. "
+                     "Exit 0 complete, 4 incomplete (failed tasks), 130 stopped");
+  cmd->add_flag("--no-validate", a->no_validate, "Stop before the validation (no rollouts)");
   cmd->add_option("--model", a->model, "Where the best learner's model file goes")->capture_default_str();
   cmd->add_flag("--no-learn", a->no_learn, "Stop after the sweep (no curation, evaluation or training)");
   cmd->add_option("--config", a->config, "Config file")->capture_default_str()->check(CLI::ExistingFile);
@@ -127,13 +139,19 @@ void addCoordinatorCommand(CLI::App& app) {
                  coord.urdfHash().c_str());
     coordinator::StageOptions stages;
     stages.learn = !a->no_learn;
+    stages.validate = !a->no_validate;
     stages.learning.model_path = a->model;
     stages.log = [](const std::string& line) { std::fprintf(stderr, "coordinator: %s\n", line.c_str()); };
     const coordinator::StageReport r = coordinator::serveStages(coord, db, cfg, stages, stop, [](const store::Progress&) {});
     std::fprintf(stderr, "coordinator: sweep %s\n", coordinator::outcomeName(r.sweep));
     if (r.learning)
       std::fprintf(stderr, "coordinator: model %s written to %s\n", r.learning->model.spec.c_str(), a->model.c_str());
-    if (const int code = outcomeCode(r.sweep, a->db)) throw ExitCode{code};
+    if (r.validation) {
+      const store::Progress p = db.progress();
+      std::fprintf(stderr, "coordinator: validation %s: %d rollouts done, %d walked, %d failed\n",
+                   coordinator::outcomeName(r.validated), p.rollouts_done, p.rollouts_walked, p.rollouts_failed);
+    }
+    if (const int code = outcomeCode(r.overall(), a->db)) throw ExitCode{code};
   });
 }
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 namespace gaitsweep::cli {
 
@@ -49,6 +50,10 @@ void printLearning(const pipeline::LearningReport& report, const std::string& mo
 int outcomeCode(coordinator::Outcome outcome, const std::string& db);
 /// The best result per point as a table, a JSON list (`json`) or CSV (`csv`).
 void printBest(const std::vector<store::BestRow>& rows, bool json, bool csv);
+/// The rollout summary (view rollout_summary) of one settings hash ("" all) as JSON rows, and
+/// as a table.
+nlohmann::json rolloutSummaryJson(const store::Store& db, const std::string& settings_hash);
+void printRolloutSummary(const nlohmann::json& rows);
 /// The stop flag that SIGINT and SIGTERM set (installed on first use).
 const std::atomic<bool>& stopFlag();
 

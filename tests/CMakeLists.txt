@@ -33,8 +33,10 @@ set_tests_properties(cli_scan_json PROPERTIES PASS_REGULAR_EXPRESSION "\"max_tor
 add_test(NAME cli_run_default
          COMMAND sh -c "rm -f run_default.db*; $<TARGET_FILE:gaitsweep> run --config ${PROJECT_SOURCE_DIR}/configs/default.toml --db run_default.db"
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-set_tests_properties(cli_run_default PROPERTIES PASS_REGULAR_EXPRESSION "sweep complete: 36 tasks done, 0 failed"
-                     FIXTURES_SETUP run_db TIMEOUT 600)
+# It ends with the validation: every optimal gait of the default grid walks 10 steps in Simbody.
+set_tests_properties(cli_run_default PROPERTIES PASS_REGULAR_EXPRESSION
+                     "sweep complete: 36 tasks done, 0 failed.*validation complete: 34 rollouts done, 0 failed.*optimal +- +12 +12 +100.0%"
+                     FIXTURES_SETUP run_db TIMEOUT 900)
 add_test(NAME cli_status_json COMMAND ${GS} status --db run_default.db --json
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(cli_status_json PROPERTIES FIXTURES_REQUIRED run_db PASS_REGULAR_EXPRESSION
@@ -76,7 +78,8 @@ gaitsweep_add_test(test_wire SOURCES test_wire.cpp DEPS gaitsweep::proto)
 
 find_package(cppzmq REQUIRED)
 gaitsweep_add_test(test_service SOURCES test_service.cpp
-                   DEPS gaitsweep::coordinator gaitsweep::store gaitsweep::proto cppzmq SQLite::SQLite3)
+                   DEPS gaitsweep::coordinator gaitsweep::store gaitsweep::proto gaitsweep::config gaitsweep::gait cppzmq
+                        SQLite::SQLite3)
 target_compile_definitions(test_service PRIVATE GAITSWEEP_BINARY="$<TARGET_FILE:gaitsweep>")
 add_dependencies(test_service gaitsweep)
 gaitsweep_add_test(test_service_hostile SOURCES test_service_hostile.cpp
@@ -132,6 +135,23 @@ learn_test(cli_train_bad_hyperparameter
 learn_test(cli_export "${GSB} export --db run_default.db --out exported.model --json"
   "\"train_samples\":12.*\"z_dim\":174")
 set_tests_properties(cli_predict_corrupt_model PROPERTIES DEPENDS cli_predict_json)
+# The validation's rows, and single rollouts from the database and from the model.
+learn_test(cli_validation_stored
+  "sqlite3 run_default.db \"SELECT COUNT(*), SUM(walked) FROM rollout WHERE source = 'optimal'; SELECT COUNT(DISTINCT learner) FROM rollout WHERE source = 'predicted'; SELECT COUNT(*) FROM rollout_summary\" | tr '\\\\n' ' '"
+  "^12\\|12 6 7 $")
+learn_test(cli_status_rollouts "${GSB} status --db run_default.db --json"
+  "\"rollouts_done\":34,\"rollouts_failed\":0,\"rollouts_leased\":0,\"rollouts_pending\":0,\"rollouts_total\":34")
+learn_test(cli_rollout_optimal_json "${GSB} rollout --db run_default.db --ks 0.4 --kt 0.79 --steps 4 --json --log rollout.csv && head -c 40 rollout.csv"
+  "\"cause\":null.*\"source\":\"optimal\",\"steps\":4.*\"walked\":true.*t_s,step,q_plan_")
+learn_test(cli_rollout_predicted_json "${GSB} rollout --model gaitsweep.model --ks 0.6 --kt 0.8 --steps 2 --json; echo exit=$?"
+  "\"learner\":\"nusvr\".*\"source\":\"predicted\".*exit=[03]")
+learn_test(cli_rollout_off_grid_refused "${GSB} rollout --db run_default.db --ks 0.5 --kt 0.8 2>&1; echo exit=$?"
+  "\\\\(0.5, 0.8\\\\) is not a grid point .* nearest grid point with a converged result is \\\\(0.4, 0.79\\\\).*exit=2")
+learn_test(cli_rollout_needs_one_source "${GSB} rollout --ks 0.5 --kt 0.8 2>&1; echo exit=$?"
+  "give exactly one of --db and --model.*exit=2")
+learn_test(cli_validate_resumes_adding_nothing "${GSB} validate --db run_default.db --workers 1 --optimal-only --json"
+  "\"outcome\":\"complete\",\"planned\":{\"added\":0,\"cross_validation\":0,\"off_grid\":0,\"optimal\":12}")
+set_tests_properties(cli_validate_resumes_adding_nothing PROPERTIES DEPENDS "cli_validation_stored;cli_status_rollouts")
 add_test(NAME cli_bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh ${GSB} ${CMAKE_CURRENT_BINARY_DIR}/gaitsweep.model
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(cli_bad_input PROPERTIES FIXTURES_REQUIRED run_db ENVIRONMENT "GAITSWEEP_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
@@ -141,7 +161,7 @@ add_test(NAME cli_coordinator_learns
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/coordinator_learns.sh $<TARGET_FILE:gaitsweep> ${PROJECT_SOURCE_DIR}/configs/default.toml
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(cli_coordinator_learns PROPERTIES TIMEOUT 300
-                     PASS_REGULAR_EXPRESSION "coordinator exit=0.*\"in_range\":true")
+                     PASS_REGULAR_EXPRESSION "coordinator exit=0.*validation complete: 12 rollouts done, 12 walked, 0 failed.*optimal walked\\|12\\|12.*\"in_range\":true")
 gaitsweep_add_test(test_rollout SOURCES test_rollout.cpp DEPS gaitsweep::sim gaitsweep::gait)
 gaitsweep_use_simbody(test_rollout)
 gaitsweep_add_test(test_simulator SOURCES test_simulator.cpp DEPS gaitsweep::sim gaitsweep::model)

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "gaitsweep/config/config.hpp"
+#include "gaitsweep/model/model.hpp"
 
 namespace gaitsweep {
 namespace {
@@ -329,3 +330,65 @@ TEST(ShippedConfigs, SweepKeysAreValidated) {
 }
 
 }  // namespace
+
+namespace gaitsweep {
+namespace {
+
+TEST(RolloutConfig, TheDefaultTomlSpellsOutTheBuiltInDefaults) {
+  const Config c = loadConfig(std::string(GAITSWEEP_SOURCE_DIR) + "/configs/default.toml");
+  EXPECT_EQ(config::rolloutToml(c.rollout), config::rolloutToml(sim::RolloutOptions{}));
+  EXPECT_EQ(c.validation.off_grid_points, 10);
+  EXPECT_TRUE(c.validation.predicted);
+}
+
+TEST(RolloutConfig, KeysAreReadAndCheckedNamingTheTable) {
+  const Config c = parseConfig(std::string(kMinimal) +
+                                   "[rollout]\nsteps = 4\nintegrator = \"semi_explicit_euler2\"\naccuracy = 1e-2\n"
+                                   "[rollout.contact]\nstiffness = 2e6\n[rollout.controller]\njoint_kp = [1, 2, 3]\n"
+                                   "balance = false\n[rollout.thresholds]\nwalk_slip_m = 0.05\n",
+                               "/base", "test.toml");
+  EXPECT_EQ(c.rollout.steps, 4);
+  EXPECT_EQ(c.rollout.integrator, sim::Integrator::kSemiExplicitEuler2);
+  EXPECT_EQ(c.rollout.contact.stiffness, 2e6);
+  EXPECT_EQ(c.rollout.controller.kp, (std::array<double, 3>{1, 2, 3}));
+  EXPECT_FALSE(c.rollout.controller.balance);
+  EXPECT_EQ(c.rollout.thresholds.walk_slip_m, 0.05);
+  EXPECT_THAT(configError(std::string(kMinimal) + "[rollout]\nintegrator = \"euler\"\n"),
+              AllOf(HasSubstr("[rollout] integrator = \"euler\""), HasSubstr("semi_explicit_euler2")));
+  EXPECT_THAT(configError(std::string(kMinimal) + "[rollout.controller]\njoint_kp = [1, 2]\n"),
+              HasSubstr("[rollout.controller] joint_kp = [ 1, 2 ]: must be an array of 3 numbers"));
+  EXPECT_THAT(configError(std::string(kMinimal) + "[rollout.contact]\nmu_static = 0.5\nmu_dynamic = 0.7\n"),
+              HasSubstr("[rollout.contact] mu_dynamic = 0.7: must not exceed mu_static = 0.5"));
+  EXPECT_THAT(configError(std::string(kMinimal) + "[rollout]\nmax_step_s = 0.005\n"),
+              HasSubstr("must not exceed the control period"));
+  EXPECT_THAT(configError(std::string(kMinimal) + "[rollout.thresholds]\nfall_pitch = 1\n"),
+              HasSubstr("[rollout.thresholds] fall_pitch = 1: unknown key"));
+  EXPECT_THAT(configError(std::string(kMinimal) + "[validation]\noff_grid_points = -1\n"),
+              HasSubstr("[validation] off_grid_points = -1"));
+}
+
+TEST(RolloutConfig, TheCanonicalTomlRoundTripsAndItsHashFollowsTheSettings) {
+  sim::RolloutOptions o;
+  o.accuracy = 1.0 / 30.0;
+  o.controller.base_kp = {1.5, 2.25, 1e-7};
+  o.integrator = sim::Integrator::kRungeKutta3;
+  const sim::RolloutOptions back = config::parseRolloutToml(config::rolloutToml(o), "canonical");
+  EXPECT_EQ(config::rolloutToml(back), config::rolloutToml(o));
+  EXPECT_EQ(back.accuracy, o.accuracy) << "full precision";
+  EXPECT_EQ(config::rolloutSettingsHash(back), config::rolloutSettingsHash(o));
+  o.steps = 11;
+  EXPECT_NE(config::rolloutSettingsHash(back), config::rolloutSettingsHash(o));
+  EXPECT_THROW(config::parseRolloutToml("[problem]\ntol = 1e-3\n", "x"), std::invalid_argument);
+}
+
+TEST(RolloutConfig, TheSweepsIdentityLeavesRolloutAndValidationOut) {
+  const std::string base = std::string(kMinimal) + "[sweep]\ncost = \"torque\"\n";
+  const std::string with = base + "\n[rollout]\nsteps = 3\n\n[rollout.contact]\nstiffness = 1e7\n[validation]\nseed = 4\n";
+  EXPECT_EQ(model::problemHash(with), model::problemHash(base));
+  EXPECT_EQ(model::problemHash(base), model::hashHex(base)) << "a text without them hashes as before";
+  EXPECT_NE(model::problemHash(with + "[problem]\ntol = 1e-5\n"), model::problemHash(base));
+  EXPECT_NE(model::problemHash(std::string(kMinimal) + "[sweep]\ncost = \"velocity\"\n"), model::problemHash(base));
+}
+
+}  // namespace
+}  // namespace gaitsweep

@@ -42,7 +42,7 @@ struct Fixture {
     info.layout.p_dim = static_cast<int>(setup->cyclic.P().rows());
     info.layout.leg_swap.assign(setup->model.leg_swap.begin(), setup->model.leg_swap.end());
     info.robot_hash = hashHex(setup->model.urdf_text);
-    info.problem_hash = hashHex(cfg.text);
+    info.problem_hash = model::problemHash(cfg.text);
     info.cost = "velocity";
     info.ks_min = 0.0, info.ks_max = 1.0, info.kt_min = 0.5, info.kt_max = 0.98;
     info.train_samples = 30;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -48,11 +49,65 @@ TEST(Rollout, AnOptimalGaitWalksTenSteps) {
   const sim::PlannedGait g = plan(0.4, 0.8, gait::Cost::kVelocity);
   sim::RolloutOptions o;
   const sim::RolloutResult r = sim::rollout(testing::defaultRobot(), g, o, {true});
-  std::ofstream log("rollout_0.4_0.8.csv");
-  sim::writeRolloutLog(log, testing::defaultRobot(), r.log);
-  EXPECT_TRUE(r.walked) << describe(r);
   RecordProperty("metrics", describe(r));
   std::printf("%s\n", describe(r).c_str());
+  EXPECT_TRUE(r.walked) << describe(r);
+  EXPECT_FALSE(r.fell);
+  EXPECT_EQ(r.cause, sim::Cause::kNone);
+  EXPECT_NEAR(r.simulated_s, 10 * 0.8, 1e-9);
+  // It follows the plan closely (measured: pitch 0.005 rad, slip 2 mm, touchdown 4 mm, CoP 4 mm rms).
+  EXPECT_LT(r.metrics.max_pitch_error, 0.05);
+  EXPECT_LT(r.metrics.max_slip, 0.01);
+  EXPECT_LT(r.metrics.max_touchdown_error, 0.02);
+  EXPECT_LT(r.metrics.cop_rms, 0.02);
+  EXPECT_GT(r.metrics.cop_rms, 0.0);
+  EXPECT_LT(r.metrics.max_torque_ratio, 1.2);
+  EXPECT_GT(r.metrics.realtime_factor, 0.0);
+  // The log: one row per control tick, both legs' forces carrying the weight.
+  ASSERT_GE(r.log.size(), 8000u);
+  EXPECT_LE(r.log.size(), 8002u);
+  double mean_fz = 0.0;
+  for (const sim::LogRow& row : r.log) mean_fz += (row.fz[0] + row.fz[1]) / r.log.size();
+  const model::Model& m = testing::defaultRobot();
+  EXPECT_NEAR(mean_fz, m.total_mass * m.gravity, 0.05 * m.total_mass * m.gravity);
+  std::ostringstream csv;
+  sim::writeRolloutLog(csv, m, r.log);
+  EXPECT_EQ(csv.str().rfind("t_s,step,q_plan_", 0), 0u);
+}
+
+TEST(Rollout, ATorqueCostOptimumWalksToo) {
+  // (0.4 m, 0.5 s) torque fell at 4.8 s when its optimum was feasible only at the knots.
+  const sim::RolloutResult r = sim::rollout(testing::defaultRobot(), plan(0.4, 0.5, gait::Cost::kTorque), {});
+  RecordProperty("metrics", describe(r));
+  EXPECT_TRUE(r.walked) << describe(r);
+}
+
+TEST(Rollout, WithoutTheFeedForwardTorqueTheSameGaitFalls) {
+  sim::RolloutOptions o;
+  o.controller.feedforward_scale = 0.0;
+  const sim::RolloutResult r = sim::rollout(testing::defaultRobot(), plan(0.4, 0.8, gait::Cost::kVelocity), o);
+  RecordProperty("metrics", describe(r));
+  EXPECT_FALSE(r.walked) << describe(r);
+  EXPECT_NE(r.cause, sim::Cause::kNone);
+}
+
+TEST(Rollout, AFiveMillisecondHoldFalls) {
+  sim::RolloutOptions o;
+  o.controller.control_rate_hz = 200.0;
+  const sim::RolloutResult r = sim::rollout(testing::defaultRobot(), plan(0.4, 0.8, gait::Cost::kVelocity), o);
+  RecordProperty("metrics", describe(r));
+  EXPECT_FALSE(r.walked) << describe(r);
+  EXPECT_TRUE(r.fell) << describe(r);
+  EXPECT_GT(r.fell_at_s, 0.0);
+  EXPECT_LT(r.fell_at_s, 8.0);
+}
+
+TEST(Rollout, BadPlansAreRefused) {
+  sim::PlannedGait empty;
+  EXPECT_THROW(sim::rollout(testing::defaultRobot(), empty, {}), std::invalid_argument);
+  sim::RolloutOptions o;
+  o.steps = 0;
+  EXPECT_THROW(sim::rollout(testing::defaultRobot(), plan(0.4, 0.8, gait::Cost::kVelocity), o), std::invalid_argument);
 }
 
 }  // namespace

@@ -3,6 +3,9 @@
 
 #include "service_fixture.hpp"
 
+#include "gaitsweep/config/setup.hpp"
+#include "gaitsweep/gait/solver.hpp"
+
 namespace gaitsweep {
 namespace {
 
@@ -30,6 +33,54 @@ TEST_F(ServiceTest, KilledWorkerStillCompletesEveryTaskExactlyOnce) {
   EXPECT_GE(scalar(db, "SELECT MAX(attempts) FROM task"), 1) << "the victim's lease expired";
   EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM result WHERE synthetic = 0"), 0);
   EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM best_per_point"), 6);
+}
+
+// Rollout tasks are leased like any other: a worker killed in the middle of a Simbody
+// rollout loses its lease, another worker walks the gait, and every rollout ends once.
+TEST_F(ServiceTest, AWorkerKilledMidRolloutStillEndsEveryRolloutOnce) {
+  const config::Config cfg = config::loadConfig(writeConfig("solver = \"synthetic\"\nstarts_per_point = 1", 2, 1));
+  const std::string db = dir + "/sweep.db";
+  {
+    // A real optimum to walk (the workers' problem: the config's defaults).
+    const std::unique_ptr<const config::Setup> setup = config::makeSetup(cfg);
+    const gait::GaitProblem problem(setup->model, setup->trajectory, setup->cyclic, cfg.problem, {0.4, 0.8},
+                                    gait::Cost::kVelocity);
+    const gait::SolveResult solved = gait::solve(problem, cfg.start, 1);
+    ASSERT_TRUE(solved.converged());
+    sim::RolloutOptions settings = cfg.rollout;
+    settings.steps = 3;
+    std::vector<store::RolloutPlan> plans;
+    for (int i = 0; i < 4; ++i) {
+      store::RolloutPlan r;
+      r.key = "gait " + std::to_string(i);
+      r.ks = 0.4;
+      r.kt = 0.8;
+      r.source = "optimal";
+      r.steps = settings.steps;
+      r.p.assign(solved.p.data(), solved.p.data() + solved.p.size());
+      r.w.assign(solved.w.data(), solved.w.data() + solved.w.size());
+      plans.push_back(r);
+    }
+    store::Store s(db);
+    ASSERT_EQ(s.planRollouts(config::rolloutSettingsHash(settings), config::rolloutToml(settings), plans, 0.0), 4);
+  }
+  InProcessCoordinator c(db, cfg);
+  const pid_t victim = spawnWorker(c.endpoint, "victim");
+  for (int i = 0; i < 500 && scalar(db, "SELECT COUNT(*) FROM task WHERE status = 'leased' AND kind = 'rollout' AND "
+                                        "lease_owner = 'victim'") < 1; ++i)
+    std::this_thread::sleep_for(20ms);
+  ASSERT_EQ(scalar(db, "SELECT COUNT(*) FROM rollout"), 0) << "killed before it finished one";
+  kill(victim, SIGKILL);
+  waitpid(victim, nullptr, 0);
+  const pid_t survivor = spawnWorker(c.endpoint, "survivor");
+  ASSERT_TRUE(c.waitComplete(120s));
+  reap(survivor);
+  EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM task WHERE status != 'done'"), 0);
+  EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM rollout"), 4) << "one row per rollout task";
+  EXPECT_EQ(scalar(db, "SELECT COUNT(DISTINCT task_id) FROM rollout"), 4);
+  EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM rollout WHERE worker_id = 'survivor' AND walked = 1 AND steps = 3"), 4);
+  EXPECT_GE(scalar(db, "SELECT MAX(attempts) FROM task WHERE kind = 'rollout'"), 1) << "the victim's lease lapsed";
+  EXPECT_EQ(scalar(db, "SELECT rollouts FROM rollout_summary WHERE source = 'optimal'"), 4);
 }
 
 TEST_F(ServiceTest, PrefetchedLeasesStayAliveWhileQueued) {

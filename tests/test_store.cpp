@@ -75,9 +75,10 @@ TEST_F(StoreTest, NewDatabaseHasTheSchemaInWalMode) {
     EXPECT_EQ(s.schemaVersion(), kSchemaVersion);
   }
   EXPECT_EQ(query("PRAGMA journal_mode"), "wal");
-  EXPECT_EQ(query("SELECT version FROM schema_version"), "4");
+  EXPECT_EQ(query("SELECT version FROM schema_version"), std::to_string(kSchemaVersion));
   for (const char* name : {"sweep", "point", "task", "result", "worker", "dataset", "evaluation", "model", "progress",
-                           "best_per_point", "training_set"})
+                           "best_per_point", "training_set", "rollout", "rollout_request", "rollout_settings",
+                           "rollout_summary"})
     EXPECT_EQ(query(std::string("SELECT COUNT(*) FROM sqlite_master WHERE name = '") + name + "'"), "1")
         << name;
 }
@@ -497,6 +498,147 @@ TEST_F(StoreTest, SchemaVersion3IsMigratedAndOldResultsMeetDenseTolOrStopCountin
   rr.max_violation_dense = 0.5;
   s.recordResult(rr, 3);
   EXPECT_EQ(s.requireDense(1e-3), 0);
+}
+
+RolloutPlan rolloutPlan(const std::string& key, double ks, std::optional<std::int64_t> point,
+                        const std::string& source = "optimal") {
+  RolloutPlan r;
+  r.key = key;
+  r.ks = ks;
+  r.kt = 0.8;
+  r.point_id = point;
+  r.source = source;
+  if (source == "predicted") r.learner = "gpr", r.spec = "gpr nugget=0.01";
+  r.steps = 10;
+  r.p = {1.0, 2.0, 3.0};
+  r.w = {0.5};
+  return r;
+}
+
+ResultRecord rolloutResult(const Lease& l, bool walked, const std::string& owner = "w1") {
+  ResultRecord r;
+  r.task_id = l.task_id;
+  r.lease_id = l.lease_id;
+  r.worker_id = owner;
+  r.solver_status = "rollout";
+  r.seconds = 2.5;
+  RolloutRecord o;
+  o.walked = walked;
+  if (!walked) o.fell_at_s = 3.25, o.cause = "pitch";
+  o.cop_rms = 0.004;
+  o.max_torque_ratio = 1.01;
+  o.realtime_factor = 3.6;
+  r.rollout = o;
+  return r;
+}
+
+TEST_F(StoreTest, RolloutsArePlannedOncePerSettingsLeasedWithTheirGaitAndStoredOnce) {
+  Store s(path);
+  const auto sweep = s.openSweep(identity(), 0.0);
+  s.planTasks(sweep, {{0.3, 0.8, {1}}});
+  const Lease solve = *lease(s, "w1", 0, 10);
+  s.recordResult(result(solve, 1.0), 1);  // the point's optimize task: then its refine
+  const Lease refine = *lease(s, "w1", 1, 10);
+  s.recordResult(result(refine, 1.0), 1);
+  ASSERT_TRUE(s.complete());
+  const std::int64_t point = s.bestPerPoint().at(0).point_id;
+  const std::vector<RolloutPlan> plans{rolloutPlan("optimal point", 0.3, point),
+                                       rolloutPlan("off-grid 0", 0.45, std::nullopt, "predicted")};
+  EXPECT_EQ(s.planRollouts("h1", "[rollout]\nsteps = 10\n", plans, 2.0), 2);
+  EXPECT_EQ(s.planRollouts("h1", "[rollout]\nsteps = 10\n", plans, 3.0), 0) << "a resume adds nothing twice";
+  EXPECT_FALSE(s.complete());
+  Progress p = s.progress();
+  EXPECT_EQ(p.tasks_total, 2) << "the sweep's counters leave rollouts out";
+  EXPECT_EQ(p.rollouts_total, 2);
+  EXPECT_EQ(p.rollouts_pending, 2);
+
+  const Lease a = *lease(s, "w2", 4, 10);
+  EXPECT_EQ(a.kind, TaskKind::kRollout);
+  EXPECT_EQ(a.ks, 0.3);
+  EXPECT_EQ(a.steps, 10);
+  EXPECT_EQ(a.gait_p, (std::vector<double>{1.0, 2.0, 3.0}));
+  EXPECT_EQ(a.gait_w, (std::vector<double>{0.5}));
+  EXPECT_EQ(a.settings_toml, "[rollout]\nsteps = 10\n");
+  const Lease b = *lease(s, "w2", 4, 10);
+  EXPECT_EQ(b.ks, 0.45) << "a point off the grid has its own task point";
+
+  // A rollout task's result needs a rollout outcome; a solve task's must not carry one.
+  ResultRecord bare = rolloutResult(a, true, "w2");
+  bare.rollout.reset();
+  EXPECT_EQ(s.recordResult(bare, 5).intake, Intake::kRejected);
+  EXPECT_EQ(s.progress().rollouts_pending, 1) << "the rejected result ends its lease";
+  const Lease a2 = *lease(s, "w2", 5, 10);
+  EXPECT_EQ(a2.task_id, a.task_id);
+  EXPECT_EQ(s.recordResult(rolloutResult(a2, true, "w3"), 6).intake, Intake::kDropped) << "not the holder";
+  EXPECT_EQ(s.recordResult(rolloutResult(a2, true, "w2"), 6).intake, Intake::kCounted);
+  EXPECT_EQ(s.recordResult(rolloutResult(a2, true, "w2"), 6).intake, Intake::kDropped) << "a duplicate";
+  EXPECT_EQ(s.recordResult(rolloutResult(b, false, "w2"), 7).intake, Intake::kCounted);
+  EXPECT_TRUE(s.complete());
+
+  const std::vector<RolloutRow> rows = s.rollouts();
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].point_id, point);
+  EXPECT_EQ(rows[0].source, "optimal");
+  EXPECT_TRUE(rows[0].outcome.walked);
+  EXPECT_FALSE(rows[1].point_id.has_value());
+  EXPECT_EQ(rows[1].learner, "gpr");
+  EXPECT_EQ(rows[1].outcome.cause, "pitch");
+  EXPECT_EQ(rows[1].outcome.fell_at_s, 3.25);
+  EXPECT_EQ(rows[1].settings_hash, "h1");
+  EXPECT_EQ(rows[1].worker_id, "w2");
+  EXPECT_EQ(query("SELECT COUNT(*) FROM rollout WHERE walked = 1 AND cause IS NULL AND fell_at_s IS NULL"), "1");
+  p = s.progress();
+  EXPECT_EQ(p.rollouts_done, 2);
+  EXPECT_EQ(p.rollouts_walked, 1);
+  const std::vector<RolloutSummaryRow> summary = s.rolloutSummary();
+  ASSERT_EQ(summary.size(), 2u);
+  EXPECT_EQ(query("SELECT success_rate FROM rollout_summary WHERE source = 'optimal'"), "1.0");
+
+  // Other settings: a new set of rollouts; the old rows stay, with their settings hash.
+  EXPECT_EQ(s.planRollouts("h2", "[rollout]\nsteps = 5\n", plans, 8.0), 2);
+  EXPECT_EQ(query("SELECT COUNT(*) FROM rollout_request"), "4");
+  // And back again before they ran: h2's pending ones are withdrawn, h1's are done already.
+  EXPECT_EQ(s.planRollouts("h1", "[rollout]\nsteps = 10\n", plans, 9.0), 0);
+  EXPECT_EQ(s.progress().rollouts_pending, 0);
+  EXPECT_TRUE(s.complete());
+}
+
+TEST_F(StoreTest, ARolloutOutcomeForASolveTaskIsRejected) {
+  Store s(path);
+  s.planTasks(s.openSweep(identity(), 0.0), {{0.3, 0.8, {1}}});
+  const Lease l = *lease(s, "w1", 0, 10);
+  ResultRecord r = result(l, 1.0);
+  r.rollout = RolloutRecord{};
+  EXPECT_EQ(s.recordResult(r, 1).intake, Intake::kRejected);
+}
+
+TEST_F(StoreTest, SchemaVersion4IsMigratedKeepingTasksAndLeases) {
+  {
+    Store s(path);
+    s.planTasks(s.openSweep(identity(), 0.0), {{0.3, 0.8, {1, 2}}});
+    lease(s, "w1", 0, 100);
+  }
+  // The version-4 task table: two kinds, every task on a grid point; no rollout tables.
+  for (const char* sql :
+       {"DROP VIEW progress", "DROP VIEW best_per_point", "DROP VIEW training_set", "DROP VIEW rollout_summary",
+        "DROP TABLE rollout", "DROP TABLE rollout_request", "DROP TABLE rollout_settings",
+        "CREATE TABLE task4 (id INTEGER PRIMARY KEY, point_id INTEGER NOT NULL REFERENCES point(id), kind TEXT NOT "
+        "NULL CHECK (kind IN ('optimize', 'refine')), start_index INTEGER NOT NULL, seed INTEGER NOT NULL, status "
+        "TEXT NOT NULL CHECK (status IN ('pending', 'leased', 'done', 'failed')), attempts INTEGER NOT NULL DEFAULT "
+        "0, lease_id INTEGER, lease_owner TEXT, lease_expiry REAL, warm_start_result INTEGER, result_id INTEGER, "
+        "failure_reason TEXT, lease_seq INTEGER, UNIQUE (point_id, kind, start_index))",
+        "INSERT INTO task4 SELECT * FROM task", "DROP TABLE task", "ALTER TABLE task4 RENAME TO task",
+        "UPDATE schema_version SET version = 4"})
+    query(sql);
+  ASSERT_EQ(query("SELECT version FROM schema_version"), "4");
+  Store s(path);
+  EXPECT_EQ(s.schemaVersion(), kSchemaVersion);
+  const Progress p = s.progress();
+  EXPECT_EQ(p.tasks_total, 2);
+  EXPECT_EQ(p.tasks_leased, 1) << "the lease survives the rebuild";
+  EXPECT_EQ(query("SELECT COUNT(*) FROM progress"), "2");
+  EXPECT_EQ(s.planRollouts("h", "[rollout]\n", {rolloutPlan("off-grid 0", 0.4, std::nullopt, "predicted")}, 1.0), 1);
+  EXPECT_EQ(s.progress().rollouts_total, 1);
 }
 
 TEST_F(StoreTest, StateSurvivesReopening) {

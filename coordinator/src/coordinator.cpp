@@ -82,6 +82,11 @@ struct Coordinator::Impl {
   CoordinatorOptions options;
   Counters& counters;
   std::string endpoint, urdf_text, urdf_hash, problem_hash;
+  bool shutdown_when_complete = true;  //!< false while another stage will need the workers
+  double last_beat = 0.0, last_expiry = 0.0;
+  /// One turn of the serving loop: wait up to timeout_ms for messages, take them (in one
+  /// batch), expire leases and heartbeat when due. False when a signal interrupted the wait.
+  bool step(store::Store& store, int timeout_ms, const std::function<void(const store::Progress&)>& progress);
   int n_spline = 0;
   zmq::context_t context{1};
   zmq::socket_t socket{context, zmq::socket_type::router};
@@ -231,7 +236,9 @@ struct Coordinator::Impl {
     wire::Assignment* a = e.mutable_assignment();
     a->set_task_id(static_cast<std::uint64_t>(lease->task_id));
     a->set_lease_id(lease->lease_id);
-    a->set_kind(lease->kind == store::TaskKind::kRefine ? wire::REFINE : wire::OPTIMIZE);
+    a->set_kind(lease->kind == store::TaskKind::kRefine    ? wire::REFINE
+                : lease->kind == store::TaskKind::kRollout ? wire::ROLLOUT
+                                                           : wire::OPTIMIZE);
     a->set_ks(lease->ks);
     a->set_kt(lease->kt);
     a->set_seed(lease->seed);
@@ -239,6 +246,12 @@ struct Coordinator::Impl {
     for (const double v : lease->warm_p) a->add_warm_start(v);
     for (const double v : lease->warm_w) a->add_warm_start(v);
     for (const double v : lease->warm_collocation) a->add_warm_collocation(v);
+    if (lease->kind == store::TaskKind::kRollout) {
+      for (const double v : lease->gait_p) a->add_gait_p(v);
+      for (const double v : lease->gait_w) a->add_gait_w(v);
+      a->set_steps(static_cast<unsigned>(std::max(0, lease->steps)));
+      a->set_rollout_settings(lease->settings_toml);
+    }
     --peer.want;
     ++held[peer.name];
     send(to, e);
@@ -251,7 +264,28 @@ struct Coordinator::Impl {
       }
   }
 
+  /// A rollout's outcome: finite, non-negative metrics and a known cause.
+  static std::string validateRollout(const wire::Result& r) {
+    const wire::RolloutOutcome& o = r.rollout();
+    if (r.solver_status() != "rollout") return "a rollout outcome with solver status '" + r.solver_status().substr(0, 32) + "'";
+    if (r.p_size() != 0 || r.w_size() != 0 || r.collocation_size() != 0) return "a rollout outcome with a solve's payload";
+    const double values[] = {o.fell_at_s(), o.max_base_x_error(), o.max_base_height_error(), o.max_pitch_error(),
+                             o.max_slip(), o.max_touchdown_error(), o.cop_rms(), o.cop_max(),
+                             o.max_torque_ratio(), o.saturated_fraction(), o.realtime_factor(), r.seconds()};
+    for (const double v : values)
+      if (!std::isfinite(v) || v < 0.0) return "a rollout metric that is negative or not finite";
+    if (o.saturated_fraction() > 1.0) return "a saturated fraction above 1";
+    static const char* const causes[] = {"", "pitch", "height", "contact", "slip", "touchdown"};
+    bool known = false;
+    for (const char* c : causes) known = known || o.cause() == c;
+    if (!known) return "unknown rollout cause";
+    if (o.walked() && (o.fell() || !o.cause().empty())) return "a rollout that walked with a cause";
+    if (!o.walked() && o.cause().empty()) return "a rollout that did not walk without a cause";
+    return "";
+  }
+
   std::string validate(const wire::Result& r) const {
+    if (r.has_rollout()) return validateRollout(r);
     if (!knownStatus(r.solver_status())) return "unknown solver status";
     if (!std::isfinite(r.cost()) || !std::isfinite(r.max_violation()) ||
         !std::isfinite(r.max_violation_dense()) || !std::isfinite(r.seconds()))
@@ -357,6 +391,24 @@ struct Coordinator::Impl {
       rec.p.assign(r.p().begin(), r.p().end());
       rec.w.assign(r.w().begin(), r.w().end());
       rec.collocation.assign(r.collocation().begin(), r.collocation().end());
+      if (r.has_rollout()) {
+        const wire::RolloutOutcome& o = r.rollout();
+        store::RolloutRecord out;
+        out.walked = o.walked();
+        if (o.fell()) out.fell_at_s = o.fell_at_s();
+        out.cause = o.cause();
+        out.max_base_x_error = o.max_base_x_error();
+        out.max_base_height_error = o.max_base_height_error();
+        out.max_pitch_error = o.max_pitch_error();
+        out.max_slip = o.max_slip();
+        out.max_touchdown_error = o.max_touchdown_error();
+        out.cop_rms = o.cop_rms();
+        out.cop_max = o.cop_max();
+        out.max_torque_ratio = o.max_torque_ratio();
+        out.saturated_fraction = o.saturated_fraction();
+        out.realtime_factor = o.realtime_factor();
+        rec.rollout = out;
+      }
     }
     const store::IntakeOutcome intake = store.recordResult(rec, t, reason, options.max_attempts);
     const auto it = peers.find(from);
@@ -522,10 +574,11 @@ Coordinator::Coordinator(const config::Config& config, CoordinatorOptions option
   if (!(m.options.heartbeat_seconds > 0) || m.options.liveness < 1 || m.options.max_attempts < 1 ||
       m.options.max_held < 1)
     throw std::invalid_argument("coordinator: heartbeat, liveness, max_attempts and max_held must be positive");
-  const model::Model robot = model::loadModel(config.robot.urdf, config.robot.gravity);
+  const model::Model robot = m.options.urdf_text.empty() ? model::loadModel(config.robot.urdf, config.robot.gravity)
+                                                         : model::parseModel(m.options.urdf_text, config.robot.gravity);
   m.urdf_text = robot.urdf_text;
   m.urdf_hash = model::hashHex(robot.urdf_text);
-  m.problem_hash = model::hashHex(config.text);
+  m.problem_hash = model::problemHash(config.text);
   m.n_spline = model::kNumJoints * config.spline.control_points;
   m.bindSocket();
 }
@@ -535,43 +588,56 @@ Coordinator::~Coordinator() = default;
 const std::string& Coordinator::endpoint() const { return impl_->endpoint; }
 const std::string& Coordinator::configHash() const { return impl_->problem_hash; }
 const std::string& Coordinator::urdfHash() const { return impl_->urdf_hash; }
+void Coordinator::setShutdownWhenComplete(bool shutdown) { impl_->shutdown_when_complete = shutdown; }
+
+bool Coordinator::Impl::step(store::Store& store, int timeout_ms,
+                             const std::function<void(const store::Progress&)>& progress) {
+  counters.handshakes_refused = refused.load();
+  zmq::pollitem_t items[] = {{socket.handle(), 0, ZMQ_POLLIN, 0}};
+  try {
+    zmq::poll(items, 1, std::chrono::milliseconds(timeout_ms));
+  } catch (const zmq::error_t& e) {
+    if (e.num() != EINTR) throw;  // a signal: the caller checks its stop flag
+    return false;
+  }
+  const double t = store::now();
+  // Lease expiry is checked a few times per heartbeat, not on every drained batch.
+  const bool expiry_due = t - last_expiry >= 0.25 * options.heartbeat_seconds;
+  const bool beat_due = t - last_beat >= options.heartbeat_seconds;
+  if (expiry_due) last_expiry = t;
+  batch(store, (items[0].revents & ZMQ_POLLIN) != 0, expiry_due, beat_due, t);
+  if (beat_due) {
+    last_beat = t;
+    store.checkFile();
+    heartbeatPeers();
+    if (progress) progress(store.progress());
+  }
+  return true;
+}
 
 Outcome Coordinator::serve(store::Store& store, const std::atomic<bool>& stop,
                            const std::function<void(const store::Progress&)>& progress) {
   Impl& m = *impl_;
   m.openSweep(store, store::now());
-  double last_beat = 0.0, last_expiry = 0.0;
   while (!stop.load()) {
-    counters_.handshakes_refused = m.refused.load();
-    zmq::pollitem_t items[] = {{m.socket.handle(), 0, ZMQ_POLLIN, 0}};
-    try {
-      zmq::poll(items, 1, std::chrono::milliseconds(static_cast<int>(m.options.heartbeat_seconds * 250)));
-    } catch (const zmq::error_t& e) {
-      if (e.num() != EINTR) throw;  // a signal: the loop checks `stop`
-      continue;
-    }
-    const double t = store::now();
-    // Lease expiry is checked a few times per heartbeat, not on every drained batch.
-    const bool expiry_due = t - last_expiry >= 0.25 * m.options.heartbeat_seconds;
-    const bool beat_due = t - last_beat >= m.options.heartbeat_seconds;
-    if (expiry_due) last_expiry = t;
-    m.batch(store, (items[0].revents & ZMQ_POLLIN) != 0, expiry_due, beat_due, t);
-    if (beat_due) {
-      last_beat = t;
-      store.checkFile();
-      m.heartbeatPeers();
-      if (progress) progress(store.progress());
-    }
+    if (!m.step(store, static_cast<int>(m.options.heartbeat_seconds * 250), progress)) continue;
     if (store.complete()) {
       store.checkFile();
-      const bool failures = store.progress().tasks_failed > 0;
-      store.markComplete(store.sweep()->id, t);
-      m.shutdownPeers(failures ? "sweep finished with failed tasks" : "sweep complete");
+      const store::Progress p = store.progress();
+      const bool failures = p.tasks_failed + p.rollouts_failed > 0;
+      store.markComplete(store.sweep()->id, store::now());
+      if (m.shutdown_when_complete) m.shutdownPeers(failures ? "sweep finished with failed tasks" : "sweep complete");
       if (progress) progress(store.progress());
       return failures ? Outcome::kIncomplete : Outcome::kComplete;
     }
   }
   return Outcome::kStopped;
+}
+
+void Coordinator::pump(store::Store& store) {
+  Impl& m = *impl_;
+  if (store::now() - m.last_beat < 0.5 * m.options.heartbeat_seconds) return;  // often enough for liveness
+  m.step(store, 0, {});
 }
 
 }  // namespace gaitsweep::coordinator

@@ -28,7 +28,9 @@ void reap(pid_t pid, double seconds) {
 
 Outcome runLocalSweep(store::Store& store, const config::Config& config, const LocalSweepOptions& options,
                       const std::atomic<bool>& stop, const std::function<void(const store::Progress&)>& progress) {
-  Coordinator coord(config, optionsFrom(config, "tcp://127.0.0.1:*"));
+  CoordinatorOptions co = optionsFrom(config, "tcp://127.0.0.1:*");
+  co.urdf_text = options.urdf_text;
+  Coordinator coord(config, co);
   const std::string endpoint = coord.endpoint();
   const std::string prefetch = std::to_string(options.prefetch);
   std::vector<pid_t> children;

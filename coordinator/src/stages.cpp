@@ -1,31 +1,81 @@
 #include "gaitsweep/coordinator/stages.hpp"
 
+#include <functional>
+
 namespace gaitsweep::coordinator {
 namespace {
 
-/// The stages after a sweep that ended with `outcome`.
-StageReport afterSweep(Outcome outcome, store::Store& store, const config::Config& config, const StageOptions& o) {
+std::string whyNot(Outcome outcome, const config::Config& config, bool wanted, const char* off) {
+  if (outcome == Outcome::kStopped) return "the sweep was stopped";
+  if (!wanted) return off;
+  if (config.sweep.solver == "synthetic") return "the synthetic solver's results are not gaits";
+  return "";
+}
+
+/// The learning stages after a sweep that ended with `outcome`, and the validation's plan.
+/// `pump` (if any) is called between the learning's steps.
+StageReport afterSweep(Outcome outcome, store::Store& store, const config::Config& config, const StageOptions& o,
+                       const std::function<void()>& pump = {}) {
   StageReport r;
   r.sweep = outcome;
-  if (outcome == Outcome::kStopped) r.not_learned = "the sweep was stopped";
-  else if (!o.learn) r.not_learned = "learning is off";
-  else if (config.sweep.solver == "synthetic") r.not_learned = "the synthetic solver's results are not gaits";
-  if (r.not_learned.empty()) r.learning = pipeline::runLearningStages(store, o.learning, o.log);
+  r.not_learned = whyNot(outcome, config, o.learn, "learning is off");
+  if (r.not_learned.empty()) {
+    pipeline::LearningOptions learning = o.learning;
+    pipeline::Log log = o.log;
+    if (pump) {
+      learning.progress = [&](int done, int total) {
+        pump();
+        if (o.learning.progress) o.learning.progress(done, total);
+      };
+      log = [&](const std::string& line) {
+        pump();
+        if (o.log) o.log(line);
+      };
+    }
+    r.learning = pipeline::runLearningStages(store, learning, log);
+  }
+  r.not_validated = whyNot(outcome, config, o.validate, "validation is off");
+  if (r.not_validated.empty()) {
+    pipeline::ValidationOptions v = o.validation;
+    v.predicted = config.validation.predicted && r.learning.has_value();
+    v.off_grid_points = config.validation.off_grid_points;
+    v.seed = config.validation.seed;
+    v.threads = o.learning.threads;
+    r.validation = pipeline::planValidation(store, config.rollout, v, o.log);
+  }
   return r;
+}
+
+bool validates(const config::Config& config, const StageOptions& o) {
+  return o.validate && config.sweep.solver != "synthetic";
 }
 
 }  // namespace
 
+Outcome StageReport::overall() const {
+  if (!validation) return sweep;
+  if (validated == Outcome::kStopped) return Outcome::kStopped;
+  return sweep == Outcome::kComplete ? validated : sweep;
+}
+
 StageReport serveStages(Coordinator& coordinator, store::Store& store, const config::Config& config,
                         const StageOptions& options, const std::atomic<bool>& stop,
                         const std::function<void(const store::Progress&)>& progress) {
-  return afterSweep(coordinator.serve(store, stop, progress), store, config, options);
+  coordinator.setShutdownWhenComplete(!validates(config, options));
+  const Outcome sweep = coordinator.serve(store, stop, progress);
+  // The workers wait for the validation: the learning keeps them connected.
+  StageReport r = afterSweep(sweep, store, config, options, [&] { coordinator.pump(store); });
+  coordinator.setShutdownWhenComplete(true);
+  if (r.validation) r.validated = coordinator.serve(store, stop, progress);
+  return r;
 }
 
 StageReport runLocalStages(store::Store& store, const config::Config& config, const LocalSweepOptions& local,
                            const StageOptions& options, const std::atomic<bool>& stop,
                            const std::function<void(const store::Progress&)>& progress) {
-  return afterSweep(runLocalSweep(store, config, local, stop, progress), store, config, options);
+  StageReport r = afterSweep(runLocalSweep(store, config, local, stop, progress), store, config, options);
+  if (r.validation) r.validated = runLocalSweep(store, config, local, stop, progress);
+  return r;
 }
 
 }  // namespace gaitsweep::coordinator

@@ -20,6 +20,7 @@
 #include "gaitsweep/keys/keys.hpp"
 #include "gaitsweep/model/model.hpp"
 #include "gaitsweep/proto/wire.hpp"
+#include "gaitsweep/sim/rollout.hpp"
 
 namespace gaitsweep::worker {
 namespace {
@@ -97,11 +98,47 @@ wire::Result realSolve(const Definition& p, const wire::Assignment& a) {
   return r;
 }
 
-/// Solves one assignment; a failure becomes a result with status "exception".
+/// Walks the assignment's gait in Simbody with its settings (whatever the solver: a rollout
+/// is a simulation, never synthetic).
+wire::Result rolloutTask(const Definition& p, const wire::Assignment& a) {
+  sim::RolloutOptions options = config::parseRolloutToml(a.rollout_settings(), "the assignment's rollout settings");
+  if (a.steps() < 1 || a.steps() > 1000)
+    throw std::invalid_argument("rollout steps " + std::to_string(a.steps()) + " outside [1, 1000]");
+  options.steps = static_cast<int>(a.steps());
+  const config::Setup& s0 = *p.setup;
+  const gait::GaitProblem problem(s0.model, s0.trajectory, s0.cyclic, p.config.problem, {a.ks(), a.kt()},
+                                  gait::parseCost(a.cost()));
+  const Eigen::VectorXd pvec = Eigen::Map<const Eigen::VectorXd>(a.gait_p().data(), a.gait_p_size());
+  const Eigen::VectorXd wvec = Eigen::Map<const Eigen::VectorXd>(a.gait_w().data(), a.gait_w_size());
+  const sim::RolloutResult out = sim::rollout(s0.model, sim::planGait(problem, pvec, wvec), options);
+  wire::Result r;
+  r.set_solver_status("rollout");
+  r.set_seconds(out.seconds);
+  wire::RolloutOutcome* o = r.mutable_rollout();
+  o->set_walked(out.walked);
+  o->set_fell(out.fell);
+  o->set_fell_at_s(out.fell_at_s);
+  o->set_cause(sim::causeName(out.cause));
+  const sim::RolloutMetrics& m = out.metrics;
+  o->set_max_base_x_error(m.max_base_x_error);
+  o->set_max_base_height_error(m.max_base_height_error);
+  o->set_max_pitch_error(m.max_pitch_error);
+  o->set_max_slip(m.max_slip);
+  o->set_max_touchdown_error(m.max_touchdown_error);
+  o->set_cop_rms(m.cop_rms);
+  o->set_cop_max(m.cop_max);
+  o->set_max_torque_ratio(m.max_torque_ratio);
+  o->set_saturated_fraction(m.saturated_fraction);
+  o->set_realtime_factor(m.realtime_factor);
+  return r;
+}
+
+/// Solves (or walks) one assignment; a failure becomes a result with status "exception".
 wire::Result solveTask(const Definition& p, const wire::Assignment& a) {
   wire::Result r;
   try {
-    r = p.synthetic ? syntheticSolve(p, a) : realSolve(p, a);
+    if (a.kind() == wire::ROLLOUT) r = rolloutTask(p, a);
+    else r = p.synthetic ? syntheticSolve(p, a) : realSolve(p, a);
   } catch (const std::exception& ex) {
     r.Clear();
     r.set_solver_status(gait::statusName(gait::SolveStatus::kException));
@@ -293,7 +330,7 @@ class Worker {
   }
 
   void checkWelcome(const wire::Welcome& w) const {
-    if (model::hashHex(w.urdf_text()) != w.urdf_hash() || model::hashHex(w.config_toml()) != w.problem_hash())
+    if (model::hashHex(w.urdf_text()) != w.urdf_hash() || model::problemHash(w.config_toml()) != w.problem_hash())
       throw std::invalid_argument("worker: the coordinator at " + o_.connect +
                                   " sent a Welcome whose hashes do not match its URDF and config texts");
     if (!o_.expect_config_hash.empty() && w.problem_hash() != o_.expect_config_hash)
@@ -366,10 +403,13 @@ class Worker {
     if (!welcomed_ || job_ || queue_.empty() || !def_) return false;
     wire::Assignment a = std::move(queue_.front());
     queue_.pop_front();
-    if (def_->inline_tasks()) {  // a burst of them, up to 1 ms, between two polls
+    // Instant synthetic solves run inline, a burst of them (up to 1 ms) between two polls; a
+    // rollout is a real simulation even then, on its own thread like a real solve.
+    const auto instant = [&](const wire::Assignment& t) { return def_->inline_tasks() && t.kind() != wire::ROLLOUT; };
+    if (instant(a)) {
       const auto until = Clock::now() + std::chrono::milliseconds(1);
       report(s, solveTask(*def_, a));
-      while (!queue_.empty() && Clock::now() < until) {
+      while (!queue_.empty() && instant(queue_.front()) && Clock::now() < until) {
         report(s, solveTask(*def_, queue_.front()));
         queue_.pop_front();
       }

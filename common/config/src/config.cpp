@@ -344,6 +344,15 @@ void readRollout(Table& top, const std::string& source_name, Config& c) {
                  "must not exceed the control period 1 / control_rate_hz = " + Table::format(hold) + " s");
 }
 
+void readValidation(Table& top, const std::string& source_name, Config& c) {
+  Table v(top.subtable("validation"), "validation", source_name);
+  const ValidationSettings d;
+  c.validation.predicted = v.boolean("predicted", d.predicted);
+  c.validation.off_grid_points = v.integer("off_grid_points", d.off_grid_points, 0, 100000);
+  c.validation.seed = static_cast<std::uint64_t>(v.integer("seed", static_cast<int>(d.seed), 0, 2147483647));
+  v.rejectUnknown();
+}
+
 }  // namespace
 
 Config parseConfig(const std::string& text, const std::string& base_dir,
@@ -366,6 +375,7 @@ Config parseConfig(const std::string& text, const std::string& base_dir,
   readStart(top, source_name, c);
   readSweep(top, source_name, c);
   readRollout(top, source_name, c);
+  readValidation(top, source_name, c);
   top.rejectUnknown();
   return c;
 }

@@ -234,7 +234,7 @@ std::string hashHex(const std::string& bytes) {
 std::string solveDefinitionText(const std::string& text) {
   std::string out;
   out.reserve(text.size());
-  bool skipping = false;
+  bool skipping = false, removed = false;
   std::size_t begin = 0;
   while (begin < text.size()) {
     std::size_t end = text.find('\n', begin);
@@ -247,10 +247,17 @@ std::string solveDefinitionText(const std::string& text) {
       const std::size_t b = line.find(']', first);
       std::string name = a != std::string::npos && b != std::string::npos && b > a ? line.substr(a, b - a) : "";
       while (!name.empty() && (name.back() == ' ' || name.back() == '\t')) name.pop_back();
-      skipping = name == "rollout" || name.rfind("rollout.", 0) == 0;
+      skipping = name == "rollout" || name.rfind("rollout.", 0) == 0 || name == "validation" ||
+                 name.rfind("validation.", 0) == 0;
     }
     if (!skipping) out += line;
+    else removed = true;
     begin = end;
+  }
+  if (removed) {  // the blank lines that separated the removed tables go too
+    while (!out.empty() && (out.back() == '\n' || out.back() == ' ' || out.back() == '\t' || out.back() == '\r'))
+      out.pop_back();
+    if (!out.empty()) out += '\n';
   }
   return out;
 }

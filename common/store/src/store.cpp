@@ -12,6 +12,7 @@
 #include <cstring>
 #include <exception>
 #include <iterator>
+#include <limits>
 #include <mutex>
 #include <stdexcept>
 #include <unordered_map>
@@ -21,7 +22,7 @@
 namespace gaitsweep::store {
 namespace {
 
-constexpr const char* kSchema = R"sql(
+constexpr const char* kSchemaHead = R"sql(
 CREATE TABLE IF NOT EXISTS schema_version (version INTEGER NOT NULL);
 CREATE TABLE IF NOT EXISTS sweep (
   id INTEGER PRIMARY KEY,
@@ -42,10 +43,15 @@ CREATE TABLE IF NOT EXISTS point (
   kt REAL NOT NULL,
   UNIQUE (sweep_id, idx)
 );
+)sql";
+
+/// The task table (schema version 5: rollout tasks, whose point may be off the grid). The
+/// migration from version 4 rebuilds it under another name.
+constexpr const char* kTaskTable = R"sql(
 CREATE TABLE IF NOT EXISTS task (
   id INTEGER PRIMARY KEY,
-  point_id INTEGER NOT NULL REFERENCES point(id),
-  kind TEXT NOT NULL CHECK (kind IN ('optimize', 'refine')),
+  point_id INTEGER REFERENCES point(id),
+  kind TEXT NOT NULL CHECK (kind IN ('optimize', 'refine', 'rollout')),
   start_index INTEGER NOT NULL,
   seed INTEGER NOT NULL,
   status TEXT NOT NULL CHECK (status IN ('pending', 'leased', 'done', 'failed')),
@@ -59,6 +65,9 @@ CREATE TABLE IF NOT EXISTS task (
   lease_seq INTEGER,
   UNIQUE (point_id, kind, start_index)
 );
+)sql";
+
+constexpr const char* kSchemaTail = R"sql(
 CREATE INDEX IF NOT EXISTS task_by_status ON task (status, id);
 CREATE INDEX IF NOT EXISTS task_by_lease ON task (lease_id);
 CREATE TABLE IF NOT EXISTS result (
@@ -146,7 +155,60 @@ CREATE TABLE IF NOT EXISTS dropped_message (
   last_at REAL NOT NULL,
   last_peer TEXT
 );
+CREATE TABLE IF NOT EXISTS rollout_settings (
+  hash TEXT PRIMARY KEY,
+  toml TEXT NOT NULL,
+  created_at REAL NOT NULL
+);
+CREATE TABLE IF NOT EXISTS rollout_request (
+  task_id INTEGER PRIMARY KEY,
+  settings_hash TEXT NOT NULL,
+  plan_key TEXT NOT NULL,
+  ks REAL NOT NULL,
+  kt REAL NOT NULL,
+  point_id INTEGER,
+  source TEXT NOT NULL CHECK (source IN ('optimal', 'predicted')),
+  learner TEXT,
+  spec TEXT,
+  steps INTEGER NOT NULL,
+  p BLOB NOT NULL,
+  w BLOB NOT NULL,
+  UNIQUE (settings_hash, plan_key)
+);
+CREATE TABLE IF NOT EXISTS rollout (
+  id INTEGER PRIMARY KEY,
+  task_id INTEGER NOT NULL UNIQUE,
+  ks REAL NOT NULL,
+  kt REAL NOT NULL,
+  point_id INTEGER,
+  source TEXT NOT NULL,
+  learner TEXT,
+  spec TEXT,
+  steps INTEGER NOT NULL,
+  walked INTEGER NOT NULL,
+  fell_at_s REAL,
+  cause TEXT,
+  max_base_x_error REAL,
+  max_base_height_error REAL,
+  max_pitch_error REAL,
+  max_slip REAL,
+  max_touchdown_error REAL,
+  cop_rms REAL,
+  cop_max REAL,
+  max_torque_ratio REAL,
+  saturated_fraction REAL,
+  realtime_factor REAL,
+  settings_hash TEXT NOT NULL,
+  worker_id TEXT,
+  seconds REAL,
+  received_at REAL NOT NULL
+);
+CREATE VIEW IF NOT EXISTS rollout_summary AS
+  SELECT source, learner, COUNT(*) AS rollouts, SUM(walked) AS walked, AVG(walked) AS success_rate,
+         settings_hash
+  FROM rollout GROUP BY settings_hash, source, learner;
 )sql";
+
 
 /// The best result per point: betterResult() in SQL (the slack written from its constant).
 std::string bestPerPointView() {
@@ -349,7 +411,12 @@ double now() {
 }
 
 const char* taskKindName(TaskKind kind) {
-  return kind == TaskKind::kOptimize ? "optimize" : "refine";
+  switch (kind) {
+    case TaskKind::kOptimize: return "optimize";
+    case TaskKind::kRefine: return "refine";
+    case TaskKind::kRollout: return "rollout";
+  }
+  return "?";
 }
 
 bool betterResult(double cost_a, bool refine_a, std::int64_t id_a, double cost_b, bool refine_b, std::int64_t id_b) {
@@ -526,13 +593,19 @@ void Store::openForWriting() {
     exec("PRAGMA cache_size = -65536");
     exec("PRAGMA foreign_keys = ON");
     exec("BEGIN IMMEDIATE");
-    exec(kSchema);
+    exec(kSchemaHead);
+    exec(kTaskTable);
+    exec(kSchemaTail);
     exec(bestPerPointView().c_str());
-    Stmt version(db_, "SELECT version FROM schema_version");
-    if (!version.step()) {
+    int found = 0;  // read, and the statement reset, before a migration drops tables
+    {
+      Stmt version(db_, "SELECT version FROM schema_version");
+      if (version.step()) found = static_cast<int>(version.integer(0));
+    }
+    if (found == 0) {
       exec(("INSERT INTO schema_version (version) VALUES (" + std::to_string(kSchemaVersion) + ")").c_str());
-    } else if (version.integer(0) != kSchemaVersion) {
-      migrate(static_cast<int>(version.integer(0)));
+    } else if (found != kSchemaVersion) {
+      migrate(found);
     }
     exec(kIndexes);
     exec("COMMIT");
@@ -565,6 +638,24 @@ void Store::migrate(int from) {
   }
   // The collocation a result was solved on; NULL: solved before adaptive collocation existed.
   if (from < 4) exec("ALTER TABLE result ADD COLUMN collocation BLOB");
+  if (from < 5) {
+    // Rollout tasks: task.kind may be 'rollout' and task.point_id NULL (a point off the grid).
+    // SQLite changes neither a CHECK nor a NOT NULL in place: the table is rebuilt (views
+    // that name it are dropped first and made again).
+    for (const char* view : {"progress", "best_per_point", "training_set"})
+      exec(("DROP VIEW IF EXISTS " + std::string(view)).c_str());
+    std::string rebuilt = kTaskTable;
+    rebuilt.replace(rebuilt.find("IF NOT EXISTS task ("), 20, "task_v5 (");
+    exec(rebuilt.c_str());
+    exec("INSERT INTO task_v5 (id, point_id, kind, start_index, seed, status, attempts, lease_id, lease_owner, "
+         "lease_expiry, warm_start_result, result_id, failure_reason, lease_seq) SELECT id, point_id, kind, "
+         "start_index, seed, status, attempts, lease_id, lease_owner, lease_expiry, warm_start_result, result_id, "
+         "failure_reason, lease_seq FROM task");
+    exec("DROP TABLE task");
+    exec("ALTER TABLE task_v5 RENAME TO task");
+    exec(kSchemaTail);
+    exec(bestPerPointView().c_str());
+  }
   exec(("UPDATE schema_version SET version = " + std::to_string(kSchemaVersion)).c_str());
 }
 
@@ -696,16 +787,18 @@ std::optional<Lease> Store::leaseNext(const std::string& owner, double now, doub
   if (lease_id == 0) throw std::logic_error("store: lease id 0");
   Tx tx(*this);
   Stmt next(db_,
-            "SELECT t.id, t.kind, t.seed, pt.ks, pt.kt, t.warm_start_result "
-            "FROM task t JOIN point pt ON pt.id = t.point_id WHERE t.status = 'pending' "
-            "ORDER BY t.id LIMIT 1");
+            "SELECT t.id, t.kind, t.seed, COALESCE(rr.ks, pt.ks), COALESCE(rr.kt, pt.kt), t.warm_start_result, "
+            "rr.steps, rr.p, rr.w, rs.toml FROM task t LEFT JOIN point pt ON pt.id = t.point_id "
+            "LEFT JOIN rollout_request rr ON rr.task_id = t.id LEFT JOIN rollout_settings rs ON rs.hash = "
+            "rr.settings_hash WHERE t.status = 'pending' ORDER BY t.id LIMIT 1");
   if (!next.step()) {
     tx.commit();
     return std::nullopt;
   }
   Lease l;
   l.task_id = next.integer(0);
-  l.kind = next.text(1) == "refine" ? TaskKind::kRefine : TaskKind::kOptimize;
+  const std::string kind = next.text(1);
+  l.kind = kind == "refine" ? TaskKind::kRefine : kind == "rollout" ? TaskKind::kRollout : TaskKind::kOptimize;
   l.seed = static_cast<std::uint64_t>(next.integer(2));
   l.ks = next.real(3);
   l.kt = next.real(4);
@@ -716,6 +809,12 @@ std::optional<Lease> Store::leaseNext(const std::string& owner, double now, doub
       l.warm_w = warm.doubles(1);
       l.warm_collocation = warm.doubles(2);
     }
+  }
+  if (l.kind == TaskKind::kRollout) {
+    l.steps = static_cast<int>(next.integer(6));
+    l.gait_p = next.doubles(7);
+    l.gait_w = next.doubles(8);
+    l.settings_toml = next.text(9);
   }
   if (next_seq_ == 0) {
     Stmt max_seq(db_, "SELECT COALESCE(MAX(lease_seq), 0) + 1 FROM task");
@@ -864,17 +963,67 @@ std::int64_t insertResult(sqlite3* db, const ResultRecord& r, bool counted, cons
 
 }  // namespace
 
+IntakeOutcome Store::recordRollout(const ResultRecord& r, int attempts, bool holder, const std::string& reject_reason,
+                                   double now, int max_attempts) {
+  if (!holder) return {Intake::kStale, "lapsed lease (a rollout is stored once, by its lease holder)"};
+  std::string why = reject_reason;
+  if (why.empty() && !r.rollout) why = "a rollout task's result without a rollout outcome";
+  if (!why.empty()) {
+    const bool failed = attempts + 1 >= max_attempts;
+    Stmt end(db_,
+             "UPDATE task SET attempts = attempts + 1, lease_owner = NULL, lease_expiry = NULL, "
+             "status = ?1, failure_reason = ?2 WHERE id = ?3");
+    end.bind(1, std::string(failed ? "failed" : "pending"))
+        .bind(2, "rejected result: " + bounded(why))
+        .bind(3, r.task_id)
+        .step();
+    return {Intake::kRejected, why};
+  }
+  const RolloutRecord& o = *r.rollout;
+  Stmt insert(db_,
+              "INSERT INTO rollout (task_id, ks, kt, point_id, source, learner, spec, steps, walked, fell_at_s, "
+              "cause, max_base_x_error, max_base_height_error, max_pitch_error, max_slip, max_touchdown_error, "
+              "cop_rms, cop_max, max_torque_ratio, saturated_fraction, realtime_factor, settings_hash, worker_id, "
+              "seconds, received_at) SELECT ?1, rr.ks, rr.kt, rr.point_id, rr.source, rr.learner, rr.spec, rr.steps, "
+              "?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, rr.settings_hash, ?15, ?16, ?17 "
+              "FROM rollout_request rr WHERE rr.task_id = ?1");
+  insert.bind(1, r.task_id).bind(2, o.walked ? 1 : 0);
+  if (o.fell_at_s && std::isfinite(*o.fell_at_s)) insert.bind(3, *o.fell_at_s);
+  else insert.bindNull(3);
+  if (o.cause.empty()) insert.bindNull(4);
+  else insert.bind(4, bounded(o.cause, 32));
+  const double metrics[] = {o.max_base_x_error, o.max_base_height_error, o.max_pitch_error, o.max_slip,
+                            o.max_touchdown_error, o.cop_rms, o.cop_max, o.max_torque_ratio,
+                            o.saturated_fraction, o.realtime_factor};
+  for (int i = 0; i < 10; ++i) {
+    if (std::isfinite(metrics[i])) insert.bind(5 + i, metrics[i]);
+    else insert.bindNull(5 + i);
+  }
+  insert.bind(15, bounded(r.worker_id));
+  if (std::isfinite(r.seconds)) insert.bind(16, r.seconds);
+  else insert.bindNull(16);
+  insert.bind(17, now);
+  insert.step();
+  Stmt done(db_, "UPDATE task SET status = 'done', lease_owner = NULL WHERE id = ?1");
+  done.bind(1, r.task_id).step();
+  Stmt worker(db_, "UPDATE worker SET tasks_done = tasks_done + 1 WHERE id = ?1");
+  worker.bind(1, r.worker_id).step();
+  return {Intake::kCounted, ""};
+}
+
 IntakeOutcome Store::recordResult(const ResultRecord& r, double now, const std::string& reject_reason,
                                   int max_attempts) {
   Tx tx(*this);
   const TaskState t = taskState(db_, r.task_id);
+  std::string reason = reject_reason;
+  if (reason.empty() && t.known && t.kind != "rollout" && r.rollout) reason = "a rollout outcome for a solve task";
   const bool holder = t.known && t.status == "leased" && r.lease_id != 0 && t.lease == r.lease_id && t.owner == r.worker_id;
   bool lapsed = false;  // the sender held this lease once, and it lapsed without a late result yet
   if (!holder && t.known && r.lease_id != 0) {
     Stmt q(db_, "SELECT 1 FROM lapsed_lease WHERE lease_id = ?1 AND task_id = ?2 AND owner = ?3 AND result_id IS NULL");
     lapsed = q.bind(1, r.lease_id).bind(2, r.task_id).bind(3, r.worker_id).step();
   }
-  const bool valid = reject_reason.empty();
+  const bool valid = reason.empty();
   if (!holder && !(lapsed && valid)) {
     tx.commit();
     if (!t.known) return {Intake::kDropped, "unknown task"};
@@ -882,7 +1031,12 @@ IntakeOutcome Store::recordResult(const ResultRecord& r, double now, const std::
     if (t.status == "done" && t.lease == r.lease_id && t.owner.empty()) return {Intake::kDropped, "duplicate result"};
     return {Intake::kDropped, "not the lease holder"};
   }
-  const std::int64_t result_id = insertResult(db_, r, holder && valid, reject_reason, now);
+  if (t.kind == "rollout") {
+    const IntakeOutcome out = recordRollout(r, t.attempts, holder, reason, now, max_attempts);
+    tx.commit();
+    return out;
+  }
+  const std::int64_t result_id = insertResult(db_, r, holder && valid, reason, now);
   IntakeOutcome out;
   if (holder && valid) {
     Stmt done(db_, "UPDATE task SET status = 'done', result_id = ?1, lease_owner = NULL WHERE id = ?2");
@@ -899,11 +1053,11 @@ IntakeOutcome Store::recordResult(const ResultRecord& r, double now, const std::
              "UPDATE task SET attempts = attempts + 1, lease_owner = NULL, lease_expiry = NULL, "
              "status = ?1, failure_reason = ?2 WHERE id = ?3");
     end.bind(1, std::string(failed ? "failed" : "pending"))
-        .bind(2, "rejected result: " + bounded(reject_reason))
+        .bind(2, "rejected result: " + bounded(reason))
         .bind(3, r.task_id)
         .step();
     if (failed) maybeQueueRefine(db_, t.point);
-    out = {Intake::kRejected, reject_reason};
+    out = {Intake::kRejected, reason};
   } else {
     Stmt used(db_, "UPDATE lapsed_lease SET result_id = ?1 WHERE lease_id = ?2");
     used.bind(1, result_id).bind(2, r.lease_id).step();
@@ -957,16 +1111,20 @@ int Store::workersSeenSince(double since) const {
 Progress Store::progress() const {
   Progress p;
   {
-    Stmt s(db_, "SELECT status, COUNT(*) FROM task GROUP BY status");
+    Stmt s(db_, "SELECT kind = 'rollout', status, COUNT(*) FROM task GROUP BY kind = 'rollout', status");
     while (s.step()) {
-      const std::string status = s.text(0);
-      const int n = static_cast<int>(s.integer(1));
-      p.tasks_total += n;
-      if (status == "pending") p.tasks_pending = n;
-      if (status == "leased") p.tasks_leased = n;
-      if (status == "done") p.tasks_done = n;
-      if (status == "failed") p.tasks_failed = n;
+      const bool rollout = s.integer(0) != 0;
+      const std::string status = s.text(1);
+      const int n = static_cast<int>(s.integer(2));
+      (rollout ? p.rollouts_total : p.tasks_total) += n;
+      if (status == "pending") (rollout ? p.rollouts_pending : p.tasks_pending) = n;
+      if (status == "leased") (rollout ? p.rollouts_leased : p.tasks_leased) = n;
+      if (status == "done") (rollout ? p.rollouts_done : p.tasks_done) = n;
+      if (status == "failed") (rollout ? p.rollouts_failed : p.tasks_failed) = n;
     }
+    Stmt walked(db_, "SELECT COALESCE(SUM(walked), 0) FROM rollout");
+    walked.step();
+    p.rollouts_walked = static_cast<int>(walked.integer(0));
   }
   Stmt points(db_, "SELECT COUNT(*) FROM point");
   points.step();
@@ -1166,6 +1324,97 @@ std::optional<SweepInfo> Store::sweep() const {
   return i;
 }
 
+int Store::planRollouts(const std::string& settings_hash, const std::string& settings_toml,
+                        const std::vector<RolloutPlan>& plans, double now) {
+  Tx tx(*this);
+  Stmt settings(db_, "INSERT OR IGNORE INTO rollout_settings (hash, toml, created_at) VALUES (?1, ?2, ?3)");
+  settings.bind(1, settings_hash).bind(2, settings_toml).bind(3, now).step();
+  // Withdraw what other settings still have pending.
+  Stmt withdraw_req(db_,
+                    "DELETE FROM rollout_request WHERE settings_hash != ?1 AND task_id IN (SELECT id FROM task "
+                    "WHERE kind = 'rollout' AND status = 'pending')");
+  withdraw_req.bind(1, settings_hash).step();
+  Stmt withdraw(db_,
+                "DELETE FROM task WHERE kind = 'rollout' AND status = 'pending' AND id NOT IN (SELECT task_id FROM "
+                "rollout_request)");
+  withdraw.step();
+  Stmt next_index(db_, "SELECT COALESCE(MAX(start_index), -1) + 1 FROM task WHERE kind = 'rollout'");
+  next_index.step();
+  std::int64_t start_index = next_index.integer(0);
+  int added = 0;
+  for (const RolloutPlan& r : plans) {
+    Stmt known(db_, "SELECT 1 FROM rollout_request WHERE settings_hash = ?1 AND plan_key = ?2");
+    if (known.bind(1, settings_hash).bind(2, r.key).step()) continue;
+    Stmt task(db_,
+              "INSERT INTO task (point_id, kind, start_index, seed, status) VALUES (?1, 'rollout', ?2, 0, 'pending')");
+    if (r.point_id) task.bind(1, *r.point_id);
+    else task.bindNull(1);
+    task.bind(2, start_index++).step();
+    const std::int64_t task_id = sqlite3_last_insert_rowid(db_);
+    Stmt req(db_,
+             "INSERT INTO rollout_request (task_id, settings_hash, plan_key, ks, kt, point_id, source, learner, spec, "
+             "steps, p, w) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12)");
+    req.bind(1, task_id).bind(2, settings_hash).bind(3, r.key).bind(4, r.ks).bind(5, r.kt);
+    if (r.point_id) req.bind(6, *r.point_id);
+    else req.bindNull(6);
+    req.bind(7, r.source);
+    if (r.learner.empty()) req.bindNull(8);
+    else req.bind(8, r.learner);
+    if (r.spec.empty()) req.bindNull(9);
+    else req.bind(9, r.spec);
+    req.bind(10, r.steps).bind(11, r.p).bind(12, r.w).step();
+    ++added;
+  }
+  tx.commit();
+  return added;
+}
+
+std::vector<RolloutRow> Store::rollouts() const {
+  std::vector<RolloutRow> out;
+  Stmt s(db_,
+         "SELECT id, task_id, ks, kt, point_id, source, COALESCE(learner, ''), COALESCE(spec, ''), steps, walked, "
+         "fell_at_s, COALESCE(cause, ''), max_base_x_error, max_base_height_error, max_pitch_error, max_slip, "
+         "max_touchdown_error, cop_rms, cop_max, max_torque_ratio, saturated_fraction, realtime_factor, "
+         "settings_hash, COALESCE(worker_id, ''), COALESCE(seconds, 0) FROM rollout ORDER BY id");
+  while (s.step()) {
+    RolloutRow r;
+    r.id = s.integer(0);
+    r.task_id = s.integer(1);
+    r.ks = s.real(2);
+    r.kt = s.real(3);
+    if (!s.isNull(4)) r.point_id = s.integer(4);
+    r.source = s.text(5);
+    r.learner = s.text(6);
+    r.spec = s.text(7);
+    r.steps = static_cast<int>(s.integer(8));
+    RolloutRecord& o = r.outcome;
+    o.walked = s.integer(9) != 0;
+    if (!s.isNull(10)) o.fell_at_s = s.real(10);
+    o.cause = s.text(11);
+    double* metrics[] = {&o.max_base_x_error, &o.max_base_height_error, &o.max_pitch_error, &o.max_slip,
+                         &o.max_touchdown_error, &o.cop_rms, &o.cop_max, &o.max_torque_ratio,
+                         &o.saturated_fraction, &o.realtime_factor};
+    for (int i = 0; i < 10; ++i)
+      *metrics[i] = s.isNull(12 + i) ? std::numeric_limits<double>::quiet_NaN() : s.real(12 + i);
+    r.settings_hash = s.text(22);
+    r.worker_id = s.text(23);
+    r.seconds = s.real(24);
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::vector<RolloutSummaryRow> Store::rolloutSummary() const {
+  std::vector<RolloutSummaryRow> out;
+  Stmt s(db_,
+         "SELECT source, COALESCE(learner, ''), settings_hash, rollouts, walked, success_rate FROM rollout_summary "
+         "ORDER BY settings_hash, source, learner");
+  while (s.step())
+    out.push_back({s.text(0), s.text(1), s.text(2), static_cast<int>(s.integer(3)), static_cast<int>(s.integer(4)),
+                   s.real(5)});
+  return out;
+}
+
 bool Store::complete() const {
   // EXISTS stops at the first row: constant time however many tasks wait.
   Stmt s(db_,
@@ -1185,8 +1434,9 @@ void Store::markComplete(std::int64_t sweep_id, double now) {
 std::vector<FailedTask> Store::failedTasks() const {
   std::vector<FailedTask> out;
   Stmt s(db_,
-         "SELECT t.id, pt.ks, pt.kt, t.kind, t.attempts, COALESCE(t.failure_reason, '') FROM task t "
-         "JOIN point pt ON pt.id = t.point_id WHERE t.status = 'failed' ORDER BY t.id");
+         "SELECT t.id, COALESCE(rr.ks, pt.ks), COALESCE(rr.kt, pt.kt), t.kind, t.attempts, "
+         "COALESCE(t.failure_reason, '') FROM task t LEFT JOIN point pt ON pt.id = t.point_id "
+         "LEFT JOIN rollout_request rr ON rr.task_id = t.id WHERE t.status = 'failed' ORDER BY t.id");
   while (s.step())
     out.push_back({s.integer(0), s.real(1), s.real(2), s.text(3), static_cast<int>(s.integer(4)), s.text(5)});
   return out;

@@ -37,6 +37,7 @@ struct CoordinatorOptions {
   std::string curve_dir;                   //!< CURVE keys (see gaitsweep::keys); empty: plain TCP
   int max_held = 1024;                     //!< leases one worker may hold at once
   std::size_t max_peers = 100000;          //!< peers remembered at once (the rest wait until some are forgotten)
+  std::string urdf_text;                   //!< the robot; empty: read from the config's [robot] urdf
 };
 
 /// The [sweep] heartbeat, liveness and max_attempts of a config, with an endpoint and keys.
@@ -82,6 +83,10 @@ class Coordinator {
   /// The sweep's hashes (as workers can check them).
   const std::string& configHash() const;
   const std::string& urdfHash() const;
+  /// Whether serve() sends the workers a Shutdown when no task is left (default). Off while a
+  /// later stage (the validation's rollouts) will hand them more tasks: they stay connected,
+  /// or reconnect when the coordinator serves again.
+  void setShutdownWhenComplete(bool shutdown);
 
   /// Opens the sweep in `store` (checking its identity on resume), plans its tasks and
   /// serves until no task is pending or leased, or `stop` becomes true. `progress` is called
@@ -89,6 +94,11 @@ class Coordinator {
   /// vanishes (the batch in flight is rolled back and none of its replies is sent).
   Outcome serve(store::Store& store, const std::atomic<bool>& stop,
                 const std::function<void(const store::Progress&)>& progress = {});
+
+  /// One non-blocking turn of serving (messages, lease expiry, heartbeats), at most about
+  /// twice per heartbeat interval: a long stage between two serve() calls (the learning)
+  /// calls it now and then, so that the workers it keeps for the next stage stay connected.
+  void pump(store::Store& store);
 
   const Counters& counters() const { return counters_; }
   /// Peers held in memory now (bounded: silent ones are forgotten); readable while it serves.

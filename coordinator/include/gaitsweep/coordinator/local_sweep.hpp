@@ -17,6 +17,7 @@ struct LocalSweepOptions {
   int workers = 2;                             //!< local worker processes
   int prefetch = 1;                            //!< leases each worker holds
   std::string worker_binary = "/proc/self/exe";  //!< a `gaitsweep` binary (run as `BINARY worker ...`)
+  std::string urdf_text;  //!< the robot, when not read from [robot] urdf (a database's own, for validate)
 };
 
 /// Serves the sweep of `config` in `store` to `workers` local processes until it has

@@ -1,8 +1,9 @@
 #pragma once
 /// \file
 /// The coordinator owns the stage transitions: the sweep, then, once it has finished, the
-/// learning stages (curation, evaluation, the best model), whether it serves remote workers or
-/// local ones (`gaitsweep run`).
+/// learning stages (curation, evaluation, the best model), then the validation (rollouts of the
+/// optimal and predicted gaits, served to the same workers as tasks), whether it serves remote
+/// workers or local ones (`gaitsweep run`).
 
 #include <atomic>
 #include <functional>
@@ -13,6 +14,7 @@
 #include "gaitsweep/coordinator/coordinator.hpp"
 #include "gaitsweep/coordinator/local_sweep.hpp"
 #include "gaitsweep/pipeline/stages.hpp"
+#include "gaitsweep/pipeline/validate.hpp"
 #include "gaitsweep/store/store.hpp"
 
 namespace gaitsweep::coordinator {
@@ -20,18 +22,27 @@ namespace gaitsweep::coordinator {
 struct StageOptions {
   bool learn = true;                   //!< run the learning stages when the sweep has finished
   pipeline::LearningOptions learning;
-  pipeline::Log log;                   //!< the learning stages' lines
+  bool validate = true;                //!< then walk the optimal and predicted gaits (rollout tasks)
+  pipeline::ValidationOptions validation;
+  pipeline::Log log;                   //!< the learning and validation stages' lines
 };
 
 struct StageReport {
   Outcome sweep = Outcome::kStopped;
   std::optional<pipeline::LearningReport> learning;  //!< when the learning stages ran
   std::string not_learned;                           //!< why they did not ("" when they did)
+  std::optional<pipeline::ValidationPlan> validation;  //!< when the validation ran
+  Outcome validated = Outcome::kStopped;               //!< how its rollouts ended
+  std::string not_validated;                           //!< why it did not run ("" when it did)
+  /// The outcome of the whole job: the sweep's, unless the validation ran and did worse.
+  Outcome overall() const;
 };
 
 /// Serves the sweep in `store` and, when it has finished (complete, or incomplete: the learners
-/// train on what there is) and options.learn is set, runs the learning stages; not after a
-/// stop, and not for the synthetic solver (its results are not gaits).
+/// train on what there is) and options.learn is set, runs the learning stages; then, with
+/// options.validate, plans the validation's rollouts and serves them. Neither runs after a
+/// stop, nor for the synthetic solver (its results are not gaits). The workers get their
+/// Shutdown only after the last stage.
 StageReport serveStages(Coordinator& coordinator, store::Store& store, const config::Config& config,
                         const StageOptions& options, const std::atomic<bool>& stop,
                         const std::function<void(const store::Progress&)>& progress = {});

@@ -52,6 +52,13 @@ struct SweepOptions {
   int liveness = 3;                         //!< missed heartbeats before a peer counts as lost
 };
 
+/// [validation]: which gaits the validation walks (besides every grid point's optimum).
+struct ValidationSettings {
+  bool predicted = true;     //!< the learners' cross-validation predictions and the final model's
+  int off_grid_points = 50;  //!< final-model rollouts at seeded points off the grid
+  std::uint64_t seed = 1;    //!< of those points
+};
+
 struct Config {
   std::string path;        //!< file it was read from ("" for text)
   std::string text;        //!< the TOML text as read
@@ -62,6 +69,7 @@ struct Config {
   GridOptions grid;
   SweepOptions sweep;
   sim::RolloutOptions rollout;  //!< [rollout]: not part of the sweep's identity (model::problemHash)
+  ValidationSettings validation;  //!< [validation]: not part of it either
 };
 
 /// Parses and validates TOML text; relative paths resolve against `base_dir`.

@@ -29,7 +29,7 @@ struct sqlite3;
 
 namespace gaitsweep::store {
 
-constexpr int kSchemaVersion = 4;
+constexpr int kSchemaVersion = 5;
 
 /// Seconds since the epoch: the clock of every time the database keeps.
 double now();
@@ -49,7 +49,7 @@ enum class Access {
   kRead,   //!< read-only: never creates, converts or writes the file; no lock
 };
 
-enum class TaskKind { kOptimize, kRefine };
+enum class TaskKind { kOptimize, kRefine, kRollout };
 const char* taskKindName(TaskKind kind);
 
 /// What makes a sweep itself: resuming with another config or another robot is refused.
@@ -74,6 +74,49 @@ struct Lease {
   std::uint64_t seed = 0;
   std::vector<double> warm_p, warm_w;  //!< refine: the best start's p and w
   std::vector<double> warm_collocation;  //!< refine: the added collocation times it was solved on
+  // Rollout: the gait, the steps and the settings (canonical [rollout] TOML).
+  std::vector<double> gait_p, gait_w;
+  int steps = 0;
+  std::string settings_toml;
+};
+
+/// One rollout of the validation, as planned (task kind rollout).
+struct RolloutPlan {
+  std::string key;  //!< what it walks, unique per settings (e.g. "optimal point 7"): a resume adds it once
+  double ks = 0.0, kt = 0.0;
+  std::optional<std::int64_t> point_id;  //!< the grid point (none off the grid)
+  std::string source;                    //!< "optimal" or "predicted"
+  std::string learner, spec;             //!< predicted: the model that predicted it
+  int steps = 10;
+  std::vector<double> p, w;              //!< the gait
+};
+
+/// A rollout's outcome as a worker reports it.
+struct RolloutRecord {
+  bool walked = false;
+  std::optional<double> fell_at_s;  //!< when it fell
+  std::string cause;                //!< pitch, height, contact, slip, touchdown, or "" (walked)
+  double max_base_x_error = 0.0, max_base_height_error = 0.0, max_pitch_error = 0.0, max_slip = 0.0,
+         max_touchdown_error = 0.0, cop_rms = 0.0, cop_max = 0.0, max_torque_ratio = 0.0,
+         saturated_fraction = 0.0, realtime_factor = 0.0;
+};
+
+/// A row of the rollout table.
+struct RolloutRow {
+  std::int64_t id = 0, task_id = 0;
+  double ks = 0.0, kt = 0.0;
+  std::optional<std::int64_t> point_id;
+  std::string source, learner, spec, settings_hash, worker_id;
+  int steps = 0;
+  double seconds = 0.0;
+  RolloutRecord outcome;
+};
+
+/// A row of the view rollout_summary.
+struct RolloutSummaryRow {
+  std::string source, learner, settings_hash;
+  int rollouts = 0, walked = 0;
+  double success_rate = 0.0;
 };
 
 /// A lease that lapsed (its owner stopped renewing it).
@@ -96,6 +139,7 @@ struct ResultRecord {
   std::vector<double> p, w;
   std::vector<double> collocation;  //!< the added collocation times (normalized) it was solved on
   bool synthetic = false;
+  std::optional<RolloutRecord> rollout;  //!< the outcome of a rollout task (required for one, refused otherwise)
 };
 
 /// What happened to a received result.
@@ -121,9 +165,12 @@ struct FailedTask {
   std::string reason;
 };
 
+/// Tasks of the sweep (optimize and refine) and, apart, the validation's rollouts.
 struct Progress {
   int points_total = 0;
   int tasks_total = 0, tasks_pending = 0, tasks_leased = 0, tasks_done = 0, tasks_failed = 0;
+  int rollouts_total = 0, rollouts_pending = 0, rollouts_leased = 0, rollouts_done = 0, rollouts_failed = 0;
+  int rollouts_walked = 0;
   int results_total = 0, results_converged = 0;
   int workers_total = 0;
 };
@@ -284,6 +331,16 @@ class Store {
   /// max_violation_dense is at most `dense_tol`. Returns how many stopped counting as converged.
   int requireDense(double dense_tol);
 
+  /// Plans the validation's rollouts under the settings `settings_hash` (its TOML kept in
+  /// rollout_settings): each plan key once per settings, so a resumed validation adds nothing
+  /// twice. Pending rollouts of other settings are withdrawn (those leased still report).
+  /// Returns how many were added.
+  int planRollouts(const std::string& settings_hash, const std::string& settings_toml,
+                   const std::vector<RolloutPlan>& plans, double now);
+  /// Every row of the rollout table, oldest first.
+  std::vector<RolloutRow> rollouts() const;
+  std::vector<RolloutSummaryRow> rolloutSummary() const;
+
   /// Throws StoreError when the database file was deleted, moved or replaced since it was
   /// opened (writes would go to a file nobody can open again).
   void checkFile() const;
@@ -300,6 +357,9 @@ class Store {
   void openForWriting();
   void openForReading();
   void migrate(int from);
+  /// recordResult() for a rollout task (its lease already checked).
+  IntakeOutcome recordRollout(const ResultRecord& r, int attempts, bool holder, const std::string& reject_reason,
+                              double now, int max_attempts);
   sqlite3* db_ = nullptr;
   std::string path_;
   Access access_;
