@@ -194,6 +194,8 @@ void addValidateCommand(CLI::App& app) {
                        std::to_string(before.tasks_pending + before.tasks_leased) +
                        " tasks pending or leased); resume it with `gaitsweep run` or a coordinator first");
     const config::Definition def = pipeline::sweepDefinition(db);
+    if (def.config.sweep.solver == "synthetic")
+      throw UsageError("validate: the sweep in '" + a->db + "' ran the synthetic solver; its results are not gaits");
     config::Config cfg = def.config;
     if (!a->config.empty()) {
       const config::Config other = config::loadConfig(a->config);

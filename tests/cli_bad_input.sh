@@ -64,6 +64,17 @@ expect 2 "database 'foreign.csv' is not a SQLite database" "$GS" best --db forei
 expect 2 "URDF 'empty.urdf': the file is empty" "$GS" robot --urdf empty.urdf
 expect 2 "is a directory" "$GS" robot --urdf "$scratch"
 
+# Rollouts: a source, a database or model that is one, a range, a writable log.
+expect 2 "database 'foreign.db' is not a gaitsweep database" "$GS" rollout --db foreign.db --ks 0.4 --kt 0.79
+expect 2 "foreign.csv" "$GS" rollout --model foreign.csv --ks 0.4 --kt 0.79
+expect 2 "excludes" "$GS" rollout --db foreign.db --model "$MODEL" --ks 0.4 --kt 0.79
+expect 2 "--steps" "$GS" rollout --model "$MODEL" --ks 0.4 --kt 0.79 --steps 0
+expect 2 "--log: cannot write '/nonexistent/x.csv'" "$GS" rollout --model "$MODEL" --ks 0.4 --kt 0.79 --log /nonexistent/x.csv
+expect 2 "--kt: 'inf' is not a finite number" "$GS" rollout --model "$MODEL" --ks 0.4 --kt inf
+expect 2 "outside the trained range" "$GS" rollout --model "$MODEL" --ks 1.4 --kt 0.79 --strict
+expect 2 "database 'foreign.db' is not a gaitsweep database" "$GS" validate --db foreign.db
+expect 2 "--workers" "$GS" validate --db foreign.db --workers 0
+
 if [ "$(md5sum foreign.db)" != "$before" ]; then echo "FAIL: foreign.db changed"; failures=$((failures + 1)); fi
 if [ -s empty.urdf ]; then echo "FAIL: empty.urdf was written"; failures=$((failures + 1)); fi
 for f in foreign.db-wal foreign.db-shm foreign.db.lock empty.urdf.lock x.model; do
