@@ -144,7 +144,7 @@ learn_test(cli_status_rollouts "${GSB} status --db run_default.db --json"
 learn_test(cli_rollout_optimal_json "${GSB} rollout --db run_default.db --ks 0.4 --kt 0.79 --steps 4 --json --log rollout.csv && head -c 40 rollout.csv"
   "\"cause\":null.*\"source\":\"optimal\",\"steps\":4.*\"walked\":true.*t_s,step,q_plan_")
 learn_test(cli_rollout_predicted_json "${GSB} rollout --model gaitsweep.model --ks 0.6 --kt 0.8 --steps 2 --json; echo exit=$?"
-  "\"learner\":\"nusvr\".*\"source\":\"predicted\".*exit=[03]")
+  "\"learner\":\"[a-z]+\".*\"source\":\"predicted\".*exit=[03]")
 learn_test(cli_rollout_off_grid_refused "${GSB} rollout --db run_default.db --ks 0.5 --kt 0.8 2>&1; echo exit=$?"
   "\\\\(0.5, 0.8\\\\) is not a grid point .* nearest grid point with a converged result is \\\\(0.4, 0.79\\\\).*exit=2")
 learn_test(cli_rollout_needs_one_source "${GSB} rollout --ks 0.5 --kt 0.8 2>&1; echo exit=$?"

@@ -239,6 +239,7 @@ void readProblem(Table& top, const std::string& source_name, Config& c) {
       problem.number("clearance_height", d.clearance_height, 0.0, 0.5, "must be in [0, 0.5] m");
   p.clearance_window =
       problem.number("clearance_window", d.clearance_window, 0.0, 1.0, "must be in [0, 1]");
+  p.clearance_jerk = problem.number("clearance_jerk", d.clearance_jerk, 0.0, 1e4, "must be in [0, 1e4] m/s^3");
   p.tol = problem.number("tol", d.tol, 1e-12, 1e-2, "must be in [1e-12, 1e-2]");
   p.constr_viol_tol =
       problem.number("constr_viol_tol", d.constr_viol_tol, 1e-12, 1e-2, "must be in [1e-12, 1e-2]");

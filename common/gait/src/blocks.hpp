@@ -278,10 +278,17 @@ class ClearanceBlock : public BlockT<ClearanceBlock> {
                ? 2
                : 0;
   }
+  /// In the window around mid-swing both corners clear clearance_height; outside it, they
+  /// clear the height of a foot leaving (or reaching) rest at constant jerk j =
+  /// clearance_jerk, j τ³ / 6 with τ the time since lift-off or until touchdown, capped at
+  /// clearance_height: without it, the torque optimum grazes the ground with its toe for the
+  /// last 100 ms of single support, and a simulated foot then touches down early.
   void bounds(const Knot& k, double* lo, double* up) const override {
-    const double sigma = k.s / ctx_.options.single_support_ratio;
-    const bool window = std::abs(sigma - 0.5) <= 0.5 * ctx_.options.clearance_window;
-    lo[0] = lo[1] = window ? ctx_.options.clearance_height : 0.0;
+    const ProblemOptions& o = ctx_.options;
+    const double sigma = k.s / o.single_support_ratio;
+    const bool window = std::abs(sigma - 0.5) <= 0.5 * o.clearance_window;
+    const double tau = std::min(k.s, o.single_support_ratio - k.s) * ctx_.task.kt_s;
+    lo[0] = lo[1] = window ? o.clearance_height : std::min(o.clearance_height, o.clearance_jerk * tau * tau * tau / 6.0);
     up[0] = up[1] = kInf;
   }
   double scale(const Knot&, int) const override { return 10.0; }

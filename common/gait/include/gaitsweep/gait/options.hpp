@@ -50,6 +50,9 @@ struct ProblemOptions {
   double min_base_height = 0.0;       //!< m, hip height lower bound, 0 = none [0]
   double clearance_height = 0.05;     //!< m, both swing sole corners above this around mid-swing [0.05]
   double clearance_window = 0.4;      //!< fraction of single support, centred at mid-swing [0.4]
+  /// m/s³: outside that window both swing corners stay above j τ³ / 6 (τ: time since lift-off
+  /// or until touchdown), capped at clearance_height; 0 = only above the ground [30]
+  double clearance_jerk = 30.0;
   double tol = 1e-6;                  //!< Ipopt tol [1e-6]
   double constr_viol_tol = 1e-6;      //!< Ipopt constr_viol_tol [1e-6]
   double refine_tol = 1e-9;           //!< tol of refine() [1e-9]
