@@ -82,6 +82,23 @@ TEST(Rollout, ATorqueCostOptimumWalksToo) {
   EXPECT_TRUE(r.walked) << describe(r);
 }
 
+TEST(Rollout, AShortStrideTorqueOptimumLandsEarlyAndNeedsASofterFrontAnkle) {
+  // Its swing foot is within 0.5 mm of the ground for the last 35 ms of single support and
+  // lands early; at full gains the impact rings in the front ankle's rate term, saturates
+  // it and the pitch error grows step by step.
+  const sim::PlannedGait g = plan(0.1714, 0.906, gait::Cost::kTorque);
+  sim::RolloutOptions stiff;
+  stiff.controller.touchdown_ankle_gain = 1.0;
+  const sim::RolloutResult r1 = sim::rollout(testing::defaultRobot(), g, stiff);
+  const sim::RolloutResult r2 = sim::rollout(testing::defaultRobot(), g, {});
+  RecordProperty("full_gains", describe(r1));
+  RecordProperty("default", describe(r2));
+  std::printf("full gains: %s\ndefault:    %s\n", describe(r1).c_str(), describe(r2).c_str());
+  EXPECT_FALSE(r1.walked) << describe(r1);
+  EXPECT_TRUE(r2.walked) << describe(r2);
+  EXPECT_LT(r2.metrics.max_pitch_error, 0.5 * r1.metrics.max_pitch_error);
+}
+
 TEST(Rollout, WithoutTheFeedForwardTorqueTheSameGaitFalls) {
   sim::RolloutOptions o;
   o.controller.feedforward_scale = 0.0;

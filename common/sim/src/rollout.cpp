@@ -177,8 +177,11 @@ class Walk {
       qd[j] = biped_.jointRate(state, L.joint[j]);
     }
     Vec6 tau;
-    for (int j = 0; j < 6; ++j)
-      tau[j] = c.feedforward_scale * r.tau[j] + c.kp[j % 3] * (r.q[j] - q[j]) + c.kd[j % 3] * (r.qd[j] - qd[j]);
+    const bool landing = tl >= gait_.single_support_ratio * kt - c.touchdown_lead_s;
+    for (int j = 0; j < 6; ++j) {
+      const double g = landing && j == 5 ? c.touchdown_ankle_gain : 1.0;  // the front ankle
+      tau[j] = c.feedforward_scale * r.tau[j] + g * (c.kp[j % 3] * (r.q[j] - q[j]) + c.kd[j % 3] * (r.qd[j] - qd[j]));
+    }
     const Eigen::Vector3d pose = biped_.basePose(state), rate = biped_.baseRate(state);
     const Eigen::Vector3d pose_plan = r.base + Eigen::Vector3d(x0, 0.0, 0.0);
     if (c.balance) {

@@ -40,6 +40,10 @@ struct ControllerOptions {
   double feedforward_scale = 1.0;  //!< factor on the planned torque τ* [1] (ablations: 0)
   bool balance = true;             //!< the base-wrench term Σ c_f A_fᵀ W_B [true]
   double control_rate_hz = 1000.0; //!< zero-order hold of the torques [1000]
+  /// Factor on the front (swing) ankle's PD gains from `touchdown_lead_s` before the planned
+  /// touchdown to the end of the step: a foot that lands early meets a softer ankle (1: off) [0.3]
+  double touchdown_ankle_gain = 0.3;
+  double touchdown_lead_s = 0.05;  //!< s [0.05]
 };
 
 /// Errors are measured from the plan (never absolute heights: a squatting gait is a gait).
