@@ -66,14 +66,69 @@ learn::Predictor loadModelFile(const std::string& path) {
   }
 }
 
+struct RolloutArgs {
+  std::string db, model, config, log;
+  double ks = 0.0, kt = 0.0;
+  int steps = 0;
+  bool strict = false, json = false;
+};
+
+/// The gait to walk, its sweep's definition and cost: from the database or the model.
+struct Source {
+  config::Definition def;
+  std::string cost;
+  pipeline::GaitToWalk gait;
+};
+
+Source gaitSource(const RolloutArgs& a) {
+  Source s;
+  if (!a.db.empty()) {
+    const store::Store db(a.db, store::Access::kRead);
+    s.def = pipeline::sweepDefinition(db);
+    s.cost = gait::costName(s.def.config.sweep.cost);
+    s.gait = pipeline::optimalGait(db, a.ks, a.kt);
+    return s;
+  }
+  const learn::Predictor predictor = loadModelFile(a.model);
+  const learn::ModelInfo& info = predictor.info();
+  s.def = config::fromTexts(info.config_text, info.urdf_text, "the model's config");
+  s.cost = info.cost;
+  s.gait = pipeline::predictedGait(predictor, a.ks, a.kt, a.strict);
+  if (!s.gait.note.empty()) std::fprintf(stderr, "gaitsweep: warning: %s; extrapolating\n", s.gait.note.c_str());
+  return s;
+}
+
+void runRollout(const RolloutArgs& a) {
+  if (a.db.empty() == a.model.empty()) throw UsageError("rollout: give exactly one of --db and --model");
+  const Source s = gaitSource(a);
+  sim::RolloutOptions options = a.config.empty() ? s.def.config.rollout : config::loadConfig(a.config).rollout;
+  if (a.steps > 0) options.steps = a.steps;
+  if (!a.log.empty() && !std::ofstream(a.log)) throw UsageError("--log: cannot write '" + a.log + "'");
+  const sim::RolloutResult r = pipeline::walkGait(s.def, gait::parseCost(s.cost), s.gait, options, !a.log.empty());
+  if (!a.log.empty()) {
+    std::ofstream out(a.log);
+    sim::writeRolloutLog(out, s.def.setup->model, r.log);
+    if (!out) throw UsageError("--log: cannot write '" + a.log + "'");
+  }
+  const pipeline::GaitToWalk& g = s.gait;
+  if (a.json) {
+    nlohmann::json j = {{"ks", g.ks}, {"kt", g.kt}, {"source", g.source}, {"cost", s.cost},
+                        {"settings_hash", config::rolloutSettingsHash(options)}};
+    if (g.point_id) j["point_id"] = *g.point_id;
+    if (g.source == "predicted") j.update({{"learner", g.learner}, {"spec", g.spec}});
+    j.update(rolloutMetricsJson(r));
+    if (!a.log.empty()) j["log"] = a.log;
+    std::cout << j.dump() << "\n";
+  } else {
+    std::printf("%s gait at ks %.4g m, kt %.4g s (%s cost%s%s)\n", g.source.c_str(), g.ks, g.kt, s.cost.c_str(),
+                g.spec.empty() ? "" : ", ", g.spec.c_str());
+    printRolloutText(r);
+  }
+  if (!r.walked) throw ExitCode{3};
+}
+
 void addRolloutCommand(CLI::App& app) {
-  struct Args {
-    std::string db, model, config, log;
-    double ks = 0.0, kt = 0.0;
-    int steps = 0;
-    bool strict = false, json = false;
-  };
-  auto a = std::make_shared<Args>();
+  auto a = std::make_shared<RolloutArgs>();
   CLI::App* cmd = app.add_subcommand(
       "rollout", "Walk one gait in Simbody: the database's optimum at a grid point, or a model's prediction");
   auto* db = cmd->add_option("--db", a->db, "Sweep database: walk its best result at the grid point (ks, kt)")
@@ -90,56 +145,7 @@ void addRolloutCommand(CLI::App& app) {
   cmd->add_option("--log", a->log, "Write the per-millisecond log (planned and simulated q, tau, CoP, forces) as CSV");
   cmd->add_flag("--strict", a->strict, "With --model: refuse a point outside the trained range (exit 2)");
   cmd->add_flag("--json", a->json, "Print one JSON object");
-  cmd->callback([a] {
-    if (a->db.empty() == a->model.empty()) throw UsageError("rollout: give exactly one of --db and --model");
-    std::optional<store::Store> store;
-    std::optional<learn::Predictor> predictor;
-    config::Definition def;
-    std::string cost;
-    pipeline::GaitToWalk gait;
-    if (!a->db.empty()) {
-      store.emplace(a->db, store::Access::kRead);
-      def = pipeline::sweepDefinition(*store);
-      cost = gait::costName(def.config.sweep.cost);
-      gait = pipeline::optimalGait(*store, a->ks, a->kt);
-    } else {
-      predictor.emplace(loadModelFile(a->model));
-      const learn::ModelInfo& info = predictor->info();
-      def = config::fromTexts(info.config_text, info.urdf_text, "the model's config");
-      cost = info.cost;
-      gait = pipeline::predictedGait(*predictor, a->ks, a->kt, a->strict);
-      if (!gait.note.empty()) std::fprintf(stderr, "gaitsweep: warning: %s; extrapolating\n", gait.note.c_str());
-    }
-    sim::RolloutOptions options = a->config.empty() ? def.config.rollout : config::loadConfig(a->config).rollout;
-    if (a->steps > 0) options.steps = a->steps;
-    if (!a->log.empty()) {
-      std::ofstream probe(a->log);
-      if (!probe) throw UsageError("--log: cannot write '" + a->log + "'");
-    }
-    const sim::RolloutResult r = pipeline::walkGait(def, gait::parseCost(cost), gait, options, !a->log.empty());
-    if (!a->log.empty()) {
-      std::ofstream out(a->log);
-      sim::writeRolloutLog(out, def.setup->model, r.log);
-      if (!out) throw UsageError("--log: cannot write '" + a->log + "'");
-    }
-    if (a->json) {
-      nlohmann::json j = {{"ks", gait.ks}, {"kt", gait.kt}, {"source", gait.source}, {"cost", cost},
-                          {"settings_hash", config::rolloutSettingsHash(options)}};
-      if (gait.point_id) j["point_id"] = *gait.point_id;
-      if (gait.source == "predicted") {
-        j["learner"] = gait.learner;
-        j["spec"] = gait.spec;
-      }
-      j.update(rolloutMetricsJson(r));
-      if (!a->log.empty()) j["log"] = a->log;
-      std::cout << j.dump() << "\n";
-    } else {
-      std::printf("%s gait at ks %.4g m, kt %.4g s (%s cost%s%s)\n", gait.source.c_str(), gait.ks, gait.kt,
-                  cost.c_str(), gait.spec.empty() ? "" : ", ", gait.spec.c_str());
-      printRolloutText(r);
-    }
-    if (!r.walked) throw ExitCode{3};
-  });
+  cmd->callback([a] { runRollout(*a); });
 }
 
 }  // namespace
@@ -164,13 +170,73 @@ void printRolloutSummary(const nlohmann::json& rows) {
 
 namespace {
 
-void addValidateCommand(CLI::App& app) {
-  struct Args {
-    std::string db, config;
-    int steps = 0, workers = 2, off_grid = -1;
-    bool json = false, optimal_only = false;
+struct ValidateArgs {
+  std::string db, config;
+  int steps = 0, workers = 2, off_grid = -1;
+  bool json = false, optimal_only = false;
+};
+
+void printValidation(const ValidateArgs& a, coordinator::Outcome outcome, const pipeline::ValidationPlan& plan,
+                     const store::Progress& p, const nlohmann::json& summary) {
+  if (!a.json) {
+    std::printf("validation %s: %d rollouts done, %d failed (settings %s)\n", coordinator::outcomeName(outcome),
+                p.rollouts_done, p.rollouts_failed, plan.settings_hash.c_str());
+    printRolloutSummary(summary);
+    return;
+  }
+  std::cout << nlohmann::json{{"db", a.db},
+                              {"outcome", coordinator::outcomeName(outcome)},
+                              {"settings_hash", plan.settings_hash},
+                              {"planned", {{"optimal", plan.optimal}, {"cross_validation", plan.cross_validation},
+                                           {"off_grid", plan.off_grid}, {"added", plan.added}}},
+                              {"rollouts_total", p.rollouts_total},
+                              {"rollouts_done", p.rollouts_done},
+                              {"rollouts_failed", p.rollouts_failed},
+                              {"rollouts_walked", p.rollouts_walked},
+                              {"summary", summary}}
+                   .dump()
+            << "\n";
+}
+
+void runValidate(const ValidateArgs& a) {
+  store::Store db(a.db);
+  const store::Progress before = db.progress();
+  if (before.tasks_pending + before.tasks_leased > 0)
+    throw UsageError("validate: the sweep in '" + a.db + "' has not finished (" +
+                     std::to_string(before.tasks_pending + before.tasks_leased) +
+                     " tasks pending or leased); resume it with `gaitsweep run` or a coordinator first");
+  const config::Definition def = pipeline::sweepDefinition(db);
+  if (def.config.sweep.solver == "synthetic")
+    throw UsageError("validate: the sweep in '" + a.db + "' ran the synthetic solver; its results are not gaits");
+  config::Config cfg = def.config;
+  if (!a.config.empty()) {
+    const config::Config other = config::loadConfig(a.config);
+    cfg.rollout = other.rollout;
+    cfg.validation = other.validation;
+  }
+  if (a.steps > 0) cfg.rollout.steps = a.steps;
+  pipeline::ValidationOptions v;
+  v.off_grid_points = a.off_grid >= 0 ? a.off_grid : cfg.validation.off_grid_points;
+  v.seed = cfg.validation.seed;
+  v.predicted = cfg.validation.predicted && !a.optimal_only;
+  const pipeline::Log log = [&](const std::string& line) {
+    if (!a.json) std::printf("%s\n", line.c_str());
   };
-  auto a = std::make_shared<Args>();
+  const pipeline::ValidationPlan plan = pipeline::planValidation(db, cfg.rollout, v, log);
+  coordinator::LocalSweepOptions local;
+  local.workers = a.workers;
+  local.urdf_text = def.urdf_text;
+  Progress bar("validate");
+  const coordinator::Outcome outcome =
+      coordinator::runLocalSweep(db, cfg, local, stopFlag(), [&](const store::Progress& p) {
+        if (!a.json) bar.update(p.rollouts_done + p.rollouts_failed, p.rollouts_total);
+      });
+  printValidation(a, outcome, plan, db.progress(), rolloutSummaryJson(db, plan.settings_hash));
+  if (const int code = outcomeCode(outcome, a.db)) throw ExitCode{code};
+}
+
+void addValidateCommand(CLI::App& app) {
+  auto a = std::make_shared<ValidateArgs>();
   CLI::App* cmd = app.add_subcommand(
       "validate",
       "Walk a finished sweep's gaits in Simbody with local workers: every grid point's optimum, each learner's "
@@ -186,61 +252,7 @@ void addValidateCommand(CLI::App& app) {
       ->check(CLI::Range(0, 100000));
   cmd->add_flag("--optimal-only", a->optimal_only, "Only the optimal gaits (no predictions)");
   cmd->add_flag("--json", a->json, "Print one JSON object");
-  cmd->callback([a] {
-    store::Store db(a->db);
-    const store::Progress before = db.progress();
-    if (before.tasks_pending + before.tasks_leased > 0)
-      throw UsageError("validate: the sweep in '" + a->db + "' has not finished (" +
-                       std::to_string(before.tasks_pending + before.tasks_leased) +
-                       " tasks pending or leased); resume it with `gaitsweep run` or a coordinator first");
-    const config::Definition def = pipeline::sweepDefinition(db);
-    if (def.config.sweep.solver == "synthetic")
-      throw UsageError("validate: the sweep in '" + a->db + "' ran the synthetic solver; its results are not gaits");
-    config::Config cfg = def.config;
-    if (!a->config.empty()) {
-      const config::Config other = config::loadConfig(a->config);
-      cfg.rollout = other.rollout;
-      cfg.validation = other.validation;
-    }
-    if (a->steps > 0) cfg.rollout.steps = a->steps;
-    pipeline::ValidationOptions v;
-    v.off_grid_points = a->off_grid >= 0 ? a->off_grid : cfg.validation.off_grid_points;
-    v.seed = cfg.validation.seed;
-    v.predicted = cfg.validation.predicted && !a->optimal_only;
-    const pipeline::Log log = [&](const std::string& line) {
-      if (!a->json) std::printf("%s\n", line.c_str());
-    };
-    const pipeline::ValidationPlan plan = pipeline::planValidation(db, cfg.rollout, v, log);
-    coordinator::LocalSweepOptions local;
-    local.workers = a->workers;
-    local.urdf_text = def.urdf_text;
-    Progress bar("validate");
-    const coordinator::Outcome outcome =
-        coordinator::runLocalSweep(db, cfg, local, stopFlag(), [&](const store::Progress& p) {
-          if (!a->json) bar.update(p.rollouts_done + p.rollouts_failed, p.rollouts_total);
-        });
-    const store::Progress p = db.progress();
-    const nlohmann::json summary = rolloutSummaryJson(db, plan.settings_hash);
-    if (a->json) {
-      std::cout << nlohmann::json{{"db", a->db},
-                                  {"outcome", coordinator::outcomeName(outcome)},
-                                  {"settings_hash", plan.settings_hash},
-                                  {"planned", {{"optimal", plan.optimal}, {"cross_validation", plan.cross_validation},
-                                               {"off_grid", plan.off_grid}, {"added", plan.added}}},
-                                  {"rollouts_total", p.rollouts_total},
-                                  {"rollouts_done", p.rollouts_done},
-                                  {"rollouts_failed", p.rollouts_failed},
-                                  {"rollouts_walked", p.rollouts_walked},
-                                  {"summary", summary}}
-                       .dump()
-                << "\n";
-    } else {
-      std::printf("validation %s: %d rollouts done, %d failed (settings %s)\n", coordinator::outcomeName(outcome),
-                  p.rollouts_done, p.rollouts_failed, plan.settings_hash.c_str());
-      printRolloutSummary(summary);
-    }
-    if (const int code = outcomeCode(outcome, a->db)) throw ExitCode{code};
-  });
+  cmd->callback([a] { runValidate(*a); });
 }
 
 }  // namespace
