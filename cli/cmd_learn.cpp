@@ -77,13 +77,6 @@ void addSpecOptions(CLI::App* cmd, learn::LearnerSpec& s) {
   cmd->add_option("--threads", s.threads, "svr: training threads (0: all cores)")->capture_default_str();
 }
 
-learn::Predictor loadPredictor(const std::string& path) {
-  try {
-    return learn::Predictor::load(path);
-  } catch (const learn::ModelFileError& e) {
-    throw UsageError(e.what());
-  }
-}
 
 nlohmann::json modelSummary(const learn::ModelInfo& info, const std::string& path) {
   return {{"model", path},
@@ -309,6 +302,14 @@ void addPredictCommand(CLI::App& app) {
 }
 
 }  // namespace
+
+learn::Predictor loadPredictor(const std::string& path) {
+  try {
+    return learn::Predictor::load(path);
+  } catch (const learn::ModelFileError& e) {
+    throw UsageError(e.what());
+  }
+}
 
 void printLearning(const pipeline::LearningReport& r, const std::string& model_path, bool json) {
   if (json) std::cout << learningJson(r, model_path).dump() << "\n";

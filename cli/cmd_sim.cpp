@@ -58,13 +58,6 @@ void printRolloutText(const sim::RolloutResult& r) {
 
 namespace {
 
-learn::Predictor loadModelFile(const std::string& path) {
-  try {
-    return learn::Predictor::load(path);
-  } catch (const learn::ModelFileError& e) {
-    throw UsageError(e.what());
-  }
-}
 
 struct RolloutArgs {
   std::string db, model, config, log;
@@ -89,7 +82,7 @@ Source gaitSource(const RolloutArgs& a) {
     s.gait = pipeline::optimalGait(db, a.ks, a.kt);
     return s;
   }
-  const learn::Predictor predictor = loadModelFile(a.model);
+  const learn::Predictor predictor = loadPredictor(a.model);
   const learn::ModelInfo& info = predictor.info();
   s.def = config::fromTexts(info.config_text, info.urdf_text, "the model's config");
   s.cost = info.cost;

@@ -37,6 +37,7 @@ void addSimCommands(CLI::App& app);
 }  // namespace gaitsweep::cli
 
 #include "gaitsweep/coordinator/stages.hpp"
+#include "gaitsweep/learn/model_file.hpp"
 #include "gaitsweep/pipeline/stages.hpp"
 #include "gaitsweep/store/store.hpp"
 
@@ -54,6 +55,8 @@ void printBest(const std::vector<store::BestRow>& rows, bool json, bool csv);
 /// as a table.
 nlohmann::json rolloutSummaryJson(const store::Store& db, const std::string& settings_hash);
 void printRolloutSummary(const nlohmann::json& rows);
+/// A model file, or a UsageError (exit 2) naming the file and what is wrong with it.
+learn::Predictor loadPredictor(const std::string& path);
 /// The stop flag that SIGINT and SIGTERM set (installed on first use).
 const std::atomic<bool>& stopFlag();
 

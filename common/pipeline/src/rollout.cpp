@@ -2,11 +2,11 @@
 
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <stdexcept>
 
 #include "gaitsweep/gait/problem.hpp"
 #include "gaitsweep/pipeline/predict.hpp"
+#include "gaitsweep/pipeline/status.hpp"
 
 namespace gaitsweep::pipeline {
 namespace {
@@ -19,32 +19,25 @@ Eigen::VectorXd toVector(const std::vector<double>& v) {
 
 GaitToWalk optimalGait(const store::Store& db, double ks, double kt) {
   const std::vector<store::BestRow> best = db.bestPerPoint();
-  const store::BestRow* nearest = nullptr;
-  double nearest_d = std::numeric_limits<double>::infinity();
-  for (const store::BestRow& b : best) {
-    const double d = std::hypot(b.ks - ks, b.kt - kt);
-    if (d < nearest_d) {
-      nearest_d = d;
-      nearest = &b;
-    }
-  }
+  const auto found = nearest(best, ks, kt);
+  if (!found) throw std::invalid_argument("database '" + db.path() + "' holds no converged result to walk");
+  const store::BestRow* nearest_row = &best[found->first];
   char where[160];
   std::snprintf(where, sizeof where, "(ks, kt) = (%g, %g)", ks, kt);
-  if (!nearest) throw std::invalid_argument("database '" + db.path() + "' holds no converged result to walk");
-  if (std::abs(nearest->ks - ks) > 1e-9 || std::abs(nearest->kt - kt) > 1e-9) {
+  if (std::abs(nearest_row->ks - ks) > 1e-9 || std::abs(nearest_row->kt - kt) > 1e-9) {
     char near[160];
     std::snprintf(near, sizeof near, "; the nearest grid point with a converged result is (%.10g, %.10g)",
-                  nearest->ks, nearest->kt);
+                  nearest_row->ks, nearest_row->kt);
     throw std::invalid_argument(std::string(where) + " is not a grid point of database '" + db.path() +
                                 "' with a converged result" + near + " (use --model for points off the grid)");
   }
   GaitToWalk g;
   g.source = "optimal";
-  g.ks = nearest->ks;
-  g.kt = nearest->kt;
-  g.point_id = nearest->point_id;
-  g.p = toVector(nearest->p);
-  g.w = toVector(nearest->w);
+  g.ks = nearest_row->ks;
+  g.kt = nearest_row->kt;
+  g.point_id = nearest_row->point_id;
+  g.p = toVector(nearest_row->p);
+  g.w = toVector(nearest_row->w);
   return g;
 }
 

@@ -961,6 +961,26 @@ std::int64_t insertResult(sqlite3* db, const ResultRecord& r, bool counted, cons
   return sqlite3_last_insert_rowid(db);
 }
 
+/// A rejected result ends its lease and costs an attempt (failed at max_attempts); true when
+/// the task failed for good.
+bool endRejectedLease(sqlite3* db, std::int64_t task_id, int attempts, int max_attempts, const std::string& why) {
+  const bool failed = attempts + 1 >= max_attempts;
+  Stmt end(db,
+           "UPDATE task SET attempts = attempts + 1, lease_owner = NULL, lease_expiry = NULL, "
+           "status = ?1, failure_reason = ?2 WHERE id = ?3");
+  end.bind(1, std::string(failed ? "failed" : "pending")).bind(2, "rejected result: " + bounded(why)).bind(3, task_id).step();
+  return failed;
+}
+
+/// The rollout table's metric columns, in the order the INSERT and the SELECT name them
+/// (max_base_x_error ... realtime_factor): one list for both.
+constexpr double RolloutRecord::*kRolloutMetrics[] = {
+    &RolloutRecord::max_base_x_error,    &RolloutRecord::max_base_height_error, &RolloutRecord::max_pitch_error,
+    &RolloutRecord::max_slip,            &RolloutRecord::max_touchdown_error,   &RolloutRecord::cop_rms,
+    &RolloutRecord::cop_max,             &RolloutRecord::max_torque_ratio,      &RolloutRecord::saturated_fraction,
+    &RolloutRecord::realtime_factor};
+constexpr int kNumRolloutMetrics = static_cast<int>(std::size(kRolloutMetrics));
+
 }  // namespace
 
 IntakeOutcome Store::recordRollout(const ResultRecord& r, int attempts, bool holder, const std::string& reject_reason,
@@ -969,14 +989,7 @@ IntakeOutcome Store::recordRollout(const ResultRecord& r, int attempts, bool hol
   std::string why = reject_reason;
   if (why.empty() && !r.rollout) why = "a rollout task's result without a rollout outcome";
   if (!why.empty()) {
-    const bool failed = attempts + 1 >= max_attempts;
-    Stmt end(db_,
-             "UPDATE task SET attempts = attempts + 1, lease_owner = NULL, lease_expiry = NULL, "
-             "status = ?1, failure_reason = ?2 WHERE id = ?3");
-    end.bind(1, std::string(failed ? "failed" : "pending"))
-        .bind(2, "rejected result: " + bounded(why))
-        .bind(3, r.task_id)
-        .step();
+    endRejectedLease(db_, r.task_id, attempts, max_attempts, why);
     return {Intake::kRejected, why};
   }
   const RolloutRecord& o = *r.rollout;
@@ -992,11 +1005,9 @@ IntakeOutcome Store::recordRollout(const ResultRecord& r, int attempts, bool hol
   else insert.bindNull(3);
   if (o.cause.empty()) insert.bindNull(4);
   else insert.bind(4, bounded(o.cause, 32));
-  const double metrics[] = {o.max_base_x_error, o.max_base_height_error, o.max_pitch_error, o.max_slip,
-                            o.max_touchdown_error, o.cop_rms, o.cop_max, o.max_torque_ratio,
-                            o.saturated_fraction, o.realtime_factor};
-  for (int i = 0; i < 10; ++i) {
-    if (std::isfinite(metrics[i])) insert.bind(5 + i, metrics[i]);
+  for (int i = 0; i < kNumRolloutMetrics; ++i) {
+    const double v = o.*kRolloutMetrics[i];
+    if (std::isfinite(v)) insert.bind(5 + i, v);
     else insert.bindNull(5 + i);
   }
   insert.bind(15, bounded(r.worker_id));
@@ -1048,15 +1059,7 @@ IntakeOutcome Store::recordResult(const ResultRecord& r, double now, const std::
   } else if (holder) {
     // An invalid result ends its lease and costs an attempt: one stored row per lease,
     // however often it is sent.
-    const bool failed = t.attempts + 1 >= max_attempts;
-    Stmt end(db_,
-             "UPDATE task SET attempts = attempts + 1, lease_owner = NULL, lease_expiry = NULL, "
-             "status = ?1, failure_reason = ?2 WHERE id = ?3");
-    end.bind(1, std::string(failed ? "failed" : "pending"))
-        .bind(2, "rejected result: " + bounded(reason))
-        .bind(3, r.task_id)
-        .step();
-    if (failed) maybeQueueRefine(db_, t.point);
+    if (endRejectedLease(db_, r.task_id, t.attempts, max_attempts, reason)) maybeQueueRefine(db_, t.point);
     out = {Intake::kRejected, reason};
   } else {
     Stmt used(db_, "UPDATE lapsed_lease SET result_id = ?1 WHERE lease_id = ?2");
@@ -1391,11 +1394,8 @@ std::vector<RolloutRow> Store::rollouts() const {
     o.walked = s.integer(9) != 0;
     if (!s.isNull(10)) o.fell_at_s = s.real(10);
     o.cause = s.text(11);
-    double* metrics[] = {&o.max_base_x_error, &o.max_base_height_error, &o.max_pitch_error, &o.max_slip,
-                         &o.max_touchdown_error, &o.cop_rms, &o.cop_max, &o.max_torque_ratio,
-                         &o.saturated_fraction, &o.realtime_factor};
-    for (int i = 0; i < 10; ++i)
-      *metrics[i] = s.isNull(12 + i) ? std::numeric_limits<double>::quiet_NaN() : s.real(12 + i);
+    for (int i = 0; i < kNumRolloutMetrics; ++i)
+      o.*kRolloutMetrics[i] = s.isNull(12 + i) ? std::numeric_limits<double>::quiet_NaN() : s.real(12 + i);
     r.settings_hash = s.text(22);
     r.worker_id = s.text(23);
     r.seconds = s.real(24);

@@ -73,7 +73,6 @@ class SimbodyBiped {
   const std::vector<std::string>& feet() const { return feet_; }
   /// Links that are not feet: their origins must stay above the ground.
   std::vector<std::string> nonFootLinks() const;
-  bool hasContact() const { return contact_.has_value(); }
   const SimTK::CompliantContactSubsystem& contact() const { return *contact_; }
   /// The control force (joint torques, held between control ticks); needs contact.
   const SimTK::Force::DiscreteForces& control() const { return *control_; }
