@@ -1,4 +1,4 @@
-add_executable(gaitsweep main.cpp signals.cpp cmd_run.cpp cmd_robot.cpp cmd_solve.cpp cmd_sweep.cpp cmd_learn.cpp cmd_sim.cpp)
+add_executable(gaitsweep main.cpp signals.cpp cmd_run.cpp cmd_robot.cpp cmd_solve.cpp cmd_sweep.cpp cmd_learn.cpp cmd_sim.cpp data_files.cpp)
 target_compile_options(gaitsweep PRIVATE ${GAITSWEEP_WARNINGS})
 target_compile_definitions(gaitsweep PRIVATE GAITSWEEP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(gaitsweep PRIVATE gaitsweep::config gaitsweep::model gaitsweep::spline

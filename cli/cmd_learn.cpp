@@ -240,6 +240,27 @@ nlohmann::json predictionJson(const learn::Predictor& pred, const pipeline::Pred
     j["worst_constraint"] = r.score->worst.worst_block;
     j["worst_constraint_t"] = r.score->worst.worst_t;
   }
+  if (r.polished) {
+    const polish::PolishResult& q = *r.polished;
+    j["p"] = std::vector<double>(q.p.data(), q.p.data() + q.p.size());
+    j["z"] = std::vector<double>(q.x.data(), q.x.data() + pred.zDim());
+    j["w"] = std::vector<double>(q.x.data() + pred.zDim(), q.x.data() + q.x.size());
+    if (r.score) {  // the plain prediction's score stays, under its own keys
+      j["predicted_cost"] = r.score->cost;
+      j["predicted_max_violation_dense"] = r.score->max_violation_dense;
+    }
+    j["polished"] = q.success;
+    j["polish_status"] = q.status;
+    j["polish_iterations"] = q.polish_iterations;
+    j["polish_seconds"] = q.polish_seconds;
+    j["refinements"] = q.refinements;
+    j["fell_back"] = q.fell_back;
+    j["cost"] = q.cost;
+    j["max_violation"] = q.max_violation;
+    j["max_violation_dense"] = q.max_violation_dense;
+    j["worst_constraint"] = q.worst_constraint;
+    j.erase("worst_constraint_t");
+  }
   if (!trajectory.empty()) j["trajectory"] = trajectory;
   return j;
 }
@@ -248,14 +269,23 @@ void printPrediction(const learn::Predictor& pred, const pipeline::Prediction& r
   std::printf("%s at ks %.4g m, kt %.4g s%s\n", pred.info().spec.c_str(), k[0], k[1],
               r.in_range ? "" : " (extrapolated)");
   if (r.score)
-    std::printf("cost %.6g  max violation %.3e (dense %.3e)\n", r.score->cost, r.score->max_violation,
-                r.score->max_violation_dense);
+    std::printf("%scost %.6g  max violation %.3e (dense %.3e)\n", r.polished ? "predicted: " : "", r.score->cost,
+                r.score->max_violation, r.score->max_violation_dense);
+  if (r.polished) {
+    const polish::PolishResult& q = *r.polished;
+    std::printf("polish: %s in %d iterations, %.3f s (%d refinements%s)\n", q.status.c_str(), q.polish_iterations,
+                q.polish_seconds, q.refinements, q.fell_back ? ", full multi-start solve" : "");
+    std::printf("polished: cost %.6g  max violation %.3e (dense %.3e, worst %s)\n", q.cost, q.max_violation,
+                q.max_violation_dense, q.worst_constraint.c_str());
+  }
+  const Eigen::VectorXd& x = r.polished ? r.polished->x : r.x;
+  const Eigen::VectorXd& p = r.polished ? r.polished->p : r.p;
   std::printf("p (%d, joint-major):", pred.pDim());
-  for (int i = 0; i < r.p.size(); ++i) std::printf("%s%.6g", i % 8 == 0 ? "\n  " : " ", r.p[i]);
+  for (int i = 0; i < p.size(); ++i) std::printf("%s%.6g", i % 8 == 0 ? "\n  " : " ", p[i]);
   std::printf("\nz (%d):", pred.zDim());
-  for (int i = 0; i < pred.zDim(); ++i) std::printf("%s%.6g", i % 8 == 0 ? "\n  " : " ", r.x[i]);
+  for (int i = 0; i < pred.zDim(); ++i) std::printf("%s%.6g", i % 8 == 0 ? "\n  " : " ", x[i]);
   std::printf("\nw (%d):", pred.wDim());
-  for (int i = pred.zDim(); i < r.x.size(); ++i) std::printf(" %.6g", r.x[i]);
+  for (int i = pred.zDim(); i < x.size(); ++i) std::printf(" %.6g", x[i]);
   std::printf("\n");
 }
 
@@ -275,7 +305,7 @@ void addPredictCommand(CLI::App& app) {
     std::string model, urdf;
     double ks = 0.6, kt = 0.8;
     pipeline::PredictOptions o;
-    bool json = false;
+    bool json = false, fallback = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("predict", "Predict the optimal gait of a task point from a model file");
@@ -290,7 +320,15 @@ void addPredictCommand(CLI::App& app) {
   cmd->add_flag("--strict", a->o.strict, "Refuse task points outside the trained range (exit 2)");
   cmd->add_flag("--score", a->o.score, "Also evaluate the NLP's cost and constraints at the prediction");
   cmd->add_option("--urdf", a->urdf, "Check that the model was trained for this robot")->check(CLI::ExistingFile);
+  cmd->add_flag("--polish", a->o.polish,
+                "Polish the prediction into a dense-feasible optimum (warm-started Ipopt); exit 3 if it fails");
+  cmd->add_flag("--fallback", a->fallback, "With --polish: a failed polish falls back to the full multi-start solve");
+  cmd->add_option("--polish-iterations", a->o.polish_options.max_iterations, "With --polish: Ipopt iterations per round")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
   cmd->callback([a] {
+    if (a->fallback && !a->o.polish) throw UsageError("--fallback needs --polish");
+    a->o.polish_options.fallback = a->fallback;
     const learn::Predictor pred = loadPredictor(a->model);
     if (!a->urdf.empty()) checkModelRobot(pred, a->urdf);
     const Eigen::Vector2d k(a->ks, a->kt);
@@ -298,6 +336,7 @@ void addPredictCommand(CLI::App& app) {
     if (!r.in_range) std::fprintf(stderr, "gaitsweep: warning: %s; extrapolating\n", r.range_note.c_str());
     if (a->json) std::cout << predictionJson(pred, r, k, a->o.trajectory_path).dump() << "\n";
     else printPrediction(pred, r, k);
+    if (r.polished && !r.polished->success) throw ExitCode{3};
   });
 }
 

@@ -71,7 +71,7 @@ void addRobotCommand(CLI::App& app) {
     config::Config cfg;
     if (!args->config.empty()) cfg = config::loadConfig(args->config);
     std::string urdf = args->urdf;
-    if (urdf.empty()) urdf = args->config.empty() ? "models/biped6.urdf" : cfg.robot.urdf;
+    if (urdf.empty()) urdf = args->config.empty() ? dataFile("models/biped6.urdf") : cfg.robot.urdf;
     cfg.robot.urdf = urdf;
     const std::unique_ptr<const config::Setup> setup = config::makeSetup(cfg);
     if (args->json) std::cout << robotJson(cfg, *setup, urdf).dump(2) << "\n";

@@ -108,7 +108,7 @@ void runMainJob(Args& run) {
 
 void addRunCommand(CLI::App& app) {
   struct RunArgs {
-    std::string config = "configs/default.toml", db = "gaitsweep.db";
+    std::string config = dataFile("configs/default.toml"), db = "gaitsweep.db";
     coordinator::LocalSweepOptions local;
     coordinator::StageOptions stages;
     bool json = false, no_learn = false, no_validate = false, verbose = false;
@@ -179,7 +179,7 @@ int printScanTable(const std::vector<gait::ScanRow>& rows) {
 
 void addScanCommand(CLI::App& app) {
   struct Args {
-    std::string config = "configs/default.toml", out;
+    std::string config = dataFile("configs/default.toml"), out;
     double dt = 0.001;
     bool json = false;
   };

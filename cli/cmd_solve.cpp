@@ -82,7 +82,7 @@ void addSolveCommand(CLI::App& app) {
     double ks = 0.6, kt = 0.8;
     std::string cost = "velocity";
     std::uint64_t seed = 1;
-    std::string config = "configs/default.toml";
+    std::string config = dataFile("configs/default.toml");
     std::string trajectory;
     bool refine = false, json = false;
     double dt = 0.001;

@@ -109,7 +109,7 @@ void printBestTable(const std::vector<store::BestRow>& rows) {
 
 void addCoordinatorCommand(CLI::App& app) {
   struct Args {
-    std::string config = "configs/default.toml", db = "gaitsweep.db", bind = "tcp://0.0.0.0:5555";
+    std::string config = dataFile("configs/default.toml"), db = "gaitsweep.db", bind = "tcp://0.0.0.0:5555";
     std::string curve_dir, model = "gaitsweep.model";
     bool no_learn = false, no_validate = false;
   };

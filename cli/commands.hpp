@@ -57,6 +57,11 @@ nlohmann::json rolloutSummaryJson(const store::Store& db, const std::string& set
 void printRolloutSummary(const nlohmann::json& rows);
 /// A model file, or a UsageError (exit 2) naming the file and what is wrong with it.
 learn::Predictor loadPredictor(const std::string& path);
+
+/// A file the CLI ships (configs/default.toml, models/biped6.urdf): the path in the working
+/// directory when it exists there, else the installed copy under <prefix>/share/gaitsweep,
+/// else the relative path unchanged.
+std::string dataFile(const std::string& relative);
 /// The stop flag that SIGINT and SIGTERM set (installed on first use).
 const std::atomic<bool>& stopFlag();
 

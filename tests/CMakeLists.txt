@@ -166,3 +166,20 @@ gaitsweep_add_test(test_rollout SOURCES test_rollout.cpp DEPS gaitsweep::sim gai
 gaitsweep_use_simbody(test_rollout)
 gaitsweep_add_test(test_simulator SOURCES test_simulator.cpp DEPS gaitsweep::sim gaitsweep::model)
 gaitsweep_use_simbody(test_simulator)
+
+# Embedding: the installed package from a separate project, and the Python module.
+add_test(NAME embed_install_find_package
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/embed_install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/gaitsweep.model ${CMAKE_CURRENT_BINARY_DIR}/embed)
+set_tests_properties(embed_install_find_package PROPERTIES FIXTURES_REQUIRED run_db TIMEOUT 600
+                     PASS_REGULAR_EXPRESSION "predictions identical: 192 parameters.*success cost.*installed solve: success")
+if(GAITSWEEP_BUILD_PYTHON)
+  add_test(NAME python_module COMMAND ${GAITSWEEP_PYTHON} -m unittest -v test_gaitsweep_module
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_module PROPERTIES FIXTURES_REQUIRED run_db TIMEOUT 300
+                       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;GAITSWEEP_MODEL=${CMAKE_CURRENT_BINARY_DIR}/gaitsweep.model;GAITSWEEP_CLI=$<TARGET_FILE:gaitsweep>;PYTHONDONTWRITEBYTECODE=1")
+endif()
+learn_test(cli_predict_polish_json "${GSB} predict --model gaitsweep.model --ks 0.5 --kt 0.7 --polish --score --json"
+  "\"cost\".*\"fell_back\":false.*\"max_violation_dense\".*\"polish_iterations\":[1-9].*\"polish_seconds\".*\"polished\":true")
+learn_test(cli_predict_fallback_needs_polish
+  "${GSB} predict --model gaitsweep.model --ks 0.5 --kt 0.7 --fallback 2>&1; echo exit=$?" "--fallback needs --polish.*exit=2")

@@ -153,6 +153,26 @@ TEST(ModelFile, WrongVersionAndInconsistentBodiesAreRefusedByName) {
   expectRefused(bad.SerializeAsString(), "unknown learner kind 'forest'");
 }
 
+TEST(ModelFile, CollocationsOfTheTrainingSamplesRoundTripAndTheNearestIsGiven) {
+  const Fixture& f = fixture();
+  LearnerSpec spec;
+  spec.kind = "knn";
+  const std::unique_ptr<Learner> l = makeLearner(spec);
+  l->fit(f.K, f.X);
+  ModelInfo info = f.info;
+  info.collocations = {{0.0, 0.5, {0.25, 0.5}}, {1.0, 0.98, {0.125}}, {0.4, 0.74, {}}};
+  const Predictor p = Predictor::fromBytes(serializeModel(*l, info));
+  ASSERT_EQ(p.info().collocations.size(), 3u);
+  EXPECT_EQ(p.collocation({0.1, 0.52}), (std::vector<double>{0.25, 0.5}));
+  EXPECT_EQ(p.collocation({0.9, 0.9}), (std::vector<double>{0.125}));
+  EXPECT_TRUE(p.collocation({0.45, 0.74}).empty());
+  // A file without them (older files) gives none.
+  EXPECT_TRUE(Predictor::fromBytes(bytesFor("knn")).collocation({0.1, 0.52}).empty());
+  // A time outside (0, 1) is refused by name.
+  info.collocations = {{0.0, 0.5, {1.5}}};
+  expectRefused(serializeModel(*l, info), "collocation time");
+}
+
 TEST(ModelFile, RobotAndProblemHashesAreChecked) {
   const Predictor p = Predictor::fromBytes(bytesFor("tree"));
   EXPECT_NO_THROW(p.checkRobot(fixture().setup->model.urdf_text));

@@ -289,7 +289,7 @@ namespace {
 /// One Ipopt run, scored with the dense problem `dense`; from the multipliers `warm` when
 /// given (a refinement round), and with the solution's multipliers written to `duals`.
 SolveResult ipoptRun(const GaitProblem& problem, const GaitProblem& dense, const Eigen::VectorXd& x0, double tol,
-                     const Duals* warm = nullptr, Duals* duals = nullptr) {
+                     const FirstRun& first, const Duals* warm = nullptr, Duals* duals = nullptr) {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   const ProblemOptions& o = problem.options();
   app->Options()->SetIntegerValue("print_level", o.print_level);
@@ -310,10 +310,18 @@ SolveResult ipoptRun(const GaitProblem& problem, const GaitProblem& dense, const
   app->Options()->SetIntegerValue("max_soc", 0);
   app->Options()->SetNumericValue("tol", tol);
   app->Options()->SetNumericValue("constr_viol_tol", std::min(o.constr_viol_tol, 100 * tol));
-  app->Options()->SetIntegerValue("max_iter", o.max_iter);
+  app->Options()->SetIntegerValue("max_iter", first.max_iter > 0 ? first.max_iter : o.max_iter);
   app->Options()->SetIntegerValue("limited_memory_max_history", o.lbfgs_memory);
   app->Options()->SetNumericValue("obj_scaling_factor", problem.objectiveScale());
   app->Options()->SetNumericValue("max_cpu_time", o.max_seconds);
+  if (!warm && first.monotone) {
+    // The adaptive strategy ignores mu_init and starts from its own oracle, far from x0.
+    app->Options()->SetStringValue("mu_strategy", "monotone");
+    app->Options()->SetNumericValue("mu_init", first.mu_init);
+  }
+  if (!warm && first.bound_push != FirstRun{}.bound_push)
+    for (const char* push : {"bound_push", "bound_frac", "slack_bound_push", "slack_bound_frac"})
+      app->Options()->SetNumericValue(push, first.bound_push);
   if (warm) {
     // From the last round's primal-dual point: measured on the benchmark's pairs, pushes and
     // a barrier of 1e-3 need about half the iterations of a cold re-start, while pushes of
@@ -388,11 +396,15 @@ std::vector<double> violationPeaks(const GaitProblem& problem, const GaitProblem
 }
 
 SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, double tol) {
+  return solveFrom(problem, x0, tol, FirstRun{});
+}
+
+SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, double tol, const FirstRun& first) {
   const ProblemOptions& o = problem.options();
   const GaitProblem dense(problem.model(), problem.trajectory(), problem.cyclic(), o, problem.task(), problem.cost(),
                           o.dense_dt);
   Duals duals;
-  SolveResult r = ipoptRun(problem, dense, x0, tol, nullptr, &duals);
+  SolveResult r = ipoptRun(problem, dense, x0, tol, first, nullptr, &duals);
   std::vector<double> extra = problem.extraTimes();
   std::unique_ptr<GaitProblem> refined;  // the last round's problem
   for (int round = 1; round <= o.max_refinements && r.converged() && r.score.max_violation_dense > o.dense_tol;
@@ -406,7 +418,7 @@ SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, dou
                                                       problem.task(), problem.cost(), extra);
     const Duals warm = carryOver(duals, last, *next_problem);
     refined = std::move(next_problem);
-    const SolveResult next = ipoptRun(*refined, dense, r.x, tol, &warm, &duals);
+    const SolveResult next = ipoptRun(*refined, dense, r.x, tol, first, &warm, &duals);
     const int iterations = r.iterations + next.iterations;
     const double seconds = r.seconds + next.seconds;
     // A round that does not converge keeps the last converged solution (and its collocation):

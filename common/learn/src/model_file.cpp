@@ -1,12 +1,14 @@
 #include "gaitsweep/learn/model_file.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 
 #include <Eigen/SparseCore>
 
-#include "gaitsweep/model/model.hpp"
+#include "gaitsweep/identity/identity.hpp"
 #include "model.pb.h"
 
 namespace gaitsweep::learn {
@@ -20,7 +22,7 @@ namespace pb = gaitsweep::modelfile;
 
 }  // namespace
 
-std::string hashHex(const std::string& text) { return model::hashHex(text); }
+std::string hashHex(const std::string& text) { return identity::hashHex(text); }
 
 std::string serializeModel(const Learner& learner, const ModelInfo& info) {
   if (learner.outputs() != info.layout.z_dim + info.layout.w_dim)
@@ -65,11 +67,17 @@ std::string serializeModel(const Learner& learner, const ModelInfo& info) {
   body.set_urdf_text(info.urdf_text);
   body.set_config_text(info.config_text);
   body.set_created_by(info.created_by);
+  for (const SampleCollocation& c : info.collocations) {
+    pb::SampleCollocation* out = body.add_collocations();
+    out->set_ks(c.ks);
+    out->set_kt(c.kt);
+    for (const double t : c.times) out->add_times(t);
+  }
   pb::ModelEnvelope env;
   env.set_magic(kMagic);
   env.set_format_version(kModelFormatVersion);
   env.set_body(body.SerializeAsString());
-  env.set_body_fnv1a64(model::fnv1a64(env.body()));
+  env.set_body_fnv1a64(identity::fnv1a64(env.body()));
   return env.SerializeAsString();
 }
 
@@ -103,7 +111,7 @@ Predictor Predictor::fromBytes(const std::string& bytes, const std::string& sour
   if (env.format_version() != kModelFormatVersion)
     fail("format version " + std::to_string(env.format_version()) + "; this build reads " +
          std::to_string(kModelFormatVersion));
-  if (model::fnv1a64(env.body()) != env.body_fnv1a64()) fail("corrupt (checksum mismatch)");
+  if (identity::fnv1a64(env.body()) != env.body_fnv1a64()) fail("corrupt (checksum mismatch)");
   pb::ModelBody body;
   if (!body.ParseFromString(env.body())) fail("corrupt body");
 
@@ -132,6 +140,13 @@ Predictor Predictor::fromBytes(const std::string& bytes, const std::string& sour
   info.urdf_text = body.urdf_text();
   info.config_text = body.config_text();
   info.created_by = body.created_by();
+  for (const pb::SampleCollocation& c : body.collocations()) {
+    SampleCollocation sc{c.ks(), c.kt(), {c.times().begin(), c.times().end()}};
+    if (!std::isfinite(sc.ks) || !std::isfinite(sc.kt)) fail("a collocation's task point is not finite");
+    for (const double t : sc.times)
+      if (!(t > 0.0 && t < 1.0)) fail("a collocation time is outside (0, 1)");
+    info.collocations.push_back(std::move(sc));
+  }
 
   // The layout must rebuild the same cyclic subspace.
   const SplineLayout& L = info.layout;
@@ -174,6 +189,21 @@ Predictor Predictor::fromBytes(const std::string& bytes, const std::string& sour
   return p;
 }
 
+const std::vector<double>& Predictor::collocation(const Eigen::Vector2d& k) const {
+  static const std::vector<double> kNone;
+  const double ds = std::max(info_.ks_max - info_.ks_min, 1e-9), dt = std::max(info_.kt_max - info_.kt_min, 1e-9);
+  const SampleCollocation* best = nullptr;
+  double best_d = 0.0;
+  for (const SampleCollocation& c : info_.collocations) {
+    const double d = std::pow((c.ks - k[0]) / ds, 2) + std::pow((c.kt - k[1]) / dt, 2);
+    if (!best || d < best_d) {
+      best = &c;
+      best_d = d;
+    }
+  }
+  return best ? best->times : kNone;
+}
+
 bool Predictor::inRange(const Eigen::Vector2d& k, double slack) const {
   return k[0] >= info_.ks_min - slack && k[0] <= info_.ks_max + slack && k[1] >= info_.kt_min - slack &&
          k[1] <= info_.kt_max + slack;
@@ -197,7 +227,7 @@ void Predictor::checkRobot(const std::string& urdf_text) const {
 }
 
 void Predictor::checkProblem(const std::string& config_text) const {
-  const std::string h = model::problemHash(config_text);
+  const std::string h = identity::problemHash(config_text);
   if (h != info_.problem_hash)
     throw ModelFileError("the model was trained for problem " + info_.problem_hash + ", this config hashes to " + h);
 }

@@ -30,6 +30,7 @@ Dataset Dataset::subset(const std::vector<int>& rows) const {
     d.cost[i] = cost[r];
     d.point_id.push_back(point_id[r]);
     d.result_id.push_back(result_id[r]);
+    if (collocation.size() == static_cast<std::size_t>(size())) d.collocation.push_back(collocation[r]);
   }
   return d;
 }
@@ -64,6 +65,7 @@ Dataset fromRows(const std::vector<Row>& rows, const config::Definition& problem
     d.cost[i] = r.cost;
     d.point_id.push_back(r.point_id);
     d.result_id.push_back(r.result_id);
+    d.collocation.push_back(r.collocation);
   }
   return d;
 }
@@ -115,6 +117,9 @@ TrainedModel train(const Dataset& data, const config::Definition& problem, const
   info.urdf_text = problem.urdf_text;
   info.config_text = cfg.text;
   info.created_by = "gaitsweep";
+  if (data.collocation.size() == static_cast<std::size_t>(data.size()))
+    for (int i = 0; i < data.size(); ++i)
+      info.collocations.push_back({data.K(i, 0), data.K(i, 1), data.collocation[static_cast<std::size_t>(i)]});
   return t;
 }
 

@@ -24,13 +24,17 @@ Prediction predictGait(const learn::Predictor& pred, const Eigen::Vector2d& k, c
   out.x.resize(pred.outputs());
   out.p.resize(pred.pDim());
   pred.predict(k, out.x, out.p);
+  if (o.polish) {
+    const polish::Polisher polisher(pred, o.polish_options);
+    out.polished = polisher.polish(k, out.x);
+  }
   if (!o.score && o.trajectory_path.empty()) return out;
   const config::Definition def = config::fromTexts(info.config_text, info.urdf_text, "the model's config");
   const config::Setup& setup = *def.setup;
   const gait::GaitProblem nlp(setup.model, setup.trajectory, setup.cyclic, def.config.problem, {k[0], k[1]},
                               gait::parseCost(info.cost));
   if (o.score) out.score = gait::score(nlp, out.x);
-  if (!o.trajectory_path.empty()) nlp.writeTrajectory(o.trajectory_path, out.x, o.dt);
+  if (!o.trajectory_path.empty()) nlp.writeTrajectory(o.trajectory_path, out.polished ? out.polished->x : out.x, o.dt);
   return out;
 }
 

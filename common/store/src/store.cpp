@@ -1152,7 +1152,7 @@ std::vector<BestRow> Store::bestPerPoint() const {
   std::vector<BestRow> rows;
   Stmt s(db_,
          "SELECT b.point_id, b.result_id, b.ks, b.kt, b.cost, b.max_violation, "
-         "b.max_violation_dense, b.kind, r.p, r.w FROM best_per_point b JOIN result r ON "
+         "b.max_violation_dense, b.kind, r.p, r.w, r.collocation FROM best_per_point b JOIN result r ON "
          "r.id = b.result_id ORDER BY b.point_id");
   while (s.step()) {
     BestRow b;
@@ -1166,6 +1166,7 @@ std::vector<BestRow> Store::bestPerPoint() const {
     b.kind = s.text(7);
     b.p = s.doubles(8);
     b.w = s.doubles(9);
+    b.collocation = s.doubles(10);
     rows.push_back(std::move(b));
   }
   return rows;
@@ -1209,7 +1210,7 @@ void Store::replaceDataset(const std::vector<DatasetRow>& rows, double now) {
 std::vector<DatasetRow> Store::dataset() const {
   std::vector<DatasetRow> rows;
   Stmt s(db_,
-         "SELECT d.point_id, d.result_id, d.kept, d.branch, d.reason, pt.ks, pt.kt, r.cost, r.p, r.w "
+         "SELECT d.point_id, d.result_id, d.kept, d.branch, d.reason, pt.ks, pt.kt, r.cost, r.p, r.w, r.collocation "
          "FROM dataset d JOIN point pt ON pt.id = d.point_id JOIN result r ON r.id = d.result_id "
          "ORDER BY d.point_id");
   while (s.step()) {
@@ -1224,6 +1225,7 @@ std::vector<DatasetRow> Store::dataset() const {
     d.cost = s.real(7);
     d.p = s.doubles(8);
     d.w = s.doubles(9);
+    d.collocation = s.doubles(10);
     rows.push_back(std::move(d));
   }
   return rows;

@@ -99,6 +99,18 @@ Eigen::VectorXd drawStart(const GaitProblem& problem, const StartOptions& start,
 /// converge: the last converged round is kept) ends `dense_infeasible`.
 SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, double tol);
 
+/// How the first Ipopt run of solveFrom() treats x0. The defaults are the solver's, right for a
+/// seeded start far from the optimum. From a near-optimal guess (a learned prediction), the
+/// monotone barrier strategy from a small barrier keeps Ipopt near x0 (the adaptive strategy
+/// ignores mu_init), and an iteration budget bounds the time.
+struct FirstRun {
+  bool monotone = false;     //!< Ipopt mu_strategy monotone from mu_init (else adaptive) [false]
+  double mu_init = 0.1;      //!< Ipopt mu_init, with monotone [0.1]
+  double bound_push = 1e-2;  //!< Ipopt bound_push and bound_frac (and their slack twins) [1e-2]
+  int max_iter = 0;          //!< iteration budget of each run; 0 = options().max_iter
+};
+SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, double tol, const FirstRun& first);
+
 /// The normalized times of the local maxima of the dense violation of x that exceed `tol`,
 /// except where `problem` already has a knot (what one refinement round adds).
 std::vector<double> violationPeaks(const GaitProblem& problem, const GaitProblem& dense, const Eigen::VectorXd& x,

@@ -34,6 +34,13 @@ struct SplineLayout {
   std::vector<int> leg_swap;
 };
 
+/// The collocation a training sample was solved on: its task point and the normalized times
+/// adaptive collocation added (empty: the problem's own knots were enough).
+struct SampleCollocation {
+  double ks = 0.0, kt = 0.0;
+  std::vector<double> times;
+};
+
 /// What a model file says besides the learner.
 struct ModelInfo {
   std::string learner, spec;
@@ -43,6 +50,9 @@ struct ModelInfo {
   int train_samples = 0;
   double cv_mse = std::nan("");
   std::string urdf_text, config_text, created_by;
+  /// Per training sample (empty in files written before they were recorded): where to start
+  /// the collocation of a polish near it.
+  std::vector<SampleCollocation> collocations;
 };
 
 /// The model file's bytes for a trained learner (outputs = z_dim + w_dim, checked).
@@ -66,6 +76,9 @@ class Predictor {
   void predict(const Eigen::Vector2d& k, Eigen::Ref<Eigen::VectorXd> x) const;
   /// x as above and p = P z + p0 (pDim() entries). No allocation.
   void predict(const Eigen::Vector2d& k, Eigen::Ref<Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> p) const;
+  /// The added collocation times of the training sample nearest to k (distance in units of
+  /// the trained range); empty when the file records none.
+  const std::vector<double>& collocation(const Eigen::Vector2d& k) const;
   const spline::CyclicSubspace& cyclic() const { return *cyclic_; }
   const Learner& learner() const { return *learner_; }
 

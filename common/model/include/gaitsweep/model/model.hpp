@@ -21,6 +21,8 @@
 
 #include <Eigen/Core>
 
+#include "gaitsweep/identity/identity.hpp"
+
 namespace gaitsweep::model {
 
 constexpr int kNumJoints = 6;           //!< actuated joints
@@ -93,18 +95,11 @@ Model parseModel(const std::string& urdf_text, double gravity = 9.81);
 /// Reads a URDF file and calls parseModel(); throws std::invalid_argument when unreadable.
 Model loadModel(const std::string& path, double gravity = 9.81);
 
-/// 64-bit FNV-1a hash of a byte string (stable across platforms; used for problem hashes).
-std::uint64_t fnv1a64(const std::string& bytes);
-/// fnv1a64() as 16 lower-case hex digits: the hashes of a URDF and of a config that identify
-/// a sweep and a model.
-std::string hashHex(const std::string& bytes);
-/// The part of a config text that defines its solves: the text without its `[rollout]`,
-/// `[rollout.*]` and `[validation]` tables, so that simulation settings never change a sweep's
-/// identity. A text
-/// without such tables comes back unchanged (so its hash is the one older databases hold).
-std::string solveDefinitionText(const std::string& config_text);
-/// hashHex(solveDefinitionText(config_text)): the problem hash of a sweep and of a model.
-std::string problemHash(const std::string& config_text);
+// The identity hashes, under the names the rest of the project has always used.
+using identity::fnv1a64;
+using identity::hashHex;
+using identity::problemHash;
+using identity::solveDefinitionText;
 
 /// Chain body indices, for readability.
 namespace body {

@@ -33,6 +33,7 @@ struct Dataset {
   Eigen::MatrixXd K, X, P;
   Eigen::VectorXd cost;
   std::vector<std::int64_t> point_id, result_id;
+  std::vector<std::vector<double>> collocation;  //!< per row: the added collocation times of its result
   int nz = 0, nw = 0;
   int size() const { return static_cast<int>(K.rows()); }
   Dataset subset(const std::vector<int>& rows) const;

@@ -180,6 +180,7 @@ struct BestRow {
   double ks = 0.0, kt = 0.0, cost = 0.0, max_violation = 0.0, max_violation_dense = 0.0;
   std::string kind;
   std::vector<double> p, w;
+  std::vector<double> collocation;  //!< the added collocation times it was solved on (empty: none, or unknown)
 };
 
 /// The best-result order, one rule for the view best_per_point, the refine hand-off and
@@ -208,6 +209,7 @@ struct DatasetRow {
   // Read back joined with the point and the result:
   double ks = 0.0, kt = 0.0, cost = 0.0;
   std::vector<double> p, w;
+  std::vector<double> collocation;  //!< of the chosen result (empty: none, or unknown)
 };
 
 /// One measured line of an evaluation study (NaN: not measured).

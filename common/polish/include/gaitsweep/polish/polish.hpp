@@ -1,0 +1,68 @@
+#pragma once
+/// \file
+/// Predict and polish: from a model's prediction at a task point, a nearby gait that is
+/// feasible on the dense grid and (locally) optimal, in a fraction of a full solve.
+///
+/// The polish is Ipopt started at the prediction with a small barrier (monotone strategy), so
+/// that it stays near it, on the collocation of the nearest training sample (recorded in the
+/// model file), followed by the adaptive collocation rounds of every solve (the dense bound
+/// `[problem] dense_tol` of the model's own config). On request a polish that fails
+/// falls back to the full multi-start solve of a sweep point (`[sweep] starts_per_point` seeded
+/// starts, the best refined).
+///
+/// The header needs only Eigen and the predictor; Ipopt stays inside the library.
+
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "gaitsweep/learn/model_file.hpp"
+
+namespace gaitsweep::polish {
+
+struct PolishOptions {
+  double mu_init = 1e-6;     //!< Ipopt barrier at the prediction (monotone strategy) [1e-6]
+  double bound_push = 1e-2;  //!< how far Ipopt first moves the prediction off its bounds [1e-2]
+  int max_iterations = 60;   //!< Ipopt iteration budget of each round [60]
+  bool fallback = false;     //!< a failed polish falls back to the full multi-start solve
+};
+
+struct PolishResult {
+  Eigen::VectorXd x;  //!< [z; w] polished (Ipopt's last iterate when nothing converged)
+  Eigen::VectorXd p;  //!< spline parameters of x
+  bool success = false;                 //!< converged and within the dense bound
+  std::string status;                   //!< solver status name ("success", "dense_infeasible", ...)
+  int polish_iterations = 0;            //!< Ipopt iterations over all rounds (and the fallback)
+  double polish_seconds = 0.0;          //!< wall time of the whole polish (and the fallback)
+  int refinements = 0;                  //!< adaptive collocation rounds used
+  double cost = 0.0;                    //!< the NLP's cost of x
+  double max_violation = 0.0;           //!< at its collocation times
+  double max_violation_dense = 0.0;     //!< on the dense grid
+  std::string worst_constraint;         //!< where the dense maximum sits
+  bool fell_back = false;               //!< the result is the fallback's full solve
+};
+
+/// Polishes a model's predictions with the model's own problem (robot, config, cost), which it
+/// builds once. Thread-safe: polish() is const and may run on several threads at once.
+class Polisher {
+ public:
+  /// Throws std::invalid_argument when the model's config or URDF text does not parse.
+  explicit Polisher(const learn::Predictor& predictor, PolishOptions options = {});
+  ~Polisher();
+  Polisher(Polisher&&) noexcept;
+  Polisher& operator=(Polisher&&) noexcept;
+
+  /// Predicts at k = (k_s, k_t) and polishes the prediction.
+  PolishResult polish(const Eigen::Vector2d& k) const;
+  /// Polishes a given x = [z; w] (outputs() entries) at k.
+  PolishResult polish(const Eigen::Vector2d& k, const Eigen::VectorXd& x) const;
+
+  const PolishOptions& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<const Impl> impl_;
+};
+
+}  // namespace gaitsweep::polish

@@ -1,0 +1,109 @@
+#include "gaitsweep/polish/polish.hpp"
+
+#include <chrono>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+
+#include "gaitsweep/config/setup.hpp"
+#include "gaitsweep/gait/global_search.hpp"
+#include "gaitsweep/gait/problem.hpp"
+#include "gaitsweep/gait/solver.hpp"
+
+namespace gaitsweep::polish {
+
+struct Polisher::Impl {
+  const learn::Predictor& predictor;
+  PolishOptions options;
+  config::Definition definition;
+  gait::Cost cost;
+};
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// The multi-start solve of a sweep point: [sweep] starts_per_point seeded starts, the
+/// cheapest converged one refined (the refine wins when it converges and is cheaper).
+std::optional<gait::SolveResult> multiStart(const gait::GaitProblem& problem, const config::Config& c,
+                                            const Eigen::Vector2d& k) {
+  std::optional<gait::SolveResult> best;
+  const std::uint64_t point = std::hash<double>{}(k[0]) ^ (std::hash<double>{}(k[1]) << 1);
+  int iterations = 0;
+  for (int s = 0; s < c.sweep.starts_per_point; ++s) {
+    gait::SolveResult r = gait::solve(problem, c.start, gait::startSeed(c.sweep.seed, point, s));
+    iterations += r.iterations;
+    if (r.converged() && (!best || r.score.cost < best->score.cost)) best = std::move(r);
+  }
+  if (!best) return std::nullopt;
+  gait::SolveResult refined = gait::refine(problem, best->x, best->collocation);
+  iterations += refined.iterations;
+  if (refined.converged() && refined.score.cost <= best->score.cost) best = std::move(refined);
+  best->iterations = iterations;
+  return best;
+}
+
+}  // namespace
+
+Polisher::Polisher(const learn::Predictor& predictor, PolishOptions options) {
+  const learn::ModelInfo& info = predictor.info();
+  auto impl = std::make_unique<Impl>(Impl{predictor, options,
+                                          config::fromTexts(info.config_text, info.urdf_text, "the model's config"),
+                                          gait::parseCost(info.cost)});
+  impl_ = std::move(impl);
+}
+
+Polisher::~Polisher() = default;
+Polisher::Polisher(Polisher&&) noexcept = default;
+Polisher& Polisher::operator=(Polisher&&) noexcept = default;
+
+const PolishOptions& Polisher::options() const { return impl_->options; }
+
+PolishResult Polisher::polish(const Eigen::Vector2d& k) const {
+  Eigen::VectorXd x(impl_->predictor.outputs());
+  impl_->predictor.predict(k, x);
+  return polish(k, x);
+}
+
+PolishResult Polisher::polish(const Eigen::Vector2d& k, const Eigen::VectorXd& x0) const {
+  const Impl& m = *impl_;
+  if (x0.size() != m.predictor.outputs())
+    throw std::invalid_argument("polish: x has " + std::to_string(x0.size()) + " entries; the model has " +
+                                std::to_string(m.predictor.outputs()));
+  const auto t0 = Clock::now();
+  const config::Setup& setup = *m.definition.setup;
+  const gait::ProblemOptions& po = m.definition.config.problem;
+  // Knots where the nearest training sample needed them: most of a polish's refinement rounds.
+  const gait::GaitProblem problem(setup.model, setup.trajectory, setup.cyclic, po, {k[0], k[1]}, m.cost,
+                                  m.predictor.collocation(k));
+  gait::FirstRun first;
+  first.monotone = true;
+  first.mu_init = m.options.mu_init;
+  first.bound_push = m.options.bound_push;
+  first.max_iter = m.options.max_iterations;
+  gait::SolveResult r = gait::solveFrom(problem, x0, po.tol, first);
+
+  PolishResult out;
+  if (!r.converged() && m.options.fallback) {
+    const int polish_iterations = r.iterations;
+    if (std::optional<gait::SolveResult> full = multiStart(problem, m.definition.config, k)) {
+      full->iterations += polish_iterations;
+      r = std::move(*full);
+      out.fell_back = true;
+    }
+  }
+  out.success = r.converged();
+  out.status = gait::statusName(r.status);
+  out.polish_iterations = r.iterations;
+  out.refinements = r.refinements;
+  out.x = r.x;
+  out.p = problem.splineParameters(r.x);
+  out.cost = r.score.cost;
+  out.max_violation = r.score.max_violation;
+  out.max_violation_dense = r.score.max_violation_dense;
+  out.worst_constraint = r.score.worst.worst_block;
+  out.polish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace gaitsweep::polish

@@ -1,0 +1,71 @@
+# What other programs embed: the predictor and the polish as shared libraries with a CMake
+# package (find_package(gaitsweep)), the Python module, and the data files with which an
+# installed gaitsweep runs from any folder.
+include(CMakePackageConfigHelpers)
+
+# gaitsweep::predictor: the model file and the learners (no Ipopt, no ZeroMQ, no SQLite).
+# The spline is compiled in whole (a planner may use all of it); the learners come whole
+# from their archive.
+add_library(gaitsweep_predictor_shared SHARED src/predictor.cpp ${PROJECT_SOURCE_DIR}/common/spline/src/bspline.cpp)
+add_library(gaitsweep::predictor ALIAS gaitsweep_predictor_shared)
+set_target_properties(gaitsweep_predictor_shared PROPERTIES
+  OUTPUT_NAME gaitsweep_predictor EXPORT_NAME predictor
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_compile_options(gaitsweep_predictor_shared PRIVATE ${GAITSWEEP_WARNINGS})
+target_compile_definitions(gaitsweep_predictor_shared PRIVATE GAITSWEEP_VERSION="${PROJECT_VERSION}")
+target_include_directories(gaitsweep_predictor_shared PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/common/learn/include>
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/common/spline/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(gaitsweep_predictor_shared
+  PUBLIC Eigen3::Eigen
+  PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,gaitsweep::learn>")
+
+# gaitsweep::polish: the polish over the predictor; the solver and the config stay inside.
+add_library(gaitsweep_polish_shared SHARED ${PROJECT_SOURCE_DIR}/common/polish/src/polish.cpp)
+add_library(gaitsweep::polish_shared ALIAS gaitsweep_polish_shared)
+set_target_properties(gaitsweep_polish_shared PROPERTIES
+  OUTPUT_NAME gaitsweep_polish EXPORT_NAME polish
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_compile_options(gaitsweep_polish_shared PRIVATE ${GAITSWEEP_WARNINGS})
+target_include_directories(gaitsweep_polish_shared PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/common/polish/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(gaitsweep_polish_shared
+  PUBLIC gaitsweep_predictor_shared
+  PRIVATE gaitsweep::config gaitsweep::gait)
+
+install(TARGETS gaitsweep_predictor_shared gaitsweep_polish_shared EXPORT gaitsweepTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ ${PROJECT_SOURCE_DIR}/common/learn/include/ ${PROJECT_SOURCE_DIR}/common/spline/include/
+                  ${PROJECT_SOURCE_DIR}/common/polish/include/
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT gaitsweepTargets NAMESPACE gaitsweep:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gaitsweep)
+configure_package_config_file(gaitsweepConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/gaitsweepConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gaitsweep PATH_VARS CMAKE_INSTALL_DATADIR)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gaitsweepConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gaitsweepConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/gaitsweepConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gaitsweep)
+
+# The default config and robot: an installed gaitsweep finds them in <prefix>/share/gaitsweep.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/configs ${PROJECT_SOURCE_DIR}/models DESTINATION ${CMAKE_INSTALL_DATADIR}/gaitsweep)
+
+# The Python module `gaitsweep` (pybind11 from Debian, for Debian's python3 and numpy).
+if(GAITSWEEP_BUILD_PYTHON)
+  if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  set(GAITSWEEP_PYTHON ${Python3_EXECUTABLE} CACHE INTERNAL "The Python the module is built for (its tests run it)")
+  pybind11_add_module(gaitsweep_python python/module.cpp)
+  set_target_properties(gaitsweep_python PROPERTIES OUTPUT_NAME gaitsweep
+                        LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+  target_compile_options(gaitsweep_python PRIVATE ${GAITSWEEP_WARNINGS})
+  target_link_libraries(gaitsweep_python PRIVATE gaitsweep::polish gaitsweep::learn)
+  set(GAITSWEEP_PYTHON_DIR ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages CACHE STRING
+      "Where the Python module is installed (relative to the prefix)")
+  install(TARGETS gaitsweep_python LIBRARY DESTINATION ${GAITSWEEP_PYTHON_DIR})
+endif()

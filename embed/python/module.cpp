@@ -1,0 +1,122 @@
+// The Python module `gaitsweep`: load a model file, predict and polish gaits.
+//
+//   import gaitsweep
+//   m = gaitsweep.load("walk.model")
+//   r = m.predict(0.6, 0.8)   # {"p", "z", "w"}: numpy arrays
+//   s = m.polish(0.6, 0.8)    # the same, polished, plus its score and timing
+
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "gaitsweep/learn/model_file.hpp"
+#include "gaitsweep/polish/polish.hpp"
+
+namespace py = pybind11;
+
+namespace {
+
+using gaitsweep::learn::Predictor;
+using gaitsweep::polish::PolishOptions;
+using gaitsweep::polish::Polisher;
+using gaitsweep::polish::PolishResult;
+
+/// A loaded model: the predictor and, built on the first polish, its polisher.
+class Model {
+ public:
+  explicit Model(const std::string& path) : predictor_(Predictor::load(path)) {}
+
+  py::dict predict(double ks, double kt) const {
+    Eigen::VectorXd x(predictor_.outputs()), p(predictor_.pDim());
+    predictor_.predict({ks, kt}, x, p);
+    return gait(x, p);
+  }
+
+  py::dict polish(double ks, double kt, bool fallback, int max_iterations) {
+    if (max_iterations < 1) throw py::value_error("max_iterations must be at least 1, got " + std::to_string(max_iterations));
+    PolishResult r;
+    {
+      py::gil_scoped_release release;
+      PolishOptions o;
+      o.fallback = fallback;
+      o.max_iterations = max_iterations;
+      r = polisher(o).polish({ks, kt});
+    }
+    py::dict d = gait(r.x, r.p);
+    d["success"] = r.success;
+    d["status"] = r.status;
+    d["polish_iterations"] = r.polish_iterations;
+    d["polish_seconds"] = r.polish_seconds;
+    d["refinements"] = r.refinements;
+    d["fell_back"] = r.fell_back;
+    d["cost"] = r.cost;
+    d["max_violation"] = r.max_violation;
+    d["max_violation_dense"] = r.max_violation_dense;
+    d["worst_constraint"] = r.worst_constraint;
+    return d;
+  }
+
+  bool inRange(double ks, double kt) const { return predictor_.inRange({ks, kt}); }
+
+  py::dict info() const {
+    const gaitsweep::learn::ModelInfo& i = predictor_.info();
+    py::dict d;
+    d["learner"] = i.learner;
+    d["spec"] = i.spec;
+    d["cost"] = i.cost;
+    d["ks"] = py::make_tuple(i.ks_min, i.ks_max);
+    d["kt"] = py::make_tuple(i.kt_min, i.kt_max);
+    d["train_samples"] = i.train_samples;
+    d["cv_mse"] = i.cv_mse;
+    d["robot_hash"] = i.robot_hash;
+    d["problem_hash"] = i.problem_hash;
+    d["z_dim"] = predictor_.zDim();
+    d["w_dim"] = predictor_.wDim();
+    d["p_dim"] = predictor_.pDim();
+    return d;
+  }
+
+ private:
+  py::dict gait(const Eigen::VectorXd& x, const Eigen::VectorXd& p) const {
+    py::dict d;
+    d["p"] = Eigen::VectorXd(p);
+    d["z"] = Eigen::VectorXd(x.head(predictor_.zDim()));
+    d["w"] = Eigen::VectorXd(x.tail(predictor_.wDim()));
+    return d;
+  }
+
+  /// The polisher for these options (rebuilt only when they change).
+  const Polisher& polisher(const PolishOptions& o) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!polisher_ || polisher_->options().fallback != o.fallback ||
+        polisher_->options().max_iterations != o.max_iterations)
+      polisher_ = std::make_unique<Polisher>(predictor_, o);
+    return *polisher_;
+  }
+
+  Predictor predictor_;
+  std::mutex mutex_;
+  std::unique_ptr<Polisher> polisher_;
+};
+
+}  // namespace
+
+PYBIND11_MODULE(gaitsweep, m) {
+  m.doc() = "gaitsweep: optimal biped gaits from a trained model file (predict, polish)";
+  py::register_exception<gaitsweep::learn::ModelFileError>(m, "ModelFileError", PyExc_ValueError);
+  py::class_<Model>(m, "Model", "A loaded gaitsweep model file")
+      .def("predict", &Model::predict, py::arg("ks"), py::arg("kt"),
+           "The predicted gait at stride ks (m) and step time kt (s): a dict of numpy arrays p, z, w")
+      .def("polish", &Model::polish, py::arg("ks"), py::arg("kt"), py::arg("fallback") = false,
+           py::arg("max_iterations") = PolishOptions{}.max_iterations,
+           "The prediction polished into a dense-feasible optimum: p, z, w, success, status, cost, "
+           "max_violation, max_violation_dense, polish_iterations, polish_seconds, refinements, fell_back")
+      .def("in_range", &Model::inRange, py::arg("ks"), py::arg("kt"), "Whether (ks, kt) lies in the trained range")
+      .def_property_readonly("info", &Model::info, "What the model file says: learner, cost, range, hashes, sizes");
+  m.def("load", [](const std::string& path) { return std::make_unique<Model>(path); }, py::arg("path"),
+        "Load and check a model file (raises gaitsweep.ModelFileError naming the file and the defect)");
+}

@@ -1,0 +1,72 @@
+"""The Python module against the CLI on the same model file (run by CTest with the build's
+module on PYTHONPATH and GAITSWEEP_MODEL / GAITSWEEP_CLI set)."""
+
+import json
+import os
+import subprocess
+import unittest
+
+import numpy as np
+
+import gaitsweep
+
+MODEL = os.environ["GAITSWEEP_MODEL"]
+CLI = os.environ["GAITSWEEP_CLI"]
+
+
+def cli_json(*args):
+    out = subprocess.run([CLI, *args, "--json"], check=True, capture_output=True, text=True).stdout
+    return json.loads(out)
+
+
+class ModuleTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.model = gaitsweep.load(MODEL)
+
+    def test_predict_returns_numpy_arrays_equal_to_the_cli(self):
+        r = self.model.predict(0.5, 0.7)
+        self.assertEqual(set(r), {"p", "z", "w"})
+        for key in "pzw":
+            self.assertIsInstance(r[key], np.ndarray)
+            self.assertEqual(r[key].dtype, np.float64)
+        info = self.model.info
+        self.assertEqual((r["p"].size, r["z"].size, r["w"].size), (info["p_dim"], info["z_dim"], info["w_dim"]))
+        c = cli_json("predict", "--model", MODEL, "--ks", "0.5", "--kt", "0.7")
+        for key in "pzw":
+            np.testing.assert_array_equal(r[key], np.array(c[key]))
+
+    def test_info_and_range(self):
+        info = self.model.info
+        self.assertIn(info["cost"], ("velocity", "torque"))
+        self.assertGreaterEqual(info["train_samples"], 2)
+        ks, kt = info["ks"], info["kt"]
+        self.assertTrue(self.model.in_range(0.5 * (ks[0] + ks[1]), 0.5 * (kt[0] + kt[1])))
+        self.assertFalse(self.model.in_range(ks[1] + 0.5, kt[0]))
+
+    def test_polish_is_dense_feasible_and_matches_the_cli(self):
+        s = self.model.polish(0.5, 0.7)
+        self.assertTrue(s["success"], s["status"])
+        self.assertEqual(s["status"], "success")
+        self.assertLessEqual(s["max_violation_dense"], 1e-3)
+        self.assertGreater(s["polish_iterations"], 0)
+        self.assertGreater(s["polish_seconds"], 0.0)
+        self.assertTrue(np.isfinite(s["cost"]))
+        # The plain prediction is not dense-feasible; the polish is, at a nearby cost.
+        c = cli_json("predict", "--model", MODEL, "--ks", "0.5", "--kt", "0.7", "--score", "--polish")
+        self.assertGreater(c["predicted_max_violation_dense"], s["max_violation_dense"])
+        self.assertAlmostEqual(c["cost"], s["cost"], places=9)
+        self.assertEqual(c["polish_iterations"], s["polish_iterations"])
+
+    def test_bad_input_raises_named_errors(self):
+        with self.assertRaises(gaitsweep.ModelFileError) as e:
+            gaitsweep.load(CLI)  # an executable, not a model file
+        self.assertIn(CLI, str(e.exception))
+        with self.assertRaises(ValueError):
+            self.model.polish(0.5, 0.7, max_iterations=0)
+        with self.assertRaises(TypeError):
+            self.model.predict("wide", 0.7)
+
+
+if __name__ == "__main__":
+    unittest.main()
