@@ -28,3 +28,13 @@ target_compile_options(gaitsweep-rollout-bench PRIVATE ${GAITSWEEP_WARNINGS})
 target_compile_definitions(gaitsweep-rollout-bench PRIVATE GAITSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(gaitsweep-rollout-bench PRIVATE gaitsweep::sim gaitsweep::gait gaitsweep::spline gaitsweep::model
                                                       benchmark::benchmark)
+
+add_executable(gaitsweep-polish-bench bench_polish.cpp)
+target_compile_options(gaitsweep-polish-bench PRIVATE ${GAITSWEEP_WARNINGS})
+target_link_libraries(gaitsweep-polish-bench PRIVATE gaitsweep::polish gaitsweep::config gaitsweep::gait
+                                                     nlohmann_json::nlohmann_json)
+
+# Latency through the shared library that `cmake --install` installs (gaitsweep::predictor).
+add_executable(gaitsweep-embed-bench bench_embed.cpp)
+target_compile_options(gaitsweep-embed-bench PRIVATE ${GAITSWEEP_WARNINGS})
+target_link_libraries(gaitsweep-embed-bench PRIVATE gaitsweep::predictor benchmark::benchmark)

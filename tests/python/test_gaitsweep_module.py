@@ -58,6 +58,17 @@ class ModuleTest(unittest.TestCase):
         self.assertAlmostEqual(c["cost"], s["cost"], places=9)
         self.assertEqual(c["polish_iterations"], s["polish_iterations"])
 
+    def test_a_failed_polish_says_so_and_falls_back_on_request(self):
+        s = self.model.polish(0.5, 0.7, max_iterations=1)
+        self.assertFalse(s["success"])
+        self.assertEqual(s["status"], "max_iterations")
+        self.assertFalse(s["fell_back"])
+        f = self.model.polish(0.5, 0.7, fallback=True, max_iterations=1)
+        self.assertTrue(f["fell_back"])
+        self.assertTrue(f["success"], f["status"])
+        self.assertLessEqual(f["max_violation_dense"], 1e-3)
+        self.assertGreater(f["polish_iterations"], s["polish_iterations"])
+
     def test_bad_input_raises_named_errors(self):
         with self.assertRaises(gaitsweep.ModelFileError) as e:
             gaitsweep.load(CLI)  # an executable, not a model file

@@ -225,8 +225,6 @@ SolveStatus statusFromIpopt(int code) {
   return SolveStatus::kInternalError;
 }
 
-namespace {
-
 Score scoreWith(const GaitProblem& problem, const GaitProblem& dense, const Eigen::VectorXd& x) {
   Score s;
   Evaluation e;
@@ -237,8 +235,6 @@ Score scoreWith(const GaitProblem& problem, const GaitProblem& dense, const Eige
   s.max_violation_dense = s.worst.max;
   return s;
 }
-
-}  // namespace
 
 Score score(const GaitProblem& problem, const Eigen::VectorXd& x) {
   const GaitProblem dense(problem.model(), problem.trajectory(), problem.cyclic(), problem.options(), problem.task(),
@@ -305,6 +301,10 @@ SolveResult ipoptRun(const GaitProblem& problem, const GaitProblem& dense, const
   // For the same reason MUMPS' own scalings are off: about 25 % less time per solve.
   app->Options()->SetIntegerValue("mumps_permuting_scaling", 0);
   app->Options()->SetIntegerValue("mumps_scaling", 0);
+  // MUMPS' automatic ordering stays: SCOTCH's measured 12-19 % faster on the 20 velocity pairs
+  // (median 1.32-1.45 s against 1.64 s) but is not reproducible within a process (its random
+  // state carries over from one factorization to the next), and a solve must be bit for bit
+  // the same for the same seed.
   // Second-order corrections cost constraint evaluations and back-solves and, measured on
   // the 20-pair benchmark, did not save a single iteration here.
   app->Options()->SetIntegerValue("max_soc", 0);

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 
@@ -23,24 +24,31 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// The multi-start solve of a sweep point: [sweep] starts_per_point seeded starts, the
-/// cheapest converged one refined (the refine wins when it converges and is cheaper).
+/// The multi-start solve of a sweep point, as a sweep does it: [sweep] starts_per_point seeded
+/// starts, the cheapest converged one refined (the refine wins when it converges and is not
+/// dearer); when none holds the dense bound, the start that came closest is refined instead.
 std::optional<gait::SolveResult> multiStart(const gait::GaitProblem& problem, const config::Config& c,
                                             const Eigen::Vector2d& k) {
-  std::optional<gait::SolveResult> best;
+  std::optional<gait::SolveResult> best, closest;
   const std::uint64_t point = std::hash<double>{}(k[0]) ^ (std::hash<double>{}(k[1]) << 1);
   int iterations = 0;
   for (int s = 0; s < c.sweep.starts_per_point; ++s) {
     gait::SolveResult r = gait::solve(problem, c.start, gait::startSeed(c.sweep.seed, point, s));
     iterations += r.iterations;
     if (r.converged() && (!best || r.score.cost < best->score.cost)) best = std::move(r);
+    else if (r.status == gait::SolveStatus::kDenseInfeasible &&
+             (!closest || r.score.max_violation_dense < closest->score.max_violation_dense))
+      closest = std::move(r);
   }
-  if (!best) return std::nullopt;
-  gait::SolveResult refined = gait::refine(problem, best->x, best->collocation);
+  const std::optional<gait::SolveResult>& from = best ? best : closest;
+  if (!from) return std::nullopt;
+  gait::SolveResult refined = gait::refine(problem, from->x, from->collocation);
   iterations += refined.iterations;
-  if (refined.converged() && refined.score.cost <= best->score.cost) best = std::move(refined);
-  best->iterations = iterations;
-  return best;
+  std::optional<gait::SolveResult> out = best;
+  if (refined.converged() && (!best || refined.score.cost <= best->score.cost)) out = std::move(refined);
+  if (!out) return std::nullopt;
+  out->iterations = iterations;
+  return out;
 }
 
 }  // namespace
@@ -65,6 +73,26 @@ PolishResult Polisher::polish(const Eigen::Vector2d& k) const {
   return polish(k, x);
 }
 
+namespace {
+
+PolishResult resultOf(const gait::SolveResult& r, const gait::GaitProblem& problem, Clock::time_point t0) {
+  PolishResult out;
+  out.success = r.converged();
+  out.status = gait::statusName(r.status);
+  out.polish_iterations = r.iterations;
+  out.refinements = r.refinements;
+  out.x = r.x;
+  out.p = problem.splineParameters(r.x);
+  out.cost = r.score.cost;
+  out.max_violation = r.score.max_violation;
+  out.max_violation_dense = r.score.max_violation_dense;
+  out.worst_constraint = r.score.worst.worst_block;
+  out.polish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace
+
 PolishResult Polisher::polish(const Eigen::Vector2d& k, const Eigen::VectorXd& x0) const {
   const Impl& m = *impl_;
   if (x0.size() != m.predictor.outputs())
@@ -81,29 +109,32 @@ PolishResult Polisher::polish(const Eigen::Vector2d& k, const Eigen::VectorXd& x
   first.mu_init = m.options.mu_init;
   first.bound_push = m.options.bound_push;
   first.max_iter = m.options.max_iterations;
-  gait::SolveResult r = gait::solveFrom(problem, x0, po.tol, first);
+  const gait::SolveResult r = gait::solveFrom(problem, x0, po.tol, first);
+  if (r.converged() || !m.options.fallback) return resultOf(r, problem, t0);
+  PolishResult full = solve(k);
+  full.polish_iterations += r.iterations;
+  full.polish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  full.fell_back = true;
+  return full;
+}
 
-  PolishResult out;
-  if (!r.converged() && m.options.fallback) {
-    const int polish_iterations = r.iterations;
-    if (std::optional<gait::SolveResult> full = multiStart(problem, m.definition.config, k)) {
-      full->iterations += polish_iterations;
-      r = std::move(*full);
-      out.fell_back = true;
-    }
+PolishResult Polisher::solve(const Eigen::Vector2d& k, int starts) const {
+  const Impl& m = *impl_;
+  const auto t0 = Clock::now();
+  const config::Setup& setup = *m.definition.setup;
+  config::Config c = m.definition.config;
+  if (starts > 0) c.sweep.starts_per_point = starts;
+  const gait::GaitProblem problem(setup.model, setup.trajectory, setup.cyclic, c.problem, {k[0], k[1]}, m.cost);
+  std::optional<gait::SolveResult> best = multiStart(problem, c, k);
+  if (!best) {
+    gait::SolveResult none;
+    none.x = Eigen::VectorXd::Zero(m.predictor.outputs());
+    PolishResult out = resultOf(none, problem, t0);
+    out.status = "no_converged_start";
+    out.cost = out.max_violation = out.max_violation_dense = std::numeric_limits<double>::infinity();
+    return out;
   }
-  out.success = r.converged();
-  out.status = gait::statusName(r.status);
-  out.polish_iterations = r.iterations;
-  out.refinements = r.refinements;
-  out.x = r.x;
-  out.p = problem.splineParameters(r.x);
-  out.cost = r.score.cost;
-  out.max_violation = r.score.max_violation;
-  out.max_violation_dense = r.score.max_violation_dense;
-  out.worst_constraint = r.score.worst.worst_block;
-  out.polish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-  return out;
+  return resultOf(*best, problem, t0);
 }
 
 }  // namespace gaitsweep::polish

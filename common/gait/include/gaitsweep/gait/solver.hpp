@@ -54,6 +54,8 @@ struct Score {
 /// Scores any x with the problem's cost and constraints (at its knots and on a dense grid).
 /// Builds the dense problem each call (about 40 ms); to score many x at one task, use Scorer.
 Score score(const GaitProblem& problem, const Eigen::VectorXd& x);
+/// score() with the dense-grid problem given (built with options().dense_dt for the same task).
+Score scoreWith(const GaitProblem& problem, const GaitProblem& dense, const Eigen::VectorXd& x);
 
 /// score() at one task for many x: the collocation problem and the dense-grid problem are
 /// built once (building the dense one is 90 % of a one-off score). Scores are identical to

@@ -24,7 +24,7 @@ namespace gaitsweep::polish {
 struct PolishOptions {
   double mu_init = 1e-6;     //!< Ipopt barrier at the prediction (monotone strategy) [1e-6]
   double bound_push = 1e-2;  //!< how far Ipopt first moves the prediction off its bounds [1e-2]
-  int max_iterations = 60;   //!< Ipopt iteration budget of each round [60]
+  int max_iterations = 200;  //!< Ipopt iteration budget of each round [200]
   bool fallback = false;     //!< a failed polish falls back to the full multi-start solve
 };
 
@@ -57,6 +57,11 @@ class Polisher {
   PolishResult polish(const Eigen::Vector2d& k) const;
   /// Polishes a given x = [z; w] (outputs() entries) at k.
   PolishResult polish(const Eigen::Vector2d& k, const Eigen::VectorXd& x) const;
+
+  /// The full solve of a sweep point at k, for comparison and as the fallback:
+  /// `starts` seeded starts (0: the config's [sweep] starts_per_point), the cheapest converged
+  /// one refined. Status "no_converged_start" when none converges.
+  PolishResult solve(const Eigen::Vector2d& k, int starts = 0) const;
 
   const PolishOptions& options() const;
 
