@@ -255,6 +255,7 @@ nlohmann::json predictionJson(const learn::Predictor& pred, const pipeline::Pred
     j["polish_seconds"] = q.polish_seconds;
     j["refinements"] = q.refinements;
     j["fell_back"] = q.fell_back;
+    j["polish_tries"] = q.tries;
     j["cost"] = q.cost;
     j["max_violation"] = q.max_violation;
     j["max_violation_dense"] = q.max_violation_dense;
@@ -273,8 +274,9 @@ void printPrediction(const learn::Predictor& pred, const pipeline::Prediction& r
                 r.score->max_violation, r.score->max_violation_dense);
   if (r.polished) {
     const polish::PolishResult& q = *r.polished;
-    std::printf("polish: %s in %d iterations, %.3f s (%d refinements%s)\n", q.status.c_str(), q.polish_iterations,
-                q.polish_seconds, q.refinements, q.fell_back ? ", full multi-start solve" : "");
+    std::printf("polish: %s in %d iterations, %.3f s (%d refinements%s%s)\n", q.status.c_str(), q.polish_iterations,
+                q.polish_seconds, q.refinements, q.tries > 1 ? ", second try" : "",
+                q.fell_back ? ", full multi-start solve" : "");
     std::printf("polished: cost %.6g  max violation %.3e (dense %.3e, worst %s)\n", q.cost, q.max_violation,
                 q.max_violation_dense, q.worst_constraint.c_str());
   }
@@ -305,7 +307,7 @@ void addPredictCommand(CLI::App& app) {
     std::string model, urdf;
     double ks = 0.6, kt = 0.8;
     pipeline::PredictOptions o;
-    bool json = false, fallback = false;
+    bool json = false, fallback = false, no_second_try = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("predict", "Predict the optimal gait of a task point from a model file");
@@ -323,11 +325,16 @@ void addPredictCommand(CLI::App& app) {
   cmd->add_flag("--polish", a->o.polish,
                 "Polish the prediction into a dense-feasible optimum (warm-started Ipopt); exit 3 if it fails");
   cmd->add_flag("--fallback", a->fallback, "With --polish: a failed polish falls back to the full multi-start solve");
-  cmd->add_option("--polish-iterations", a->o.polish_options.max_iterations, "With --polish: Ipopt iterations per round")
+  cmd->add_flag("--no-second-try", a->no_second_try,
+                "With --polish: no second try (Ipopt's own start from the prediction) after a failed first");
+  cmd->add_option("--polish-iterations", a->o.polish_options.max_iterations,
+                  "With --polish: Ipopt iterations per round of the first try")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
   cmd->callback([a] {
     if (a->fallback && !a->o.polish) throw UsageError("--fallback needs --polish");
+    if (a->no_second_try && !a->o.polish) throw UsageError("--no-second-try needs --polish");
+    a->o.polish_options.second_try = !a->no_second_try;
     a->o.polish_options.fallback = a->fallback;
     const learn::Predictor pred = loadPredictor(a->model);
     if (!a->urdf.empty()) checkModelRobot(pred, a->urdf);

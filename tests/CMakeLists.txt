@@ -182,7 +182,7 @@ endif()
 learn_test(cli_predict_polish_json "${GSB} predict --model gaitsweep.model --ks 0.5 --kt 0.7 --polish --score --json"
   "\"cost\".*\"fell_back\":false.*\"max_violation_dense\".*\"polish_iterations\":[1-9].*\"polish_seconds\".*\"polished\":true")
 learn_test(cli_predict_polish_fails_with_exit_3
-  "${GSB} predict --model gaitsweep.model --ks 0.5 --kt 0.7 --polish --polish-iterations 1 --json; echo exit=$?"
+  "${GSB} predict --model gaitsweep.model --ks 0.5 --kt 0.7 --polish --polish-iterations 1 --no-second-try --json; echo exit=$?"
   "\"polish_status\":\"max_iterations\".*\"polished\":false.*exit=3")
 learn_test(cli_predict_fallback_needs_polish
   "${GSB} predict --model gaitsweep.model --ks 0.5 --kt 0.7 --fallback 2>&1; echo exit=$?" "--fallback needs --polish.*exit=2")

@@ -13,6 +13,7 @@
 #include <mutex>
 #include <string>
 
+#include "gaitsweep/gait/task.hpp"
 #include "gaitsweep/learn/model_file.hpp"
 #include "gaitsweep/polish/polish.hpp"
 
@@ -25,18 +26,31 @@ using gaitsweep::polish::PolishOptions;
 using gaitsweep::polish::Polisher;
 using gaitsweep::polish::PolishResult;
 
+/// The task space every command accepts; ValueError naming the argument otherwise.
+void checkTask(double ks, double kt) {
+  const auto check = [](const char* name, double v, double lo, double hi, const char* unit) {
+    if (!(v >= lo && v <= hi))
+      throw py::value_error(std::string(name) + " = " + std::to_string(v) + " " + unit + " is outside [" +
+                            std::to_string(lo) + ", " + std::to_string(hi) + "] " + unit);
+  };
+  check("ks", ks, gaitsweep::gait::kKsMin, gaitsweep::gait::kKsMax, "m");
+  check("kt", kt, gaitsweep::gait::kKtMin, gaitsweep::gait::kKtMax, "s");
+}
+
 /// A loaded model: the predictor and, built on the first polish, its polisher.
 class Model {
  public:
   explicit Model(const std::string& path) : predictor_(Predictor::load(path)) {}
 
   py::dict predict(double ks, double kt) const {
+    checkTask(ks, kt);
     Eigen::VectorXd x(predictor_.outputs()), p(predictor_.pDim());
     predictor_.predict({ks, kt}, x, p);
     return gait(x, p);
   }
 
-  py::dict polish(double ks, double kt, bool fallback, int max_iterations) {
+  py::dict polish(double ks, double kt, bool fallback, int max_iterations, bool second_try) {
+    checkTask(ks, kt);
     if (max_iterations < 1) throw py::value_error("max_iterations must be at least 1, got " + std::to_string(max_iterations));
     PolishResult r;
     {
@@ -44,6 +58,7 @@ class Model {
       PolishOptions o;
       o.fallback = fallback;
       o.max_iterations = max_iterations;
+      o.second_try = second_try;
       r = polisher(o).polish({ks, kt});
     }
     py::dict d = gait(r.x, r.p);
@@ -53,6 +68,7 @@ class Model {
     d["polish_seconds"] = r.polish_seconds;
     d["refinements"] = r.refinements;
     d["fell_back"] = r.fell_back;
+    d["tries"] = r.tries;
     d["cost"] = r.cost;
     d["max_violation"] = r.max_violation;
     d["max_violation_dense"] = r.max_violation_dense;
@@ -93,7 +109,7 @@ class Model {
   const Polisher& polisher(const PolishOptions& o) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!polisher_ || polisher_->options().fallback != o.fallback ||
-        polisher_->options().max_iterations != o.max_iterations)
+        polisher_->options().max_iterations != o.max_iterations || polisher_->options().second_try != o.second_try)
       polisher_ = std::make_unique<Polisher>(predictor_, o);
     return *polisher_;
   }
@@ -112,9 +128,9 @@ PYBIND11_MODULE(gaitsweep, m) {
       .def("predict", &Model::predict, py::arg("ks"), py::arg("kt"),
            "The predicted gait at stride ks (m) and step time kt (s): a dict of numpy arrays p, z, w")
       .def("polish", &Model::polish, py::arg("ks"), py::arg("kt"), py::arg("fallback") = false,
-           py::arg("max_iterations") = PolishOptions{}.max_iterations,
+           py::arg("max_iterations") = PolishOptions{}.max_iterations, py::arg("second_try") = true,
            "The prediction polished into a dense-feasible optimum: p, z, w, success, status, cost, "
-           "max_violation, max_violation_dense, polish_iterations, polish_seconds, refinements, fell_back")
+           "max_violation, max_violation_dense, polish_iterations, polish_seconds, refinements, tries, fell_back")
       .def("in_range", &Model::inRange, py::arg("ks"), py::arg("kt"), "Whether (ks, kt) lies in the trained range")
       .def_property_readonly("info", &Model::info, "What the model file says: learner, cost, range, hashes, sizes");
   m.def("load", [](const std::string& path) { return std::make_unique<Model>(path); }, py::arg("path"),

@@ -59,11 +59,16 @@ class ModuleTest(unittest.TestCase):
         self.assertEqual(c["polish_iterations"], s["polish_iterations"])
 
     def test_a_failed_polish_says_so_and_falls_back_on_request(self):
-        s = self.model.polish(0.5, 0.7, max_iterations=1)
+        s = self.model.polish(0.5, 0.7, max_iterations=1, second_try=False)
         self.assertFalse(s["success"])
         self.assertEqual(s["status"], "max_iterations")
+        self.assertEqual(s["tries"], 1)
         self.assertFalse(s["fell_back"])
-        f = self.model.polish(0.5, 0.7, fallback=True, max_iterations=1)
+        t = self.model.polish(0.5, 0.7, max_iterations=1)  # the second try rescues it
+        self.assertTrue(t["success"], t["status"])
+        self.assertEqual(t["tries"], 2)
+        self.assertLessEqual(t["max_violation_dense"], 1e-3)
+        f = self.model.polish(0.5, 0.7, fallback=True, max_iterations=1, second_try=False)
         self.assertTrue(f["fell_back"])
         self.assertTrue(f["success"], f["status"])
         self.assertLessEqual(f["max_violation_dense"], 1e-3)
@@ -77,6 +82,11 @@ class ModuleTest(unittest.TestCase):
             self.model.polish(0.5, 0.7, max_iterations=0)
         with self.assertRaises(TypeError):
             self.model.predict("wide", 0.7)
+        for ks, kt in ((float("nan"), 0.7), (0.5, 5.0), (-1.0, 0.7)):
+            with self.assertRaises(ValueError):
+                self.model.predict(ks, kt)
+            with self.assertRaises(ValueError):
+                self.model.polish(ks, kt)
 
 
 if __name__ == "__main__":

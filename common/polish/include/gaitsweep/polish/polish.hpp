@@ -6,8 +6,10 @@
 /// The polish is Ipopt started at the prediction with a small barrier (monotone strategy), so
 /// that it stays near it, on the collocation of the nearest training sample (recorded in the
 /// model file), followed by the adaptive collocation rounds of every solve (the dense bound
-/// `[problem] dense_tol` of the model's own config). On request a polish that fails
-/// falls back to the full multi-start solve of a sweep point (`[sweep] starts_per_point` seeded
+/// `[problem] dense_tol` of the model's own config). Where that first try fails (the small
+/// barrier can stall at a prediction far from feasible), a second try starts Ipopt from the
+/// prediction with its own defaults. On request a polish that still fails falls back to the
+/// full multi-start solve of a sweep point (`[sweep] starts_per_point` seeded
 /// starts, the best refined).
 ///
 /// The header needs only Eigen and the predictor; Ipopt stays inside the library.
@@ -24,8 +26,9 @@ namespace gaitsweep::polish {
 struct PolishOptions {
   double mu_init = 1e-6;     //!< Ipopt barrier at the prediction (monotone strategy) [1e-6]
   double bound_push = 1e-2;  //!< how far Ipopt first moves the prediction off its bounds [1e-2]
-  int max_iterations = 200;  //!< Ipopt iteration budget of each round [200]
-  bool fallback = false;     //!< a failed polish falls back to the full multi-start solve
+  int max_iterations = 60;   //!< Ipopt iteration budget of each round of the first try [60]
+  bool second_try = true;    //!< a failed first try is followed by Ipopt's own start from the prediction
+  bool fallback = false;     //!< a polish that still fails falls back to the full multi-start solve
 };
 
 struct PolishResult {
@@ -40,6 +43,7 @@ struct PolishResult {
   double max_violation = 0.0;           //!< at its collocation times
   double max_violation_dense = 0.0;     //!< on the dense grid
   std::string worst_constraint;         //!< where the dense maximum sits
+  int tries = 1;                        //!< 1, or 2 when the second try ran
   bool fell_back = false;               //!< the result is the fallback's full solve
 };
 
