@@ -20,6 +20,8 @@ tail -n +2 "$work/embedded.txt" | /usr/bin/python3 -c "import sys; [print(repr(f
 cmp "$work/lib.txt" "$work/cli.txt" && echo "predictions identical: $(wc -l < "$work/lib.txt") parameters"
 # The predictor library needs no solver, network or database library.
 if ldd "$work/example/predict_gait" | grep -E "ipopt|zmq|sqlite"; then echo "predictor links a solver, ZeroMQ or SQLite"; exit 1; fi
+# The polish keeps its solver inside and needs no simulator.
+if ldd "$work/example/polish_gait" | grep -i simtk; then echo "the polish links Simbody"; exit 1; fi
 "$work/example/polish_gait" "$model" 0.5 0.7
 # An installed gaitsweep runs from an empty folder with its installed default config.
 cd "$work/empty"

@@ -1,6 +1,8 @@
+# The rollout options and their names, without Simbody: what the config reader needs.
+gaitsweep_add_library(sim_options SOURCES src/options.cpp)
 gaitsweep_add_library(sim
-  SOURCES src/simbody_biped.cpp src/options.cpp src/rollout.cpp
-  DEPS Eigen3::Eigen gaitsweep::model gaitsweep::gait
+  SOURCES src/simbody_biped.cpp src/rollout.cpp
+  DEPS Eigen3::Eigen gaitsweep::model gaitsweep::gait gaitsweep::sim_options
   PRIVATE_DEPS SimTKsimbody urdfdom::urdfdom_model)
 # Debian's SimTKcommon is built without NDEBUG, and the layout of its inline StateImpl depends on
 # it: every translation unit that includes Simbody's headers must be compiled without NDEBUG

@@ -220,4 +220,19 @@ void SimbodyBiped::setJoint(SimTK::State& state, const std::string& name, double
   pin.setOneU(state, 0, s * qd);
 }
 
+std::unique_ptr<SimTK::Integrator> makeIntegrator(const SimTK::System& system, const RolloutOptions& options) {
+  std::unique_ptr<SimTK::Integrator> integ;
+  switch (options.integrator) {
+    case Integrator::kRungeKuttaMerson: integ = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(system); break;
+    case Integrator::kRungeKutta3: integ = std::make_unique<SimTK::RungeKutta3Integrator>(system); break;
+    case Integrator::kRungeKuttaFeldberg: integ = std::make_unique<SimTK::RungeKuttaFeldbergIntegrator>(system); break;
+    case Integrator::kSemiExplicitEuler2: integ = std::make_unique<SimTK::SemiExplicitEuler2Integrator>(system); break;
+    case Integrator::kVerlet: integ = std::make_unique<SimTK::VerletIntegrator>(system); break;
+  }
+  integ->setAccuracy(options.accuracy);
+  const double hold = 1.0 / options.controller.control_rate_hz;
+  integ->setMaximumStepSize(options.max_step_s > 0.0 ? options.max_step_s : hold);
+  return integ;
+}
+
 }  // namespace gaitsweep::sim
