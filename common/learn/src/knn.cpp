@@ -48,18 +48,26 @@ void KnnLearner::fit(const Eigen::MatrixXd& K, const Eigen::MatrixXd& Z) {
 void KnnLearner::predict(const Eigen::Vector2d& k, Eigen::Ref<Eigen::VectorXd> out) const {
   const Eigen::Vector2d x = scaler_.apply(k);
   // The n smallest (distance², index) pairs by insertion into a sorted array.
+  // The distances a chunk at a time, vectorized over the columns of K, into a stack buffer.
   std::array<std::pair<double, int>, kMaxNeighbors> best;
   int count = 0;
-  for (int i = 0; i < static_cast<int>(K_.rows()); ++i) {
-    const double d2 = (K_.row(i).transpose() - x).squaredNorm();
-    const std::pair<double, int> item{d2, i};
-    if (count == neighbors_ && !closer(item, best[count - 1])) continue;
-    int pos = count < neighbors_ ? count++ : count - 1;
-    while (pos > 0 && closer(item, best[pos - 1])) {
-      best[pos] = best[pos - 1];
-      --pos;
+  constexpr int kChunk = 64;
+  std::array<double, kChunk> d2;
+  const int n = static_cast<int>(K_.rows());
+  for (int begin = 0; begin < n; begin += kChunk) {
+    const int len = std::min(kChunk, n - begin);
+    Eigen::Map<Eigen::ArrayXd>(d2.data(), len) = (K_.col(0).segment(begin, len).array() - x[0]).square() +
+                                                 (K_.col(1).segment(begin, len).array() - x[1]).square();
+    for (int j = 0; j < len; ++j) {
+      const std::pair<double, int> item{d2[static_cast<std::size_t>(j)], begin + j};
+      if (count == neighbors_ && !closer(item, best[count - 1])) continue;
+      int pos = count < neighbors_ ? count++ : count - 1;
+      while (pos > 0 && closer(item, best[pos - 1])) {
+        best[pos] = best[pos - 1];
+        --pos;
+      }
+      best[pos] = item;
     }
-    best[pos] = item;
   }
   out.setZero();
   if (weights_ == KnnWeights::kUniform) {
