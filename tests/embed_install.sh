@@ -23,6 +23,14 @@ if ldd "$work/example/predict_gait" | grep -E "ipopt|zmq|sqlite"; then echo "pre
 # The polish keeps its solver inside and needs no simulator.
 if ldd "$work/example/polish_gait" | grep -i simtk; then echo "the polish links Simbody"; exit 1; fi
 "$work/example/polish_gait" "$model" 0.5 0.7
+# The installed Python module imports from the prefix and predicts the same p.
+PYTHONPATH="$prefix/lib/python3/dist-packages" PYTHONDONTWRITEBYTECODE=1 /usr/bin/python3 -c "
+import sys, gaitsweep
+p = gaitsweep.load('$model').predict(0.5, 0.7)['p']
+want = [float(l) for l in open('$work/cli.txt')]
+assert gaitsweep.__file__.startswith('$prefix'), gaitsweep.__file__
+assert list(p) == want, 'installed module predicts differently'
+print('installed python module: same', len(want), 'parameters')"
 # An installed gaitsweep runs from an empty folder with its installed default config.
 cd "$work/empty"
 "$prefix/bin/gaitsweep" solve --ks 0.6 --kt 0.8 --json | /usr/bin/python3 -c "import json,sys; d=json.load(sys.stdin); print('installed solve:', d['status'])"
