@@ -1,7 +1,8 @@
 #include "gaitsweep/polish/polish.hpp"
 
 #include <chrono>
-#include <functional>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <stdexcept>
@@ -30,7 +31,11 @@ using Clock = std::chrono::steady_clock;
 std::optional<gait::SolveResult> multiStart(const gait::GaitProblem& problem, const config::Config& c,
                                             const Eigen::Vector2d& k) {
   std::optional<gait::SolveResult> best, closest;
-  const std::uint64_t point = std::hash<double>{}(k[0]) ^ (std::hash<double>{}(k[1]) << 1);
+  // The task point's bits stand for the grid index a sweep would use: the same k, the same seeds.
+  std::uint64_t ks_bits = 0, kt_bits = 0;
+  std::memcpy(&ks_bits, &k[0], sizeof ks_bits);
+  std::memcpy(&kt_bits, &k[1], sizeof kt_bits);
+  const std::uint64_t point = ks_bits ^ (kt_bits * 0x9E3779B97F4A7C15ull);
   int iterations = 0;
   for (int s = 0; s < c.sweep.starts_per_point; ++s) {
     gait::SolveResult r = gait::solve(problem, c.start, gait::startSeed(c.sweep.seed, point, s));

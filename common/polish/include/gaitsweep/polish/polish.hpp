@@ -48,7 +48,8 @@ struct PolishResult {
 };
 
 /// Polishes a model's predictions with the model's own problem (robot, config, cost), which it
-/// builds once. Thread-safe: polish() is const and may run on several threads at once.
+/// builds once. It keeps a reference to the predictor, which must outlive it. Thread-safe:
+/// polish() and solve() are const and may run on several threads at once.
 class Polisher {
  public:
   /// Throws std::invalid_argument when the model's config or URDF text does not parse.
