@@ -319,7 +319,7 @@ SolveResult ipoptRun(const GaitProblem& problem, const GaitProblem& dense, const
     app->Options()->SetStringValue("mu_strategy", "monotone");
     app->Options()->SetNumericValue("mu_init", first.mu_init);
   }
-  if (!warm && first.bound_push != FirstRun{}.bound_push)
+  if (!warm)  // FirstRun's default is Ipopt's own
     for (const char* push : {"bound_push", "bound_frac", "slack_bound_push", "slack_bound_frac"})
       app->Options()->SetNumericValue(push, first.bound_push);
   if (warm) {

@@ -47,8 +47,8 @@ void KnnLearner::fit(const Eigen::MatrixXd& K, const Eigen::MatrixXd& Z) {
 
 void KnnLearner::predict(const Eigen::Vector2d& k, Eigen::Ref<Eigen::VectorXd> out) const {
   const Eigen::Vector2d x = scaler_.apply(k);
-  // The n smallest (distance², index) pairs by insertion into a sorted array.
-  // The distances a chunk at a time, vectorized over the columns of K, into a stack buffer.
+  // The n smallest (distance², index) pairs by insertion into a sorted array; the distances
+  // a chunk at a time, vectorized over the columns of K, into a stack buffer.
   std::array<std::pair<double, int>, kMaxNeighbors> best;
   int count = 0;
   constexpr int kChunk = 64;
