@@ -18,7 +18,7 @@ packages=(
   libsimbody-dev libsvm-dev liburdfdom-dev libconsole-bridge-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   libspdlog-dev libtomlplusplus-dev iproute2 bc libopenblas0-serial python3-yaml
-  python3-dev pybind11-dev python3-numpy
+  python3-dev pybind11-dev python3-numpy libcairo2-dev
 )
 
 missing=()

@@ -186,3 +186,7 @@ learn_test(cli_predict_polish_fails_with_exit_3
   "\"polish_status\":\"max_iterations\".*\"polished\":false.*exit=3")
 learn_test(cli_predict_fallback_needs_polish
   "${GSB} predict --model gaitsweep.model --ks 0.5 --kt 0.7 --fallback 2>&1; echo exit=$?" "--fallback needs --polish.*exit=2")
+
+# Walks: the planner's blend (eq. 10), its inverse dynamics, and Simbody walking the walk.
+gaitsweep_add_test(test_walk SOURCES test_walk.cpp DEPS gaitsweep::plan gaitsweep::sim gaitsweep::gait)
+gaitsweep_use_simbody(test_walk)

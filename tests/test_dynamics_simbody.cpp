@@ -8,6 +8,7 @@
 
 #include "gaitsweep/model/dynamics.hpp"
 #include "gaitsweep/sim/simbody_biped.hpp"
+#include "simbody_residual.hpp"
 #include "test_helpers.hpp"
 
 namespace gaitsweep {
@@ -15,54 +16,6 @@ namespace {
 
 using model::ContactT;
 using model::Data;
-
-struct Residual {
-  SimTK::Vector with_tau;     //!< M u̇ + c − gravity − contacts − τ: zero if we are right
-  SimTK::Vector without_tau;  //!< M u̇ + c − gravity − contacts: the τ Simbody needs
-};
-
-/// Sets Simbody's state from our kinematics and applies our contact wrenches.
-Residual simbodyResidual(const sim::SimbodyBiped& sim, const model::Model& m, const Data& d,
-                         const testing::RandomState& x) {
-  SimTK::State state = sim.system().getDefaultState();
-  const int b = model::body::kBase;
-  sim.setBase(state, Eigen::Vector3d(d.p[b].x(), d.p[b].y(), d.theta[b]),
-              Eigen::Vector3d(d.v[b].x(), d.v[b].y(), d.omega[b]));
-  for (int j = 0; j < 6; ++j) sim.setJoint(state, m.joint_names[j], x.q[j], x.v[j]);
-  sim.system().realize(state, SimTK::Stage::Velocity);
-
-  SimTK::Vector udot(state.getNU(), 0.0);
-  const int ub = sim.base().getFirstUIndex(state);
-  udot[ub] = -d.alpha[b];
-  udot[ub + 1] = d.a[b].x();
-  udot[ub + 2] = d.a[b].y();
-  SimTK::Vector tau(state.getNU(), 0.0);
-  for (int j = 0; j < 6; ++j) {
-    const SimTK::MobilizedBody& pin = sim.joint(m.joint_names[j]);
-    const double s = sim.pinSign(m.joint_names[j]);
-    udot[pin.getFirstUIndex(state)] = s * x.a[j];
-    tau[pin.getFirstUIndex(state)] = s * d.tau[j];
-  }
-
-  SimTK::Vector_<SimTK::SpatialVec> forces = sim.gravity().getBodyForces(state);
-  const auto applyWrench = [&](const std::string& link, const model::WrenchT<double>& w,
-                               const model::Vec2& point) {
-    const SimTK::MobilizedBody& body = sim.link(link);
-    const SimTK::Vec3 station =
-        body.findStationAtGroundPoint(state, sim::SimbodyBiped::toSim(point.x(), point.y()));
-    body.applyForceToBodyPoint(state, station,
-                               sim::SimbodyBiped::toSim(w.force.x(), w.force.y()), forces);
-    body.applyBodyTorque(state, SimTK::Vec3(0, 0, -w.moment), forces);
-  };
-  applyWrench(m.bodies[model::body::kStanceFoot].link, d.wrench_stance, model::Vec2::Zero());
-  applyWrench(m.bodies[model::body::kSwingFoot].link, d.wrench_swing, d.swing_ref);
-
-  Residual r;
-  sim.matter().calcResidualForceIgnoringConstraints(state, tau, forces, udot, r.with_tau);
-  sim.matter().calcResidualForceIgnoringConstraints(state, SimTK::Vector(), forces, udot,
-                                                    r.without_tau);
-  return r;
-}
 
 enum class Case { kSingle, kLeastSquares, kLoadShare };
 
@@ -81,7 +34,7 @@ TEST_P(SimbodyAgreement, InverseDynamicsMatchesOn200RandomStates) {
     if (GetParam() == Case::kLeastSquares) contact = ContactT<double>::leastSquares();
     if (GetParam() == Case::kLoadShare) contact = ContactT<double>::loadShare(unit(rng), unit(rng));
     model::inverseDynamics(m, d, x.q, x.v, x.a, contact);
-    const Residual r = simbodyResidual(sim, m, d, x);
+    const testing::Residual r = testing::simbodyResidual(sim, m, d, x.q, x.v, x.a);
 
     // Scale: the largest generalized force in play.
     double scale = m.total_mass * m.gravity;
@@ -110,7 +63,7 @@ TEST(SimbodyAgreement, JointTorquesEqualSimbodysPerJoint) {
   for (int trial = 0; trial < 50; ++trial) {
     const testing::RandomState x = testing::randomState(m, rng);
     model::inverseDynamics(m, d, x.q, x.v, x.a, ContactT<double>::loadShare(0.3, 0.6));
-    const Residual r = simbodyResidual(sim, m, d, x);
+    const testing::Residual r = testing::simbodyResidual(sim, m, d, x.q, x.v, x.a);
     SimTK::State state = sim.system().getDefaultState();
     for (int j = 0; j < 6; ++j) {
       const SimTK::MobilizedBody& pin = sim.joint(m.joint_names[j]);

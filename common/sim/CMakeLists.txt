@@ -2,7 +2,7 @@
 gaitsweep_add_library(sim_options SOURCES src/options.cpp)
 gaitsweep_add_library(sim
   SOURCES src/simbody_biped.cpp src/rollout.cpp
-  DEPS Eigen3::Eigen gaitsweep::model gaitsweep::gait gaitsweep::sim_options
+  DEPS Eigen3::Eigen gaitsweep::model gaitsweep::gait gaitsweep::plan gaitsweep::sim_options
   PRIVATE_DEPS SimTKsimbody urdfdom::urdfdom_model)
 # Debian's SimTKcommon is built without NDEBUG, and the layout of its inline StateImpl depends on
 # it: every translation unit that includes Simbody's headers must be compiled without NDEBUG

@@ -15,7 +15,6 @@
 namespace gaitsweep::gait {
 namespace {
 
-constexpr int kShareDegree = 3;
 
 std::vector<Knot> uniformKnots(double kt, double rp, int n_single, int n_double,
                                int planted_every) {
@@ -80,7 +79,7 @@ GaitProblem::GaitProblem(const model::Model& model, const spline::SplineTrajecto
                          const spline::CyclicSubspace& cyclic, const ProblemOptions& options,
                          Task task, Cost cost)
     : model_(model), traj_(traj), cyclic_(cyclic), options_(options), task_(task), cost_(cost),
-      share_basis_(kShareDegree, std::max(options.load_share_points, kShareDegree + 1)) {
+      phases_(options.single_support_ratio, options.split == Split::kLeastSquares, options.load_share_points) {
   checkTask(task);
   build(uniformKnots(task.kt_s, options.single_support_ratio, options.collocation_single,
                      options.collocation_double, options.planted_every));
@@ -90,7 +89,7 @@ GaitProblem::GaitProblem(const model::Model& model, const spline::SplineTrajecto
                          const spline::CyclicSubspace& cyclic, const ProblemOptions& options,
                          Task task, Cost cost, double dt)
     : model_(model), traj_(traj), cyclic_(cyclic), options_(options), task_(task), cost_(cost),
-      share_basis_(kShareDegree, std::max(options.load_share_points, kShareDegree + 1)) {
+      phases_(options.single_support_ratio, options.split == Split::kLeastSquares, options.load_share_points) {
   checkTask(task);
   const double ts = options.single_support_ratio * task.kt_s;
   const int ns = std::max(1, static_cast<int>(std::ceil(ts / dt - 1e-9)));
@@ -105,7 +104,7 @@ GaitProblem::GaitProblem(const model::Model& model, const spline::SplineTrajecto
                          const spline::CyclicSubspace& cyclic, const ProblemOptions& options, Task task,
                          Cost cost, const std::vector<double>& extra_s)
     : model_(model), traj_(traj), cyclic_(cyclic), options_(options), task_(task), cost_(cost),
-      share_basis_(kShareDegree, std::max(options.load_share_points, kShareDegree + 1)), extra_s_(extra_s) {
+      phases_(options.single_support_ratio, options.split == Split::kLeastSquares, options.load_share_points), extra_s_(extra_s) {
   checkTask(task);
   std::vector<Knot> knots = uniformKnots(task.kt_s, options.single_support_ratio, options.collocation_single,
                                          options.collocation_double, options.planted_every);
@@ -150,7 +149,7 @@ void GaitProblem::layoutSupport(const Knot& k, KnotLayout& L, const Eigen::Spars
   const int n = traj_.spline().size();
   const double kt = task_.kt_s;
   const bool shares = options_.split == Split::kLoadShare;
-  const int n_share = share_basis_.size();
+  const int n_share = phases_.shareBasis().size();
   traj_.spline().basis(k.s, 2, L.basis);
   L.time_scale = {1.0, 1.0 / kt, 1.0 / (kt * kt)};
   std::map<int, int> position;  // x index → position in support
@@ -176,7 +175,7 @@ void GaitProblem::layoutSupport(const Knot& k, KnotLayout& L, const Eigen::Spars
     for (const auto& [col, value] : raw[r]) L.pmap[r].emplace_back(position[col], value);
   if (ds_shares) {
     spline::BasisRow share;
-    share_basis_.basis(k.u, 0, share);
+    phases_.shareBasis().basis(k.u, 0, share);
     std::vector<double> value(n_share, 0.0);
     for (int b = 0; b < share.count; ++b) value[share.first + b] = share.value[0][b];
     for (int m = 0; m < n_share - 2; ++m) L.lambda_map.emplace_back(position[nz_ + m], value[m + 1]);
@@ -230,7 +229,7 @@ void GaitProblem::layoutRows(const Knot& k, KnotLayout& L) {
 void GaitProblem::build(std::vector<Knot> knots) {
   knots_ = std::move(knots);
   nz_ = cyclic_.dimension();
-  nw_ = options_.split == Split::kLoadShare ? share_basis_.size() - 2 : 0;
+  nw_ = phases_.numW();
   makeBlocks();
   const Eigen::SparseMatrix<double, Eigen::RowMajor> P = cyclic_.P();  // rows of P, for the chain rule p → z
   layouts_.assign(knots_.size(), KnotLayout{});
@@ -408,36 +407,23 @@ Eigen::VectorXd GaitProblem::splineParameters(const Eigen::VectorXd& x) const {
   return cyclic_.toP(x.head(nz_));
 }
 
-double GaitProblem::loadShare(const Eigen::VectorXd& w, double u) const {
-  const int n_share = share_basis_.size();
-  spline::BasisRow row;
-  share_basis_.basis(u, 0, row);
-  double lambda = 0.0;
-  for (int b = 0; b < row.count; ++b) {
-    const int m = row.first + b;
-    lambda += row.value[0][b] * (m == 0 ? 0.0 : m == n_share - 1 ? 1.0 : w[m - 1]);
-  }
-  return lambda;
-}
+double GaitProblem::loadShare(const Eigen::VectorXd& w, double u) const { return phases_.loadShare(w, u); }
 
 model::ContactT<double> GaitProblem::contactAt(const Eigen::VectorXd& x, double s) const {
-  const double rp = options_.single_support_ratio;
-  if (s <= rp) return model::ContactT<double>::single();
-  if (options_.split == Split::kLeastSquares) return model::ContactT<double>::leastSquares();
-  const double lambda = loadShare(x.tail(nw_), std::min(1.0, (s - rp) / (1.0 - rp)));
-  return model::ContactT<double>::loadShare(lambda, lambda);
+  return phases_.contactAt(x.tail(nw_), s);
 }
 
 Eigen::VectorXd GaitProblem::defaultDistribution() const {
   // Control points at the Greville abscissae give the linear ramp λ = ρ = u.
-  const int n_share = share_basis_.size();
+  const int n_share = phases_.shareBasis().size();
   Eigen::VectorXd w(nw_);
   if (nw_ == 0) return w;
-  const std::vector<double>& knots = share_basis_.knots();
+  const std::vector<double>& knots = phases_.shareBasis().knots();
   for (int m = 1; m < n_share - 1; ++m) {
     double greville = 0.0;
-    for (int i = 1; i <= kShareDegree; ++i) greville += knots[m + i];
-    w[m - 1] = greville / kShareDegree;
+    const int degree = phases_.shareBasis().degree();
+    for (int i = 1; i <= degree; ++i) greville += knots[m + i];
+    w[m - 1] = greville / degree;
   }
   return w;
 }

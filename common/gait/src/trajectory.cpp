@@ -4,8 +4,63 @@
 #include <cmath>
 #include <limits>
 #include <ostream>
+#include <stdexcept>
+#include <string>
 
 namespace gaitsweep::gait {
+
+namespace {
+constexpr int kShareDegree = 3;  //!< the load-share curve is cubic
+}  // namespace
+
+StepPhases::StepPhases(double single_support_ratio, bool least_squares, int load_share_points)
+    : ratio_(single_support_ratio),
+      least_squares_(least_squares),
+      share_basis_(kShareDegree, std::max(load_share_points, kShareDegree + 1)) {
+  if (!(single_support_ratio > 0.0 && single_support_ratio < 1.0))
+    throw std::invalid_argument("single_support_ratio must be in (0, 1), not " + std::to_string(single_support_ratio));
+}
+
+double StepPhases::loadShare(const Eigen::Ref<const Eigen::VectorXd>& w, double u) const {
+  const int n_share = share_basis_.size();
+  spline::BasisRow row;
+  share_basis_.basis(u, 0, row);
+  double lambda = 0.0;
+  for (int b = 0; b < row.count; ++b) {
+    const int m = row.first + b;
+    lambda += row.value[0][b] * (m == 0 ? 0.0 : m == n_share - 1 ? 1.0 : w[m - 1]);
+  }
+  return lambda;
+}
+
+model::ContactT<double> StepPhases::contactAt(const Eigen::Ref<const Eigen::VectorXd>& w, double s) const {
+  if (s <= ratio_) return model::ContactT<double>::single();
+  if (least_squares_) return model::ContactT<double>::leastSquares();
+  const double lambda = loadShare(w, std::min(1.0, (s - ratio_) / (1.0 - ratio_)));
+  return model::ContactT<double>::loadShare(lambda, lambda);
+}
+
+void sampleAt(const model::Model& model, model::Data& data, double t, const Vec6& q, const Vec6& qd,
+              const Vec6& qdd, const model::ContactT<double>& contact, TrajectorySample& x) {
+  x.t = t;
+  x.q = q;
+  x.qd = qd;
+  x.qdd = qdd;
+  x.phase = contact.phase;
+  x.load_share = contact.phase == model::Phase::kDoubleSupport ? contact.force_share : 0.0;
+  x.moment_share = contact.phase == model::Phase::kDoubleSupport ? contact.moment_share : 0.0;
+  x.tau = model::inverseDynamics(model, data, x.q, x.qd, x.qdd, contact);
+  x.wrench_stance = data.wrench_stance;
+  x.wrench_swing = data.wrench_swing;
+  x.zmp_stance = data.zmp_stance;
+  x.zmp_swing = data.zmp_swing;
+  const int b = model::body::kBase, f = model::body::kSwingFoot;
+  x.base = Eigen::Vector3d(data.p[b].x(), data.p[b].y(), data.theta[b]);
+  x.base_rate = Eigen::Vector3d(data.v[b].x(), data.v[b].y(), data.omega[b]);
+  x.swing = Eigen::Vector3d(data.swing_ref.x(), data.swing_ref.y(), data.theta[f]);
+  x.swing_heel = data.swing_heel;
+  x.swing_toe = data.swing_toe;
+}
 
 std::vector<TrajectorySample> sampleTrajectory(const model::Model& model,
                                                const spline::SplineTrajectory& traj,
@@ -14,42 +69,24 @@ std::vector<TrajectorySample> sampleTrajectory(const model::Model& model,
                                                const ContactSchedule& schedule) {
   const double kt = task.kt_s;
   const int steps = std::max(1, static_cast<int>(std::ceil(kt / dt - 1e-9)));
-  std::vector<TrajectorySample> out;
-  out.reserve(steps + 1);
+  std::vector<TrajectorySample> out(steps + 1);
   model::Data data(model);
   Eigen::Matrix<double, 4, 6> derivs;
   for (int i = 0; i <= steps; ++i) {
-    TrajectorySample x;
-    x.t = std::min(kt, i * dt);
-    const double s = x.t / kt;
-    traj.evaluate(p, x.t, kt, 2, derivs);
-    x.q = derivs.row(0).transpose();
-    x.qd = derivs.row(1).transpose();
-    x.qdd = derivs.row(2).transpose();
+    const double t = std::min(kt, i * dt);
+    const double s = t / kt;
+    traj.evaluate(p, t, kt, 2, derivs);
     model::ContactT<double> contact = model::ContactT<double>::single();
     if (s > single_support_ratio) {
-      x.phase = model::Phase::kDoubleSupport;
       if (schedule) {
         contact = schedule(s);
       } else {
         const double share = smoothLoadShare(s, single_support_ratio);
         contact = model::ContactT<double>::loadShare(share, share);
       }
-      x.load_share = contact.force_share;
-      x.moment_share = contact.moment_share;
     }
-    x.tau = model::inverseDynamics(model, data, x.q, x.qd, x.qdd, contact);
-    x.wrench_stance = data.wrench_stance;
-    x.wrench_swing = data.wrench_swing;
-    x.zmp_stance = data.zmp_stance;
-    x.zmp_swing = data.zmp_swing;
-    const int b = model::body::kBase, f = model::body::kSwingFoot;
-    x.base = Eigen::Vector3d(data.p[b].x(), data.p[b].y(), data.theta[b]);
-    x.base_rate = Eigen::Vector3d(data.v[b].x(), data.v[b].y(), data.omega[b]);
-    x.swing = Eigen::Vector3d(data.swing_ref.x(), data.swing_ref.y(), data.theta[f]);
-    x.swing_heel = data.swing_heel;
-    x.swing_toe = data.swing_toe;
-    out.push_back(x);
+    sampleAt(model, data, t, derivs.row(0).transpose(), derivs.row(1).transpose(), derivs.row(2).transpose(),
+             contact, out[i]);
   }
   return out;
 }

@@ -73,6 +73,11 @@ std::string serializeModel(const Learner& learner, const ModelInfo& info) {
     out->set_kt(c.kt);
     for (const double t : c.times) out->add_times(t);
   }
+  pb::StepLayout* step = body.mutable_step();
+  step->set_single_support_ratio(info.step.single_support_ratio);
+  step->set_least_squares(info.step.least_squares);
+  step->set_load_share_points(static_cast<std::uint32_t>(info.step.load_share_points));
+  step->set_gravity(info.step.gravity);
   pb::ModelEnvelope env;
   env.set_magic(kMagic);
   env.set_format_version(kModelFormatVersion);
@@ -146,6 +151,17 @@ Predictor Predictor::fromBytes(const std::string& bytes, const std::string& sour
     for (const double t : sc.times)
       if (!(t > 0.0 && t < 1.0)) fail("a collocation time is outside (0, 1)");
     info.collocations.push_back(std::move(sc));
+  }
+
+  if (body.has_step()) {
+    const pb::StepLayout& st = body.step();
+    info.step.single_support_ratio = st.single_support_ratio();
+    info.step.least_squares = st.least_squares();
+    info.step.load_share_points = static_cast<int>(std::min<std::uint32_t>(st.load_share_points(), 4096));
+    info.step.gravity = st.gravity();
+    if (!(info.step.single_support_ratio >= 0.0 && info.step.single_support_ratio < 1.0) ||
+        !(std::isfinite(info.step.gravity) && info.step.gravity > 0.0))
+      fail("invalid step layout (single_support_ratio, gravity)");
   }
 
   // The layout must rebuild the same cyclic subspace.

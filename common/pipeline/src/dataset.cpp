@@ -117,6 +117,10 @@ TrainedModel train(const Dataset& data, const config::Definition& problem, const
   info.urdf_text = problem.urdf_text;
   info.config_text = cfg.text;
   info.created_by = "gaitsweep";
+  info.step.single_support_ratio = cfg.problem.single_support_ratio;
+  info.step.least_squares = cfg.problem.split == gait::Split::kLeastSquares;
+  info.step.load_share_points = cfg.problem.load_share_points;
+  info.step.gravity = cfg.robot.gravity;
   if (data.collocation.size() == static_cast<std::size_t>(data.size()))
     for (int i = 0; i < data.size(); ++i)
       info.collocations.push_back({data.K(i, 0), data.K(i, 1), data.collocation[static_cast<std::size_t>(i)]});

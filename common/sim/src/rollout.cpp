@@ -110,11 +110,16 @@ Reference lerp(const Reference& a, const Reference& b, double f) {
 /// the state, scores it against the plan, and sets the torques held until the next tick.
 class Walk {
  public:
-  Walk(const model::Model& model, const SimbodyBiped& biped, const PlannedGait& gait, const RolloutOptions& o,
+  Walk(const model::Model& model, const SimbodyBiped& biped, const plan::WalkPlan& walk, const RolloutOptions& o,
        bool log)
-      : model_(model), biped_(biped), gait_(gait), o_(o), keep_log_(log) {
-    refs_.reserve(gait.samples.size());
-    for (const auto& s : gait.samples) refs_.push_back(referenceOf(s));
+      : model_(model), biped_(biped), walk_(walk), o_(o), keep_log_(log) {
+    refs_.reserve(walk.samples.size());
+    for (const auto& s : walk.samples) refs_.push_back(referenceOf(s));
+    reports_.resize(walk.steps.size());
+    for (std::size_t n = 0; n < walk.steps.size(); ++n) {
+      reports_[n].task = walk.steps[n].task;
+      reports_[n].blended = walk.steps[n].blended;
+    }
     const SimTK::State& state = biped.system().getDefaultState();
     base_u_ = biped.base().getFirstUIndex(state);
     nu_ = state.getNU();
@@ -138,11 +143,11 @@ class Walk {
     for (const std::string& link : biped.nonFootLinks()) guarded_.push_back(link);
   }
 
-  double duration() const { return o_.steps * gait_.task.kt_s; }
+  double duration() const { return walk_.duration(); }
 
   /// The plan's first instant, with the base velocity that keeps the stance foot still.
   void initialState(SimTK::State& state) const {
-    const Reference& r = refs_.front();
+    const Reference& r = refs_[static_cast<std::size_t>(walk_.steps.front().first)];
     const Legs& L = legs_[0];
     biped_.setBase(state, r.base, Eigen::Vector3d::Zero());
     for (int j = 0; j < 6; ++j) biped_.setJoint(state, L.joint[j], r.q[j], r.qd[j]);
@@ -158,14 +163,18 @@ class Walk {
   void tick(SimTK::State& state) {
     const double t = state.getTime();
     const bool repeat = ticked_ && t <= last_tick_ + 1e-12;
-    const double kt = gait_.task.kt_s;
-    // Step index, clamped at the boundaries t = n k_t.
-    int n = static_cast<int>(std::floor(t / kt + 1e-9));
-    n = std::clamp(n, 0, o_.steps - 1);
-    const double tl = std::clamp(t - n * kt, 0.0, kt);
-    const Reference r = referenceAt(tl);
-    const Legs& L = legs_[n % 2];
-    const double x0 = n * gait_.task.ks_m / 2.0;  // the stance foot's world x in step n
+    // The step at t: the last one started by t (a boundary belongs to the step it starts).
+    const int last = static_cast<int>(walk_.steps.size()) - 1;
+    while (n_ < last && t + 1e-9 * walk_.steps[n_ + 1].duration_s >= walk_.steps[n_ + 1].start_s) ++n_;
+    while (n_ > 0 && t + 1e-9 * walk_.steps[n_].duration_s < walk_.steps[n_].start_s) --n_;
+    const int n = n_;
+    const plan::WalkStep& step = walk_.steps[n];
+    const double tl = std::clamp(t - step.start_s, 0.0, step.duration_s);
+    const Reference r = referenceAt(step, tl);
+    const Legs& L = legs_[step.stance_leg % 2];
+    const double x0 = step.x0_m;  // the stance foot's world x in step n
+    StepReport& report = reports_[static_cast<std::size_t>(n)];
+    report.reached = true;
 
     biped_.system().realize(state, SimTK::Stage::Dynamics);
 
@@ -177,7 +186,7 @@ class Walk {
       qd[j] = biped_.jointRate(state, L.joint[j]);
     }
     Vec6 tau;
-    const bool landing = tl >= gait_.single_support_ratio * kt - c.touchdown_lead_s;
+    const bool landing = tl >= step.touchdown_s - c.touchdown_lead_s;
     for (int j = 0; j < 6; ++j) {
       const double g = landing && j == 5 ? c.touchdown_ankle_gain : 1.0;  // the front ankle
       tau[j] = c.feedforward_scale * r.tau[j] + g * (c.kp[j % 3] * (r.q[j] - q[j]) + c.kd[j % 3] * (r.qd[j] - qd[j]));
@@ -205,6 +214,7 @@ class Walk {
       applied[j] = std::clamp(tau[j], -e, e);
       if (!repeat) {
         metrics_.max_torque_ratio = std::max(metrics_.max_torque_ratio, std::abs(tau[j]) / e);
+        report.max_torque_ratio = std::max(report.max_torque_ratio, std::abs(tau[j]) / e);
         if (std::abs(tau[j]) > e) ++saturated_;
         ++joint_ticks_;
       }
@@ -221,6 +231,8 @@ class Walk {
     metrics_.max_base_x_error = std::max(metrics_.max_base_x_error, std::abs(pose[0] - pose_plan[0]));
     metrics_.max_base_height_error = std::max(metrics_.max_base_height_error, height_err);
     metrics_.max_pitch_error = std::max(metrics_.max_pitch_error, pitch_err);
+    report.max_base_height_error = std::max(report.max_base_height_error, height_err);
+    report.max_pitch_error = std::max(report.max_pitch_error, pitch_err);
 
     const Eigen::Vector2d stance = soleRef(state, L.stance_foot), swing = soleRef(state, L.swing_foot);
     if (n != step_) {  // first tick of step n
@@ -228,11 +240,15 @@ class Walk {
       stance_start_ = stance.x();
       touchdown_seen_ = false;
     }
-    metrics_.max_slip = std::max(metrics_.max_slip, std::abs(stance.x() - stance_start_));
-    if (!touchdown_seen_ && tl >= gait_.single_support_ratio * kt) {
+    const double slip = std::abs(stance.x() - stance_start_);
+    metrics_.max_slip = std::max(metrics_.max_slip, slip);
+    report.max_slip = std::max(report.max_slip, slip);
+    if (!touchdown_seen_ && tl >= step.touchdown_s) {
       touchdown_seen_ = true;
-      metrics_.max_touchdown_error =
-          std::max(metrics_.max_touchdown_error, std::abs(swing.x() - (r.swing.x() + x0)));
+      const double e = std::abs(swing.x() - (r.swing.x() + x0));
+      metrics_.max_touchdown_error = std::max(metrics_.max_touchdown_error, e);
+      report.touchdown_error = e;
+      report.touchdown_seen = true;
     }
 
     const GroundReaction ra = biped_.reaction(state, L.stance_foot), rb = biped_.reaction(state, L.swing_foot);
@@ -244,15 +260,17 @@ class Walk {
       const double e = std::abs(cop - zmp_plan);
       cop_sq_ += e * e;
       ++cop_n_;
+      report.cop_rms += e * e;  // a sum of squares until finish()
+      ++report_cop_n_[static_cast<std::size_t>(n)];
       metrics_.cop_max = std::max(metrics_.cop_max, e);
     }
 
-    if (pitch_err > o_.thresholds.fall_pitch_rad) fall(t, Cause::kPitch);
-    else if (height_err > o_.thresholds.fall_height_m) fall(t, Cause::kHeight);
+    if (pitch_err > o_.thresholds.fall_pitch_rad) fall(t, n, Cause::kPitch);
+    else if (height_err > o_.thresholds.fall_height_m) fall(t, n, Cause::kHeight);
     else
       for (const std::string& link : guarded_)
         if (biped_.linkOrigin(state, link).y() < o_.thresholds.fall_contact_m) {
-          fall(t, Cause::kContact);
+          fall(t, n, Cause::kContact);
           break;
         }
 
@@ -260,6 +278,7 @@ class Walk {
       LogRow row;
       row.t = t;
       row.step = n;
+      row.x0 = x0;
       for (int j = 0; j < 6; ++j) {
         const int mj = L.model_index[j];
         row.q_plan[mj] = r.q[j];
@@ -290,10 +309,24 @@ class Walk {
     out.metrics.realtime_factor = wall > 0.0 ? simulated / wall : 0.0;
     out.simulated_s = simulated;
     out.seconds = wall;
-    out.steps = o_.steps;
+    out.steps = static_cast<int>(walk_.steps.size());
     out.fell = fell();
     out.fell_at_s = fell_at_;
+    out.fell_at_step = fell() ? fell_step_ : -1;
     out.cause = cause_;
+    const Thresholds& th = o_.thresholds;
+    for (std::size_t n = 0; n < reports_.size(); ++n) {
+      StepReport& r = reports_[n];
+      r.cop_rms = report_cop_n_[n] > 0 ? std::sqrt(r.cop_rms / static_cast<double>(report_cop_n_[n])) : 0.0;
+      if (fell() && static_cast<int>(n) == fell_step_) r.cause = cause_;
+      else if (!r.reached) continue;
+      else if (r.max_pitch_error >= th.walk_pitch_rad) r.cause = Cause::kPitch;
+      else if (r.max_slip >= th.walk_slip_m) r.cause = Cause::kSlip;
+      else if (r.touchdown_seen && r.touchdown_error >= th.walk_touchdown_m) r.cause = Cause::kTouchdown;
+      r.fell = fell() && static_cast<int>(n) == fell_step_;
+      r.walked = r.reached && !r.fell && r.cause == Cause::kNone && (r.touchdown_seen || n + 1 == reports_.size());
+    }
+    out.step_reports = std::move(reports_);
     if (!out.fell) {
       const Thresholds& th = o_.thresholds;
       if (metrics_.max_pitch_error >= th.walk_pitch_rad) out.cause = Cause::kPitch;
@@ -314,14 +347,16 @@ class Walk {
     std::string stance_foot, swing_foot;
   };
 
-  Reference referenceAt(double tl) const {
-    const double pos = tl / gait_.dt;
-    const int last = static_cast<int>(refs_.size()) - 1;
+  Reference referenceAt(const plan::WalkStep& step, double tl) const {
+    const double pos = tl / walk_.dt;
+    const int last = step.count - 1;
     const int i = std::clamp(static_cast<int>(std::floor(pos)), 0, last);
-    if (i >= last) return refs_.back();
-    const double span = gait_.samples[i + 1].t - gait_.samples[i].t;
-    const double f = span > 0.0 ? std::clamp((tl - gait_.samples[i].t) / span, 0.0, 1.0) : 0.0;
-    return lerp(refs_[i], refs_[i + 1], f);
+    const std::size_t base = static_cast<std::size_t>(step.first);
+    if (i >= last) return refs_[base + static_cast<std::size_t>(last)];
+    const gait::TrajectorySample* samples = walk_.samples.data() + base;
+    const double span = samples[i + 1].t - samples[i].t;
+    const double f = span > 0.0 ? std::clamp((tl - samples[i].t) / span, 0.0, 1.0) : 0.0;
+    return lerp(refs_[base + static_cast<std::size_t>(i)], refs_[base + static_cast<std::size_t>(i) + 1], f);
   }
 
   /// A = −J_b⁻¹ J_q: the base velocity (Planar u) per pin rate of the leg of `foot`, whose
@@ -344,14 +379,15 @@ class Walk {
     return Eigen::Vector2d(p[0], p[1]);
   }
 
-  void fall(double t, Cause cause) {
+  void fall(double t, int step, Cause cause) {
     cause_ = cause;
     fell_at_ = t;
+    fell_step_ = step;
   }
 
   const model::Model& model_;
   const SimbodyBiped& biped_;
-  const PlannedGait& gait_;
+  const plan::WalkPlan& walk_;
   const RolloutOptions& o_;
   bool keep_log_;
   std::vector<Reference> refs_;
@@ -370,6 +406,10 @@ class Walk {
   long cop_n_ = 0, saturated_ = 0, joint_ticks_ = 0;
   Cause cause_ = Cause::kNone;
   double fell_at_ = 0.0;
+  int fell_step_ = -1;
+  int n_ = 0;  //!< the step of the last tick
+  std::vector<StepReport> reports_;
+  std::vector<long> report_cop_n_ = std::vector<long>(walk_.steps.size(), 0);
   std::vector<LogRow> log_;
 };
 
@@ -387,29 +427,58 @@ class ControlTick : public SimTK::PeriodicEventHandler {
 
 }  // namespace
 
-RolloutResult rollout(const model::Model& model, const PlannedGait& gait, const RolloutOptions& options,
-                      const RolloutRequest& request) {
+plan::WalkPlan repeatedWalk(const PlannedGait& gait, int steps) {
   if (gait.samples.size() < 2) throw std::invalid_argument("rollout: the plan has fewer than 2 samples");
   if (!(gait.dt > 0.0)) throw std::invalid_argument("rollout: the plan's time step must be positive");
-  if (options.steps < 1) throw std::invalid_argument("rollout: steps must be at least 1");
+  if (steps < 1) throw std::invalid_argument("rollout: steps must be at least 1");
+  plan::WalkPlan walk;
+  walk.dt = gait.dt;
+  walk.samples = gait.samples;
+  walk.steps.resize(static_cast<std::size_t>(steps));
+  for (int n = 0; n < steps; ++n) {
+    plan::WalkStep& s = walk.steps[static_cast<std::size_t>(n)];
+    s.task = gait.task;
+    s.start_s = n * gait.task.kt_s;
+    s.duration_s = gait.task.kt_s;
+    s.touchdown_s = gait.single_support_ratio * gait.task.kt_s;
+    s.x0_m = n * gait.task.ks_m / 2.0;
+    s.stance_leg = n % 2;
+    s.first = 0;  // every step walks the same samples
+    s.count = static_cast<int>(gait.samples.size());
+  }
+  return walk;
+}
+
+RolloutResult rollout(const model::Model& model, const PlannedGait& gait, const RolloutOptions& options,
+                      const RolloutRequest& request) {
+  return rollout(model, repeatedWalk(gait, options.steps), options, request);
+}
+
+RolloutResult rollout(const model::Model& model, const plan::WalkPlan& walk, const RolloutOptions& options,
+                      const RolloutRequest& request) {
+  if (walk.steps.empty()) throw std::invalid_argument("rollout: the walk has no step");
+  if (!(walk.dt > 0.0)) throw std::invalid_argument("rollout: the plan's time step must be positive");
+  for (const plan::WalkStep& s : walk.steps)
+    if (s.count < 2 || s.first < 0 || static_cast<std::size_t>(s.first) + static_cast<std::size_t>(s.count) > walk.samples.size())
+      throw std::invalid_argument("rollout: a step of the walk has fewer than 2 samples or none in the plan");
   const auto start = std::chrono::steady_clock::now();
   SimbodyBiped biped(model.urdf_text, model.gravity, options.contact);
-  Walk walk(model, biped, gait, options, request.log);
+  Walk w(model, biped, walk, options, request.log);
   const double hold = 1.0 / options.controller.control_rate_hz;
-  biped.system().addEventHandler(new ControlTick(walk, hold));  // the system owns it
+  biped.system().addEventHandler(new ControlTick(w, hold));  // the system owns it
   biped.system().realizeTopology();
 
   SimTK::State state = biped.system().getDefaultState();
-  walk.initialState(state);
-  walk.tick(state);
+  w.initialState(state);
+  w.tick(state);
   const std::unique_ptr<SimTK::Integrator> integ = makeIntegrator(biped.system(), options);
   SimTK::TimeStepper stepper(biped.system(), *integ);
   stepper.initialize(state);
-  const double end = walk.duration();
+  const double end = w.duration();
   stepper.stepTo(end);
   const double simulated = stepper.getTime();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return walk.finish(simulated, wall);
+  return w.finish(simulated, wall);
 }
 
 void writeRolloutLog(std::ostream& out, const model::Model& model, const std::vector<LogRow>& log) {

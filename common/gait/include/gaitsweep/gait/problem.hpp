@@ -29,6 +29,7 @@
 
 #include "gaitsweep/gait/options.hpp"
 #include "gaitsweep/gait/task.hpp"
+#include "gaitsweep/gait/trajectory.hpp"
 #include "gaitsweep/model/dynamics.hpp"
 #include "gaitsweep/spline/bspline.hpp"
 
@@ -220,7 +221,7 @@ class GaitProblem {
   std::vector<Knot> knots_;
   std::vector<KnotLayout> layouts_;
   std::vector<std::unique_ptr<Block>> blocks_;
-  spline::BSpline share_basis_;
+  StepPhases phases_;
   std::vector<double> extra_s_;
   // Hessian of the Lagrangian (built on first use): lower-triangle pattern and, per knot,
   // the value index of each (a ≥ b) pair of its support.

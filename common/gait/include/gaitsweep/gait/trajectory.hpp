@@ -36,6 +36,38 @@ struct TrajectorySample {
 /// The contact (phase and split) at normalized time s ∈ (r_p, 1] of double support.
 using ContactSchedule = std::function<model::ContactT<double>(double s)>;
 
+/// The phases of a step and its double-support split, as the gait problem defines them:
+/// single support for s ≤ r_p, double support after. With the load-share split the front
+/// foot's share λ = ρ follows a clamped cubic B-spline over u = (s − r_p) / (1 − r_p) that
+/// runs from 0 at touchdown to 1 at the end; its interior control points are the gait's
+/// distribution parameters w. With least squares there are none.
+class StepPhases {
+ public:
+  /// Throws std::invalid_argument unless 0 < single_support_ratio < 1.
+  StepPhases(double single_support_ratio, bool least_squares, int load_share_points);
+
+  double singleSupportRatio() const { return ratio_; }
+  bool leastSquares() const { return least_squares_; }
+  int numW() const { return least_squares_ ? 0 : share_basis_.size() - 2; }
+  const spline::BSpline& shareBasis() const { return share_basis_; }
+
+  /// λ at double-support progress u ∈ [0, 1] for distribution parameters w (numW() entries).
+  double loadShare(const Eigen::Ref<const Eigen::VectorXd>& w, double u) const;
+  /// The contact at normalized time s of the step.
+  model::ContactT<double> contactAt(const Eigen::Ref<const Eigen::VectorXd>& w, double s) const;
+
+ private:
+  double ratio_;
+  bool least_squares_;
+  spline::BSpline share_basis_;
+};
+
+/// One sample from the joints' q, q̇, q̈ (q order) at time t of the step with the given
+/// contact: the torques, wrenches, centres of pressure, base and swing-foot state by inverse
+/// dynamics. `data` is scratch. No allocation.
+void sampleAt(const model::Model& model, model::Data& data, double t, const Vec6& q, const Vec6& qd,
+              const Vec6& qdd, const model::ContactT<double>& contact, TrajectorySample& out);
+
 /// Samples every dt from 0 to k_t (inclusive). Single support for s ≤ r_p; in double
 /// support the schedule's contact, by default the load share λ = ρ = smoothLoadShare(s).
 std::vector<TrajectorySample> sampleTrajectory(const model::Model& model,

@@ -41,6 +41,16 @@ struct SampleCollocation {
   std::vector<double> times;
 };
 
+/// The phases and the double-support split of the trained gaits, and gravity: what a walk
+/// planner needs besides the spline layout. single_support_ratio is 0 in files written before
+/// it was recorded.
+struct StepLayout {
+  double single_support_ratio = 0.0;
+  bool least_squares = false;
+  int load_share_points = 0;
+  double gravity = 9.81;
+};
+
 /// What a model file says besides the learner.
 struct ModelInfo {
   std::string learner, spec;
@@ -53,6 +63,7 @@ struct ModelInfo {
   /// Per training sample (empty in files written before they were recorded): where to start
   /// the collocation of a polish near it.
   std::vector<SampleCollocation> collocations;
+  StepLayout step;
 };
 
 /// The model file's bytes for a trained learner (outputs = z_dim + w_dim, checked).
@@ -80,6 +91,7 @@ class Predictor {
   /// the trained range); empty when the file records none.
   const std::vector<double>& collocation(const Eigen::Vector2d& k) const;
   const spline::CyclicSubspace& cyclic() const { return *cyclic_; }
+  const spline::SplineTrajectory& trajectory() const { return *trajectory_; }
   const Learner& learner() const { return *learner_; }
 
   /// Throw ModelFileError unless the model was trained for this robot (URDF text) or this

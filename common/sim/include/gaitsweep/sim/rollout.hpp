@@ -1,8 +1,9 @@
 #pragma once
 /// \file
-/// Rollouts: N consecutive steps of one cyclic gait walked by Simbody under the paper's
-/// controller (feed-forward + PD + balance, eqs. 8–9), with a verdict and the metrics that
-/// tell how well the simulated robot followed the plan.
+/// Rollouts: N consecutive steps of one cyclic gait, or a planned walk whose steps each have
+/// their own gait (plan::WalkPlan), walked by Simbody under the paper's controller
+/// (feed-forward + PD + balance, eqs. 8–9), with a verdict, per step and overall, and the
+/// metrics that tell how well the simulated robot followed the plan.
 ///
 /// One step's plan is sampled once (gait::sampleTrajectory, the problem's own contact split)
 /// and reused for every step with the legs swapped: in step n the stance leg is leg n mod 2
@@ -18,6 +19,7 @@
 
 #include "gaitsweep/gait/trajectory.hpp"
 #include "gaitsweep/model/model.hpp"
+#include "gaitsweep/plan/walk.hpp"
 #include "gaitsweep/sim/options.hpp"
 
 namespace gaitsweep::gait {
@@ -63,21 +65,41 @@ struct RolloutMetrics {
 struct LogRow {
   double t = 0.0;
   int step = 0;
+  double x0 = 0.0;  //!< m, world x of the step's stance foot
   std::array<double, 6> q_plan{}, q_sim{}, tau_plan{}, tau_sim{};
   Eigen::Vector3d base_plan = Eigen::Vector3d::Zero(), base_sim = Eigen::Vector3d::Zero();
   double zmp_plan = 0.0, cop_sim = 0.0;  //!< m, world x (NaN where unloaded)
   std::array<double, 2> fx{}, fz{};      //!< N, ground force on each foot (model leg order)
 };
 
+/// One step of a rollout: how it went, with the same thresholds as the whole rollout's verdict.
+struct StepReport {
+  gait::Task task;                 //!< the step's gait
+  bool blended = false;            //!< a transition from the previous step's gait
+  bool reached = false;            //!< the rollout got to this step
+  bool walked = false;             //!< reached, did not fall, within every threshold, landed
+  bool fell = false;               //!< the fall happened in this step
+  Cause cause = Cause::kNone;      //!< the fall's cause, or the threshold this step broke
+  double max_pitch_error = 0.0;    //!< rad
+  double max_base_height_error = 0.0;  //!< m
+  double max_slip = 0.0;           //!< m
+  bool touchdown_seen = false;     //!< the planned touchdown was reached
+  double touchdown_error = 0.0;    //!< m (when seen)
+  double cop_rms = 0.0;            //!< m
+  double max_torque_ratio = 0.0;
+};
+
 struct RolloutResult {
   bool walked = false;
   bool fell = false;
   double fell_at_s = 0.0;  //!< time of the fall (0 when it did not fall)
+  int fell_at_step = -1;   //!< the step of the fall (−1 when it did not fall)
   Cause cause = Cause::kNone;
   int steps = 0;
   double simulated_s = 0.0;
   double seconds = 0.0;    //!< wall clock
   RolloutMetrics metrics;
+  std::vector<StepReport> step_reports;  //!< one per step
   std::vector<LogRow> log; //!< with RolloutRequest::log
 };
 
@@ -88,6 +110,12 @@ struct RolloutRequest {
 /// Walks `options.steps` steps of the gait. Throws std::invalid_argument for a plan that
 /// does not fit the model (no samples, a time step that is not positive).
 RolloutResult rollout(const model::Model& model, const PlannedGait& gait, const RolloutOptions& options,
+                      const RolloutRequest& request = {});
+
+/// Walks a planned walk (plan::WalkPlan: every step its own gait, the switches blended or not);
+/// options.steps is not used. Throws std::invalid_argument for a walk with no step or a step
+/// without samples.
+RolloutResult rollout(const model::Model& model, const plan::WalkPlan& walk, const RolloutOptions& options,
                       const RolloutRequest& request = {});
 
 /// The log as CSV with a header row (columns named with their units).
