@@ -33,6 +33,8 @@ void addSolveCommand(CLI::App& app);
 void addSweepCommands(CLI::App& app);
 /// `rollout` and `validate`: gaits walked in Simbody.
 void addSimCommands(CLI::App& app);
+/// `walk`: a sequence of steps from a model, blended and walked in Simbody.
+void addWalkCommand(CLI::App& app);
 
 }  // namespace gaitsweep::cli
 

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   gaitsweep::cli::addSweepCommands(app);
   gaitsweep::cli::addLearnCommands(app);
   gaitsweep::cli::addSimCommands(app);
+  gaitsweep::cli::addWalkCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

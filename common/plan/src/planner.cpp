@@ -10,8 +10,8 @@ namespace {
 model::Model robotOf(const learn::Predictor& predictor) {
   const learn::ModelInfo& info = predictor.info();
   if (!(info.step.single_support_ratio > 0.0))
-    throw learn::ModelFileError("the model file records no step layout (single support ratio, contact split); "
-                                "it was written by an older gaitsweep: export it again with `gaitsweep train`");
+    throw learn::ModelFileError("records no step layout (single support ratio, contact split); "
+                                "it was written by an older gaitsweep: train it again (gaitsweep train)");
   try {
     return model::parseModel(info.urdf_text, info.step.gravity);
   } catch (const std::invalid_argument& e) {

@@ -1,0 +1,178 @@
+// `gaitsweep walk`: a sequence of steps planned from a model (predicted, optionally polished,
+// the switches blended) and walked in Simbody, with the verdict per step; its log, plot and
+// animation.
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "gaitsweep/config/config.hpp"
+#include "gaitsweep/figures/walk_figures.hpp"
+#include "gaitsweep/pipeline/walk.hpp"
+#include "validators.hpp"
+
+namespace gaitsweep::cli {
+
+nlohmann::json rolloutMetricsJson(const sim::RolloutResult& r);
+
+namespace {
+
+struct WalkArgs {
+  std::string model, sequence, from_file, config, log, animate, plot;
+  bool json = false, no_blend = false, fallback = false, no_second_try = false;
+  pipeline::WalkOptions o;
+};
+
+nlohmann::json stepJson(int n, const sim::StepReport& s, const std::optional<polish::PolishResult>& polished) {
+  nlohmann::json j = {{"step", n},
+                      {"ks", s.task.ks_m},
+                      {"kt", s.task.kt_s},
+                      {"blended", s.blended},
+                      {"reached", s.reached},
+                      {"walked", s.walked},
+                      {"fell", s.fell},
+                      {"cause", s.cause == sim::Cause::kNone ? nlohmann::json() : nlohmann::json(sim::causeName(s.cause))},
+                      {"max_pitch_error", s.max_pitch_error},
+                      {"max_base_height_error", s.max_base_height_error},
+                      {"max_slip", s.max_slip},
+                      {"touchdown_error", s.touchdown_seen ? nlohmann::json(s.touchdown_error) : nlohmann::json()},
+                      {"cop_rms", s.cop_rms},
+                      {"max_torque_ratio", s.max_torque_ratio}};
+  if (polished) {
+    j["polished"] = polished->success;
+    j["polish_status"] = polished->status;
+    j["polish_seconds"] = polished->polish_seconds;
+  }
+  return j;
+}
+
+const char* verdictOf(const sim::StepReport& s) {
+  if (!s.reached) return "-";
+  if (s.fell) return "FELL";
+  return s.walked ? "walked" : "off";
+}
+
+void runWalk(WalkArgs& a) {
+  if (a.sequence.empty() == a.from_file.empty()) throw UsageError("walk: give exactly one of --sequence and --from-file");
+  if (a.fallback && !a.o.polish) throw UsageError("--fallback needs --polish");
+  if (a.no_second_try && !a.o.polish) throw UsageError("--no-second-try needs --polish");
+  a.o.polish_options.second_try = !a.no_second_try;
+  a.o.polish_options.fallback = a.fallback;
+  a.o.blend = !a.no_blend;
+  std::vector<gait::Task> steps;
+  try {
+    steps = a.sequence.empty() ? pipeline::readSequenceFile(a.from_file) : pipeline::parseSequence(a.sequence);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  const learn::Predictor predictor = loadPredictor(a.model);
+  const learn::ModelInfo& info = predictor.info();
+  const sim::RolloutOptions options =
+      a.config.empty() ? config::fromTexts(info.config_text, info.urdf_text, "the model's config").config.rollout
+                       : config::loadConfig(a.config).rollout;
+  for (const auto* path : {&a.log, &a.animate, &a.plot})
+    if (!path->empty() && !std::ofstream(*path)) throw UsageError("walk: cannot write '" + *path + "'");
+  a.o.log = !a.log.empty() || !a.animate.empty() || !a.plot.empty();
+  pipeline::WalkOutcome w;
+  try {
+    w = pipeline::walkSequence(predictor, steps, options, a.o);
+  } catch (const learn::ModelFileError& e) {
+    throw UsageError(std::string("model file '") + a.model + "': " + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  for (const std::string& warning : w.warnings) std::fprintf(stderr, "gaitsweep: warning: %s\n", warning.c_str());
+  const sim::RolloutResult& r = w.rollout;
+  const model::Model model = model::parseModel(info.urdf_text, info.step.gravity);
+  if (!a.log.empty()) {
+    std::ofstream out(a.log);
+    sim::writeRolloutLog(out, model, r.log);
+    if (!out) throw UsageError("--log: cannot write '" + a.log + "'");
+  }
+  if (!a.plot.empty()) figures::writeWalkPlot(a.plot, model, w.plan, r);
+  if (!a.animate.empty()) figures::writeWalkAnimation(a.animate, model, w.plan, r);
+
+  if (a.json) {
+    nlohmann::json per_step = nlohmann::json::array();
+    for (std::size_t n = 0; n < r.step_reports.size(); ++n)
+      per_step.push_back(stepJson(static_cast<int>(n), r.step_reports[n],
+                                  w.polished.empty() ? std::nullopt : w.polished[n]));
+    nlohmann::json j = {{"learner", info.learner},
+                        {"spec", info.spec},
+                        {"cost", info.cost},
+                        {"blend", a.o.blend},
+                        {"polish", a.o.polish},
+                        {"fell_at_step", r.fell ? nlohmann::json(r.fell_at_step) : nlohmann::json()},
+                        {"plan_seconds", w.plan_seconds},
+                        {"settings_hash", config::rolloutSettingsHash(options)},
+                        {"warnings", w.warnings},
+                        {"per_step", per_step}};
+    j.update(rolloutMetricsJson(r));
+    for (const auto& [key, path] : {std::pair{"log", &a.log}, std::pair{"plot", &a.plot}, std::pair{"animation", &a.animate}})
+      if (!path->empty()) j[key] = *path;
+    std::cout << j.dump() << "\n";
+  } else {
+    std::printf("walk of %zu steps, %s (%s cost, %s), %s%s\n", steps.size(), info.learner.c_str(), info.cost.c_str(),
+                info.spec.c_str(), a.o.blend ? "switches blended" : "switches not blended",
+                a.o.polish ? ", polished" : "");
+    std::printf("%4s %7s %6s %5s %7s %9s %8s %9s %8s %7s\n", "step", "ks_m", "kt_s", "blend", "verdict", "pitch_rad",
+                "slip_m", "touch_m", "cop_m", "tau");
+    for (std::size_t n = 0; n < r.step_reports.size(); ++n) {
+      const sim::StepReport& s = r.step_reports[n];
+      std::printf("%4zu %7.3f %6.3f %5s %7s", n, s.task.ks_m, s.task.kt_s, s.blended ? "yes" : "", verdictOf(s));
+      if (s.reached) {
+        std::printf(" %9.4f %8.4f ", s.max_pitch_error, s.max_slip);
+        if (s.touchdown_seen) std::printf("%9.4f", s.touchdown_error);
+        else std::printf("%9s", "-");
+        std::printf(" %8.4f %7.3f", s.cop_rms, s.max_torque_ratio);
+        if (s.cause != sim::Cause::kNone) std::printf("  %s", sim::causeName(s.cause));
+      }
+      std::printf("\n");
+    }
+    if (r.walked)
+      std::printf("walked all %d steps (%.2f s simulated, %.2fx real time; planned in %.3f s)\n", r.steps,
+                  r.simulated_s, r.metrics.realtime_factor, w.plan_seconds);
+    else if (r.fell)
+      std::printf("fell at %.3f s in step %d (%s)\n", r.fell_at_s, r.fell_at_step, sim::causeName(r.cause));
+    else
+      std::printf("did not walk: %s beyond its threshold\n", sim::causeName(r.cause));
+  }
+  if (!r.walked) throw ExitCode{3};
+}
+
+}  // namespace
+
+void addWalkCommand(CLI::App& app) {
+  auto a = std::make_shared<WalkArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "walk", "Walk a sequence of steps in Simbody: each gait from a model, the switches blended (eq. 10)");
+  cmd->add_option("--model", a->model, "Model file (gaitsweep train / export)")->required()->check(CLI::ExistingFile);
+  auto* seq = cmd->add_option("--sequence", a->sequence, "The steps, \"ks,kt;ks,kt;...\" (m, s)");
+  auto* file = cmd->add_option("--from-file", a->from_file, "The steps as CSV: header ks,kt, one step per row")
+                   ->check(CLI::ExistingFile);
+  seq->excludes(file);
+  cmd->add_flag("--polish", a->o.polish, "Polish every step's prediction (each distinct point once) before blending");
+  cmd->add_flag("--fallback", a->fallback, "With --polish: a failed polish falls back to the full multi-start solve");
+  cmd->add_flag("--no-second-try", a->no_second_try,
+                "With --polish: no second try (Ipopt's own start from the prediction) after a failed first");
+  cmd->add_option("--polish-iterations", a->o.polish_options.max_iterations,
+                  "With --polish: Ipopt iterations per round of the first try")
+      ->check(CLI::Range(1, 10000));
+  cmd->add_flag("--no-blend", a->no_blend, "Switch gaits at the step boundary without blending (q jumps there)");
+  cmd->add_flag("--strict", a->o.strict, "Refuse a step outside the trained range (exit 2)");
+  cmd->add_option("--config", a->config,
+                  "Take the [rollout] settings from this config (default: the model's own)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--log", a->log, "Write the per-millisecond log (planned and simulated q, tau, CoP, forces) as CSV");
+  cmd->add_option("--plot", a->plot, "Write a PNG: planned ZMP and simulated CoP, planned and simulated joint angles");
+  cmd->add_option("--animate", a->animate,
+                  "Write an animated SVG (open it in a browser): the planned and the simulated robot side by side, "
+                  "with the feet, the CoP and the ZMP");
+  cmd->add_flag("--json", a->json, "Print one JSON object");
+  cmd->callback([a] { runWalk(*a); });
+}
+
+}  // namespace gaitsweep::cli
