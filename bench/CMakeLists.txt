@@ -38,3 +38,8 @@ target_link_libraries(gaitsweep-polish-bench PRIVATE gaitsweep::polish gaitsweep
 add_executable(gaitsweep-embed-bench bench_embed.cpp)
 target_compile_options(gaitsweep-embed-bench PRIVATE ${GAITSWEEP_WARNINGS})
 target_link_libraries(gaitsweep-embed-bench PRIVATE gaitsweep::predictor benchmark::benchmark)
+
+# Planning a 20-step walk from a model: prediction + blend + inverse dynamics at 1 kHz.
+add_executable(gaitsweep-walk-bench bench_walk.cpp)
+target_compile_options(gaitsweep-walk-bench PRIVATE ${GAITSWEEP_WARNINGS})
+target_link_libraries(gaitsweep-walk-bench PRIVATE gaitsweep::plan benchmark::benchmark)

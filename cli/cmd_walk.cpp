@@ -23,6 +23,7 @@ namespace {
 struct WalkArgs {
   std::string model, sequence, from_file, config, log, animate, plot;
   bool json = false, no_blend = false, fallback = false, no_second_try = false;
+  CLI::Option* sequence_option = nullptr;
   pipeline::WalkOptions o;
 };
 
@@ -56,7 +57,8 @@ const char* verdictOf(const sim::StepReport& s) {
 }
 
 void runWalk(WalkArgs& a) {
-  if (a.sequence.empty() == a.from_file.empty()) throw UsageError("walk: give exactly one of --sequence and --from-file");
+  const bool has_sequence = a.sequence_option->count() > 0;
+  if (has_sequence == !a.from_file.empty()) throw UsageError("walk: give exactly one of --sequence and --from-file");
   if (a.fallback && !a.o.polish) throw UsageError("--fallback needs --polish");
   if (a.no_second_try && !a.o.polish) throw UsageError("--no-second-try needs --polish");
   a.o.polish_options.second_try = !a.no_second_try;
@@ -64,7 +66,7 @@ void runWalk(WalkArgs& a) {
   a.o.blend = !a.no_blend;
   std::vector<gait::Task> steps;
   try {
-    steps = a.sequence.empty() ? pipeline::readSequenceFile(a.from_file) : pipeline::parseSequence(a.sequence);
+    steps = has_sequence ? pipeline::parseSequence(a.sequence) : pipeline::readSequenceFile(a.from_file);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
@@ -154,6 +156,7 @@ void addWalkCommand(CLI::App& app) {
   auto* file = cmd->add_option("--from-file", a->from_file, "The steps as CSV: header ks,kt, one step per row")
                    ->check(CLI::ExistingFile);
   seq->excludes(file);
+  a->sequence_option = seq;
   cmd->add_flag("--polish", a->o.polish, "Polish every step's prediction (each distinct point once) before blending");
   cmd->add_flag("--fallback", a->fallback, "With --polish: a failed polish falls back to the full multi-start solve");
   cmd->add_flag("--no-second-try", a->no_second_try,

@@ -190,3 +190,47 @@ learn_test(cli_predict_fallback_needs_polish
 # Walks: the planner's blend (eq. 10), its inverse dynamics, and Simbody walking the walk.
 gaitsweep_add_test(test_walk SOURCES test_walk.cpp DEPS gaitsweep::plan gaitsweep::sim gaitsweep::gait)
 gaitsweep_use_simbody(test_walk)
+
+# `walk` on a model trained here: a sweep of a 5 × 4 grid (strides 0.2–1.0 m, step times
+# 0.55–0.9 s) and its best learner, then sequences of steps across it walked in Simbody.
+add_test(NAME cli_walk_sweep
+         COMMAND sh -c "rm -f walk.db* walk.model; ${GSB} run --config ${CMAKE_CURRENT_SOURCE_DIR}/walk_grid.toml --db walk.db --model walk.model --no-validate"
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli_walk_sweep PROPERTIES FIXTURES_SETUP walk_model TIMEOUT 900
+                     PASS_REGULAR_EXPRESSION "sweep complete: 60 tasks done, 0 failed.*written to walk.model")
+set(WALK_RANGE "0.2,0.9;0.4,0.9;0.6,0.8;0.8,0.7;1.0,0.6;1.0,0.55;1.0,0.55;0.8,0.6;0.6,0.7;0.4,0.8;0.2,0.9;0.2,0.9;0.4,0.8;0.6,0.7;0.8,0.6;0.8,0.6;0.6,0.7;0.4,0.8;0.2,0.9;0.2,0.9")
+macro(walk_test name cmd regex)
+  add_test(NAME ${name} COMMAND sh -c "${cmd}" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED walk_model PASS_REGULAR_EXPRESSION "${regex}")
+endmacro()
+# 20 steps spanning the range and back (|Δk_s| ≤ 0.2 m, |Δk_t| ≤ 0.1 s per step), every switch
+# blended: all walk; the log, the plot (a PNG) and the animation (SVG with SMIL) are written.
+walk_test(cli_walk_range_walks
+  "${GSB} walk --model walk.model --sequence '${WALK_RANGE}' --json --log walk.csv --plot walk.png --animate walk.svg && head -c 4 walk.png | od -An -c | tr -d ' ' && grep -c '<animate ' walk.svg && head -c 12 walk.csv"
+  "\"blend\":true.*\"fell\":false.*\"per_step\":\\\\[{.*\"steps\":20.*\"walked\":true.*211PNG.*[0-9][0-9]+.*t_s,step,q_p")
+# A jump the controller cannot follow (0.2 m in 0.9 s to 1.0 m in 0.55 s, not blended) falls,
+# after three steps that walk; exit 3.
+walk_test(cli_walk_jump_falls
+  "${GSB} walk --model walk.model --no-blend --sequence '0.2,0.9;0.2,0.9;0.2,0.9;1.0,0.55;1.0,0.55;1.0,0.55'; echo exit=$?"
+  "0 +0.200 +0.900 +walked.*1 +0.200 +0.900 +walked.*2 +0.200 +0.900 +walked.*FELL.*fell at [0-9.]+ s in step [34].*exit=3")
+walk_test(cli_walk_constant_sequence_is_the_rollout
+  "a=$(${GSB} walk --model walk.model --sequence '0.6,0.7;0.6,0.7;0.6,0.7' --json | grep -o '\"max_pitch_error\":[0-9.e-]*,\"max_slip\":[0-9.e-]*' | head -1); b=$(${GSB} rollout --model walk.model --ks 0.6 --kt 0.7 --steps 3 --json | grep -o '\"max_pitch_error\":[0-9.e-]*,\"max_slip\":[0-9.e-]*'); echo \"walk $a\"; echo \"rollout $b\"; [ -n \"$a\" ] && [ \"$a\" = \"$b\" ] && echo identical"
+  "walk .*rollout .*identical")
+walk_test(cli_walk_polish
+  "${GSB} walk --model walk.model --sequence '0.5,0.75;0.5,0.75;0.7,0.7' --polish --json"
+  "\"per_step\".*\"polish_status\":\"success\",\"polished\":true.*\"polish\":true.*\"walked\":true")
+walk_test(cli_walk_warns_outside_the_range
+  "${GSB} walk --model walk.model --sequence '0.2,0.9;0.1,0.9' 2>&1 >/dev/null; echo exit=$?"
+  "warning: step 1 \\\\(ks 0.1 m, kt 0.9 s\\\\) is outside the trained range ks \\\\[0.2, 1\\\\], kt \\\\[0.55, 0.9\\\\]")
+walk_test(cli_walk_strict_refuses
+  "${GSB} walk --model walk.model --strict --sequence '0.2,0.9;0.1,0.9' 2>&1; echo exit=$?"
+  "step 1 \\\\(ks 0.1 m, kt 0.9 s\\\\) is outside the trained range.*--strict refuses.*exit=2")
+walk_test(cli_walk_bad_steps_refused
+  "for s in '0.4;0.5,0.8' '0.4,0.8;0.4,0' '0.4,0.8;nan,0.8' '0.4,0.8;-0.2,0.8' '' '0.4,0.8;0.4,3'; do ${GSB} walk --model walk.model --sequence \"$s\" 2>&1; echo exit=$?; done"
+  "step 0 is '0.4', not 'ks,kt'.*exit=2.*step 1 \\\\(ks 0.4 m, kt 0 s\\\\): the step time must be positive.*exit=2.*step 1 \\\\(ks nan m, kt 0.8 s\\\\): not a finite value.*exit=2.*step 1 \\\\(ks -0.2 m, kt 0.8 s\\\\): the stride must not be negative.*exit=2.*no step.*exit=2.*step 1 \\\\(ks 0.4 m, kt 3 s\\\\): outside the task space.*exit=2")
+walk_test(cli_walk_from_file
+  "printf 'ks,kt\\\\n0.4,0.8\\\\n# a comment\\\\n0.6,0.7\\\\n' > walk_steps.csv && ${GSB} walk --model walk.model --from-file walk_steps.csv --json && printf 'k_s,k_t\\\\n0.4,0.8\\\\n' > walk_bad.csv && ${GSB} walk --model walk.model --from-file walk_bad.csv; echo exit=$?; printf 'ks,kt\\\\n0.4,0.8\\\\n0.6\\\\n' > walk_bad.csv && ${GSB} walk --model walk.model --from-file walk_bad.csv; echo exit=$?"
+  "\"steps\":2.*\"walked\":true.*line 1 must be the header 'ks,kt', not 'k_s,k_t'.*exit=2.*line 3 \\\\(step 1\\\\) is '0.6', not 'ks,kt'.*exit=2")
+walk_test(cli_walk_usage_errors
+  "${GSB} walk --model walk.model 2>&1; echo exit=$?; ${GSB} walk --model walk.model --sequence '0.4,0.8' --fallback 2>&1; echo exit=$?; ${GSB} walk --model walk.model --sequence '0.4,0.8' --plot /nonexistent/x.png 2>&1; echo exit=$?"
+  "exactly one of --sequence and --from-file.*exit=2.*--fallback needs --polish.*exit=2.*cannot write '/nonexistent/x.png'.*exit=2")
