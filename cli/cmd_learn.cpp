@@ -229,7 +229,9 @@ void addExportCommand(CLI::App& app) {
 
 nlohmann::json predictionJson(const learn::Predictor& pred, const pipeline::Prediction& r, const Eigen::Vector2d& k,
                               const std::string& trajectory) {
-  nlohmann::json j = {{"ks", k[0]}, {"kt", k[1]}, {"learner", pred.info().spec}, {"in_range", r.in_range},
+  const learn::ModelInfo& info = pred.info();
+  nlohmann::json j = {{"ks", k[0]}, {"kt", k[1]}, {"learner", info.spec}, {"in_range", r.in_range},
+                      {"ks_range", {info.ks_min, info.ks_max}}, {"kt_range", {info.kt_min, info.kt_max}},
                       {"p", std::vector<double>(r.p.data(), r.p.data() + r.p.size())},
                       {"z", std::vector<double>(r.x.data(), r.x.data() + pred.zDim())},
                       {"w", std::vector<double>(r.x.data() + pred.zDim(), r.x.data() + r.x.size())}};

@@ -36,8 +36,37 @@ target_link_libraries(gaitsweep_polish_shared
   PUBLIC gaitsweep_predictor_shared
   PRIVATE gaitsweep::config gaitsweep::gait)
 
-install(TARGETS gaitsweep_predictor_shared gaitsweep_polish_shared EXPORT gaitsweepTargets
+# gaitsweep::planner: walks of any sequence of steps from a model file (plan::Planner, the
+# blend of eq. 10, inverse dynamics on it). The planner, the robot model and the trajectory
+# sampling are compiled in; no Ipopt, ZeroMQ, SQLite or Simbody.
+add_library(gaitsweep_planner_shared SHARED
+  ${PROJECT_SOURCE_DIR}/common/plan/src/walk.cpp ${PROJECT_SOURCE_DIR}/common/plan/src/planner.cpp
+  ${PROJECT_SOURCE_DIR}/common/gait/src/trajectory.cpp
+  ${PROJECT_SOURCE_DIR}/common/model/src/urdf_loader.cpp ${PROJECT_SOURCE_DIR}/common/model/src/dynamics.cpp)
+add_library(gaitsweep::planner_shared ALIAS gaitsweep_planner_shared)
+set_target_properties(gaitsweep_planner_shared PROPERTIES
+  OUTPUT_NAME gaitsweep_planner EXPORT_NAME planner
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_compile_options(gaitsweep_planner_shared PRIVATE ${GAITSWEEP_WARNINGS})
+target_include_directories(gaitsweep_planner_shared PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/common/plan/include>
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/common/gait/include>
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/common/model/include>
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/common/identity/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(gaitsweep_planner_shared
+  PUBLIC gaitsweep_predictor_shared
+  PRIVATE gaitsweep::identity urdfdom::urdfdom_model console_bridge)
+
+install(TARGETS gaitsweep_predictor_shared gaitsweep_polish_shared gaitsweep_planner_shared EXPORT gaitsweepTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# The planner's headers: the walk planner, and the few gait and model headers its own include.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/common/plan/include/ ${PROJECT_SOURCE_DIR}/common/model/include/
+                  ${PROJECT_SOURCE_DIR}/common/identity/include/
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/common/gait/include/gaitsweep/gait/task.hpp
+              ${PROJECT_SOURCE_DIR}/common/gait/include/gaitsweep/gait/trajectory.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/gaitsweep/gait)
 install(DIRECTORY include/ ${PROJECT_SOURCE_DIR}/common/learn/include/ ${PROJECT_SOURCE_DIR}/common/spline/include/
                   ${PROJECT_SOURCE_DIR}/common/polish/include/
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

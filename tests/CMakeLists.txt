@@ -172,7 +172,7 @@ add_test(NAME embed_install_find_package
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/embed_install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/gaitsweep.model ${CMAKE_CURRENT_BINARY_DIR}/embed)
 set_tests_properties(embed_install_find_package PROPERTIES FIXTURES_REQUIRED run_db TIMEOUT 600
-                     PASS_REGULAR_EXPRESSION "predictions identical: 192 parameters.*success cost.*installed python module: same 192 parameters.*installed solve: success")
+                     PASS_REGULAR_EXPRESSION "predictions identical: 192 parameters.*success cost.*planner: 2 blended switches.*installed python module: same 192 parameters.*installed solve: success")
 if(GAITSWEEP_BUILD_PYTHON)
   add_test(NAME python_module COMMAND ${GAITSWEEP_PYTHON} -m unittest -v test_gaitsweep_module
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)

@@ -23,6 +23,11 @@ if ldd "$work/example/predict_gait" | grep -E "ipopt|zmq|sqlite"; then echo "pre
 # The polish keeps its solver inside and needs no simulator.
 if ldd "$work/example/polish_gait" | grep -i simtk; then echo "the polish links Simbody"; exit 1; fi
 "$work/example/polish_gait" "$model" 0.5 0.7
+# The planner plans a walk with its switches blended, and needs no solver, simulator, network or database.
+"$work/example/plan_walk" "$model" "0.4,0.8;0.4,0.8;0.6,0.7;0.5,0.75" > "$work/walk.txt"
+cat "$work/walk.txt"
+grep -q "^4 steps" "$work/walk.txt" && test "$(grep -c ', blended,' "$work/walk.txt")" -eq 2 && echo "planner: 2 blended switches"
+if ldd "$work/example/plan_walk" | grep -iE "ipopt|zmq|sqlite|simtk"; then echo "the planner links a solver, a simulator, ZeroMQ or SQLite"; exit 1; fi
 # The installed Python module imports from the prefix and predicts the same p.
 PYTHONPATH="$prefix/lib/python3/dist-packages" PYTHONDONTWRITEBYTECODE=1 /usr/bin/python3 -c "
 import sys, gaitsweep

@@ -11,3 +11,6 @@ target_link_libraries(predict_gait PRIVATE gaitsweep::predictor)
 
 add_executable(polish_gait polish_gait.cpp)
 target_link_libraries(polish_gait PRIVATE gaitsweep::polish)
+
+add_executable(plan_walk plan_walk.cpp)
+target_link_libraries(plan_walk PRIVATE gaitsweep::planner)

@@ -101,8 +101,8 @@ void writeWalkPlot(const std::string& path, const model::Model& m, const plan::W
 void writeWalkAnimation(const std::string& path, const model::Model& m, const plan::WalkPlan& plan,
                         const sim::RolloutResult& r) {
   needLog(path, r);
-  constexpr double kFps = 25.0, kScale = 260.0;  // px per m
-  constexpr double kPanelW = 420.0, kPanelH = 330.0, kGroundY = 290.0;
+  constexpr double kFps = 25.0, kScale = 220.0;  // px per m
+  constexpr double kPanelW = 420.0, kPanelH = 340.0, kGroundY = 305.0;
   // Frames: the log row nearest every 1/25 s.
   std::vector<std::size_t> frames;
   for (double t = r.log.front().t;; t += 1.0 / kFps) {
