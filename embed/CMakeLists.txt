@@ -93,7 +93,7 @@ if(GAITSWEEP_BUILD_PYTHON)
   set_target_properties(gaitsweep_python PROPERTIES OUTPUT_NAME gaitsweep
                         LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
   target_compile_options(gaitsweep_python PRIVATE ${GAITSWEEP_WARNINGS})
-  target_link_libraries(gaitsweep_python PRIVATE gaitsweep::polish gaitsweep::learn gaitsweep::gait)
+  target_link_libraries(gaitsweep_python PRIVATE gaitsweep::polish gaitsweep::plan gaitsweep::learn gaitsweep::gait)
   set(GAITSWEEP_PYTHON_DIR lib/python3/dist-packages CACHE STRING
       "Where the Python module is installed, relative to the prefix (Debian's python3 reads <prefix>/lib/python3/dist-packages)")
   install(TARGETS gaitsweep_python LIBRARY DESTINATION ${GAITSWEEP_PYTHON_DIR})

@@ -4,6 +4,7 @@
 //   m = gaitsweep.load("walk.model")
 //   r = m.predict(0.6, 0.8)   # {"p", "z", "w"}: numpy arrays
 //   s = m.polish(0.6, 0.8)    # the same, polished, plus its score and timing
+//   w = m.walk([(0.4, 0.8), (0.6, 0.7)])  # the planned walk: t, q, qd, qdd, tau, base, zmp, steps
 
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
@@ -15,6 +16,7 @@
 
 #include "gaitsweep/gait/task.hpp"
 #include "gaitsweep/learn/model_file.hpp"
+#include "gaitsweep/plan/planner.hpp"
 #include "gaitsweep/polish/polish.hpp"
 
 namespace py = pybind11;
@@ -76,6 +78,66 @@ class Model {
     return d;
   }
 
+  /// The planned walk of a sequence of (ks, kt) steps, in the world and the model's joint order.
+  py::dict walk(const std::vector<std::pair<double, double>>& steps, bool blend, bool strict) {
+    std::vector<gaitsweep::gait::Task> tasks;
+    for (const auto& [ks, kt] : steps) tasks.push_back({ks, kt});
+    std::vector<std::string> warnings;
+    gaitsweep::plan::Planner& planner = this->planner(blend);
+    try {
+      warnings = planner.check(tasks, strict);
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error(e.what());
+    }
+    const gaitsweep::plan::WalkPlan& w = planner.plan(tasks);
+    const Eigen::Index n = static_cast<Eigen::Index>(w.samples.size());
+    Eigen::VectorXd t(n), zmp(n);
+    Eigen::VectorXi step(n), ds(n);
+    Eigen::MatrixXd q(n, 6), qd(n, 6), qdd(n, 6), tau(n, 6), base(n, 3);
+    py::list step_list;
+    for (int k = 0; k < static_cast<int>(w.steps.size()); ++k) {
+      const gaitsweep::plan::WalkStep& s = w.steps[static_cast<std::size_t>(k)];
+      for (int i = s.first; i < s.first + s.count; ++i) {
+        const gaitsweep::plan::WorldSample x = gaitsweep::plan::worldSample(planner.model(), w, k, i);
+        t[i] = x.t;
+        step[i] = k;
+        ds[i] = x.double_support ? 1 : 0;
+        q.row(i) = x.q.transpose();
+        qd.row(i) = x.qd.transpose();
+        qdd.row(i) = x.qdd.transpose();
+        tau.row(i) = x.tau.transpose();
+        base.row(i) = x.base.transpose();
+        zmp[i] = x.zmp;
+      }
+      py::dict sd;
+      sd["ks"] = s.task.ks_m;
+      sd["kt"] = s.task.kt_s;
+      sd["start_s"] = s.start_s;
+      sd["duration_s"] = s.duration_s;
+      sd["touchdown_s"] = s.touchdown_s;
+      sd["x0_m"] = s.x0_m;
+      sd["stance_leg"] = s.stance_leg;
+      sd["blended"] = s.blended;
+      step_list.append(sd);
+    }
+    py::dict d;
+    d["t"] = t;
+    d["step"] = step;
+    d["double_support"] = ds;
+    d["q"] = q;
+    d["qd"] = qd;
+    d["qdd"] = qdd;
+    d["tau"] = tau;
+    d["base"] = base;
+    d["zmp"] = zmp;
+    d["steps"] = step_list;
+    d["warnings"] = warnings;
+    py::list names;
+    for (const std::string& j : planner.model().joint_names) names.append(j);
+    d["joint_names"] = names;
+    return d;
+  }
+
   bool inRange(double ks, double kt) const { return predictor_.inRange({ks, kt}); }
 
   py::dict info() const {
@@ -105,6 +167,13 @@ class Model {
     return d;
   }
 
+  /// The planner for this blend option (rebuilt only when it changes). ModelFileError for a file
+  /// without a step layout.
+  gaitsweep::plan::Planner& planner(bool blend) {
+    if (!planner_ || planner_->options().blend != blend) planner_ = std::make_unique<gaitsweep::plan::Planner>(predictor_, gaitsweep::plan::PlanOptions{0.001, blend});
+    return *planner_;
+  }
+
   /// The polisher for these options (rebuilt only when they change).
   const Polisher& polisher(const PolishOptions& o) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -117,6 +186,7 @@ class Model {
   Predictor predictor_;
   std::mutex mutex_;
   std::unique_ptr<Polisher> polisher_;
+  std::unique_ptr<gaitsweep::plan::Planner> planner_;
 };
 
 }  // namespace
@@ -131,6 +201,12 @@ PYBIND11_MODULE(gaitsweep, m) {
            py::arg("max_iterations") = PolishOptions{}.max_iterations, py::arg("second_try") = true,
            "The prediction polished into a dense-feasible optimum: p, z, w, success, status, cost, "
            "max_violation, max_violation_dense, polish_iterations, polish_seconds, refinements, tries, fell_back")
+      .def("walk", &Model::walk, py::arg("steps"), py::arg("blend") = true, py::arg("strict") = false,
+           "The planned walk of a sequence of (ks, kt) steps, the switches blended (eq. 10): numpy arrays t, step, "
+           "double_support (per sample, every 1 ms; each step's samples include both its ends), q, qd, qdd, tau "
+           "(samples x 6, joint_names order), base (world x, z, pitch), zmp (world x); steps (per step: ks, kt, "
+           "start_s, duration_s, touchdown_s, x0_m, stance_leg, blended); warnings (steps outside the trained "
+           "range; strict=True raises ValueError instead)")
       .def("in_range", &Model::inRange, py::arg("ks"), py::arg("kt"), "Whether (ks, kt) lies in the trained range")
       .def_property_readonly("info", &Model::info, "What the model file says: learner, cost, range, hashes, sizes");
   m.def("load", [](const std::string& path) { return std::make_unique<Model>(path); }, py::arg("path"),

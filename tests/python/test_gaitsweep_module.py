@@ -88,6 +88,49 @@ class ModuleTest(unittest.TestCase):
             with self.assertRaises(ValueError):
                 self.model.polish(ks, kt)
 
+    def test_walk_is_the_planned_walk_in_the_world(self):
+        steps = [(0.4, 0.8), (0.4, 0.8), (0.6, 0.7), (0.5, 0.75)]
+        w = self.model.walk(steps)
+        n = w["t"].size
+        self.assertEqual(w["q"].shape, (n, 6))
+        self.assertEqual(w["tau"].shape, (n, 6))
+        self.assertEqual(w["base"].shape, (n, 3))
+        self.assertEqual([s["blended"] for s in w["steps"]], [False, False, True, True])
+        self.assertEqual([s["stance_leg"] for s in w["steps"]], [0, 1, 0, 1])
+        self.assertAlmostEqual(w["steps"][2]["x0_m"], 0.4)
+        self.assertTrue(np.all(np.diff(w["t"]) >= 0.0))
+        self.assertEqual(w["warnings"], [])
+        # In the world and in the URDF's joint order the motion is continuous across every switch.
+        for k in range(1, 4):
+            end = np.flatnonzero(w["step"] == k - 1)[-1]
+            start = np.flatnonzero(w["step"] == k)[0]
+            self.assertAlmostEqual(w["t"][end], w["t"][start], places=12)
+            np.testing.assert_allclose(w["q"][end], w["q"][start], atol=1e-9)
+            np.testing.assert_allclose(w["qd"][end], w["qd"][start], atol=1e-8)
+            # The base is re-rooted at the new stance foot, which the gait put at (k_s / 2, 0) only
+            # up to its own placement error (a prediction's: measured 0.4 mm–1 cm on this model).
+            np.testing.assert_allclose(w["base"][end], w["base"][start], atol=0.02)
+            self.assertAlmostEqual(w["base"][end, 2], w["base"][start, 2], places=9)
+        # The planned ZMP stays near the feet: between the rear heel and the front toe.
+        self.assertTrue(np.all(w["zmp"] > -0.3) and np.all(w["zmp"] < w["steps"][-1]["x0_m"] + 0.6))
+        self.assertGreater(w["base"][-1, 0], w["base"][0, 0] + 0.5)
+        # Without the blend the switch jumps.
+        jump = self.model.walk(steps, blend=False)
+        end = np.flatnonzero(jump["step"] == 1)[-1]
+        self.assertGreater(np.abs(jump["q"][end] - jump["q"][end + 1]).max(), 1e-3)
+
+    def test_walk_checks_its_steps(self):
+        lo, hi = self.model.info["ks"]
+        w = self.model.walk([(0.4, 0.8), (hi + 0.1, 0.8)])
+        self.assertEqual(len(w["warnings"]), 1)
+        self.assertIn("step 1", w["warnings"][0])
+        with self.assertRaisesRegex(ValueError, "step 1 .*--strict refuses"):
+            self.model.walk([(0.4, 0.8), (hi + 0.1, 0.8)], strict=True)
+        with self.assertRaisesRegex(ValueError, "step 1 \\(ks 0.4 m, kt 0 s\\): the step time must be positive"):
+            self.model.walk([(0.4, 0.8), (0.4, 0.0)])
+        with self.assertRaisesRegex(ValueError, "no step"):
+            self.model.walk([])
+
 
 if __name__ == "__main__":
     unittest.main()

@@ -43,6 +43,39 @@ BlendWeight blendBC(double u) {
   return {u3 * (10.0 - 15.0 * u + 6.0 * u2), 30.0 * u2 * (1.0 - 2.0 * u + u2), 60.0 * u * (1.0 - 3.0 * u + 2.0 * u2)};
 }
 
+double plannedZmp(const gait::TrajectorySample& s) {
+  double fz = 0.0, moment = 0.0;
+  const auto add = [&](double f, double zmp) {
+    if (f > 0.0 && std::isfinite(zmp)) {
+      fz += f;
+      moment += f * zmp;
+    }
+  };
+  add(s.wrench_stance.force.y(), s.zmp_stance);
+  if (s.phase == model::Phase::kDoubleSupport) add(s.wrench_swing.force.y(), s.zmp_swing);
+  return fz > 0.0 ? moment / fz : 0.0;
+}
+
+WorldSample worldSample(const model::Model& model, const WalkPlan& walk, int step, int index) {
+  const WalkStep& s = walk.steps[static_cast<std::size_t>(step)];
+  const gait::TrajectorySample& x = walk.samples[static_cast<std::size_t>(index)];
+  WorldSample w;
+  w.t = s.start_s + x.t;
+  w.step = step;
+  w.double_support = x.phase == model::Phase::kDoubleSupport;
+  for (int j = 0; j < 6; ++j) {  // plan joint j is model joint j (stance leg 0) or leg_swap[j]
+    const int mj = s.stance_leg % 2 == 0 ? j : model.leg_swap[j];
+    w.q[mj] = x.q[j];
+    w.qd[mj] = x.qd[j];
+    w.qdd[mj] = x.qdd[j];
+    w.tau[mj] = x.tau[j];
+  }
+  w.base = x.base + Eigen::Vector3d(s.x0_m, 0.0, 0.0);
+  w.base_rate = x.base_rate;
+  w.zmp = plannedZmp(x) + s.x0_m;
+  return w;
+}
+
 double transitionDuration(double kt_from, double kt_to, double rp) { return kt_to - 0.5 * rp * (kt_to - kt_from); }
 
 double transitionPhase(double t, double ka, double kb, double rp) {

@@ -78,18 +78,7 @@ Reference referenceOf(const gait::TrajectorySample& s) {
   r.swing = s.swing.head<2>();
   r.double_support = s.phase == model::Phase::kDoubleSupport;
   r.share = r.double_support ? s.load_share : 0.0;
-  // Each loaded foot's centre of pressure, weighted by its normal force (an unloaded foot's
-  // is undefined).
-  double fz = 0.0, moment = 0.0;
-  const auto add = [&](double f, double zmp) {
-    if (f > 0.0 && std::isfinite(zmp)) {
-      fz += f;
-      moment += f * zmp;
-    }
-  };
-  add(s.wrench_stance.force.y(), s.zmp_stance);
-  if (r.double_support) add(s.wrench_swing.force.y(), s.zmp_swing);
-  r.zmp = fz > 0.0 ? moment / fz : 0.0;
+  r.zmp = plan::plannedZmp(s);
   return r;
 }
 

@@ -31,7 +31,11 @@
 /// reference point at the origin, the joints in the step's plan order (q 0–2 the stance leg,
 /// 3–5 the swing leg), t the time since the step's start. In step n the stance leg is the
 /// model's leg (n mod 2) (0: the legs as the URDF orders them, 1: swapped by leg_swap) and the
-/// stance foot stands at world x = x0_m, the sum of the previous steps' k_s / 2.
+/// stance foot stands at world x = x0_m, the sum of the previous steps' k_s / 2 (the footholds
+/// the task asks for). Joint motion is continuous across a switch; the base pose in the world is
+/// continuous up to the gait's own placement error (where its front foot ends the step, against
+/// (k_s / 2, 0): ~1e-6 m for an optimum, a prediction's error otherwise), since each step's base
+/// follows from its own stance foot.
 
 #include <string>
 #include <vector>
@@ -79,6 +83,24 @@ struct WalkPlan {
   double duration() const { return steps.empty() ? 0.0 : steps.back().start_s + steps.back().duration_s; }
   const gait::TrajectorySample* stepSamples(int step) const { return samples.data() + steps[step].first; }
 };
+
+/// x of the total centre of pressure of a sample in its step's frame (each loaded foot's, weighted
+/// by its normal force; 0 when no foot is loaded): the planned ZMP.
+double plannedZmp(const gait::TrajectorySample& sample);
+
+/// A sample of a walk in the world and in the model's joint order (the URDF's legs, not the
+/// step's stance/swing order): what a robot's joint controllers track.
+struct WorldSample {
+  double t = 0.0;                   //!< walk time, s
+  int step = 0;
+  bool double_support = false;
+  gait::Vec6 q, qd, qdd, tau;       //!< model order
+  Eigen::Vector3d base;             //!< world (x, z, pitch)
+  Eigen::Vector3d base_rate;
+  double zmp = 0.0;                 //!< world x of the planned ZMP
+};
+/// Sample `index` of walk.samples (which belongs to step `step`) in the world.
+WorldSample worldSample(const model::Model& model, const WalkPlan& walk, int step, int index);
 
 struct PlanOptions {
   double dt = 0.001;   //!< sample period, s [0.001]
