@@ -101,7 +101,7 @@ find_package(libsvm REQUIRED)
 gaitsweep_add_test(test_smo SOURCES test_smo.cpp DEPS gaitsweep::learn libsvm::libsvm)
 target_include_directories(test_smo PRIVATE ${PROJECT_SOURCE_DIR}/common/learn/src)
 gaitsweep_add_test(test_model_file SOURCES test_model_file.cpp
-                   DEPS gaitsweep::learn gaitsweep::config gaitsweep::model gaitsweep::proto)
+                   DEPS gaitsweep::learn gaitsweep::config gaitsweep::model gaitsweep::proto gaitsweep::plan)
 
 # The learning stages that `run` ends with, on the default run's database and model.
 set(GSB $<TARGET_FILE:gaitsweep>)

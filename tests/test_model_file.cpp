@@ -11,6 +11,7 @@
 #include "gaitsweep/config/setup.hpp"
 #include "gaitsweep/learn/model_file.hpp"
 #include "gaitsweep/model/model.hpp"
+#include "gaitsweep/plan/planner.hpp"
 #include "model.pb.h"
 
 using gaitsweep::testing::g_allocations;
@@ -48,6 +49,7 @@ struct Fixture {
     info.train_samples = 30;
     info.urdf_text = setup->model.urdf_text;
     info.config_text = cfg.text;
+    info.step = {cfg.problem.single_support_ratio, false, cfg.problem.load_share_points, cfg.robot.gravity};
   }
 };
 
@@ -102,6 +104,44 @@ TEST_P(ModelFileRoundTrip, LoadsAndPredictsTheSameWithoutAllocating) {
 
 INSTANTIATE_TEST_SUITE_P(AllKinds, ModelFileRoundTrip,
                          ::testing::Values("knn", "tree", "poly", "epssvr", "nusvr", "gpr"));
+
+TEST(ModelFile, StepLayoutRoundTripsAndThePlannerPlansAWalkWithoutAllocating) {
+  const Predictor p = Predictor::fromBytes(bytesFor("knn"), "test");
+  EXPECT_EQ(p.info().step.single_support_ratio, 0.8);
+  EXPECT_FALSE(p.info().step.least_squares);
+  EXPECT_EQ(p.info().step.load_share_points, 6);
+  EXPECT_EQ(p.info().step.gravity, 9.81);
+  plan::Planner planner(p);
+  EXPECT_EQ(planner.phases().numW(), p.wDim());
+  const std::vector<gait::Task> steps = {{0.2, 0.6}, {0.4, 0.7}, {0.4, 0.7}, {0.6, 0.8}};
+  planner.reserve(4, p.info().kt_max);
+  planner.plan(steps);  // warm
+  const long before = g_allocations.load();
+  const plan::WalkPlan& w = planner.plan(steps);
+  EXPECT_EQ(g_allocations.load() - before, 0) << "Planner::plan allocated";
+  ASSERT_EQ(w.steps.size(), 4u);
+  EXPECT_TRUE(w.steps[1].blended);
+  EXPECT_FALSE(w.steps[2].blended);
+  Eigen::VectorXd x(p.outputs()), pp(p.pDim());
+  p.predict(Eigen::Vector2d(0.4, 0.7), x, pp);
+  EXPECT_EQ(planner.gait(1).p, pp);  // each step's gait is the prediction
+  EXPECT_EQ(planner.check(steps, true).size(), 0u);
+  EXPECT_EQ(planner.check({{1.2, 0.7}}, false).size(), 1u);
+  EXPECT_THROW(planner.check({{1.2, 0.7}}, true), std::invalid_argument);
+
+  // A file without the layout still predicts, but a planner asks for it to be trained again.
+  ModelInfo old = fixture().info;
+  old.step = {};
+  const std::unique_ptr<Learner> l = makeLearner(LearnerSpec{});
+  l->fit(fixture().K, fixture().X);
+  const Predictor q = Predictor::fromBytes(serializeModel(*l, old), "old");
+  try {
+    plan::Planner refused(q);
+    FAIL() << "planned without a step layout";
+  } catch (const ModelFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("records no step layout"), std::string::npos) << e.what();
+  }
+}
 
 void expectRefused(const std::string& bytes, const std::string& why) {
   try {
