@@ -31,6 +31,20 @@ const char* correlationName(Correlation c) {
   return "?";
 }
 
+/// One dimension's factor of the correlation (every correlation is a product over dimensions).
+double correlate1(Correlation c, double theta, double d) {
+  switch (c) {
+    case Correlation::kSquaredExponential: return std::exp(-theta * d * d);
+    case Correlation::kAbsoluteExponential: return std::exp(-theta * d);
+    case Correlation::kCubic: {
+      const double x = std::min(1.0, theta * d);
+      return 1.0 - x * x * (3.0 - 2.0 * x);
+    }
+    case Correlation::kLinear: return std::max(0.0, 1.0 - theta * d);
+  }
+  return 0.0;
+}
+
 double correlate(Correlation c, const Eigen::Vector2d& theta, const Eigen::Vector2d& d) {
   switch (c) {
     case Correlation::kSquaredExponential: return std::exp(-(theta[0] * d[0] * d[0] + theta[1] * d[1] * d[1]));
@@ -200,20 +214,53 @@ void GprLearner::fit(const Eigen::MatrixXd& K, const Eigen::MatrixXd& Z) {
   Ft_ = k.Ft;
   G_ = k.G;
   sigma2_ = k.sigma2.cwiseProduct(ys.scale.cwiseAbs2());
+  indexLevels();
+}
+
+void GprLearner::indexLevels() {
+  // Training inputs on a grid take few distinct values per dimension: the correlation's factor
+  // of each value is then computed once (22 + 11 instead of 242 on the paper's grid).
+  separable_ = false;
+  for (int d = 0; d < 2; ++d) {
+    levels_[d].clear();
+    level_of_[d].resize(static_cast<std::size_t>(X_.rows()));
+    std::vector<double> sorted(X_.col(d).data(), X_.col(d).data() + X_.rows());
+    std::sort(sorted.begin(), sorted.end());
+    sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
+    levels_[d] = sorted;
+    for (Eigen::Index i = 0; i < X_.rows(); ++i)
+      level_of_[d][static_cast<std::size_t>(i)] = static_cast<int>(
+          std::lower_bound(sorted.begin(), sorted.end(), X_(i, d)) - sorted.begin());
+  }
+  const std::size_t levels = levels_[0].size() + levels_[1].size();
+  separable_ = levels_[0].size() <= kMaxLevels && levels_[1].size() <= kMaxLevels &&
+               2 * levels <= static_cast<std::size_t>(X_.rows());
 }
 
 void GprLearner::predict(const Eigen::Vector2d& k, Eigen::Ref<Eigen::VectorXd> out) const {
   constexpr int kChunk = 256;
   std::array<double, kChunk> row;
+  std::array<double, kMaxLevels> f0, f1;
   const Eigen::Vector2d x = scaler_.apply(k);
+  if (separable_) {
+    for (std::size_t a = 0; a < levels_[0].size(); ++a)
+      f0[a] = correlate1(o_.correlation, theta_[0], std::abs(levels_[0][a] - x[0]));
+    for (std::size_t b = 0; b < levels_[1].size(); ++b)
+      f1[b] = correlate1(o_.correlation, theta_[1], std::abs(levels_[1][b] - x[1]));
+  }
   out = offset_;
   for (Eigen::Index begin = 0; begin < X_.rows(); begin += kChunk) {
     const Eigen::Index len = std::min<Eigen::Index>(kChunk, X_.rows() - begin);
     Eigen::Map<Eigen::ArrayXd> r(row.data(), len);
     const auto d0 = (X_.col(0).segment(begin, len).array() - x[0]).abs();
     const auto d1 = (X_.col(1).segment(begin, len).array() - x[1]).abs();
-    // The exponential correlations vectorized (Eigen's packet exp); the others per entry.
-    if (o_.correlation == Correlation::kAbsoluteExponential)
+    if (separable_)
+      for (Eigen::Index i = 0; i < len; ++i) {
+        const auto j = static_cast<std::size_t>(begin + i);
+        row[i] = f0[static_cast<std::size_t>(level_of_[0][j])] * f1[static_cast<std::size_t>(level_of_[1][j])];
+      }
+    // Otherwise the exponential correlations vectorized (Eigen's packet exp), the others per entry.
+    else if (o_.correlation == Correlation::kAbsoluteExponential)
       r = (-(theta_[0] * d0 + theta_[1] * d1)).exp();
     else if (o_.correlation == Correlation::kSquaredExponential)
       r = (-(theta_[0] * d0.square() + theta_[1] * d1.square())).exp();
@@ -268,6 +315,7 @@ void GprLearner::restore(const LearnerState& s) {
   L_ = s.array("L", X_.rows(), X_.rows());
   Ft_ = s.array("Ft", X_.rows(), 1);
   sigma2_ = s.array("sigma2", A_.cols(), 1);
+  indexLevels();
 }
 
 }  // namespace gaitsweep::learn

@@ -2,7 +2,9 @@
 /// \file
 /// Gaussian process regression as universal kriging (scikit-learn's former GaussianProcess).
 
+#include <array>
 #include <cstdint>
+#include <vector>
 
 #include "gaitsweep/learn/learner.hpp"
 
@@ -58,6 +60,9 @@ class GprLearner : public Learner {
   double likelihood() const { return likelihood_; }
 
  private:
+  static constexpr std::size_t kMaxLevels = 512;
+  void indexLevels();
+
   GprOptions o_;
   Eigen::Vector2d theta_ = Eigen::Vector2d::Ones();
   double likelihood_ = 0.0;
@@ -70,6 +75,11 @@ class GprLearner : public Learner {
   Eigen::VectorXd Ft_;       //!< C⁻¹ F
   double G_ = 1.0;           //!< ‖C⁻¹ F‖ (the QR's R factor, 1 × 1)
   Eigen::VectorXd sigma2_;   //!< process variance per output, in output units²
+  // The distinct training values per input dimension and each sample's index among them
+  // (predict() evaluates the correlation's factor once per value when there are few).
+  std::array<std::vector<double>, 2> levels_;
+  std::array<std::vector<int>, 2> level_of_;
+  bool separable_ = false;
 };
 
 }  // namespace gaitsweep::learn
