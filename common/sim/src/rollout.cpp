@@ -482,7 +482,7 @@ void writeRolloutLog(std::ostream& out, const model::Model& model, const std::ve
     const std::string& foot = model.bodies[leg == 0 ? model::body::kStanceFoot : model::body::kSwingFoot].link;
     out << ",fx_" << foot << "_N,fz_" << foot << "_N";
   }
-  out << '\n';
+  out << ",stance_x_m\n";
   out.precision(9);
   for (const LogRow& r : log) {
     out << r.t << ',' << r.step;
@@ -493,7 +493,7 @@ void writeRolloutLog(std::ostream& out, const model::Model& model, const std::ve
     out << ',' << r.zmp_plan << ',';
     if (std::isfinite(r.cop_sim)) out << r.cop_sim;
     for (int leg = 0; leg < 2; ++leg) out << ',' << r.fx[leg] << ',' << r.fz[leg];
-    out << '\n';
+    out << ',' << r.x0 << '\n';
   }
 }
 
