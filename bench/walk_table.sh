@@ -57,7 +57,7 @@ import glob, json, sys
 out, n, variants = sys.argv[1], int(sys.argv[2]), [v.split(":")[0] for v in sys.argv[3:]]
 label = {"blend": "blended", "noblend": "not blended", "blend_polish": "blended, polished",
          "noblend_polish": "not blended, polished"}
-print("| switches | walked | fell | off (threshold) | steps walked before a failure (median) | planning s (median) |")
+print("| switches | walked | fell | off (a threshold broken) | steps that walked in a failed sequence (median of 20) | planning s (median) |")
 print("|---|---|---|---|---|---|")
 for v in variants:
     rows = []
