@@ -27,7 +27,8 @@ struct WalkArgs {
   pipeline::WalkOptions o;
 };
 
-nlohmann::json stepJson(int n, const sim::StepReport& s, const std::optional<polish::PolishResult>& polished) {
+nlohmann::json stepJson(int n, const sim::StepReport& s, const plan::WalkStep& planned,
+                        const std::optional<polish::PolishResult>& polished) {
   nlohmann::json j = {{"step", n},
                       {"ks", s.task.ks_m},
                       {"kt", s.task.kt_s},
@@ -41,7 +42,9 @@ nlohmann::json stepJson(int n, const sim::StepReport& s, const std::optional<pol
                       {"max_slip", s.max_slip},
                       {"touchdown_error", s.touchdown_seen ? nlohmann::json(s.touchdown_error) : nlohmann::json()},
                       {"cop_rms", s.cop_rms},
-                      {"max_torque_ratio", s.max_torque_ratio}};
+                      {"max_torque_ratio", s.max_torque_ratio},
+                      {"planned_zmp_excess_m", planned.zmp_excess_m},
+                      {"planned_zmp_outside", planned.zmp_outside}};
   if (polished) {
     j["polished"] = polished->success;
     j["polish_status"] = polished->status;
@@ -100,7 +103,7 @@ void runWalk(WalkArgs& a) {
   if (a.json) {
     nlohmann::json per_step = nlohmann::json::array();
     for (std::size_t n = 0; n < r.step_reports.size(); ++n)
-      per_step.push_back(stepJson(static_cast<int>(n), r.step_reports[n],
+      per_step.push_back(stepJson(static_cast<int>(n), r.step_reports[n], w.plan.steps[n],
                                   w.polished.empty() ? std::nullopt : w.polished[n]));
     nlohmann::json j = {{"learner", info.learner},
                         {"spec", info.spec},
@@ -120,8 +123,8 @@ void runWalk(WalkArgs& a) {
     std::printf("walk of %zu steps, %s (%s cost, %s), %s%s\n", steps.size(), info.learner.c_str(), info.cost.c_str(),
                 info.spec.c_str(), a.o.blend ? "switches blended" : "switches not blended",
                 a.o.polish ? ", polished" : "");
-    std::printf("%4s %7s %6s %5s %7s %9s %8s %9s %8s %7s\n", "step", "ks_m", "kt_s", "blend", "verdict", "pitch_rad",
-                "slip_m", "touch_m", "cop_m", "tau");
+    std::printf("%4s %7s %6s %5s %7s %9s %8s %9s %8s %7s %8s\n", "step", "ks_m", "kt_s", "blend", "verdict", "pitch_rad",
+                "slip_m", "touch_m", "cop_m", "tau", "zmp_off");
     for (std::size_t n = 0; n < r.step_reports.size(); ++n) {
       const sim::StepReport& s = r.step_reports[n];
       std::printf("%4zu %7.3f %6.3f %5s %7s", n, s.task.ks_m, s.task.kt_s, s.blended ? "yes" : "", verdictOf(s));
@@ -129,7 +132,7 @@ void runWalk(WalkArgs& a) {
         std::printf(" %9.4f %8.4f ", s.max_pitch_error, s.max_slip);
         if (s.touchdown_seen) std::printf("%9.4f", s.touchdown_error);
         else std::printf("%9s", "-");
-        std::printf(" %8.4f %7.3f", s.cop_rms, s.max_torque_ratio);
+        std::printf(" %8.4f %7.3f %7.1f%%", s.cop_rms, s.max_torque_ratio, 100.0 * w.plan.steps[n].zmp_outside);
         if (s.cause != sim::Cause::kNone) std::printf("  %s", sim::causeName(s.cause));
       }
       std::printf("\n");

@@ -191,6 +191,29 @@ TEST(WalkPlan, EverySwitchIsC2) {
   }
 }
 
+TEST(WalkPlan, ThePlannedZmpIsMeasuredAgainstTheSupport) {
+  const plan::WalkPlan walk = planWalk(mixedGaits());
+  const model::Model& m = fixture().m;
+  for (const plan::WalkStep& s : walk.steps) {
+    double excess = 0.0;
+    int outside = 0;
+    for (int i = 0; i < s.count; ++i) {
+      const gait::TrajectorySample& x = walk.samples[s.first + i];
+      const bool ds = x.phase == model::Phase::kDoubleSupport;
+      const double zmp = plan::plannedZmp(x);
+      const double e = std::max({0.0, m.sole.heel_x - zmp, zmp - ((ds ? x.swing[0] : 0.0) + m.sole.toe_x)});
+      excess = std::max(excess, e);
+      outside += e > 0.0;
+    }
+    EXPECT_EQ(s.zmp_excess_m, excess);
+    EXPECT_EQ(s.zmp_outside, static_cast<double>(outside) / s.count);
+    // An optimum keeps its ZMP inside the sole (its constraint holds on the dense grid).
+    if (!s.blended) {
+      EXPECT_LT(s.zmp_excess_m, 1e-3) << "plain step at " << s.start_s << " s";
+    }
+  }
+}
+
 TEST(WalkPlan, WithoutTheBlendTheSwitchJumps) {
   const plan::WalkPlan walk = planWalk(mixedGaits(), false);
   for (const plan::WalkStep& s : walk.steps) EXPECT_FALSE(s.blended);

@@ -56,6 +56,13 @@ double plannedZmp(const gait::TrajectorySample& s) {
   return fz > 0.0 ? moment / fz : 0.0;
 }
 
+double zmpExcess(const model::Model& model, const gait::TrajectorySample& s) {
+  const double zmp = plannedZmp(s);
+  const double heel = model.sole.heel_x;
+  const double toe = s.phase == model::Phase::kDoubleSupport ? s.swing[0] + model.sole.toe_x : model.sole.toe_x;
+  return std::max({0.0, heel - zmp, zmp - toe});
+}
+
 WorldSample worldSample(const model::Model& model, const WalkPlan& walk, int step, int index) {
   const WalkStep& s = walk.steps[static_cast<std::size_t>(step)];
   const gait::TrajectorySample& x = walk.samples[static_cast<std::size_t>(index)];
@@ -192,10 +199,18 @@ void WalkPlanner::plan(const StepGait* gaits, int count, WalkPlan& out) {
   }
   out.samples.resize(total);
   for (int n = 0; n < count; ++n) {
-    const WalkStep& s = out.steps[static_cast<std::size_t>(n)];
+    WalkStep& s = out.steps[static_cast<std::size_t>(n)];
     gait::TrajectorySample* dst = out.samples.data() + s.first;
     if (s.blended) transitionStep(gaits[n - 1], gaits[n], dst, s.count);
     else pureStep(gaits[n], dst, s.count);
+    s.zmp_excess_m = 0.0;
+    int outside = 0;
+    for (int i = 0; i < s.count; ++i) {
+      const double e = zmpExcess(model_, dst[i]);
+      s.zmp_excess_m = std::max(s.zmp_excess_m, e);
+      if (e > 0.0) ++outside;
+    }
+    s.zmp_outside = static_cast<double>(outside) / s.count;
   }
 }
 

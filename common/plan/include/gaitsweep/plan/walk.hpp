@@ -72,6 +72,12 @@ struct WalkStep {
   bool blended = false;    //!< a transition from the previous step's gait
   int first = 0;           //!< its first sample in WalkPlan::samples
   int count = 0;           //!< its number of samples (both ends included)
+  /// The planned ZMP against the support (the stance sole in single support; from the rear
+  /// heel to the front toe in double support): the largest distance beyond it, m, and the share
+  /// of the step's samples where it is beyond. A blend of two balanced gaits need not be
+  /// balanced; these say where a plan asks for what the feet cannot give.
+  double zmp_excess_m = 0.0;
+  double zmp_outside = 0.0;
 };
 
 /// The reference trajectory of a walk.
@@ -87,6 +93,10 @@ struct WalkPlan {
 /// x of the total centre of pressure of a sample in its step's frame (each loaded foot's, weighted
 /// by its normal force; 0 when no foot is loaded): the planned ZMP.
 double plannedZmp(const gait::TrajectorySample& sample);
+
+/// How far the planned ZMP of a sample lies beyond its support (0 inside), m: the stance sole
+/// in single support, from the rear heel to the front toe in double support.
+double zmpExcess(const model::Model& model, const gait::TrajectorySample& sample);
 
 /// A sample of a walk in the world and in the model's joint order (the URDF's legs, not the
 /// step's stance/swing order): what a robot's joint controllers track.
