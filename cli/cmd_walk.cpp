@@ -20,6 +20,8 @@ nlohmann::json rolloutMetricsJson(const sim::RolloutResult& r);
 
 namespace {
 
+constexpr std::size_t kMaxSteps = 1000;
+
 struct WalkArgs {
   std::string model, sequence, from_file, config, log, animate, plot;
   bool json = false, no_blend = false, fallback = false, no_second_try = false;
@@ -73,6 +75,9 @@ void runWalk(WalkArgs& a) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
+  if (steps.size() > kMaxSteps)
+    throw UsageError("walk: " + std::to_string(steps.size()) + " steps; at most " + std::to_string(kMaxSteps) +
+                     " per walk (as many as a rollout's --steps)");
   const learn::Predictor predictor = loadPredictor(a.model);
   const learn::ModelInfo& info = predictor.info();
   const sim::RolloutOptions options =

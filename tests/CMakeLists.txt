@@ -232,5 +232,5 @@ walk_test(cli_walk_from_file
   "printf 'ks,kt\\\\n0.4,0.8\\\\n# a comment\\\\n0.6,0.7\\\\n' > walk_steps.csv && ${GSB} walk --model walk.model --from-file walk_steps.csv --json && printf 'k_s,k_t\\\\n0.4,0.8\\\\n' > walk_bad.csv && ${GSB} walk --model walk.model --from-file walk_bad.csv; echo exit=$?; printf 'ks,kt\\\\n0.4,0.8\\\\n0.6\\\\n' > walk_bad.csv && ${GSB} walk --model walk.model --from-file walk_bad.csv; echo exit=$?"
   "\"steps\":2.*\"walked\":true.*line 1 must be the header 'ks,kt', not 'k_s,k_t'.*exit=2.*line 3 \\\\(step 1\\\\) is '0.6', not 'ks,kt'.*exit=2")
 walk_test(cli_walk_usage_errors
-  "${GSB} walk --model walk.model 2>&1; echo exit=$?; ${GSB} walk --model walk.model --sequence '0.4,0.8' --fallback 2>&1; echo exit=$?; ${GSB} walk --model walk.model --sequence '0.4,0.8' --plot /nonexistent/x.png 2>&1; echo exit=$?"
-  "exactly one of --sequence and --from-file.*exit=2.*--fallback needs --polish.*exit=2.*cannot write '/nonexistent/x.png'.*exit=2")
+  "${GSB} walk --model walk.model 2>&1; echo exit=$?; ${GSB} walk --model walk.model --sequence '0.4,0.8' --fallback 2>&1; echo exit=$?; ${GSB} walk --model walk.model --sequence '0.4,0.8' --plot /nonexistent/x.png 2>&1; echo exit=$?; ${GSB} walk --model walk.model --sequence \"$(yes '0.4,0.8' | head -1001 | paste -sd';')\" 2>&1; echo exit=$?"
+  "exactly one of --sequence and --from-file.*exit=2.*--fallback needs --polish.*exit=2.*cannot write '/nonexistent/x.png'.*exit=2.*1001 steps; at most 1000.*exit=2")
