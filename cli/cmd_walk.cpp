@@ -61,14 +61,9 @@ const char* verdictOf(const sim::StepReport& s) {
   return s.walked ? "walked" : "off";
 }
 
-void runWalk(WalkArgs& a) {
+std::vector<gait::Task> stepsOf(const WalkArgs& a) {
   const bool has_sequence = a.sequence_option->count() > 0;
   if (has_sequence == !a.from_file.empty()) throw UsageError("walk: give exactly one of --sequence and --from-file");
-  if (a.fallback && !a.o.polish) throw UsageError("--fallback needs --polish");
-  if (a.no_second_try && !a.o.polish) throw UsageError("--no-second-try needs --polish");
-  a.o.polish_options.second_try = !a.no_second_try;
-  a.o.polish_options.fallback = a.fallback;
-  a.o.blend = !a.no_blend;
   std::vector<gait::Task> steps;
   try {
     steps = has_sequence ? pipeline::parseSequence(a.sequence) : pipeline::readSequenceFile(a.from_file);
@@ -78,6 +73,67 @@ void runWalk(WalkArgs& a) {
   if (steps.size() > kMaxSteps)
     throw UsageError("walk: " + std::to_string(steps.size()) + " steps; at most " + std::to_string(kMaxSteps) +
                      " per walk (as many as a rollout's --steps)");
+  return steps;
+}
+
+void printWalkJson(const WalkArgs& a, const learn::ModelInfo& info, const sim::RolloutOptions& options,
+                   const pipeline::WalkOutcome& w) {
+  const sim::RolloutResult& r = w.rollout;
+  nlohmann::json per_step = nlohmann::json::array();
+  for (std::size_t n = 0; n < r.step_reports.size(); ++n)
+    per_step.push_back(stepJson(static_cast<int>(n), r.step_reports[n], w.plan.steps[n],
+                                w.polished.empty() ? std::nullopt : w.polished[n]));
+  nlohmann::json j = {{"learner", info.learner},
+                      {"spec", info.spec},
+                      {"cost", info.cost},
+                      {"blend", a.o.blend},
+                      {"polish", a.o.polish},
+                      {"fell_at_step", r.fell ? nlohmann::json(r.fell_at_step) : nlohmann::json()},
+                      {"plan_seconds", w.plan_seconds},
+                      {"settings_hash", config::rolloutSettingsHash(options)},
+                      {"warnings", w.warnings},
+                      {"per_step", per_step}};
+  j.update(rolloutMetricsJson(r));
+  for (const auto& [key, path] : {std::pair{"log", &a.log}, std::pair{"plot", &a.plot}, std::pair{"animation", &a.animate}})
+    if (!path->empty()) j[key] = *path;
+  std::cout << j.dump() << "\n";
+}
+
+void printWalkText(const WalkArgs& a, const learn::ModelInfo& info, const pipeline::WalkOutcome& w) {
+  const sim::RolloutResult& r = w.rollout;
+  std::printf("walk of %zu steps, %s (%s cost, %s), %s%s\n", r.step_reports.size(), info.learner.c_str(),
+              info.cost.c_str(), info.spec.c_str(), a.o.blend ? "switches blended" : "switches not blended",
+              a.o.polish ? ", polished" : "");
+  std::printf("%4s %7s %6s %5s %7s %9s %8s %9s %8s %7s %8s\n", "step", "ks_m", "kt_s", "blend", "verdict", "pitch_rad",
+              "slip_m", "touch_m", "cop_m", "tau", "zmp_off");
+  for (std::size_t n = 0; n < r.step_reports.size(); ++n) {
+    const sim::StepReport& s = r.step_reports[n];
+    std::printf("%4zu %7.3f %6.3f %5s %7s", n, s.task.ks_m, s.task.kt_s, s.blended ? "yes" : "", verdictOf(s));
+    if (s.reached) {
+      std::printf(" %9.4f %8.4f ", s.max_pitch_error, s.max_slip);
+      if (s.touchdown_seen) std::printf("%9.4f", s.touchdown_error);
+      else std::printf("%9s", "-");
+      std::printf(" %8.4f %7.3f %7.1f%%", s.cop_rms, s.max_torque_ratio, 100.0 * w.plan.steps[n].zmp_outside);
+      if (s.cause != sim::Cause::kNone) std::printf("  %s", sim::causeName(s.cause));
+    }
+    std::printf("\n");
+  }
+  if (r.walked)
+    std::printf("walked all %d steps (%.2f s simulated, %.2fx real time; planned in %.3f s)\n", r.steps, r.simulated_s,
+                r.metrics.realtime_factor, w.plan_seconds);
+  else if (r.fell)
+    std::printf("fell at %.3f s in step %d (%s)\n", r.fell_at_s, r.fell_at_step, sim::causeName(r.cause));
+  else
+    std::printf("did not walk: %s beyond its threshold\n", sim::causeName(r.cause));
+}
+
+void runWalk(WalkArgs& a) {
+  if (a.fallback && !a.o.polish) throw UsageError("--fallback needs --polish");
+  if (a.no_second_try && !a.o.polish) throw UsageError("--no-second-try needs --polish");
+  a.o.polish_options.second_try = !a.no_second_try;
+  a.o.polish_options.fallback = a.fallback;
+  a.o.blend = !a.no_blend;
+  const std::vector<gait::Task> steps = stepsOf(a);
   const learn::Predictor predictor = loadPredictor(a.model);
   const learn::ModelInfo& info = predictor.info();
   const sim::RolloutOptions options =
@@ -95,62 +151,17 @@ void runWalk(WalkArgs& a) {
     throw UsageError(e.what());
   }
   for (const std::string& warning : w.warnings) std::fprintf(stderr, "gaitsweep: warning: %s\n", warning.c_str());
-  const sim::RolloutResult& r = w.rollout;
   const model::Model model = model::parseModel(info.urdf_text, info.step.gravity);
   if (!a.log.empty()) {
     std::ofstream out(a.log);
-    sim::writeRolloutLog(out, model, r.log);
+    sim::writeRolloutLog(out, model, w.rollout.log);
     if (!out) throw UsageError("--log: cannot write '" + a.log + "'");
   }
-  if (!a.plot.empty()) figures::writeWalkPlot(a.plot, model, w.plan, r);
-  if (!a.animate.empty()) figures::writeWalkAnimation(a.animate, model, w.plan, r);
-
-  if (a.json) {
-    nlohmann::json per_step = nlohmann::json::array();
-    for (std::size_t n = 0; n < r.step_reports.size(); ++n)
-      per_step.push_back(stepJson(static_cast<int>(n), r.step_reports[n], w.plan.steps[n],
-                                  w.polished.empty() ? std::nullopt : w.polished[n]));
-    nlohmann::json j = {{"learner", info.learner},
-                        {"spec", info.spec},
-                        {"cost", info.cost},
-                        {"blend", a.o.blend},
-                        {"polish", a.o.polish},
-                        {"fell_at_step", r.fell ? nlohmann::json(r.fell_at_step) : nlohmann::json()},
-                        {"plan_seconds", w.plan_seconds},
-                        {"settings_hash", config::rolloutSettingsHash(options)},
-                        {"warnings", w.warnings},
-                        {"per_step", per_step}};
-    j.update(rolloutMetricsJson(r));
-    for (const auto& [key, path] : {std::pair{"log", &a.log}, std::pair{"plot", &a.plot}, std::pair{"animation", &a.animate}})
-      if (!path->empty()) j[key] = *path;
-    std::cout << j.dump() << "\n";
-  } else {
-    std::printf("walk of %zu steps, %s (%s cost, %s), %s%s\n", steps.size(), info.learner.c_str(), info.cost.c_str(),
-                info.spec.c_str(), a.o.blend ? "switches blended" : "switches not blended",
-                a.o.polish ? ", polished" : "");
-    std::printf("%4s %7s %6s %5s %7s %9s %8s %9s %8s %7s %8s\n", "step", "ks_m", "kt_s", "blend", "verdict", "pitch_rad",
-                "slip_m", "touch_m", "cop_m", "tau", "zmp_off");
-    for (std::size_t n = 0; n < r.step_reports.size(); ++n) {
-      const sim::StepReport& s = r.step_reports[n];
-      std::printf("%4zu %7.3f %6.3f %5s %7s", n, s.task.ks_m, s.task.kt_s, s.blended ? "yes" : "", verdictOf(s));
-      if (s.reached) {
-        std::printf(" %9.4f %8.4f ", s.max_pitch_error, s.max_slip);
-        if (s.touchdown_seen) std::printf("%9.4f", s.touchdown_error);
-        else std::printf("%9s", "-");
-        std::printf(" %8.4f %7.3f %7.1f%%", s.cop_rms, s.max_torque_ratio, 100.0 * w.plan.steps[n].zmp_outside);
-        if (s.cause != sim::Cause::kNone) std::printf("  %s", sim::causeName(s.cause));
-      }
-      std::printf("\n");
-    }
-    if (r.walked)
-      std::printf("walked all %d steps (%.2f s simulated, %.2fx real time; planned in %.3f s)\n", r.steps,
-                  r.simulated_s, r.metrics.realtime_factor, w.plan_seconds);
-    else if (r.fell)
-      std::printf("fell at %.3f s in step %d (%s)\n", r.fell_at_s, r.fell_at_step, sim::causeName(r.cause));
-    else
-      std::printf("did not walk: %s beyond its threshold\n", sim::causeName(r.cause));
-  }
-  if (!r.walked) throw ExitCode{3};
+  if (!a.plot.empty()) figures::writeWalkPlot(a.plot, model, w.plan, w.rollout);
+  if (!a.animate.empty()) figures::writeWalkAnimation(a.animate, model, w.plan, w.rollout);
+  if (a.json) printWalkJson(a, info, options, w);
+  else printWalkText(a, info, w);
+  if (!w.rollout.walked) throw ExitCode{3};
 }
 
 }  // namespace
