@@ -16,8 +16,6 @@
 
 namespace gaitsweep::cli {
 
-nlohmann::json rolloutMetricsJson(const sim::RolloutResult& r);
-
 namespace {
 
 constexpr std::size_t kMaxSteps = 1000;
@@ -151,14 +149,13 @@ void runWalk(WalkArgs& a) {
     throw UsageError(e.what());
   }
   for (const std::string& warning : w.warnings) std::fprintf(stderr, "gaitsweep: warning: %s\n", warning.c_str());
-  const model::Model model = model::parseModel(info.urdf_text, info.step.gravity);
   if (!a.log.empty()) {
     std::ofstream out(a.log);
-    sim::writeRolloutLog(out, model, w.rollout.log);
+    sim::writeRolloutLog(out, w.robot, w.rollout.log);
     if (!out) throw UsageError("--log: cannot write '" + a.log + "'");
   }
-  if (!a.plot.empty()) figures::writeWalkPlot(a.plot, model, w.plan, w.rollout);
-  if (!a.animate.empty()) figures::writeWalkAnimation(a.animate, model, w.plan, w.rollout);
+  if (!a.plot.empty()) figures::writeWalkPlot(a.plot, w.robot, w.plan, w.rollout);
+  if (!a.animate.empty()) figures::writeWalkAnimation(a.animate, w.robot, w.plan, w.rollout);
   if (a.json) printWalkJson(a, info, options, w);
   else printWalkText(a, info, w);
   if (!w.rollout.walked) throw ExitCode{3};

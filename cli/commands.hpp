@@ -41,6 +41,7 @@ void addWalkCommand(CLI::App& app);
 #include "gaitsweep/coordinator/stages.hpp"
 #include "gaitsweep/learn/model_file.hpp"
 #include "gaitsweep/pipeline/stages.hpp"
+#include "gaitsweep/sim/rollout.hpp"
 #include "gaitsweep/store/store.hpp"
 
 namespace gaitsweep::cli {
@@ -57,6 +58,8 @@ void printBest(const std::vector<store::BestRow>& rows, bool json, bool csv);
 /// as a table.
 nlohmann::json rolloutSummaryJson(const store::Store& db, const std::string& settings_hash);
 void printRolloutSummary(const nlohmann::json& rows);
+/// A rollout's verdict and metrics as the JSON keys `rollout` prints (`walk` adds to them).
+nlohmann::json rolloutMetricsJson(const sim::RolloutResult& r);
 /// A model file, or a UsageError (exit 2) naming the file and what is wrong with it.
 learn::Predictor loadPredictor(const std::string& path);
 

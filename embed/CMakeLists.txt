@@ -3,15 +3,21 @@
 # installed gaitsweep runs from any folder.
 include(CMakePackageConfigHelpers)
 
+# gaitsweep_shared(TARGET NAME): a shared library installed as libgaitsweep_NAME.so and exported
+# as gaitsweep::NAME, versioned with the project.
+function(gaitsweep_shared target name)
+  set_target_properties(${target} PROPERTIES
+    OUTPUT_NAME gaitsweep_${name} EXPORT_NAME ${name}
+    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+  target_compile_options(${target} PRIVATE ${GAITSWEEP_WARNINGS})
+endfunction()
+
 # gaitsweep::predictor: the model file and the learners (no Ipopt, no ZeroMQ, no SQLite).
 # The spline is compiled in whole (a planner may use all of it); the learners come whole
 # from their archive.
 add_library(gaitsweep_predictor_shared SHARED src/predictor.cpp ${PROJECT_SOURCE_DIR}/common/spline/src/bspline.cpp)
 add_library(gaitsweep::predictor ALIAS gaitsweep_predictor_shared)
-set_target_properties(gaitsweep_predictor_shared PROPERTIES
-  OUTPUT_NAME gaitsweep_predictor EXPORT_NAME predictor
-  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
-target_compile_options(gaitsweep_predictor_shared PRIVATE ${GAITSWEEP_WARNINGS})
+gaitsweep_shared(gaitsweep_predictor_shared predictor)
 target_compile_definitions(gaitsweep_predictor_shared PRIVATE GAITSWEEP_VERSION="${PROJECT_VERSION}")
 target_include_directories(gaitsweep_predictor_shared PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -25,10 +31,7 @@ target_link_libraries(gaitsweep_predictor_shared
 # gaitsweep::polish: the polish over the predictor; the solver and the config stay inside.
 add_library(gaitsweep_polish_shared SHARED ${PROJECT_SOURCE_DIR}/common/polish/src/polish.cpp)
 add_library(gaitsweep::polish_shared ALIAS gaitsweep_polish_shared)
-set_target_properties(gaitsweep_polish_shared PROPERTIES
-  OUTPUT_NAME gaitsweep_polish EXPORT_NAME polish
-  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
-target_compile_options(gaitsweep_polish_shared PRIVATE ${GAITSWEEP_WARNINGS})
+gaitsweep_shared(gaitsweep_polish_shared polish)
 target_include_directories(gaitsweep_polish_shared PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/common/polish/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -44,10 +47,7 @@ add_library(gaitsweep_planner_shared SHARED
   ${PROJECT_SOURCE_DIR}/common/gait/src/trajectory.cpp
   ${PROJECT_SOURCE_DIR}/common/model/src/urdf_loader.cpp ${PROJECT_SOURCE_DIR}/common/model/src/dynamics.cpp)
 add_library(gaitsweep::planner_shared ALIAS gaitsweep_planner_shared)
-set_target_properties(gaitsweep_planner_shared PROPERTIES
-  OUTPUT_NAME gaitsweep_planner EXPORT_NAME planner
-  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
-target_compile_options(gaitsweep_planner_shared PRIVATE ${GAITSWEEP_WARNINGS})
+gaitsweep_shared(gaitsweep_planner_shared planner)
 target_include_directories(gaitsweep_planner_shared PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/common/plan/include>
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/common/gait/include>

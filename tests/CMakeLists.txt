@@ -106,10 +106,16 @@ gaitsweep_add_test(test_model_file SOURCES test_model_file.cpp
 # The learning stages that `run` ends with, on the default run's database and model.
 set(GSB $<TARGET_FILE:gaitsweep>)
 set(LEARN_TESTS)
-macro(learn_test name cmd regex)
+# A shell check in the build tree that needs a fixture's files and passes on a regex. The
+# commands and regexes below are written for two rounds of escape processing: the call of the
+# wrapper (a function: its arguments reach fixture_test as values) and this macro's body.
+macro(fixture_test fixture name cmd regex)
   add_test(NAME ${name} COMMAND sh -c "${cmd}" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-  set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED run_db PASS_REGULAR_EXPRESSION "${regex}")
+  set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED ${fixture} PASS_REGULAR_EXPRESSION "${regex}")
 endmacro()
+function(learn_test name cmd regex)
+  fixture_test(run_db ${name} "${cmd}" "${regex}")
+endfunction()
 learn_test(cli_learn_evaluation_stored
   "sqlite3 run_default.db \"SELECT COUNT(*) FROM evaluation WHERE study = 'grid_search' AND selected = 1; SELECT COUNT(*) FROM dataset WHERE kept = 1; SELECT COUNT(*) > 0 FROM model\" | tr '\\\\n' ' '"
   "6 12 1")
@@ -199,10 +205,9 @@ add_test(NAME cli_walk_sweep
 set_tests_properties(cli_walk_sweep PROPERTIES FIXTURES_SETUP walk_model TIMEOUT 900
                      PASS_REGULAR_EXPRESSION "sweep complete: 60 tasks done, 0 failed.*written to walk.model")
 set(WALK_RANGE "0.2,0.9;0.4,0.9;0.6,0.8;0.8,0.7;1.0,0.6;1.0,0.55;1.0,0.55;0.8,0.6;0.6,0.7;0.4,0.8;0.2,0.9;0.2,0.9;0.4,0.8;0.6,0.7;0.8,0.6;0.8,0.6;0.6,0.7;0.4,0.8;0.2,0.9;0.2,0.9")
-macro(walk_test name cmd regex)
-  add_test(NAME ${name} COMMAND sh -c "${cmd}" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-  set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED walk_model PASS_REGULAR_EXPRESSION "${regex}")
-endmacro()
+function(walk_test name cmd regex)
+  fixture_test(walk_model ${name} "${cmd}" "${regex}")
+endfunction()
 # 20 steps spanning the range and back (|Δk_s| ≤ 0.2 m, |Δk_t| ≤ 0.1 s per step), every switch
 # blended: all walk; the log, the plot (a PNG) and the animation (SVG with SMIL) are written.
 walk_test(cli_walk_range_walks

@@ -419,9 +419,9 @@ Eigen::VectorXd GaitProblem::defaultDistribution() const {
   Eigen::VectorXd w(nw_);
   if (nw_ == 0) return w;
   const std::vector<double>& knots = phases_.shareBasis().knots();
+  const int degree = phases_.shareBasis().degree();
   for (int m = 1; m < n_share - 1; ++m) {
     double greville = 0.0;
-    const int degree = phases_.shareBasis().degree();
     for (int i = 1; i <= degree; ++i) greville += knots[m + i];
     w[m - 1] = greville / degree;
   }

@@ -122,7 +122,8 @@ WalkOutcome walkSequence(const learn::Predictor& predictor, const std::vector<ga
   out.plan_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   sim::RolloutRequest request;
   request.log = o.log;
-  out.rollout = sim::rollout(planner.model(), out.plan, rollout, request);
+  out.robot = planner.model();
+  out.rollout = sim::rollout(out.robot, out.plan, rollout, request);
   return out;
 }
 

@@ -249,7 +249,7 @@ class Walk {
       const double e = std::abs(cop - zmp_plan);
       cop_sq_ += e * e;
       ++cop_n_;
-      report.cop_rms += e * e;  // a sum of squares until finish()
+      report_cop_sq_[static_cast<std::size_t>(n)] += e * e;
       ++report_cop_n_[static_cast<std::size_t>(n)];
       metrics_.cop_max = std::max(metrics_.cop_max, e);
     }
@@ -306,14 +306,14 @@ class Walk {
     const Thresholds& th = o_.thresholds;
     for (std::size_t n = 0; n < reports_.size(); ++n) {
       StepReport& r = reports_[n];
-      r.cop_rms = report_cop_n_[n] > 0 ? std::sqrt(r.cop_rms / static_cast<double>(report_cop_n_[n])) : 0.0;
+      r.cop_rms = report_cop_n_[n] > 0 ? std::sqrt(report_cop_sq_[n] / static_cast<double>(report_cop_n_[n])) : 0.0;
       if (fell() && static_cast<int>(n) == fell_step_) r.cause = cause_;
       else if (!r.reached) continue;
       else if (r.max_pitch_error >= th.walk_pitch_rad) r.cause = Cause::kPitch;
       else if (r.max_slip >= th.walk_slip_m) r.cause = Cause::kSlip;
       else if (r.touchdown_seen && r.touchdown_error >= th.walk_touchdown_m) r.cause = Cause::kTouchdown;
       r.fell = fell() && static_cast<int>(n) == fell_step_;
-      r.walked = r.reached && !r.fell && r.cause == Cause::kNone && (r.touchdown_seen || n + 1 == reports_.size());
+      r.walked = r.reached && !r.fell && r.cause == Cause::kNone;
     }
     out.step_reports = std::move(reports_);
     if (!out.fell) {
@@ -398,7 +398,8 @@ class Walk {
   int fell_step_ = -1;
   int n_ = 0;  //!< the step of the last tick
   std::vector<StepReport> reports_;
-  std::vector<long> report_cop_n_ = std::vector<long>(walk_.steps.size(), 0);
+  std::vector<long> report_cop_n_ = std::vector<long>(walk_.steps.size(), 0);  //!< per step: loaded ticks
+  std::vector<double> report_cop_sq_ = std::vector<double>(walk_.steps.size(), 0.0);  //!< and their CoP error²
   std::vector<LogRow> log_;
 };
 

@@ -9,6 +9,7 @@
 
 #include "gaitsweep/gait/task.hpp"
 #include "gaitsweep/learn/model_file.hpp"
+#include "gaitsweep/model/model.hpp"
 #include "gaitsweep/plan/walk.hpp"
 #include "gaitsweep/polish/polish.hpp"
 #include "gaitsweep/sim/rollout.hpp"
@@ -32,6 +33,7 @@ struct WalkOptions {
 };
 
 struct WalkOutcome {
+  model::Model robot;                 //!< the model file's robot (the walk's frames and its log)
   std::vector<std::string> warnings;  //!< steps outside the trained range, polishes that failed
   /// Per step with WalkOptions::polish: its polish (a failed one leaves the prediction in place).
   std::vector<std::optional<polish::PolishResult>> polished;

@@ -24,7 +24,7 @@ namespace gaitsweep::plan {
 class Planner {
  public:
   /// Keeps a reference to `predictor`. Throws learn::ModelFileError when the model file does not
-  /// record its step layout (written before it was recorded: export it again) or its robot does
+  /// record its step layout (written before it was recorded: train it again) or its robot does
   /// not parse, and std::invalid_argument for bad options.
   explicit Planner(const learn::Predictor& predictor, PlanOptions options = {});
   Planner(const Planner&) = delete;
@@ -44,8 +44,8 @@ class Planner {
   /// trained range it returns one warning per such step, or with `strict` throws.
   std::vector<std::string> check(const std::vector<gait::Task>& steps, bool strict) const;
 
-  /// Predicts every step's gait into gaits() (no allocation once sized). Does not check the
-  /// range: call check() first.
+  /// Predicts every step's gait (gait(n); no allocation once sized). Does not check the range:
+  /// call check() first.
   void predict(const std::vector<gait::Task>& steps);
   /// Gait n of the last predict() (n < steps()); a caller may replace its p and w (e.g. by
   /// polished ones, same sizes) before blend().

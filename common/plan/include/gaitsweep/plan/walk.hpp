@@ -87,7 +87,6 @@ struct WalkPlan {
   std::vector<gait::TrajectorySample> samples;  //!< per step, every dt from 0 to D_n (the end included)
 
   double duration() const { return steps.empty() ? 0.0 : steps.back().start_s + steps.back().duration_s; }
-  const gait::TrajectorySample* stepSamples(int step) const { return samples.data() + steps[step].first; }
 };
 
 /// x of the total centre of pressure of a sample in its step's frame (each loaded foot's, weighted
