@@ -35,6 +35,8 @@ void addSweepCommands(CLI::App& app);
 void addSimCommands(CLI::App& app);
 /// `walk`: a sequence of steps from a model, blended and walked in Simbody.
 void addWalkCommand(CLI::App& app);
+/// `report` and `dashboard`: what people look at.
+void addReportCommands(CLI::App& app);
 
 }  // namespace gaitsweep::cli
 

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   gaitsweep::cli::addLearnCommands(app);
   gaitsweep::cli::addSimCommands(app);
   gaitsweep::cli::addWalkCommand(app);
+  gaitsweep::cli::addReportCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

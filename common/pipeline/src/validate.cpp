@@ -9,11 +9,7 @@
 #include "gaitsweep/learn/learner.hpp"
 
 namespace gaitsweep::pipeline {
-namespace {
 
-/// The selected setting of `kind`'s grid search, rebuilt from its description: the grid's
-/// setting that describes itself so, or (GPR) the one whose likelihood search found the
-/// fixed theta the evaluation recorded.
 std::optional<learn::LearnerSpec> selectedSpec(const std::vector<store::EvaluationRow>& rows, const std::string& kind) {
   for (const store::EvaluationRow& r : rows) {
     if (r.study != "grid_search" || !r.selected || r.learner != kind) continue;
@@ -34,6 +30,8 @@ std::optional<learn::LearnerSpec> selectedSpec(const std::vector<store::Evaluati
   }
   return std::nullopt;
 }
+
+namespace {
 
 std::vector<double> toStd(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 

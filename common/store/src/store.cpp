@@ -1148,6 +1148,54 @@ int Store::resultsSince(double since) const {
   return static_cast<int>(s.integer(0));
 }
 
+std::vector<PointSummary> Store::pointSummaries() const {
+  std::vector<PointSummary> out;
+  Stmt s(db_,
+         "SELECT pt.id, pt.ks, pt.kt, "
+         "(SELECT COUNT(*) FROM task t WHERE t.point_id = pt.id AND t.kind = 'optimize'), "
+         "(SELECT COUNT(*) FROM task t WHERE t.point_id = pt.id AND t.kind != 'rollout' AND t.status = 'done'), "
+         "(SELECT COUNT(*) FROM task t WHERE t.point_id = pt.id AND t.kind != 'rollout' AND t.status = 'failed'), "
+         "(SELECT COUNT(*) FROM task t WHERE t.point_id = pt.id AND t.kind != 'rollout' "
+         "AND t.status IN ('pending', 'leased')), "
+         "(SELECT COUNT(*) FROM result r JOIN task t ON t.id = r.task_id WHERE t.point_id = pt.id "
+         "AND t.kind != 'rollout' AND r.counted = 1 AND r.converged = 1), "
+         "b.cost FROM point pt LEFT JOIN best_per_point b ON b.point_id = pt.id ORDER BY pt.id");
+  while (s.step()) {
+    PointSummary p;
+    p.point_id = s.integer(0);
+    p.ks = s.real(1);
+    p.kt = s.real(2);
+    p.starts = static_cast<int>(s.integer(3));
+    p.done = static_cast<int>(s.integer(4));
+    p.failed = static_cast<int>(s.integer(5));
+    p.open = static_cast<int>(s.integer(6));
+    p.converged = static_cast<int>(s.integer(7));
+    if (!s.isNull(8)) p.best_cost = s.real(8);
+    out.push_back(p);
+  }
+  return out;
+}
+
+std::vector<ResultTime> Store::resultTimes() const {
+  std::vector<ResultTime> out;
+  Stmt s(db_,
+         "SELECT t.kind, COALESCE(r.worker_id, ''), r.converged, COALESCE(r.seconds, 0), r.received_at "
+         "FROM result r JOIN task t ON t.id = r.task_id WHERE r.counted = 1 AND t.kind != 'rollout' ORDER BY r.id");
+  while (s.step()) out.push_back({s.text(0), s.text(1), s.integer(2) != 0, s.real(3), s.real(4)});
+  return out;
+}
+
+std::vector<WorkerRow> Store::workers() const {
+  std::vector<WorkerRow> out;
+  Stmt s(db_,
+         "SELECT id, COALESCE(host, ''), COALESCE(version, ''), COALESCE(pid, 0), first_seen, last_seen, "
+         "tasks_done FROM worker ORDER BY first_seen, id");
+  while (s.step())
+    out.push_back({s.text(0), s.text(1), s.text(2), static_cast<int>(s.integer(3)), s.real(4), s.real(5),
+                   static_cast<int>(s.integer(6))});
+  return out;
+}
+
 std::vector<BestRow> Store::bestPerPoint() const {
   std::vector<BestRow> rows;
   Stmt s(db_,

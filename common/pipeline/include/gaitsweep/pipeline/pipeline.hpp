@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -107,6 +108,11 @@ struct TrainedModel {
   learn::ModelInfo info;
 };
 TrainedModel train(const Dataset& data, const config::Definition& problem, const learn::LearnerSpec& spec, double cv_mse);
+
+/// The selected setting of `kind`'s grid search in the evaluation rows, rebuilt from its
+/// description: the grid's setting that describes itself so, or (GPR) the one whose likelihood
+/// search found the fixed theta the evaluation recorded. None when there is no such row.
+std::optional<learn::LearnerSpec> selectedSpec(const std::vector<store::EvaluationRow>& rows, const std::string& kind);
 
 /// Cross-validated metrics of one learner setting.
 struct CvResult {

@@ -241,6 +241,32 @@ struct SweepInfo {
   bool completed = false;
 };
 
+/// A grid point's tasks and results (the report's and the dashboard's per-point view).
+struct PointSummary {
+  std::int64_t point_id = 0;
+  double ks = 0.0, kt = 0.0;
+  int starts = 0;                    //!< optimize tasks
+  int done = 0, failed = 0, open = 0; //!< optimize and refine tasks done, failed, pending or leased
+  int converged = 0;                 //!< converged, counted results
+  std::optional<double> best_cost;   //!< of best_per_point (none: no converged result yet)
+};
+
+/// A counted result's time (solve-time histogram, throughput).
+struct ResultTime {
+  std::string kind;  //!< optimize or refine
+  std::string worker_id;
+  bool converged = false;
+  double seconds = 0.0, received_at = 0.0;
+};
+
+/// A row of the worker table.
+struct WorkerRow {
+  std::string id, host, version;
+  int pid = 0;
+  double first_seen = 0.0, last_seen = 0.0;
+  int tasks_done = 0;
+};
+
 /// Messages the coordinator dropped, by reason (a bounded summary: one row per reason).
 struct DroppedCount {
   std::string reason;
@@ -307,6 +333,11 @@ class Store {
   /// Counted results received at or after `since` (throughput).
   int resultsSince(double since) const;
   std::vector<BestRow> bestPerPoint() const;
+  /// Every grid point with its task and result counts, in point order.
+  std::vector<PointSummary> pointSummaries() const;
+  /// Every counted optimize or refine result's solve time, oldest first.
+  std::vector<ResultTime> resultTimes() const;
+  std::vector<WorkerRow> workers() const;
   /// Every converged, counted result with its point (ordered by point, then result).
   std::vector<CandidateRow> convergedResults() const;
   /// Replaces curation's verdicts (one row per point), in one transaction.
