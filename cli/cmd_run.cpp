@@ -55,6 +55,7 @@ void runMainJob(Args& run) {
   coordinator::StageOptions stages = run.stages;
   stages.learn = !run.no_learn;
   stages.validate = !run.no_validate;
+  stages.report = !run.no_report;
   coordinator::LocalSweepOptions local = run.local;
   bool sweep_printed = false;
   const auto printSweep = [&] {  // once the sweep has finished, before the learning stages' lines
@@ -100,6 +101,12 @@ void runMainJob(Args& run) {
                 r.validation->settings_hash.c_str());
     printRolloutSummary(rolloutSummaryJson(db, r.validation->settings_hash));
   }
+  if (!run.json) {
+    if (r.report)
+      std::printf("\nreport: %s (%zu figure files)\n", r.report->index.c_str(), r.report->figures.size());
+    else if (stages.report && r.overall() != coordinator::Outcome::kStopped)
+      std::fprintf(stderr, "gaitsweep: warning: report not written: %s\n", r.not_reported.c_str());
+  }
   if (run.json) printBest(db.bestPerPoint(), true, false);
   if (const int code = outcomeCode(r.overall(), run.db)) throw ExitCode{code};
 }
@@ -111,7 +118,7 @@ void addRunCommand(CLI::App& app) {
     std::string config = dataFile("configs/default.toml"), db = "gaitsweep.db";
     coordinator::LocalSweepOptions local;
     coordinator::StageOptions stages;
-    bool json = false, no_learn = false, no_validate = false, verbose = false;
+    bool json = false, no_learn = false, no_validate = false, no_report = false, verbose = false;
   };
   auto run = std::make_shared<RunArgs>();
   run->stages.learning.model_path = "gaitsweep.model";
@@ -132,6 +139,7 @@ void addRunCommand(CLI::App& app) {
       ->capture_default_str();
   rcmd->add_flag("--no-learn", run->no_learn, "Stop after the sweep (no curation, evaluation or training)");
   rcmd->add_flag("--no-validate", run->no_validate, "Skip the validation (Simbody rollouts of the gaits)");
+  rcmd->add_flag("--no-report", run->no_report, "Do not write the report (<db>.report/) at the end");
   rcmd->add_flag("--verbose", run->verbose,
                  "Print every line of the learning stages (each setting's CV MSE; they are also in the database)");
   rcmd->callback([run] { runMainJob(*run); });

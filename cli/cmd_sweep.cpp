@@ -111,7 +111,7 @@ void addCoordinatorCommand(CLI::App& app) {
   struct Args {
     std::string config = dataFile("configs/default.toml"), db = "gaitsweep.db", bind = "tcp://0.0.0.0:5555";
     std::string curve_dir, model = "gaitsweep.model";
-    bool no_learn = false, no_validate = false;
+    bool no_learn = false, no_validate = false, no_report = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -119,6 +119,7 @@ void addCoordinatorCommand(CLI::App& app) {
                      "train the best learner, then serve the validation's rollouts (Simbody) to the same workers. "
                      "Exit 0 complete, 4 incomplete (failed tasks), 130 stopped");
   cmd->add_flag("--no-validate", a->no_validate, "Stop before the validation (no rollouts)");
+  cmd->add_flag("--no-report", a->no_report, "Do not write the report (<db>.report/) at the end");
   cmd->add_option("--model", a->model, "Where the best learner's model file goes")->capture_default_str();
   cmd->add_flag("--no-learn", a->no_learn, "Stop after the sweep (no curation, evaluation or training)");
   cmd->add_option("--config", a->config, "Config file")->capture_default_str()->check(CLI::ExistingFile);
@@ -140,6 +141,7 @@ void addCoordinatorCommand(CLI::App& app) {
     coordinator::StageOptions stages;
     stages.learn = !a->no_learn;
     stages.validate = !a->no_validate;
+    stages.report = !a->no_report;
     stages.learning.model_path = a->model;
     stages.log = [](const std::string& line) { std::fprintf(stderr, "coordinator: %s\n", line.c_str()); };
     const coordinator::StageReport r = coordinator::serveStages(coord, db, cfg, stages, stop, [](const store::Progress&) {});
@@ -151,6 +153,10 @@ void addCoordinatorCommand(CLI::App& app) {
       std::fprintf(stderr, "coordinator: validation %s: %d rollouts done, %d walked, %d failed\n",
                    coordinator::outcomeName(r.validated), p.rollouts_done, p.rollouts_walked, p.rollouts_failed);
     }
+    if (r.report)
+      std::fprintf(stderr, "coordinator: report %s (%zu figure files)\n", r.report->index.c_str(), r.report->figures.size());
+    else if (stages.report && r.overall() != coordinator::Outcome::kStopped)
+      std::fprintf(stderr, "coordinator: report not written: %s\n", r.not_reported.c_str());
     if (const int code = outcomeCode(r.overall(), a->db)) throw ExitCode{code};
   });
 }

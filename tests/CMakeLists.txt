@@ -31,11 +31,11 @@ add_test(NAME cli_scan_json COMMAND ${GS} scan --config configs/default.toml --j
 set_tests_properties(cli_scan_json PROPERTIES PASS_REGULAR_EXPRESSION "\"max_torque_ratio\"")
 # The README's main job on the default config, into a fresh database, then status and best.
 add_test(NAME cli_run_default
-         COMMAND sh -c "rm -f run_default.db*; $<TARGET_FILE:gaitsweep> run --config ${PROJECT_SOURCE_DIR}/configs/default.toml --db run_default.db"
+         COMMAND sh -c "rm -rf run_default.db*; $<TARGET_FILE:gaitsweep> run --config ${PROJECT_SOURCE_DIR}/configs/default.toml --db run_default.db"
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 # It ends with the validation: every optimal gait of the default grid walks 10 steps in Simbody.
 set_tests_properties(cli_run_default PROPERTIES PASS_REGULAR_EXPRESSION
-                     "sweep complete: 36 tasks done, 0 failed.*validation complete: 34 rollouts done, 0 failed.*optimal +- +12 +12 +100.0%"
+                     "sweep complete: 36 tasks done, 0 failed.*validation complete: 34 rollouts done, 0 failed.*optimal +- +12 +12 +100.0%.*report: run_default.db.report/index.html"
                      FIXTURES_SETUP run_db TIMEOUT 900)
 add_test(NAME cli_status_json COMMAND ${GS} status --db run_default.db --json
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
@@ -239,3 +239,28 @@ walk_test(cli_walk_from_file
 walk_test(cli_walk_usage_errors
   "${GSB} walk --model walk.model 2>&1; echo exit=$?; ${GSB} walk --model walk.model --sequence '0.4,0.8' --fallback 2>&1; echo exit=$?; ${GSB} walk --model walk.model --sequence '0.4,0.8' --plot /nonexistent/x.png 2>&1; echo exit=$?; ${GSB} walk --model walk.model --sequence \"$(yes '0.4,0.8' | head -1001 | paste -sd';')\" 2>&1; echo exit=$?"
   "exactly one of --sequence and --from-file.*exit=2.*--fallback needs --polish.*exit=2.*cannot write '/nonexistent/x.png'.*exit=2.*1001 steps; at most 1000.*exit=2")
+
+# What people look at: the report and the dashboard.
+gaitsweep_add_test(test_report SOURCES test_report.cpp
+                   DEPS gaitsweep::report gaitsweep::dashboard gaitsweep::store SQLite::SQLite3)
+# The dashboard cannot write (a minute of polling leaves the file's bytes unchanged) and
+# refuses bad input; unknown paths are 404.
+add_test(NAME dashboard_read_only_and_bad_input
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dashboard_cli.sh ${GSB} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/dashboard_cli 60)
+set_tests_properties(dashboard_read_only_and_bad_input PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "dashboard cli ok")
+# A real browser (headless Chromium, Selenium): the dashboard of a live synthetic sweep and the
+# report of the finished one; screenshots in dashboard_browser/shots.
+add_test(NAME browser_dashboard_live_and_report
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/browser_pages.sh ${GSB} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/dashboard_browser)
+set_tests_properties(browser_dashboard_live_and_report PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77
+                     PASS_REGULAR_EXPRESSION "browser pages ok")
+# The report of the default run (every stage ran), checked in the browser: every chart drawn.
+# Selenium is Debian's (python3-selenium), so the system Python runs the check.
+find_program(GAITSWEEP_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT GAITSWEEP_SYSTEM_PYTHON)
+  set(GAITSWEEP_SYSTEM_PYTHON python3)
+endif()
+add_test(NAME browser_report_default_run
+         COMMAND sh -c "${GSB} report --db run_default.db --out report_default --json && ${GAITSWEEP_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/browser/check_page.py report file://${CMAKE_CURRENT_BINARY_DIR}/report_default/index.html --shots report_default_shots --expect-absent zmp_tracking"
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(browser_report_default_run PROPERTIES FIXTURES_REQUIRED run_db SKIP_RETURN_CODE 77 TIMEOUT 300)

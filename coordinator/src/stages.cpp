@@ -46,6 +46,26 @@ StageReport afterSweep(Outcome outcome, store::Store& store, const config::Confi
   return r;
 }
 
+/// The report, last: a failure to write it is told, not fatal (the sweep's results are safe
+/// in the database, and `gaitsweep report` writes it again).
+void writeReport(StageReport& r, const store::Store& store, const StageOptions& o, bool stopped) {
+  if (!o.report) {
+    r.not_reported = "the report is off";
+    return;
+  }
+  if (stopped) {
+    r.not_reported = "the job was stopped";
+    return;
+  }
+  try {
+    r.report = report::writeReport(store, o.reporting);
+    if (o.log) o.log("report: " + r.report->index + " (" + std::to_string(r.report->figures.size()) + " figure files)");
+  } catch (const std::exception& e) {
+    r.not_reported = e.what();
+    if (o.log) o.log(std::string("report: not written: ") + e.what());
+  }
+}
+
 bool validates(const config::Config& config, const StageOptions& o) {
   return o.validate && config.sweep.solver != "synthetic";
 }
@@ -67,6 +87,7 @@ StageReport serveStages(Coordinator& coordinator, store::Store& store, const con
   StageReport r = afterSweep(sweep, store, config, options, [&] { coordinator.pump(store); });
   coordinator.setShutdownWhenComplete(true);
   if (r.validation) r.validated = coordinator.serve(store, stop, progress);
+  writeReport(r, store, options, r.overall() == Outcome::kStopped || stop.load());
   return r;
 }
 
@@ -75,6 +96,7 @@ StageReport runLocalStages(store::Store& store, const config::Config& config, co
                            const std::function<void(const store::Progress&)>& progress) {
   StageReport r = afterSweep(runLocalSweep(store, config, local, stop, progress), store, config, options);
   if (r.validation) r.validated = runLocalSweep(store, config, local, stop, progress);
+  writeReport(r, store, options, r.overall() == Outcome::kStopped || stop.load());
   return r;
 }
 

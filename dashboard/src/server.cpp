@@ -107,6 +107,12 @@ bool figureName(const std::string& name) {
 
 Server::Server(const Options& options) : impl_(std::make_unique<Impl>(options)) {
   Impl& s = *impl_;
+  // SO_REUSEADDR only: httplib's default adds SO_REUSEPORT, which would let a second server
+  // share a port in use instead of failing.
+  s.http.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   s.http.set_default_headers({{"Content-Security-Policy", kPolicy},
                               {"X-Content-Type-Options", "nosniff"},
                               {"Referrer-Policy", "no-referrer"}});

@@ -29,7 +29,7 @@ gs.heatmap = function (c, size) {
       { name: "y", type: "band", range: "height", padding: 0.04, reverse: true,
         domain: { data: "cells", field: "y", sort: true } },
       { name: "color", type: c.log ? "log" : "linear", range: { scheme: c.scheme || "viridis" },
-        domain: { data: "cells", field: "v" }, zero: false, nice: false, reverse: !!c.reverse },
+        domain: c.domain || { data: "cells", field: "v" }, zero: false, nice: false, reverse: !!c.reverse },
     ],
     axes: [
       { orient: "bottom", scale: "x", title: gs.axisTitle(c.x), labelAngle: -45, labelAlign: "right",
@@ -53,6 +53,9 @@ gs.heatmap = function (c, size) {
 
 gs.histogram = function (c, size) {
   const bins = c.bins || 30;
+  // All values equal: a unit-wide range around them, so that the bin is drawn.
+  const extent = "raw_extent[1] - raw_extent[0] > 1e-12 * max(1, abs(raw_extent[0])) ? raw_extent : " +
+                 "[raw_extent[0] - 0.5 * max(abs(raw_extent[0]), 0.001), raw_extent[1] + 0.5 * max(abs(raw_extent[1]), 0.001)]";
   return {
     width: size.width, height: size.height, padding: 5, autosize: "pad",
     signals: [{ name: "maxbins", value: bins }],
@@ -60,20 +63,19 @@ gs.histogram = function (c, size) {
       { name: "raw", values: c.data },
       { name: "binned", source: "raw",
         transform: [
-          { type: "extent", field: "v", signal: "extent" },
-          { type: "bin", field: "v", extent: { signal: "extent" }, maxbins: { signal: "maxbins" } },
+          { type: "extent", field: "v", signal: "raw_extent" },
+          { type: "bin", field: "v", extent: { signal: extent }, maxbins: { signal: "maxbins" } },
           { type: "aggregate", groupby: ["bin0", "bin1", "series"], ops: ["count"], as: ["count"] },
           { type: "stack", groupby: ["bin0"], field: "count", sort: { field: "series" } },
         ] },
     ],
     scales: [
-      { name: "x", type: "linear", range: "width", domain: { signal: "[extent[0], extent[1]]" }, nice: true,
-        zero: false },
+      { name: "x", type: "linear", range: "width", domain: { signal: extent }, nice: true, zero: false },
       { name: "y", type: "linear", range: "height", domain: { data: "binned", field: "y1" }, nice: true },
       { name: "color", type: "ordinal", range: "category", domain: { data: "raw", field: "series", sort: true } },
     ],
     axes: [
-      { orient: "bottom", scale: "x", title: gs.axisTitle(c.x) },
+      { orient: "bottom", scale: "x", title: gs.axisTitle(c.x), format: "~g", labelOverlap: true, labelFlush: true },
       { orient: "left", scale: "y", title: gs.axisTitle(c.y || "count") },
     ],
     legends: [{ fill: "color", title: gs.axisTitle(c.legend || "") }],
@@ -145,7 +147,7 @@ gs.scatter = function (c, size) {
     data: [{ name: "points", values: c.data }],
     scales: [
       { name: "x", type: "linear", range: "width", zero: false, nice: true, domain: { data: "points", field: "x" } },
-      { name: "y", type: "linear", range: "height", zero: false, nice: true, domain: { data: "points", field: "y" } },
+      { name: "y", type: "linear", range: "height", zero: !!c.yzero, nice: true, domain: { data: "points", field: "y" } },
       { name: "color", type: "ordinal", range: c.scheme ? { scheme: c.scheme } : "category",
         domain: { data: "points", field: "c", sort: true } },
     ],

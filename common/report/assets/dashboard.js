@@ -117,7 +117,7 @@ gs.refresh = function () {
 
       const charts = [
         { id: "convergence", title: "Converged starts per point (share)", kind: "heatmap", x: "k_s (m)", y: "k_t (s)",
-          value: "converged / starts",
+          value: "converged / starts", domain: [0, 1],
           data: points.points.map(function (p) {
             return { x: p.ks, y: p.kt, v: p.starts > 0 ? Math.min(1, p.converged / p.starts) : null };
           }) },
@@ -127,7 +127,7 @@ gs.refresh = function () {
         { id: "solve_time", title: "Time per solve", kind: "histogram", x: "seconds", y: "results", legend: "task",
           data: times.results.map(function (t) { return { v: t.seconds, series: t.kind + (t.converged ? "" : " (not converged)") }; }) },
         { id: "worker_throughput", title: "Results per worker in the last minute", kind: "scatter",
-          x: "worker (order seen)", y: "results in the last minute", legend: "state",
+          x: "worker (order seen)", y: "results in the last minute", legend: "state", yzero: true,
           data: workers.workers.map(function (w, i) {
             return { x: i + 1, y: w.results_last_minute, c: w.alive ? "alive" : "silent" };
           }) },

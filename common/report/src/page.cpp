@@ -58,6 +58,7 @@ std::string reportPage(const nlohmann::json& report, bool figure_links) {
   page += "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; script-src 'unsafe-inline' "
           "'unsafe-eval'; style-src 'unsafe-inline'; img-src data:\">\n";
   page += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
+  page += "<link rel=\"icon\" href=\"data:,\">\n";  // no favicon request
   page += "<meta name=\"generator\" content=\"gaitsweep report (Vega " + std::string(vegaVersion()) + ")\">\n";
   page += "<title>" + title + "</title>\n<style>\n" + std::string(asset(Asset::kCss)) + "</style>\n";
   page += inlineScript(asset(Asset::kVega));
@@ -74,6 +75,7 @@ std::string dashboardPage(const std::string& title) {
   page += "<!doctype html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
   page += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
   page += "<title>" + htmlEscape(title) + "</title>\n";
+  page += "<link rel=\"icon\" href=\"data:,\">\n";
   page += "<link rel=\"stylesheet\" href=\"/assets/page.css\">\n";
   page += "<script src=\"/assets/vega.min.js\"></script>\n<script src=\"/assets/charts.js\"></script>\n";
   page += "<script src=\"/assets/dashboard.js\"></script>\n</head>\n<body>\n<div id=\"gs-root\"></div>\n</body>\n</html>\n";

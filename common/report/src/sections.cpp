@@ -89,6 +89,19 @@ json sweepSection(const store::Store& db, const store::SweepInfo& info) {
   add("workers seen", p.workers_total);
   add("solver seconds (sum)", cpu);
   s["tables"].push_back(t);
+  const std::vector<store::FailedTask> failed = db.failedTasks();
+  if (!failed.empty()) {
+    constexpr std::size_t kShown = 50;
+    json f = table(std::to_string(failed.size()) + " tasks failed for good" +
+                       (failed.size() > kShown ? " (the first " + std::to_string(kShown) + ")" : std::string()) +
+                       ": gaitsweep retry puts them back",
+                   {"task", "kind", "k_s", "k_t", "attempts", "reason"});
+    for (std::size_t i = 0; i < std::min(kShown, failed.size()); ++i) {
+      const store::FailedTask& x = failed[i];
+      f["rows"].push_back(json::array({x.task_id, x.kind, x.ks, x.kt, x.attempts, x.reason}));
+    }
+    s["tables"].push_back(f);
+  }
   s["pre"] = info.config_text;
   s["pre_title"] = "configuration (TOML)";
   return s;
@@ -100,6 +113,7 @@ json convergenceSection(const std::vector<store::PointSummary>& points) {
   s["present"] = true;
   json c = chart("convergence", "Share of the starts that converged, per task point", "heatmap", "k_s (m)", "k_t (s)");
   c["value"] = "converged / starts";
+  c["domain"] = {0.0, 1.0};
   int converged_points = 0;
   for (const store::PointSummary& p : points) {
     const double share = p.starts > 0 ? std::min(1.0, static_cast<double>(p.converged) / p.starts) : std::nan("");

@@ -3,7 +3,8 @@
 /// The coordinator owns the stage transitions: the sweep, then, once it has finished, the
 /// learning stages (curation, evaluation, the best model), then the validation (rollouts of the
 /// optimal and predicted gaits, served to the same workers as tasks), whether it serves remote
-/// workers or local ones (`gaitsweep run`).
+/// workers or local ones (`gaitsweep run`), and last the report (<db>.report/) of whatever
+/// the stages left in the database.
 
 #include <atomic>
 #include <functional>
@@ -15,6 +16,7 @@
 #include "gaitsweep/coordinator/local_sweep.hpp"
 #include "gaitsweep/pipeline/stages.hpp"
 #include "gaitsweep/pipeline/validate.hpp"
+#include "gaitsweep/report/report.hpp"
 #include "gaitsweep/store/store.hpp"
 
 namespace gaitsweep::coordinator {
@@ -24,6 +26,8 @@ struct StageOptions {
   pipeline::LearningOptions learning;
   bool validate = true;                //!< then walk the optimal and predicted gaits (rollout tasks)
   pipeline::ValidationOptions validation;
+  bool report = true;                  //!< last, write the report (not after a stop)
+  report::ReportOptions reporting;
   pipeline::Log log;                   //!< the learning and validation stages' lines
 };
 
@@ -34,6 +38,8 @@ struct StageReport {
   std::optional<pipeline::ValidationPlan> validation;  //!< when the validation ran
   Outcome validated = Outcome::kStopped;               //!< how its rollouts ended
   std::string not_validated;                           //!< why it did not run ("" when it did)
+  std::optional<report::ReportOutcome> report;         //!< when the report was written
+  std::string not_reported;                            //!< why not ("" when it was): off, stopped, or its error
   /// The outcome of the whole job: the sweep's, unless the validation ran and did worse.
   Outcome overall() const;
 };
