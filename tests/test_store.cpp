@@ -603,6 +603,71 @@ TEST_F(StoreTest, RolloutsArePlannedOncePerSettingsLeasedWithTheirGaitAndStoredO
   EXPECT_TRUE(s.complete());
 }
 
+TEST_F(StoreTest, ARolloutLogIsKeptOnlyWhereItsRequestAskedForIt) {
+  Store s(path);
+  const auto sweep = s.openSweep(identity(), 0.0);
+  s.planTasks(sweep, {{0.3, 0.8, {1}}});
+  s.recordResult(result(*lease(s, "w1", 0, 10), 1.0), 1);
+  s.recordResult(result(*lease(s, "w1", 1, 10), 1.0), 1);
+  const std::int64_t point = s.bestPerPoint().at(0).point_id;
+  std::vector<RolloutPlan> plans{rolloutPlan("optimal point", 0.3, point), rolloutPlan("off-grid 0", 0.45, std::nullopt)};
+  plans[0].log = true;
+  ASSERT_EQ(s.planRollouts("h1", "[rollout]\nsteps = 10\n", plans, 2.0), 2);
+  const Lease logged = *lease(s, "w2", 3, 10);
+  const Lease plain = *lease(s, "w2", 3, 10);
+  EXPECT_TRUE(logged.want_log);
+  EXPECT_FALSE(plain.want_log);
+  const auto withLog = [&](const Lease& l) {
+    ResultRecord r = rolloutResult(l, true, "w2");
+    r.rollout->log = {0.0, 0.1, 0.09, 0.002, 0.1, std::nan("")};
+    r.rollout->log_dt_s = 0.002;
+    r.rollout->sole_heel_x = -0.07;
+    r.rollout->sole_toe_x = 0.15;
+    return r;
+  };
+  ASSERT_EQ(s.recordResult(withLog(logged), 4).intake, Intake::kCounted);
+  ASSERT_EQ(s.recordResult(withLog(plain), 4).intake, Intake::kCounted);  // a log nobody asked for: not kept
+  const std::vector<RolloutLogRow> logs = s.rolloutLogs();
+  ASSERT_EQ(logs.size(), 1u);
+  EXPECT_EQ(logs[0].ks, 0.3);
+  EXPECT_EQ(logs[0].source, "optimal");
+  EXPECT_EQ(logs[0].dt_s, 0.002);
+  EXPECT_EQ(logs[0].sole_toe_x, 0.15);
+  ASSERT_EQ(logs[0].data.size(), 6u);
+  EXPECT_EQ(logs[0].data[4], 0.1);
+  EXPECT_TRUE(std::isnan(logs[0].data[5]));
+  EXPECT_EQ(query("SELECT columns FROM rollout_log"), kRolloutLogColumns);
+}
+
+TEST_F(StoreTest, SchemaVersion5IsMigratedWithRolloutLogs) {
+  {
+    Store s(path);
+    const auto sweep = s.openSweep(identity(), 0.0);
+    s.planTasks(sweep, {{0.3, 0.8, {1}}});
+    s.recordResult(result(*lease(s, "w1", 0, 10), 1.0), 1);
+    s.recordResult(result(*lease(s, "w1", 1, 10), 1.0), 1);
+    const std::int64_t point = s.bestPerPoint().at(0).point_id;
+    ASSERT_EQ(s.planRollouts("h1", "[rollout]\nsteps = 10\n", {rolloutPlan("optimal point", 0.3, point)}, 2.0), 1);
+  }
+  // Version 5: no rollout_request.log, no rollout_log.
+  sqlite3* db = nullptr;
+  sqlite3_open(path.c_str(), &db);
+  ASSERT_EQ(sqlite3_exec(db,
+                         "ALTER TABLE rollout_request DROP COLUMN log; DROP TABLE rollout_log; "
+                         "UPDATE schema_version SET version = 5",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  EXPECT_THROW(Store(path, Access::kRead), std::invalid_argument) << "a reader asks for the migration";
+  Store s(path);
+  EXPECT_EQ(s.schemaVersion(), kSchemaVersion);
+  EXPECT_EQ(query("SELECT COUNT(*) FROM rollout_request WHERE log = 0"), "1") << "old requests keep no log";
+  EXPECT_EQ(query("SELECT COUNT(*) FROM rollout_log"), "0");
+  const Lease l = *lease(s, "w2", 3, 10);
+  EXPECT_EQ(l.kind, TaskKind::kRollout);
+  EXPECT_FALSE(l.want_log);
+}
+
 TEST_F(StoreTest, ARolloutOutcomeForASolveTaskIsRejected) {
   Store s(path);
   s.planTasks(s.openSweep(identity(), 0.0), {{0.3, 0.8, {1}}});

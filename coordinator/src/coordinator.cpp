@@ -251,6 +251,7 @@ struct Coordinator::Impl {
       for (const double v : lease->gait_w) a->add_gait_w(v);
       a->set_steps(static_cast<unsigned>(std::max(0, lease->steps)));
       a->set_rollout_settings(lease->settings_toml);
+      a->set_want_log(lease->want_log);
     }
     --peer.want;
     ++held[peer.name];
@@ -281,6 +282,17 @@ struct Coordinator::Impl {
     if (!known) return "unknown rollout cause";
     if (o.walked() && (o.fell() || !o.cause().empty())) return "a rollout that walked with a cause";
     if (!o.walked() && o.cause().empty()) return "a rollout that did not walk without a cause";
+    if (o.log_size() > 0) {
+      if (o.log_size() % proto::kRolloutLogWidth != 0 || o.log_size() > proto::kRolloutLogWidth * proto::kMaxRolloutLogRows)
+        return "a rollout log of " + std::to_string(o.log_size()) + " values (rows of " +
+               std::to_string(proto::kRolloutLogWidth) + ", at most " + std::to_string(proto::kMaxRolloutLogRows) + ")";
+      if (!(o.log_dt_s() > 0.0 && o.log_dt_s() <= 1.0) || !std::isfinite(o.sole_heel_x()) ||
+          !std::isfinite(o.sole_toe_x()) || !(o.sole_heel_x() < o.sole_toe_x()))
+        return "a rollout log with a bad time step or sole";
+      for (int i = 0; i < o.log_size(); i += proto::kRolloutLogWidth)
+        if (!std::isfinite(o.log(i)) || std::isinf(o.log(i + 1)) || std::isinf(o.log(i + 2)))
+          return "a rollout log with a non-finite time or an infinite position";
+    }
     return "";
   }
 
@@ -407,6 +419,10 @@ struct Coordinator::Impl {
         out.max_torque_ratio = o.max_torque_ratio();
         out.saturated_fraction = o.saturated_fraction();
         out.realtime_factor = o.realtime_factor();
+        out.log.assign(o.log().begin(), o.log().end());
+        out.log_dt_s = o.log_dt_s();
+        out.sole_heel_x = o.sole_heel_x();
+        out.sole_toe_x = o.sole_toe_x();
         rec.rollout = out;
       }
     }

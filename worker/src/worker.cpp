@@ -98,6 +98,25 @@ wire::Result realSolve(const Definition& p, const wire::Assignment& a) {
   return r;
 }
 
+/// The ZMP-tracking log of a rollout (the report's Fig. 7): planned ZMP and simulated CoP
+/// relative to the stance foot, every 2 ms (at most proto::kMaxRolloutLogRows rows).
+void addZmpLog(const model::Model& model, const sim::RolloutResult& out, wire::RolloutOutcome& o) {
+  if (out.log.empty()) return;
+  const double dt = out.log.size() > 1 ? out.log[1].t - out.log[0].t : 0.001;
+  const std::size_t every = std::max<std::size_t>(
+      {1, static_cast<std::size_t>(std::lround(0.002 / std::max(dt, 1e-6))),
+       (out.log.size() + proto::kMaxRolloutLogRows - 1) / proto::kMaxRolloutLogRows});
+  for (std::size_t i = 0; i < out.log.size(); i += every) {
+    const sim::LogRow& row = out.log[i];
+    o.add_log(row.t);
+    o.add_log(row.zmp_plan - row.x0);
+    o.add_log(row.cop_sim - row.x0);
+  }
+  o.set_log_dt_s(dt * static_cast<double>(every));
+  o.set_sole_heel_x(model.sole.heel_x);
+  o.set_sole_toe_x(model.sole.toe_x);
+}
+
 /// Walks the assignment's gait in Simbody with its settings (whatever the solver: a rollout
 /// is a simulation, never synthetic).
 wire::Result rolloutTask(const Definition& p, const wire::Assignment& a) {
@@ -110,7 +129,9 @@ wire::Result rolloutTask(const Definition& p, const wire::Assignment& a) {
                                   gait::parseCost(a.cost()));
   const Eigen::VectorXd pvec = Eigen::Map<const Eigen::VectorXd>(a.gait_p().data(), a.gait_p_size());
   const Eigen::VectorXd wvec = Eigen::Map<const Eigen::VectorXd>(a.gait_w().data(), a.gait_w_size());
-  const sim::RolloutResult out = sim::rollout(s0.model, sim::planGait(problem, pvec, wvec), options);
+  sim::RolloutRequest request;
+  request.log = a.want_log();
+  const sim::RolloutResult out = sim::rollout(s0.model, sim::planGait(problem, pvec, wvec), options, request);
   wire::Result r;
   r.set_solver_status("rollout");
   r.set_seconds(out.seconds);
@@ -130,6 +151,7 @@ wire::Result rolloutTask(const Definition& p, const wire::Assignment& a) {
   o->set_max_torque_ratio(m.max_torque_ratio);
   o->set_saturated_fraction(m.saturated_fraction);
   o->set_realtime_factor(m.realtime_factor);
+  if (a.want_log()) addZmpLog(s0.model, out, *o);
   return r;
 }
 

@@ -1,7 +1,9 @@
 #include "gaitsweep/pipeline/validate.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <random>
 #include <stdexcept>
 
@@ -32,6 +34,44 @@ std::optional<learn::LearnerSpec> selectedSpec(const std::vector<store::Evaluati
 }
 
 namespace {
+
+/// The few rollouts whose ZMP-tracking log is kept (the report's Fig. 7): the optimal gait
+/// nearest the middle of the task space, the optimal gait of the longest, quickest step, and
+/// the best learner's cross-validation prediction at the middle point.
+void markLogged(std::vector<store::RolloutPlan>& plans, const std::vector<store::EvaluationRow>& rows) {
+  double ks_lo = 1e300, ks_hi = -1e300, kt_lo = 1e300, kt_hi = -1e300;
+  for (const store::RolloutPlan& r : plans) {
+    ks_lo = std::min(ks_lo, r.ks), ks_hi = std::max(ks_hi, r.ks);
+    kt_lo = std::min(kt_lo, r.kt), kt_hi = std::max(kt_hi, r.kt);
+  }
+  const auto nearest = [&](double ks, double kt, const std::function<bool(const store::RolloutPlan&)>& which) {
+    int best = -1;
+    double d_best = 1e300;
+    for (std::size_t i = 0; i < plans.size(); ++i) {
+      if (!which(plans[i])) continue;
+      const double d = std::hypot((plans[i].ks - ks) / std::max(ks_hi - ks_lo, 1e-9),
+                                  (plans[i].kt - kt) / std::max(kt_hi - kt_lo, 1e-9));
+      if (d < d_best) d_best = d, best = static_cast<int>(i);
+    }
+    if (best >= 0) plans[static_cast<std::size_t>(best)].log = true;
+    return best;
+  };
+  const auto optimal = [](const store::RolloutPlan& r) { return r.source == "optimal"; };
+  const int middle = nearest((ks_lo + ks_hi) / 2, (kt_lo + kt_hi) / 2, optimal);
+  nearest(ks_hi, kt_lo, optimal);
+  std::string learner;
+  double mse = 1e300;
+  for (const store::EvaluationRow& r : rows)
+    if (r.study == "grid_search" && r.selected && r.mse < mse) mse = r.mse, learner = r.learner;
+  if (middle < 0 || learner.empty()) return;
+  const std::optional<std::int64_t> point = plans[static_cast<std::size_t>(middle)].point_id;
+  for (store::RolloutPlan& r : plans)
+    if (r.source == "predicted" && r.learner == learner && r.point_id == point &&
+        r.key.rfind("cross-validation", 0) == 0) {
+      r.log = true;
+      break;
+    }
+}
 
 std::vector<double> toStd(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 
@@ -106,6 +146,7 @@ ValidationPlan planValidation(store::Store& db, const sim::RolloutOptions& setti
       }
     }
   }
+  markLogged(plans, db.evaluations());
   out.settings_hash = config::rolloutSettingsHash(settings);
   out.added = db.planRollouts(out.settings_hash, config::rolloutToml(settings), plans, store::now());
   if (log) {

@@ -111,7 +111,8 @@ gs.lines = function (c, size) {
         domain: { data: "points", field: "x" } },
       { name: "y", type: c.ylog ? "log" : "linear", range: "height", zero: false, nice: true,
         domain: { data: "points", field: "y" } },
-      { name: "color", type: "ordinal", range: "category", domain: { data: "points", field: "series", sort: true } },
+      c.colors ? { name: "color", type: "ordinal", domain: Object.keys(c.colors), range: Object.values(c.colors) }
+               : { name: "color", type: "ordinal", range: "category", domain: { data: "points", field: "series", sort: true } },
     ],
     axes: [
       { orient: "bottom", scale: "x", title: gs.axisTitle(c.x), format: c.xlog ? "~g" : undefined },

@@ -436,9 +436,49 @@ json rolloutsSection(const store::Store& db) {
   return s;
 }
 
-json zmpSection() {
+json zmpSection(const store::Store& db) {
   json s = section("zmp_tracking", "Fig. 7: centre of pressure against the planned ZMP");
-  return absent(s, "The database holds no rollout log.");
+  const std::vector<store::RolloutLogRow> logs = db.rolloutLogs();
+  if (logs.empty())
+    return absent(s, "The database holds no rollout log (the validation keeps the logs of a few representative "
+                     "rollouts: gaitsweep validate).");
+  s["present"] = true;
+  json t = table("Logged rollouts", {"rollout", "source", "learner", "k_s (m)", "k_t (s)", "verdict", "rows"});
+  for (const store::RolloutLogRow& l : logs) {
+    const std::string who = l.source == "optimal" ? "optimal gait" : l.learner + " prediction";
+    json c = chart("fig7_r" + std::to_string(l.rollout_id),
+                   "Rollout " + std::to_string(l.rollout_id) + ": " + who + " at k_s = " + fixed(l.ks, 3) +
+                       " m, k_t = " + fixed(l.kt, 3) + " s (" + (l.walked ? "walked" : "did not walk: " + l.cause) + ")",
+                   "lines", "t (s)", "x relative to the stance foot (m)");
+    c["points"] = false;
+    c["legend"] = "";
+    c["dashed"] = {"heel edge", "toe edge"};
+    c["colors"] = {{"planned ZMP", "#d62728"}, {"CoP (Simbody)", "#1f77b4"}, {"heel edge", "#555555"},
+                   {"toe edge", "#999999"}};
+    c["width"] = 860;
+    c["height"] = 240;
+    const std::size_t rows = l.data.size() / 3;
+    for (std::size_t i = 0; i < rows; ++i) {
+      const double time = l.data[3 * i];
+      c["data"].push_back({{"x", time}, {"y", num(l.data[3 * i + 1])}, {"series", "planned ZMP"}});
+      c["data"].push_back({{"x", time}, {"y", num(l.data[3 * i + 2])}, {"series", "CoP (Simbody)"}});
+    }
+    if (rows > 0) {
+      const double t0 = l.data.front(), t1 = l.data[3 * (rows - 1)];
+      for (const auto& [edge, x] : {std::pair<const char*, double>{"heel edge", l.sole_heel_x}, {"toe edge", l.sole_toe_x}}) {
+        c["data"].push_back({{"x", t0}, {"y", x}, {"series", edge}});
+        c["data"].push_back({{"x", t1}, {"y", x}, {"series", edge}});
+      }
+    }
+    s["charts"].push_back(c);
+    t["rows"].push_back(json::array({l.rollout_id, l.source, l.learner, l.ks, l.kt,
+                                     l.walked ? "walked" : "off: " + l.cause, static_cast<int>(rows)}));
+  }
+  s["tables"].push_back(t);
+  s["text"].push_back("The planned ZMP (from the plan's contact wrenches) and the centre of pressure Simbody "
+                      "measured, both relative to the stance foot, with the sole's edges: the ZMP criterion "
+                      "holds while both stay between them.");
+  return s;
 }
 
 }  // namespace
@@ -470,7 +510,7 @@ json collect(const store::Store& db, const CollectOptions& options) {
   sections.push_back(parametersSection(db, evals, options));
   sections.push_back(branchesSection(db.dataset(), evals));
   sections.push_back(rolloutsSection(db));
-  sections.push_back(zmpSection());
+  sections.push_back(zmpSection(db));
   report["sections"] = sections;
   return report;
 }

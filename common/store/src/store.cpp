@@ -173,6 +173,7 @@ CREATE TABLE IF NOT EXISTS rollout_request (
   steps INTEGER NOT NULL,
   p BLOB NOT NULL,
   w BLOB NOT NULL,
+  log INTEGER NOT NULL DEFAULT 0,
   UNIQUE (settings_hash, plan_key)
 );
 CREATE TABLE IF NOT EXISTS rollout (
@@ -202,6 +203,14 @@ CREATE TABLE IF NOT EXISTS rollout (
   worker_id TEXT,
   seconds REAL,
   received_at REAL NOT NULL
+);
+CREATE TABLE IF NOT EXISTS rollout_log (
+  rollout_id INTEGER PRIMARY KEY REFERENCES rollout(id),
+  dt_s REAL NOT NULL,
+  sole_heel_x REAL NOT NULL,
+  sole_toe_x REAL NOT NULL,
+  columns TEXT NOT NULL,
+  data BLOB NOT NULL
 );
 CREATE VIEW IF NOT EXISTS rollout_summary AS
   SELECT source, learner, COUNT(*) AS rollouts, SUM(walked) AS walked, AVG(walked) AS success_rate,
@@ -656,6 +665,8 @@ void Store::migrate(int from) {
     exec(kSchemaTail);
     exec(bestPerPointView().c_str());
   }
+  // The validation's ZMP-tracking logs: rollout_request.log (rollout_log comes from the schema).
+  if (from < 6) exec("ALTER TABLE rollout_request ADD COLUMN log INTEGER NOT NULL DEFAULT 0");
   exec(("UPDATE schema_version SET version = " + std::to_string(kSchemaVersion)).c_str());
 }
 
@@ -788,7 +799,7 @@ std::optional<Lease> Store::leaseNext(const std::string& owner, double now, doub
   Tx tx(*this);
   Stmt next(db_,
             "SELECT t.id, t.kind, t.seed, COALESCE(rr.ks, pt.ks), COALESCE(rr.kt, pt.kt), t.warm_start_result, "
-            "rr.steps, rr.p, rr.w, rs.toml FROM task t LEFT JOIN point pt ON pt.id = t.point_id "
+            "rr.steps, rr.p, rr.w, rs.toml, COALESCE(rr.log, 0) FROM task t LEFT JOIN point pt ON pt.id = t.point_id "
             "LEFT JOIN rollout_request rr ON rr.task_id = t.id LEFT JOIN rollout_settings rs ON rs.hash = "
             "rr.settings_hash WHERE t.status = 'pending' ORDER BY t.id LIMIT 1");
   if (!next.step()) {
@@ -815,6 +826,7 @@ std::optional<Lease> Store::leaseNext(const std::string& owner, double now, doub
     l.gait_p = next.doubles(7);
     l.gait_w = next.doubles(8);
     l.settings_toml = next.text(9);
+    l.want_log = next.integer(10) != 0;
   }
   if (next_seq_ == 0) {
     Stmt max_seq(db_, "SELECT COALESCE(MAX(lease_seq), 0) + 1 FROM task");
@@ -1015,6 +1027,17 @@ IntakeOutcome Store::recordRollout(const ResultRecord& r, int attempts, bool hol
   else insert.bindNull(16);
   insert.bind(17, now);
   insert.step();
+  if (!o.log.empty()) {  // kept only where the request asked for it
+    const std::int64_t rollout_id = sqlite3_last_insert_rowid(db_);
+    Stmt wanted(db_, "SELECT log FROM rollout_request WHERE task_id = ?1");
+    if (wanted.bind(1, r.task_id).step() && wanted.integer(0) != 0) {
+      Stmt log(db_,
+               "INSERT INTO rollout_log (rollout_id, dt_s, sole_heel_x, sole_toe_x, columns, data) "
+               "VALUES (?1, ?2, ?3, ?4, ?5, ?6)");
+      log.bind(1, rollout_id).bind(2, o.log_dt_s).bind(3, o.sole_heel_x).bind(4, o.sole_toe_x);
+      log.bind(5, std::string(kRolloutLogColumns)).bind(6, o.log).step();
+    }
+  }
   Stmt done(db_, "UPDATE task SET status = 'done', lease_owner = NULL WHERE id = ?1");
   done.bind(1, r.task_id).step();
   Stmt worker(db_, "UPDATE worker SET tasks_done = tasks_done + 1 WHERE id = ?1");
@@ -1406,7 +1429,7 @@ int Store::planRollouts(const std::string& settings_hash, const std::string& set
     const std::int64_t task_id = sqlite3_last_insert_rowid(db_);
     Stmt req(db_,
              "INSERT INTO rollout_request (task_id, settings_hash, plan_key, ks, kt, point_id, source, learner, spec, "
-             "steps, p, w) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12)");
+             "steps, p, w, log) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)");
     req.bind(1, task_id).bind(2, settings_hash).bind(3, r.key).bind(4, r.ks).bind(5, r.kt);
     if (r.point_id) req.bind(6, *r.point_id);
     else req.bindNull(6);
@@ -1415,11 +1438,35 @@ int Store::planRollouts(const std::string& settings_hash, const std::string& set
     else req.bind(8, r.learner);
     if (r.spec.empty()) req.bindNull(9);
     else req.bind(9, r.spec);
-    req.bind(10, r.steps).bind(11, r.p).bind(12, r.w).step();
+    req.bind(10, r.steps).bind(11, r.p).bind(12, r.w).bind(13, r.log ? 1 : 0).step();
     ++added;
   }
   tx.commit();
   return added;
+}
+
+std::vector<RolloutLogRow> Store::rolloutLogs() const {
+  std::vector<RolloutLogRow> out;
+  Stmt s(db_,
+         "SELECT l.rollout_id, r.ks, r.kt, r.source, COALESCE(r.learner, ''), r.walked, COALESCE(r.cause, ''), "
+         "l.dt_s, l.sole_heel_x, l.sole_toe_x, l.data FROM rollout_log l JOIN rollout r ON r.id = l.rollout_id "
+         "ORDER BY l.rollout_id");
+  while (s.step()) {
+    RolloutLogRow row;
+    row.rollout_id = s.integer(0);
+    row.ks = s.real(1);
+    row.kt = s.real(2);
+    row.source = s.text(3);
+    row.learner = s.text(4);
+    row.walked = s.integer(5) != 0;
+    row.cause = s.text(6);
+    row.dt_s = s.real(7);
+    row.sole_heel_x = s.real(8);
+    row.sole_toe_x = s.real(9);
+    row.data = s.doubles(10);
+    out.push_back(std::move(row));
+  }
+  return out;
 }
 
 std::vector<RolloutRow> Store::rollouts() const {

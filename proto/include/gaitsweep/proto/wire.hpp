@@ -15,6 +15,10 @@ namespace gaitsweep::proto {
 constexpr unsigned kProtocolVersion = 2;
 constexpr std::size_t kMaxMessageBytes = 1 << 20;  //!< 1 MiB: what a worker takes (a Welcome holds the URDF)
 constexpr std::size_t kMaxInboundBytes = 256 << 10;  //!< 256 KiB: what the coordinator takes (a result is ~3 KiB)
+/// A rollout's ZMP-tracking log (RolloutOutcome.log): rows of [t, planned ZMP x, CoP x], at
+/// most this many (8000 × 24 bytes fits kMaxInboundBytes with room to spare).
+constexpr int kRolloutLogWidth = 3;
+constexpr int kMaxRolloutLogRows = 8000;
 
 /// Why a frame was dropped (kOk when it was not).
 enum class DecodeError { kOk, kTooLarge, kMalformed, kWrongVersion, kEmptyBody };

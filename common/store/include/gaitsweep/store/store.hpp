@@ -29,7 +29,7 @@ struct sqlite3;
 
 namespace gaitsweep::store {
 
-constexpr int kSchemaVersion = 5;
+constexpr int kSchemaVersion = 6;
 
 /// Seconds since the epoch: the clock of every time the database keeps.
 double now();
@@ -78,6 +78,7 @@ struct Lease {
   std::vector<double> gait_p, gait_w;
   int steps = 0;
   std::string settings_toml;
+  bool want_log = false;  //!< send the ZMP-tracking log back (RolloutRecord::log)
 };
 
 /// One rollout of the validation, as planned (task kind rollout).
@@ -89,7 +90,12 @@ struct RolloutPlan {
   std::string learner, spec;             //!< predicted: the model that predicted it
   int steps = 10;
   std::vector<double> p, w;              //!< the gait
+  bool log = false;                      //!< keep its ZMP-tracking log (table rollout_log; the report's Fig. 7)
 };
+
+/// The columns of a rollout log's rows (RolloutRecord::log, rollout_log.data; the wire's
+/// RolloutOutcome.log has the same rows).
+constexpr const char* kRolloutLogColumns = "t_s,zmp_plan_x_m,cop_sim_x_m";
 
 /// A rollout's outcome as a worker reports it.
 struct RolloutRecord {
@@ -99,6 +105,20 @@ struct RolloutRecord {
   double max_base_x_error = 0.0, max_base_height_error = 0.0, max_pitch_error = 0.0, max_slip = 0.0,
          max_touchdown_error = 0.0, cop_rms = 0.0, cop_max = 0.0, max_torque_ratio = 0.0,
          saturated_fraction = 0.0, realtime_factor = 0.0;
+  /// When the request asked for it: rows of kRolloutLogColumns (x relative to the stance
+  /// foot; NaN where unloaded), one every log_dt_s, and the sole's edges (m, foot frame).
+  std::vector<double> log;
+  double log_dt_s = 0.0, sole_heel_x = 0.0, sole_toe_x = 0.0;
+};
+
+/// A stored rollout log with its rollout.
+struct RolloutLogRow {
+  std::int64_t rollout_id = 0;
+  double ks = 0.0, kt = 0.0;
+  std::string source, learner, cause;
+  bool walked = false;
+  double dt_s = 0.0, sole_heel_x = 0.0, sole_toe_x = 0.0;
+  std::vector<double> data;  //!< rows of kRolloutLogColumns
 };
 
 /// A row of the rollout table.
@@ -373,6 +393,8 @@ class Store {
   /// Every row of the rollout table, oldest first.
   std::vector<RolloutRow> rollouts() const;
   std::vector<RolloutSummaryRow> rolloutSummary() const;
+  /// The stored ZMP-tracking logs, oldest first.
+  std::vector<RolloutLogRow> rolloutLogs() const;
 
   /// Throws StoreError when the database file was deleted, moved or replaced since it was
   /// opened (writes would go to a file nobody can open again).
