@@ -261,6 +261,6 @@ if(NOT GAITSWEEP_SYSTEM_PYTHON)
   set(GAITSWEEP_SYSTEM_PYTHON python3)
 endif()
 add_test(NAME browser_report_default_run
-         COMMAND sh -c "${GSB} report --db run_default.db --out report_default --json && ${GAITSWEEP_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/browser/check_page.py report file://${CMAKE_CURRENT_BINARY_DIR}/report_default/index.html --shots report_default_shots --expect-absent zmp_tracking"
+         COMMAND sh -c "${GSB} report --db run_default.db --out report_default --json && ${GAITSWEEP_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/browser/check_page.py report file://${CMAKE_CURRENT_BINARY_DIR}/report_default/index.html --shots report_default_shots --expect-text \"#section-zmp_tracking=Logged rollouts\" \"#section-rollouts=Success rate per source\""
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(browser_report_default_run PROPERTIES FIXTURES_REQUIRED run_db SKIP_RETURN_CODE 77 TIMEOUT 300)

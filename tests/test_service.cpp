@@ -59,6 +59,7 @@ TEST_F(ServiceTest, AWorkerKilledMidRolloutStillEndsEveryRolloutOnce) {
       r.steps = settings.steps;
       r.p.assign(solved.p.data(), solved.p.data() + solved.p.size());
       r.w.assign(solved.w.data(), solved.w.data() + solved.w.size());
+      r.log = i == 0;  // the report's Fig. 7: the worker sends this one's ZMP-tracking log
       plans.push_back(r);
     }
     store::Store s(db);
@@ -81,6 +82,10 @@ TEST_F(ServiceTest, AWorkerKilledMidRolloutStillEndsEveryRolloutOnce) {
   EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM rollout WHERE worker_id = 'survivor' AND walked = 1 AND steps = 3"), 4);
   EXPECT_GE(scalar(db, "SELECT MAX(attempts) FROM task WHERE kind = 'rollout'"), 1) << "the victim's lease lapsed";
   EXPECT_EQ(scalar(db, "SELECT rollouts FROM rollout_summary WHERE source = 'optimal'"), 4);
+  // One log, every 2 ms of the 3 steps of 0.8 s: 1200 rows of 3 float64.
+  EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM rollout_log"), 1);
+  EXPECT_NEAR(scalar(db, "SELECT length(data) / 24 FROM rollout_log"), 1200, 2);
+  EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM rollout_log WHERE dt_s = 0.002 AND sole_heel_x < 0 AND sole_toe_x > 0"), 1);
 }
 
 TEST_F(ServiceTest, PrefetchedLeasesStayAliveWhileQueued) {

@@ -361,6 +361,74 @@ TEST_F(HostileTest, ACollocationIsCheckedStoredAndHandedToTheRefine) {
   EXPECT_EQ(next->assignment().warm_collocation(1), 0.7);
 }
 
+// A rollout's ZMP-tracking log is checked like the rest of a result: a malformed one is
+// rejected (no rollout row, no log), a good one is kept where the request asked for it.
+TEST_F(HostileTest, ARolloutLogIsCheckedAndKeptOnlyWhereAsked) {
+  const config::Config cfg = config::loadConfig(writeConfig("solver = \"synthetic\"\nstarts_per_point = 1", 1, 1));
+  const std::string db = dir + "/sweep.db";
+  {
+    std::vector<store::RolloutPlan> plans(2);
+    for (int i = 0; i < 2; ++i) {
+      plans[i].key = "gait " + std::to_string(i);
+      plans[i].ks = 0.4;
+      plans[i].kt = 0.8;
+      plans[i].source = "optimal";
+      plans[i].steps = 2;
+      plans[i].p.assign(192, 0.0);
+      plans[i].w = {0.5};
+      plans[i].log = i == 0;
+    }
+    store::Store s(db);
+    ASSERT_EQ(s.planRollouts("h", "[rollout]\nsteps = 2\n", plans, 0.0), 2);
+  }
+  InProcessCoordinator c(db, cfg);
+  zmq::context_t ctx;
+  TestPeer peer(ctx, c.endpoint, "peer");
+  ASSERT_TRUE(peer.handshake(2));
+  const std::optional<wire::Envelope> a = peer.receive(wire::Envelope::kAssignment);
+  const std::optional<wire::Envelope> b = peer.receive(wire::Envelope::kAssignment);
+  ASSERT_TRUE(a && b);
+  ASSERT_EQ(a->assignment().kind(), wire::ROLLOUT);
+  EXPECT_TRUE(a->assignment().want_log());
+  EXPECT_FALSE(b->assignment().want_log());
+  const auto outcome = [](const wire::Assignment& x, int values) {
+    wire::Envelope e;
+    wire::Result* r = e.mutable_result();
+    r->set_task_id(x.task_id());
+    r->set_lease_id(x.lease_id());
+    r->set_solver_status("rollout");
+    wire::RolloutOutcome* o = r->mutable_rollout();
+    o->set_walked(true);
+    for (int i = 0; i < values; ++i) o->add_log(i % 3 == 0 ? 0.002 * (i / 3) : 0.01);
+    o->set_log_dt_s(0.002);
+    o->set_sole_heel_x(-0.07);
+    o->set_sole_toe_x(0.15);
+    return e;
+  };
+  peer.send(outcome(a->assignment(), 7));  // not rows of 3
+  peer.send(outcome(b->assignment(), 6));  // a log nobody asked for
+  for (int i = 0; i < 5; ++i) {
+    peer.heartbeat({});
+    std::this_thread::sleep_for(100ms);
+  }
+  EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM rollout"), 1) << "the malformed one is rejected";
+  EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM rollout_log"), 0) << "the other was not asked for a log";
+  std::optional<wire::Envelope> again;
+  for (int i = 0; i < 3 && !again; ++i) {  // the rejected rollout comes back
+    peer.ready(1);
+    again = peer.receive(wire::Envelope::kAssignment, 5.0);
+  }
+  ASSERT_TRUE(again);
+  ASSERT_EQ(again->assignment().task_id(), a->assignment().task_id());
+  peer.send(outcome(again->assignment(), 9));
+  for (int i = 0; i < 5; ++i) {
+    peer.heartbeat({});
+    std::this_thread::sleep_for(100ms);
+  }
+  EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM rollout"), 2);
+  EXPECT_EQ(scalar(db, "SELECT length(data) FROM rollout_log"), 9 * 8);
+}
+
 // 11. Keys: a secret that others may read is refused; a refused worker says so and fails.
 TEST_F(HostileTest, KeysMustBeSecretAndARefusedWorkerSaysSo) {
   const std::string keys = dir + "/keys", rogue = dir + "/rogue";

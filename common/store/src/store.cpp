@@ -666,7 +666,15 @@ void Store::migrate(int from) {
     exec(bestPerPointView().c_str());
   }
   // The validation's ZMP-tracking logs: rollout_request.log (rollout_log comes from the schema).
-  if (from < 6) exec("ALTER TABLE rollout_request ADD COLUMN log INTEGER NOT NULL DEFAULT 0");
+  // (Before version 5 the table did not exist: the schema above made it with the column.)
+  if (from < 6) {
+    bool has_log = false;
+    {
+      Stmt q(db_, "SELECT COUNT(*) FROM pragma_table_info('rollout_request') WHERE name = 'log'");
+      has_log = q.step() && q.integer(0) > 0;
+    }
+    if (!has_log) exec("ALTER TABLE rollout_request ADD COLUMN log INTEGER NOT NULL DEFAULT 0");
+  }
   exec(("UPDATE schema_version SET version = " + std::to_string(kSchemaVersion)).c_str());
 }
 
