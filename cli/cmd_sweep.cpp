@@ -112,6 +112,7 @@ void addCoordinatorCommand(CLI::App& app) {
     std::string config = dataFile("configs/default.toml"), db = "gaitsweep.db", bind = "tcp://0.0.0.0:5555";
     std::string curve_dir, model = "gaitsweep.model";
     bool no_learn = false, no_validate = false, no_report = false;
+    int threads = 0;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -120,6 +121,9 @@ void addCoordinatorCommand(CLI::App& app) {
                      "Exit 0 complete, 4 incomplete (failed tasks), 130 stopped");
   cmd->add_flag("--no-validate", a->no_validate, "Stop before the validation (no rollouts)");
   cmd->add_flag("--no-report", a->no_report, "Do not write the report (<db>.report/) at the end");
+  cmd->add_option("--threads", a->threads, "Threads of the learning stages and the validation's planning (0: all cores)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1024));
   cmd->add_option("--model", a->model, "Where the best learner's model file goes")->capture_default_str();
   cmd->add_flag("--no-learn", a->no_learn, "Stop after the sweep (no curation, evaluation or training)");
   cmd->add_option("--config", a->config, "Config file")->capture_default_str()->check(CLI::ExistingFile);
@@ -142,6 +146,7 @@ void addCoordinatorCommand(CLI::App& app) {
     stages.learn = !a->no_learn;
     stages.validate = !a->no_validate;
     stages.report = !a->no_report;
+    stages.learning.threads = a->threads;
     stages.learning.model_path = a->model;
     stages.log = [](const std::string& line) { std::fprintf(stderr, "coordinator: %s\n", line.c_str()); };
     const coordinator::StageReport r = coordinator::serveStages(coord, db, cfg, stages, stop, [](const store::Progress&) {});

@@ -92,6 +92,14 @@ add_test(NAME service_netns_cut_link
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_sweep.sh $<TARGET_FILE:gaitsweep> ${PROJECT_SOURCE_DIR})
 set_tests_properties(service_netns_cut_link PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 
+# The Slurm recipe on a real Slurm that the test starts itself (one node, munge): the default
+# config to completion, a SIGKILLed worker, scancel and resubmit, two concurrent jobs, one task.
+add_test(NAME slurm_recipe_on_a_real_slurm
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_recipe.sh $<TARGET_FILE:gaitsweep> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/slurm)
+set_tests_properties(slurm_recipe_on_a_real_slurm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1200
+                     PASS_REGULAR_EXPRESSION "slurm recipe ok")
+
 add_test(NAME deploy_recipes_parse COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy_recipes.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(deploy_recipes_parse PROPERTIES PASS_REGULAR_EXPRESSION "deploy recipes ok")
 
