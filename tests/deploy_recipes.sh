@@ -19,6 +19,7 @@ print("kubernetes:", ", ".join(sorted(kinds)))
 PY
 bash -n "$src/deploy/slurm/sweep.sbatch"
 bash -n "$src/deploy/setup.sh"
+bash -n "$src/deploy/container_check.sh"
 grep -q "deploy/setup.sh" "$src/deploy/Containerfile"
 grep -q "^FROM debian:12" "$src/deploy/Containerfile"
 for unit in "$src"/deploy/systemd/*.service; do grep -q "^ExecStart=/usr/local/bin/gaitsweep" "$unit"; done
