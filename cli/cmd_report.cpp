@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "gaitsweep/dashboard/server.hpp"
+#include "gaitsweep/report/render.hpp"
 #include "gaitsweep/report/report.hpp"
 #include "gaitsweep/store/store.hpp"
 
@@ -40,7 +41,13 @@ void addReport(CLI::App& app) {
     o.figures = !a->no_figures;
     o.collect.models = !a->no_models;
     o.render_timeout_s = a->timeout;
-    const report::ReportOutcome r = report::writeReport(db, o);
+    report::ReportOutcome r;
+    try {
+      r = report::writeReport(db, o);
+    } catch (const report::RenderError& e) {  // the environment's fault: named, exit 1
+      std::cerr << "gaitsweep: error: " << e.what() << "\n(--no-figures writes the page without Chromium)\n";
+      throw ExitCode{1};
+    }
     for (const std::string& w : r.warnings) std::cerr << "gaitsweep: warning: " << w << "\n";
     if (a->json) {
       std::cout << report::summaryJson(r).dump() << std::endl;

@@ -34,6 +34,13 @@ fi
 rm -rf "$work/context"
 mkdir -p "$work/context"
 git -C "$src" archive HEAD | tar -x -C "$work/context"
+# Vega, which the build downloads over HTTPS, comes from the host: a container does not
+# trust the certificate authorities the host was given (e.g. a proxy's). Checked by its hash.
+vega=build/_deps/vega-5.30.0/package/build/vega.min.js
+if [[ -f $src/$vega ]]; then
+  mkdir -p "$work/context/$(dirname "$vega")"
+  cp "$src/$vega" "$work/context/$vega"
+fi
 echo "container_check: building the image from $(git -C "$src" rev-parse --short HEAD)"
 podman "${runtime[@]}" build --network=host -f deploy/Containerfile -t localhost/gaitsweep:check "$work/context"
 echo "container_check: the main job inside"

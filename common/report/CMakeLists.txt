@@ -3,7 +3,8 @@
 # serves. Vega comes from the npm registry, pinned by version and SHA-256, and is compiled
 # into the library: nothing is fetched when a report or the dashboard is viewed.
 set(GAITSWEEP_VEGA_VERSION 5.30.0)
-set(GAITSWEEP_VEGA_SHA256 96352a8d06d34f3263ff60404024a8e8acb9bcbcbb2e4a54e8df0bdd3ffa9a89)
+set(GAITSWEEP_VEGA_SHA256 96352a8d06d34f3263ff60404024a8e8acb9bcbcbb2e4a54e8df0bdd3ffa9a89)      # the npm tarball
+set(GAITSWEEP_VEGA_JS_SHA256 e432c751a6363f4a61da62920cc7d7ebd13cf09d82949f8f486248f8071dc3ce)   # its build/vega.min.js
 set(GAITSWEEP_VEGA_JS "" CACHE FILEPATH
     "vega.min.js ${GAITSWEEP_VEGA_VERSION} to embed (empty: download it from the npm registry)")
 if(NOT GAITSWEEP_VEGA_JS)
@@ -23,6 +24,12 @@ if(NOT GAITSWEEP_VEGA_JS)
     file(ARCHIVE_EXTRACT INPUT ${vega_tgz} DESTINATION ${vega_dir} PATTERNS package/build/vega.min.js)
   endif()
   set(GAITSWEEP_VEGA_JS ${vega_dir}/package/build/vega.min.js)
+endif()
+# Whatever its origin (downloaded, given, copied in), the file embedded is the pinned one.
+file(SHA256 ${GAITSWEEP_VEGA_JS} vega_js_sha256)
+if(NOT vega_js_sha256 STREQUAL GAITSWEEP_VEGA_JS_SHA256)
+  message(FATAL_ERROR "${GAITSWEEP_VEGA_JS} is not vega ${GAITSWEEP_VEGA_VERSION}'s vega.min.js "
+                      "(SHA-256 ${vega_js_sha256}, expected ${GAITSWEEP_VEGA_JS_SHA256})")
 endif()
 
 set(report_assets ${GAITSWEEP_VEGA_JS} ${CMAKE_CURRENT_SOURCE_DIR}/assets/charts.js

@@ -82,7 +82,7 @@ bool runChromium(const std::string& chromium, const std::vector<std::string>& ar
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error(std::string("cannot start Chromium: ") + std::strerror(errno));
+  if (pid < 0) throw RenderError(std::string("cannot start Chromium: ") + std::strerror(errno));
   if (pid == 0) {
     ::setpgid(0, 0);  // its helpers share the group, so a timeout kills them all
     const int out = ::open(dom.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -134,11 +134,13 @@ std::vector<RenderedFigure> renderFigures(const std::string& chromium, const std
   int status = 0;
   const std::string page = html_path;
   if (!runChromium(chromium, args, dom, log, timeout_s, status))
-    throw std::runtime_error("Chromium (" + chromium + ") did not render '" + page + "' within " +
+    throw RenderError("Chromium (" + chromium + ") did not render '" + page + "' within " +
                              std::to_string(static_cast<int>(timeout_s)) + " s; its log: " + log.string());
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw std::runtime_error("Chromium (" + chromium + ") failed on '" + page + "' (status " +
-                             std::to_string(status) + "): " + tail(readFile(log), 600));
+    throw RenderError("Chromium (" + chromium + ") failed on '" + page + "' (" +
+                      (WIFEXITED(status) ? "exit code " + std::to_string(WEXITSTATUS(status))
+                                         : "signal " + std::to_string(WTERMSIG(status))) +
+                      "): " + tail(readFile(log), 600));
   const std::string text = readFile(dom);
   const std::string open = "<pre id=\"gs-export\">";
   const std::size_t a = text.rfind(open);  // the element, after the scripts that name it
@@ -148,9 +150,14 @@ std::vector<RenderedFigure> renderFigures(const std::string& chromium, const std
     std::string why = "the page exported nothing";
     const std::size_t e = text.find("data-error=\"");
     if (e != std::string::npos) why = "the page reported: " + text.substr(e + 12, text.find('"', e + 12) - e - 12);
-    throw std::runtime_error("Chromium rendered no figure from '" + page + "': " + why + "; its log: " + log.string());
+    throw RenderError("Chromium rendered no figure from '" + page + "': " + why + "; its log: " + log.string());
   }
-  const nlohmann::json figures = nlohmann::json::parse(decodeBase64(payload));
+  nlohmann::json figures;
+  try {
+    figures = nlohmann::json::parse(decodeBase64(payload));
+  } catch (const std::exception& e) {
+    throw RenderError("Chromium's export of '" + page + "' is unreadable: " + e.what());
+  }
   std::vector<RenderedFigure> out;
   for (const auto& [id, f] : figures.items()) {
     RenderedFigure r;
@@ -159,7 +166,7 @@ std::vector<RenderedFigure> renderFigures(const std::string& chromium, const std
     const std::string url_png = f.at("png").get<std::string>();
     const std::string prefix = "data:image/png;base64,";
     if (url_png.compare(0, prefix.size(), prefix) != 0)
-      throw std::runtime_error("figure '" + id + "' of '" + page + "' has no PNG data");
+      throw RenderError("figure '" + id + "' of '" + page + "' has no PNG data");
     r.png = decodeBase64(url_png.substr(prefix.size()));
     out.push_back(std::move(r));
   }

@@ -47,7 +47,7 @@ void renderInto(const fs::path& dir, const std::string& chromium, double timeout
     if (e.is_regular_file() && (e.path().extension() == ".svg" || e.path().extension() == ".png"))
       fs::remove(e.path(), ec);
   for (const RenderedFigure& f : renderFigures(chromium, out.index, (dir / ".render").string(), timeout_s)) {
-    if (!safeId(f.id)) throw std::runtime_error("report: the page exported a figure with the bad name '" + f.id + "'");
+    if (!safeId(f.id)) throw RenderError("report: the page exported a figure with the bad name '" + f.id + "'");
     for (const auto& [ext, bytes] : {std::pair<const char*, const std::string*>{".svg", &f.svg}, {".png", &f.png}}) {
       const fs::path p = dir / "figures" / (f.id + ext);
       writeFile(p, *bytes);

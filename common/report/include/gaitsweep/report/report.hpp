@@ -66,7 +66,7 @@ std::string defaultReportDir(const std::string& db_path);
 
 /// Writes the report (see the file comment). The directory is created when missing; files
 /// of an earlier report are replaced. Throws std::invalid_argument naming the directory when
-/// it cannot be written, and std::runtime_error when Chromium fails to render.
+/// it cannot be written, and RenderError (render.hpp) when Chromium fails to render.
 ReportOutcome writeReport(const store::Store& db, const ReportOptions& options);
 
 }  // namespace gaitsweep::report
