@@ -168,7 +168,6 @@ expect_job "$c2" COMPLETED 0:0
 once dbs/c.db
 total=$(sqlite3 dbs/c.db "SELECT COUNT(*) FROM task")
 (($(sqlite3 dbs/c.db "SELECT COUNT(*) FROM result WHERE counted = 1") == total)) || fail "c.db: results do not match its $total tasks"
-grep -q "resum\|serving" "job-$c2.out" || true
 echo "C. resubmitted as job $c2: $total tasks, each counted once"
 
 # D. Two concurrent jobs, each its own port: both complete, nothing mixes.
