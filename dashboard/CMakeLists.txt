@@ -5,5 +5,5 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 gaitsweep_add_library(dashboard
   SOURCES src/api.cpp src/server.cpp
-  DEPS gaitsweep::store nlohmann_json::nlohmann_json
+  DEPS gaitsweep::store gaitsweep::pipeline nlohmann_json::nlohmann_json
   PRIVATE_DEPS gaitsweep::report PkgConfig::HTTPLIB)

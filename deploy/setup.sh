@@ -20,7 +20,7 @@ packages=(
   libspdlog-dev libtomlplusplus-dev iproute2 bc libopenblas0-serial python3-yaml
   python3-dev pybind11-dev python3-numpy libcairo2-dev
   libcpp-httplib-dev chromium chromium-driver python3-selenium fonts-dejavu-core
-  slurm-wlm munge
+  slurm-wlm munge curl procps
 )
 
 missing=()

@@ -164,11 +164,23 @@ TEST_F(ReportDb, TheDashboardEndpointsCountWhatIsStored) {
   EXPECT_FALSE(progress.at("finished"));
   EXPECT_EQ(p.tasks_failed, 1);
   EXPECT_EQ(p.results_total, 8);
-  // 8 counted results between t = 1001 and 1009, seen at 1011: 8 over 10 s.
-  EXPECT_NEAR(progress.at("rate_per_s").get<double>(), 0.8, 1e-9);
+  // 8 counted results between t = 1001 and 1009, seen at 1011: 8 in status's minute.
+  EXPECT_NEAR(progress.at("rate_per_s").get<double>(), 8.0 / 60.0, 1e-9);
   const int open = p.tasks_pending + p.tasks_leased;
-  EXPECT_NEAR(progress.at("eta_s").get<double>(), open / 0.8, 1e-6);
+  EXPECT_NEAR(progress.at("eta_s").get<double>(), open / (8.0 / 60.0), 1e-6);
+  // An hour later nothing is recent: the rate is 0 and the ETA unknown.
+  const json later = dashboard::progressJson(db, 4611.0);
+  EXPECT_EQ(later.at("rate_per_s"), 0.0);
+  EXPECT_TRUE(later.at("eta_s").is_null());
 
+  // Counted results per worker, as the workers' "last minute" column counts them.
+  const auto by_worker = db.resultsByWorkerSince(1000.0);
+  ASSERT_EQ(by_worker.size(), 2u);
+  EXPECT_EQ(by_worker[0].second + by_worker[1].second, 8);
+  int recent = 0;
+  for (const auto& [worker, n] : db.resultsByWorkerSince(1006.0)) recent += n;
+  EXPECT_EQ(recent, db.resultsSince(1006.0));
+  EXPECT_LT(recent, 8);
   const json workers = dashboard::workersJson(db, 1015.0, 30.0);
   EXPECT_EQ(workers.at("workers").size(), 0u);  // no hello: the worker table is empty
   const json points = dashboard::pointsJson(db);

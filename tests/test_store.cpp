@@ -53,6 +53,13 @@ struct TempDb : ::testing::Test {
     sqlite3_close(db);
     return out;
   }
+  /// A sweep of one point (0.3 m, 0.8 s), its optimize and refine tasks done; returns the point.
+  std::int64_t sweptPoint(Store& s) {
+    s.planTasks(s.openSweep(identity(), 0.0), {{0.3, 0.8, {1}}});
+    s.recordResult(result(*lease(s, "w1", 0, 10), 1.0), 1);
+    s.recordResult(result(*lease(s, "w1", 1, 10), 1.0), 1);
+    return s.bestPerPoint().at(0).point_id;
+  }
   ResultRecord result(const Lease& l, double cost, const std::string& status = "success",
                       const std::string& owner = "w1") {
     ResultRecord r;
@@ -605,11 +612,7 @@ TEST_F(StoreTest, RolloutsArePlannedOncePerSettingsLeasedWithTheirGaitAndStoredO
 
 TEST_F(StoreTest, ARolloutLogIsKeptOnlyWhereItsRequestAskedForIt) {
   Store s(path);
-  const auto sweep = s.openSweep(identity(), 0.0);
-  s.planTasks(sweep, {{0.3, 0.8, {1}}});
-  s.recordResult(result(*lease(s, "w1", 0, 10), 1.0), 1);
-  s.recordResult(result(*lease(s, "w1", 1, 10), 1.0), 1);
-  const std::int64_t point = s.bestPerPoint().at(0).point_id;
+  const std::int64_t point = sweptPoint(s);
   std::vector<RolloutPlan> plans{rolloutPlan("optimal point", 0.3, point), rolloutPlan("off-grid 0", 0.45, std::nullopt)};
   plans[0].log = true;
   ASSERT_EQ(s.planRollouts("h1", "[rollout]\nsteps = 10\n", plans, 2.0), 2);
@@ -642,11 +645,7 @@ TEST_F(StoreTest, ARolloutLogIsKeptOnlyWhereItsRequestAskedForIt) {
 TEST_F(StoreTest, SchemaVersion5IsMigratedWithRolloutLogs) {
   {
     Store s(path);
-    const auto sweep = s.openSweep(identity(), 0.0);
-    s.planTasks(sweep, {{0.3, 0.8, {1}}});
-    s.recordResult(result(*lease(s, "w1", 0, 10), 1.0), 1);
-    s.recordResult(result(*lease(s, "w1", 1, 10), 1.0), 1);
-    const std::int64_t point = s.bestPerPoint().at(0).point_id;
+    const std::int64_t point = sweptPoint(s);
     ASSERT_EQ(s.planRollouts("h1", "[rollout]\nsteps = 10\n", {rolloutPlan("optimal point", 0.3, point)}, 2.0), 1);
   }
   // Version 5: no rollout_request.log, no rollout_log.

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "gaitsweep/dashboard/server.hpp"
+#include "gaitsweep/pipeline/status.hpp"
 
 namespace gaitsweep::dashboard {
 namespace {
@@ -17,21 +18,13 @@ json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 }  // namespace
 
 json progressJson(const store::Store& db, double now) {
-  const store::Progress p = db.progress();
+  // Throughput, ETA and finished as `gaitsweep status` computes them.
+  const pipeline::SweepStatus st = pipeline::sweepStatus(db, now);
+  const store::Progress& p = st.progress;
   const std::optional<store::SweepInfo> info = db.sweep();
-  const std::vector<store::ResultTime> times = db.resultTimes();
-  // Throughput over the last 5 minutes of results (or since the first one).
-  constexpr double kWindow = 300.0;
-  int recent = 0;
-  double first = times.empty() ? now : times.front().received_at;
-  for (const store::ResultTime& r : times) recent += r.received_at >= now - kWindow;
-  const double span = std::min(kWindow, std::max(1.0, now - first));
-  const double rate = recent / span;
-  const int open = p.tasks_pending + p.tasks_leased;
-  const int rollouts_open = p.rollouts_pending + p.rollouts_leased;
   const int total = p.tasks_total + p.rollouts_total;
   const int settled = p.tasks_done + p.tasks_failed + p.rollouts_done + p.rollouts_failed;
-  const bool finished = info && info->completed && open == 0 && rollouts_open == 0;
+  const bool finished = st.finished && p.rollouts_pending + p.rollouts_leased == 0;
   json j;
   j["database"] = db.path();
   j["cost"] = info ? info->cost : "";
@@ -44,13 +37,12 @@ json progressJson(const store::Store& db, double now) {
                    {"done", p.rollouts_done}, {"failed", p.rollouts_failed}, {"walked", p.rollouts_walked}};
   j["results"] = {{"total", p.results_total}, {"converged", p.results_converged}};
   j["workers_seen"] = p.workers_total;
+  j["workers_alive"] = st.workers_alive;
   j["settled"] = settled;
   j["total"] = total;
   j["fraction"] = total > 0 ? static_cast<double>(settled) / total : 0.0;
-  j["rate_per_s"] = rate;
-  // ETA: the optimize and refine tasks left at the recent rate (rollouts have their own pace).
-  j["eta_s"] = finished || open == 0 ? json(0.0) : (rate > 0 ? num((open + rollouts_open) / rate) : json(nullptr));
-  j["elapsed_s"] = times.empty() ? 0.0 : (finished ? times.back().received_at : now) - first;
+  j["rate_per_s"] = st.throughput_per_second;
+  j["eta_s"] = finished ? json(0.0) : (st.eta_seconds >= 0.0 ? json(st.eta_seconds) : json(nullptr));
   j["updated_at"] = now;
   return j;
 }
@@ -73,8 +65,7 @@ json solveTimesJson(const store::Store& db) {
 
 json workersJson(const store::Store& db, double now, double alive_seconds) {
   std::map<std::string, int> last_minute;
-  for (const store::ResultTime& r : db.resultTimes())
-    if (r.received_at >= now - 60.0) ++last_minute[r.worker_id];
+  for (const auto& [worker, n] : db.resultsByWorkerSince(now - 60.0)) last_minute[worker] = n;
   json workers = json::array();
   int alive = 0;
   for (const store::WorkerRow& w : db.workers()) {

@@ -180,7 +180,7 @@ Server::Server(const Options& options) : impl_(std::make_unique<Impl>(options)) 
       res.set_content("not found\n", "text/plain");
       return;
     }
-    res.set_content(readFile(file), name.back() == 'g' && name[name.size() - 2] == 'n' ? "image/png" : "image/svg+xml");
+    res.set_content(readFile(file), fs::path(name).extension() == ".png" ? "image/png" : "image/svg+xml");
   });
   s.http.set_error_handler([](const httplib::Request&, httplib::Response& res) {
     if (res.status == 404) res.set_content("not found\n", "text/plain");

@@ -6,7 +6,6 @@ var gs = gs || {};
 gs.dash = {
   views: {},      // chart id → Vega view (drawn once, then updated)
   poll: 2.0,
-  errors: 0,
 };
 
 gs.el = function (tag, text, cls) {
@@ -103,6 +102,7 @@ gs.refresh = function () {
                       gs.get("/api/workers"), gs.get("/api/failures"), gs.get("/api/report")])
     .then(function (r) {
       const [progress, points, times, workers, failures, report] = r;
+      document.getElementById("subtitle").className = "subtitle";
       document.getElementById("subtitle").textContent =
         progress.database + " · " + progress.cost + " cost · " +
         (progress.finished ? "finished" : "running") + " · updated " + new Date(progress.updated_at * 1000).toLocaleTimeString();
@@ -152,10 +152,8 @@ gs.refresh = function () {
     })
     .then(function () {
       document.body.dataset.refreshed = String(Number(document.body.dataset.refreshed || 0) + 1);
-      gs.dash.errors = 0;
     })
     .catch(function (e) {
-      gs.dash.errors += 1;
       document.getElementById("subtitle").textContent = "cannot reach the dashboard server: " + e.message;
       document.getElementById("subtitle").className = "subtitle stale";
     });

@@ -132,7 +132,7 @@ std::vector<RenderedFigure> renderFigures(const std::string& chromium, const std
                                       "--dump-dom",
                                       url};
   int status = 0;
-  const std::string page = html_path;
+  const std::string& page = html_path;
   if (!runChromium(chromium, args, dom, log, timeout_s, status))
     throw RenderError("Chromium (" + chromium + ") did not render '" + page + "' within " +
                              std::to_string(static_cast<int>(timeout_s)) + " s; its log: " + log.string());

@@ -67,12 +67,12 @@ double quantile(std::vector<double> v, double q) {
 
 // ---- the sweep --------------------------------------------------------------------------
 
-json sweepSection(const store::Store& db, const store::SweepInfo& info) {
+json sweepSection(const store::Store& db, const store::SweepInfo& info, const std::vector<store::ResultTime>& times) {
   json s = section("sweep", "The sweep");
   const store::Progress p = db.progress();
   s["present"] = true;
   double cpu = 0.0;
-  for (const store::ResultTime& r : db.resultTimes()) cpu += r.seconds;
+  for (const store::ResultTime& r : times) cpu += r.seconds;
   s["text"].push_back("Cost " + info.cost + ", solver " + info.solver + ", " + std::to_string(p.points_total) +
                       " task points. " + (info.completed ? "The sweep has finished." : "The sweep is running."));
   json t = table("Tasks and results", {"what", "count"});
@@ -107,19 +107,27 @@ json sweepSection(const store::Store& db, const store::SweepInfo& info) {
   return s;
 }
 
+/// A heat map over the task points: one cell per point, `value` its colour (NaN: grey).
+json pointHeatmap(const std::string& id, const std::string& title, const std::string& value_title,
+                  const std::vector<store::PointSummary>& points, double (*value)(const store::PointSummary&)) {
+  json c = chart(id, title, "heatmap", "k_s (m)", "k_t (s)");
+  c["value"] = value_title;
+  for (const store::PointSummary& p : points) c["data"].push_back({{"x", p.ks}, {"y", p.kt}, {"v", num(value(p))}});
+  return c;
+}
+
 json convergenceSection(const std::vector<store::PointSummary>& points) {
   json s = section("convergence", "Convergence per point");
   if (points.empty()) return absent(s, "The database has no task points yet.");
   s["present"] = true;
-  json c = chart("convergence", "Share of the starts that converged, per task point", "heatmap", "k_s (m)", "k_t (s)");
-  c["value"] = "converged / starts";
+  json c = pointHeatmap("convergence", "Share of the starts that converged, per task point", "converged / starts",
+                        points, [](const store::PointSummary& p) {
+                          return p.starts > 0 ? std::min(1.0, static_cast<double>(p.converged) / p.starts)
+                                              : std::nan("");
+                        });
   c["domain"] = {0.0, 1.0};
   int converged_points = 0;
-  for (const store::PointSummary& p : points) {
-    const double share = p.starts > 0 ? std::min(1.0, static_cast<double>(p.converged) / p.starts) : std::nan("");
-    c["data"].push_back({{"x", p.ks}, {"y", p.kt}, {"v", num(share)}});
-    converged_points += p.converged > 0;
-  }
+  for (const store::PointSummary& p : points) converged_points += p.converged > 0;
   s["text"].push_back(std::to_string(converged_points) + " of " + std::to_string(points.size()) +
                       " points have at least one converged result.");
   s["charts"].push_back(c);
@@ -152,14 +160,10 @@ json solveTimeSection(const std::vector<store::ResultTime>& times) {
 
 json costSection(const std::vector<store::PointSummary>& points) {
   json s = section("cost_surface", "Cost surface");
-  json c = chart("cost_surface", "Best cost per task point (grey: none converged)", "heatmap", "k_s (m)", "k_t (s)");
-  c["value"] = "cost";
-  bool any = false;
-  for (const store::PointSummary& p : points) {
-    c["data"].push_back({{"x", p.ks}, {"y", p.kt}, {"v", p.best_cost ? num(*p.best_cost) : json(nullptr)}});
-    any = any || p.best_cost.has_value();
-  }
-  if (!any) return absent(s, "No point has a converged result yet.");
+  if (std::none_of(points.begin(), points.end(), [](const store::PointSummary& p) { return p.best_cost.has_value(); }))
+    return absent(s, "No point has a converged result yet.");
+  const json c = pointHeatmap("cost_surface", "Best cost per task point (grey: none converged)", "cost", points,
+                              [](const store::PointSummary& p) { return p.best_cost.value_or(std::nan("")); });
   s["present"] = true;
   s["charts"].push_back(c);
   return s;
@@ -500,9 +504,10 @@ json collect(const store::Store& db, const CollectOptions& options) {
   report["subtitle"] = db.path() + " · " + info->cost + " cost · generated " + isoTime(store::now());
   report["database"] = db.path();
   json sections = json::array();
-  sections.push_back(sweepSection(db, *info));
+  const std::vector<store::ResultTime> times = db.resultTimes();
+  sections.push_back(sweepSection(db, *info, times));
   sections.push_back(convergenceSection(points));
-  sections.push_back(solveTimeSection(db.resultTimes()));
+  sections.push_back(solveTimeSection(times));
   sections.push_back(costSection(points));
   sections.push_back(tableOneSection(evals));
   sections.push_back(tableTwoSection(evals));

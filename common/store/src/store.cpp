@@ -1179,6 +1179,16 @@ int Store::resultsSince(double since) const {
   return static_cast<int>(s.integer(0));
 }
 
+std::vector<std::pair<std::string, int>> Store::resultsByWorkerSince(double since) const {
+  std::vector<std::pair<std::string, int>> out;
+  Stmt s(db_,
+         "SELECT COALESCE(worker_id, ''), COUNT(*) FROM result WHERE counted = 1 AND received_at >= ?1 "
+         "GROUP BY worker_id ORDER BY worker_id");
+  s.bind(1, since);
+  while (s.step()) out.emplace_back(s.text(0), static_cast<int>(s.integer(1)));
+  return out;
+}
+
 std::vector<PointSummary> Store::pointSummaries() const {
   std::vector<PointSummary> out;
   Stmt s(db_,

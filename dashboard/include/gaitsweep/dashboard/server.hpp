@@ -21,6 +21,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "gaitsweep/pipeline/status.hpp"
 #include "gaitsweep/store/store.hpp"
 
 namespace gaitsweep::dashboard {
@@ -37,7 +38,7 @@ struct Options {
   std::string db_path;
   Endpoint bind;
   double poll_seconds = 2.0;   //!< how often the page refreshes
-  double alive_seconds = 30.0; //!< a worker seen within this is alive
+  double alive_seconds = pipeline::kAliveSeconds;  //!< a worker seen within this is alive (as `status` says)
   std::string report_dir;      //!< "": <db>.report
 };
 

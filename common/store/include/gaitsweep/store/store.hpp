@@ -352,6 +352,8 @@ class Store {
   Progress progress() const;
   /// Counted results received at or after `since` (throughput).
   int resultsSince(double since) const;
+  /// The same per worker id (those with none are left out).
+  std::vector<std::pair<std::string, int>> resultsByWorkerSince(double since) const;
   std::vector<BestRow> bestPerPoint() const;
   /// Every grid point with its task and result counts, in point order.
   std::vector<PointSummary> pointSummaries() const;
