@@ -2,5 +2,5 @@ add_executable(gaitsweep main.cpp signals.cpp cmd_run.cpp cmd_robot.cpp cmd_solv
 target_compile_options(gaitsweep PRIVATE ${GAITSWEEP_WARNINGS})
 target_compile_definitions(gaitsweep PRIVATE GAITSWEEP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(gaitsweep PRIVATE gaitsweep::config gaitsweep::model gaitsweep::spline
-                                        gaitsweep::gait gaitsweep::store gaitsweep::coordinator gaitsweep::worker gaitsweep::keys gaitsweep::learn gaitsweep::pipeline gaitsweep::sim gaitsweep::figures gaitsweep::report gaitsweep::dashboard CLI11::CLI11 nlohmann_json::nlohmann_json)
+                                        gaitsweep::gait gaitsweep::store gaitsweep::coordinator gaitsweep::worker gaitsweep::keys gaitsweep::learn gaitsweep::pipeline gaitsweep::sim gaitsweep::figures gaitsweep::report gaitsweep::adaptive gaitsweep::dashboard CLI11::CLI11 nlohmann_json::nlohmann_json)
 install(TARGETS gaitsweep RUNTIME DESTINATION bin)

@@ -1,6 +1,7 @@
 // gaitsweep curate | evaluate | train | export | predict: the stages after the sweep. Each
 // command parses its flags, calls one pipeline function and prints its report.
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -10,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "gaitsweep/adaptive/adaptive.hpp"
 #include "gaitsweep/gait/task.hpp"
 #include "gaitsweep/learn/model_file.hpp"
 #include "gaitsweep/pipeline/pipeline.hpp"
@@ -349,6 +351,63 @@ void addPredictCommand(CLI::App& app) {
   });
 }
 
+void addAssessCommand(CLI::App& app) {
+  struct Args {
+    std::string model;
+    int points = 200, threads = 0;
+    std::uint64_t seed = 7;
+    bool json = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "assess", "Score a model's predictions on the dense time grid at seeded held-out points of its task range");
+  cmd->add_option("--model", a->model, "Model file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--points", a->points, "Held-out points, uniform in the trained range")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--seed", a->seed, "Seed of the held-out points (the same seed, the same points)")
+      ->capture_default_str();
+  cmd->add_option("--threads", a->threads, "Scoring threads (0: all cores; the numbers do not depend on it)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1024));
+  cmd->add_flag("--json", a->json, "Print one JSON object (with every point's score)");
+  cmd->callback([a] {
+    const learn::Predictor pred = loadPredictor(a->model);
+    const learn::ModelInfo& info = pred.info();
+    const config::Definition def = config::fromTexts(info.config_text, info.urdf_text, "the model's config");
+    const adaptive::Box box{info.ks_min, info.ks_max, info.kt_min, info.kt_max};
+    const adaptive::Assessment r = adaptive::assess(
+        def,
+        [&](const Eigen::Vector2d& k) {
+          Eigen::VectorXd x(pred.outputs());
+          pred.predict(k, x);
+          return x;
+        },
+        adaptive::heldOutPoints(box, a->points, a->seed), a->threads);
+    const auto worst = std::max_element(r.points.begin(), r.points.end(), [](const auto& x, const auto& y) {
+      return x.max_violation_dense < y.max_violation_dense;
+    });
+    if (a->json) {
+      nlohmann::json j{{"model", a->model}, {"learner", info.learner}, {"train_samples", info.train_samples},
+                       {"points", a->points}, {"seed", a->seed}, {"max_violation_dense", r.max},
+                       {"median_violation_dense", r.median}, {"p90_violation_dense", r.p90},
+                       {"dense_feasible_share", r.feasible_share}, {"dense_tol", def.config.problem.dense_tol},
+                       {"worst", {{"ks", worst->k[0]}, {"kt", worst->k[1]}, {"constraint", worst->worst_constraint}}}};
+      nlohmann::json& all = j["scores"] = nlohmann::json::array();
+      for (const adaptive::PointScore& p : r.points)
+        all.push_back({{"ks", p.k[0]}, {"kt", p.k[1]}, {"max_violation_dense", p.max_violation_dense},
+                       {"worst_constraint", p.worst_constraint}});
+      std::cout << j.dump() << "\n";
+      return;
+    }
+    std::printf("%s (%s, %d training points) at %d held-out points (seed %llu):\n", a->model.c_str(),
+                info.learner.c_str(), info.train_samples, a->points, static_cast<unsigned long long>(a->seed));
+    std::printf("  dense violation max %.3g, p90 %.3g, median %.3g; %.1f %% within dense_tol %.3g\n", r.max, r.p90,
+                r.median, 100 * r.feasible_share, def.config.problem.dense_tol);
+    std::printf("  worst at (ks, kt) = (%.3f, %.3f): %s\n", worst->k[0], worst->k[1], worst->worst_constraint.c_str());
+  });
+}
+
 }  // namespace
 
 learn::Predictor loadPredictor(const std::string& path) {
@@ -370,6 +429,7 @@ void addLearnCommands(CLI::App& app) {
   addTrainCommand(app);
   addExportCommand(app);
   addPredictCommand(app);
+  addAssessCommand(app);
 }
 
 }  // namespace gaitsweep::cli

@@ -70,6 +70,10 @@ void runMainJob(Args& run) {
   };
   Progress learning_bar("learning");
   stages.log = [&](const std::string& line) {
+    if (line.rfind("adaptive", 0) == 0) {  // the rounds belong to the sweep: before its summary
+      if (!run.json) std::printf("\n%s\n", line.c_str()), std::fflush(stdout);
+      return;
+    }
     printSweep();
     if (!run.json && run.verbose) std::printf("%s\n", line.c_str()), std::fflush(stdout);
   };

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 #include <iostream>
 #include <limits>
 #include <thread>
@@ -62,7 +63,44 @@ nlohmann::json statusJson(const pipeline::SweepStatus& s) {
                    {"config_hash", s.config_hash},
                    {"urdf_hash", s.urdf_hash}};
   if (s.best_cost_range) j["best_cost_range"] = {s.best_cost_range->first, s.best_cost_range->second};
+  j["points_grid"] = s.points_grid;
+  j["points_adaptive"] = s.points_adaptive;
+  j["adaptive_ended"] = s.adaptive_ended;
+  nlohmann::json rounds = nlohmann::json::array();
+  for (const store::AdaptiveRoundRow& r : s.adaptive_rounds) {
+    nlohmann::json row{{"round", r.round},
+                       {"criterion", r.criterion},
+                       {"learner", r.learner},
+                       {"training_points", r.training_points},
+                       {"held_out_points", r.held_out_points},
+                       {"points", r.points},
+                       {"stop_reason", r.stop_reason}};
+    row["held_out_max_violation"] = r.held_out_max_violation ? nlohmann::json(*r.held_out_max_violation) : nullptr;
+    row["held_out_median_violation"] =
+        r.held_out_median_violation ? nlohmann::json(*r.held_out_median_violation) : nullptr;
+    rounds.push_back(row);
+  }
+  j["adaptive_rounds"] = rounds;
   return j;
+}
+
+/// The adaptive rounds, one line each (nothing for a uniform sweep).
+void printRounds(const nlohmann::json& j) {
+  const nlohmann::json& rounds = j["adaptive_rounds"];
+  if (rounds.empty() && j["points_adaptive"].get<int>() == 0) return;
+  std::printf("adaptive rounds (%d grid + %d adaptive points)%s:\n", j["points_grid"].get<int>(),
+              j["points_adaptive"].get<int>(), j["adaptive_ended"].get<bool>() ? ", ended" : "");
+  for (const nlohmann::json& r : rounds) {
+    const auto number = [&](const char* key) {
+      return r[key].is_null() ? std::string("-") : (std::ostringstream() << r[key].get<double>()).str();
+    };
+    std::printf("  round %2d  %s on %3d points: held-out max %-10s median %-10s  %s\n", r["round"].get<int>(),
+                r["learner"].get<std::string>().c_str(), r["training_points"].get<int>(),
+                number("held_out_max_violation").c_str(), number("held_out_median_violation").c_str(),
+                r["points"].get<int>() > 0 ? ("+" + std::to_string(r["points"].get<int>()) + " points (" +
+                                              r["criterion"].get<std::string>() + ")").c_str()
+                                           : ("ended: " + r["stop_reason"].get<std::string>()).c_str());
+  }
 }
 
 void printStatus(const nlohmann::json& j) {
@@ -82,6 +120,7 @@ void printStatus(const nlohmann::json& j) {
   if (j.contains("best_cost_range"))
     std::printf("best cost range [%g, %g]\n", j["best_cost_range"][0].get<double>(),
                 j["best_cost_range"][1].get<double>());
+  printRounds(j);
   const nlohmann::json& failed = j["failed_tasks"];
   if (!failed.empty()) {
     std::printf("failed tasks (put them back with `gaitsweep retry`):\n");

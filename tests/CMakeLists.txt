@@ -272,3 +272,6 @@ add_test(NAME browser_report_default_run
          COMMAND sh -c "${GSB} report --db run_default.db --out report_default --json && ${GAITSWEEP_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/browser/check_page.py report file://${CMAKE_CURRENT_BINARY_DIR}/report_default/index.html --shots report_default_shots --expect-text \"#section-zmp_tracking=Logged rollouts\" \"#section-rollouts=Success rate per source\""
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(browser_report_default_run PROPERTIES FIXTURES_REQUIRED run_db SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# Adaptive sampling: keys, candidates, criteria and rounds on a synthetic sweep database.
+gaitsweep_add_test(test_adaptive SOURCES test_adaptive.cpp DEPS gaitsweep::adaptive gaitsweep::pipeline)

@@ -642,6 +642,81 @@ TEST_F(StoreTest, ARolloutLogIsKeptOnlyWhereItsRequestAskedForIt) {
   EXPECT_EQ(query("SELECT columns FROM rollout_log"), kRolloutLogColumns);
 }
 
+TEST_F(StoreTest, AnAdaptiveRoundAddsItsPointsOnceAndReopensTheSweep) {
+  Store s(path);
+  const std::int64_t sweep = s.openSweep(identity(), 0.0);
+  s.planTasks(sweep, {{0.0, 0.5, {1}}, {1.2, 1.08, {2}}});
+  while (const std::optional<Lease> l = lease(s, "w1", 0, 10))  // the starts, then their refines
+    ASSERT_EQ(s.recordResult(result(*l, 1.0), 1).intake, Intake::kCounted);
+  s.markComplete(sweep, 2.0);
+  ASSERT_TRUE(s.complete());
+  AdaptiveRoundRow row;
+  row.round = 1;
+  row.criterion = "violation";
+  row.learner = "gpr";
+  row.training_points = 2;
+  row.held_out_points = 20;
+  row.held_out_max_violation = 0.5;
+  row.points = 2;
+  EXPECT_EQ(s.planRound(sweep, row, {{0.3, 0.7, {11, 12}}, {0.9, 0.9, {13, 14}}}), 2) << "indexes follow the grid's";
+  EXPECT_FALSE(s.complete());
+  EXPECT_EQ(query("SELECT COUNT(*) FROM sweep WHERE completed_at IS NULL"), "1") << "the sweep is open again";
+  const std::vector<PointRow> points = s.points();
+  ASSERT_EQ(points.size(), 4u);
+  EXPECT_EQ(points[2].origin, "adaptive");
+  EXPECT_EQ(points[2].round, 1);
+  EXPECT_EQ(points[2].idx, 2);
+  EXPECT_EQ(points[3].ks, 0.9);
+  EXPECT_EQ(points[0].origin, "grid");
+  EXPECT_EQ(query("SELECT COUNT(*) FROM task WHERE status = 'pending' AND kind = 'optimize'"), "4");
+  EXPECT_EQ(query("SELECT group_concat(seed) FROM task t JOIN point p ON p.id = t.point_id WHERE p.idx = 3"), "13,14");
+  // The same round again is refused, whatever its points: a resume never plans it twice.
+  EXPECT_THROW(s.planRound(sweep, row, {{0.5, 0.6, {15}}}), std::logic_error);
+  EXPECT_EQ(s.points().size(), 4u);
+  // A round that ends the rounds adds no point; a later plan of that round replaces it.
+  AdaptiveRoundRow end = row;
+  end.round = 2;
+  end.points = 0;
+  end.stop_reason = "rounds";
+  s.planRound(sweep, end, {});
+  EXPECT_EQ(s.adaptiveRounds().back().stop_reason, "rounds");
+  AdaptiveRoundRow more = row;
+  more.round = 2;
+  more.points = 1;
+  s.planRound(sweep, more, {{0.6, 0.6, {16}}});
+  const std::vector<AdaptiveRoundRow> rounds = s.adaptiveRounds();
+  ASSERT_EQ(rounds.size(), 2u);
+  EXPECT_EQ(rounds[1].points, 1);
+  EXPECT_EQ(rounds[1].stop_reason, "");
+  EXPECT_EQ(*rounds[0].held_out_max_violation, 0.5);
+  EXPECT_FALSE(rounds[0].held_out_median_violation.has_value());
+  EXPECT_THROW(s.planRound(sweep, [&] { AdaptiveRoundRow r = row; r.points = 3; return r; }(), {}), std::logic_error)
+      << "a row must count the points it plans";
+  const std::vector<PointSummary> summaries = s.pointSummaries();
+  EXPECT_EQ(summaries.back().origin, "adaptive");
+  EXPECT_EQ(summaries.back().round, 2);
+}
+
+TEST_F(StoreTest, SchemaVersion6IsMigratedAndItsPointsAreTheGrid) {
+  {
+    Store s(path);
+    s.planTasks(s.openSweep(identity(), 0.0), {{0.3, 0.8, {1}}, {0.6, 0.8, {2}}});
+  }
+  for (const char* sql : {"DROP TABLE adaptive_round", "ALTER TABLE point DROP COLUMN origin",
+                          "ALTER TABLE point DROP COLUMN round", "UPDATE schema_version SET version = 6"})
+    query(sql);
+  ASSERT_EQ(query("SELECT COUNT(*) FROM pragma_table_info('point') WHERE name = 'origin'"), "0");
+  Store s(path);
+  EXPECT_EQ(s.schemaVersion(), kSchemaVersion);
+  const std::vector<PointRow> points = s.points();
+  ASSERT_EQ(points.size(), 2u);
+  EXPECT_EQ(points[1].origin, "grid");
+  EXPECT_EQ(points[1].round, 0);
+  EXPECT_TRUE(s.adaptiveRounds().empty());
+  query("UPDATE point SET origin = 'elsewhere'");
+  EXPECT_EQ(query("SELECT COUNT(*) FROM point WHERE origin = 'grid'"), "2") << "origin is checked";
+}
+
 TEST_F(StoreTest, SchemaVersion5IsMigratedWithRolloutLogs) {
   {
     Store s(path);

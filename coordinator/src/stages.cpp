@@ -2,6 +2,8 @@
 
 #include <functional>
 
+#include "gaitsweep/adaptive/adaptive.hpp"
+
 namespace gaitsweep::coordinator {
 namespace {
 
@@ -70,6 +72,39 @@ bool validates(const config::Config& config, const StageOptions& o) {
   return o.validate && config.sweep.solver != "synthetic";
 }
 
+bool adapts(const config::Config& config) {
+  return config.sweep.adaptive.enabled() && config.sweep.solver != "synthetic";
+}
+
+/// The adaptive rounds after the grid ([sweep.adaptive]): each plans its points (or ends the
+/// rounds) and `serve` solves them. A resumed job continues after the last planned round.
+Outcome adaptiveRounds(Outcome outcome, store::Store& store, const config::Config& config, const StageOptions& o,
+                       StageReport& r, const std::function<Outcome()>& serve, const std::function<void()>& pump = {}) {
+  if (!config.sweep.adaptive.enabled()) return outcome;
+  if (config.sweep.solver == "synthetic") {
+    r.adaptive_stop = "the synthetic solver's results are not gaits";
+    return outcome;
+  }
+  adaptive::RoundOptions ro;
+  ro.threads = o.learning.threads;
+  ro.pump = pump;
+  ro.log = o.log;
+  while (outcome != Outcome::kStopped) {
+    const adaptive::RoundOutcome round = adaptive::planNextRound(store, config, ro);
+    r.adaptive_rounds = round.row.round - (round.points.empty() ? 1 : 0);
+    if (round.points.empty()) {
+      r.adaptive_stop = round.row.stop_reason;
+      if (o.log) o.log("adaptive rounds ended after round " + std::to_string(r.adaptive_rounds) + ": " + round.row.stop_reason);
+      break;
+    }
+    if (o.log)
+      o.log("adaptive round " + std::to_string(round.row.round) + ": " + std::to_string(round.points.size()) +
+            " points added (" + round.row.criterion + ")");
+    outcome = serve();
+  }
+  return outcome;
+}
+
 }  // namespace
 
 Outcome StageReport::overall() const {
@@ -81,11 +116,18 @@ Outcome StageReport::overall() const {
 StageReport serveStages(Coordinator& coordinator, store::Store& store, const config::Config& config,
                         const StageOptions& options, const std::atomic<bool>& stop,
                         const std::function<void(const store::Progress&)>& progress) {
-  coordinator.setShutdownWhenComplete(!validates(config, options));
-  const Outcome sweep = coordinator.serve(store, stop, progress);
+  const auto pump = [&] { coordinator.pump(store); };
+  const auto serve = [&] { return coordinator.serve(store, stop, progress); };
+  coordinator.setShutdownWhenComplete(!validates(config, options) && !adapts(config));
+  StageReport rounds;
+  const Outcome sweep = adaptiveRounds(serve(), store, config, options, rounds, serve, pump);
   // The workers wait for the validation: the learning keeps them connected.
-  StageReport r = afterSweep(sweep, store, config, options, [&] { coordinator.pump(store); });
+  StageReport r = afterSweep(sweep, store, config, options, pump);
+  r.adaptive_rounds = rounds.adaptive_rounds;
+  r.adaptive_stop = rounds.adaptive_stop;
   coordinator.setShutdownWhenComplete(true);
+  // Without a validation after the rounds, one more turn tells the workers to shut down.
+  if (!r.validation && adapts(config) && sweep != Outcome::kStopped && !stop.load()) serve();
   if (r.validation) r.validated = coordinator.serve(store, stop, progress);
   writeReport(r, store, options, r.overall() == Outcome::kStopped || stop.load());
   return r;
@@ -94,7 +136,12 @@ StageReport serveStages(Coordinator& coordinator, store::Store& store, const con
 StageReport runLocalStages(store::Store& store, const config::Config& config, const LocalSweepOptions& local,
                            const StageOptions& options, const std::atomic<bool>& stop,
                            const std::function<void(const store::Progress&)>& progress) {
-  StageReport r = afterSweep(runLocalSweep(store, config, local, stop, progress), store, config, options);
+  const auto serve = [&] { return runLocalSweep(store, config, local, stop, progress); };
+  StageReport rounds;
+  const Outcome sweep = adaptiveRounds(serve(), store, config, options, rounds, serve);
+  StageReport r = afterSweep(sweep, store, config, options);
+  r.adaptive_rounds = rounds.adaptive_rounds;
+  r.adaptive_stop = rounds.adaptive_stop;
   if (r.validation) r.validated = runLocalSweep(store, config, local, stop, progress);
   writeReport(r, store, options, r.overall() == Outcome::kStopped || stop.load());
   return r;

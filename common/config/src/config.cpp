@@ -269,6 +269,34 @@ void readStart(Table& top, const std::string& source_name, Config& c) {
   start.rejectUnknown();
 }
 
+void readAdaptive(Table& sweep, const std::string& source_name, Config& c) {
+  Table t(sweep.subtable("adaptive"), "sweep.adaptive", source_name);
+  const AdaptiveOptions d;
+  AdaptiveOptions& a = c.sweep.adaptive;
+  a.rounds = t.integer("rounds", d.rounds, 0, 1000);
+  a.points_per_round = t.integer("points_per_round", d.points_per_round, 1, 10000);
+  a.budget_points = t.integer("budget_points", d.budget_points, 0, 1000000);
+  a.target_violation = t.number("target_violation", d.target_violation, 0.0, 1e3,
+                                "must be in [0, 1000] (0: no target)");
+  a.criterion = t.string("criterion", d.criterion);
+  if (a.criterion != "variance" && a.criterion != "cv_error" && a.criterion != "violation")
+    t.fail("criterion", "\"" + a.criterion + "\"", "allowed: variance, cv_error, violation");
+  a.learner = t.string("learner", d.learner);
+  if (a.learner != "knn" && a.learner != "tree" && a.learner != "poly" && a.learner != "epssvr" &&
+      a.learner != "nusvr" && a.learner != "gpr")
+    t.fail("learner", "\"" + a.learner + "\"", "allowed: knn, tree, poly, epssvr, nusvr, gpr");
+  if (a.criterion == "variance" && a.learner != "gpr")
+    t.fail("criterion", "\"variance\"", "needs learner = \"gpr\" (the only learner with a predictive variance)");
+  a.candidates = t.integer("candidates", d.candidates, 1, 100000);
+  a.min_spacing = t.number("min_spacing", d.min_spacing, 0.0, 0.5,
+                           "must be in [0, 0.5] (a distance in the task box scaled to the unit square; 0: derived)");
+  const int grid_points = c.grid.ks.points * c.grid.kt.points;
+  if (a.enabled() && a.budget_points > 0 && a.budget_points <= grid_points)
+    t.fail("budget_points", std::to_string(a.budget_points),
+           "must exceed the initial grid's " + std::to_string(grid_points) + " points (or be 0: no cap)");
+  t.rejectUnknown();
+}
+
 void readSweep(Table& top, const std::string& source_name, Config& c) {
   Table sweep(top.subtable("sweep"), "sweep", source_name);
   c.sweep.cost = choice(sweep, "cost", "velocity", "velocity, torque", gait::parseCost);
@@ -288,6 +316,7 @@ void readSweep(Table& top, const std::string& source_name, Config& c) {
   c.grid.ks = readAxis(grid, "ks", c.grid.ks, gait::kKsMin, gait::kKsMax, source_name);
   c.grid.kt = readAxis(grid, "kt", c.grid.kt, gait::kKtMin, gait::kKtMax, source_name);
   grid.rejectUnknown();
+  readAdaptive(sweep, source_name, c);
   sweep.rejectUnknown();
 }
 

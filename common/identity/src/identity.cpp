@@ -30,13 +30,14 @@ std::string solveDefinitionText(const std::string& text) {
     const std::string line = text.substr(begin, end - begin);
     const std::size_t first = line.find_first_not_of(" \t");
     if (first != std::string::npos && line[first] == '[') {
-      // A table header [name] or [[name]]: is it rollout or one of its subtables?
+      // A table header [name] or [[name]]: is it one the identity leaves out?
       std::size_t a = line.find_first_not_of("[ \t", first);
       const std::size_t b = line.find(']', first);
       std::string name = a != std::string::npos && b != std::string::npos && b > a ? line.substr(a, b - a) : "";
       while (!name.empty() && (name.back() == ' ' || name.back() == '\t')) name.pop_back();
+      // [sweep.adaptive] only adds task points: rounds may be added to (or changed in) a sweep.
       skipping = name == "rollout" || name.rfind("rollout.", 0) == 0 || name == "validation" ||
-                 name.rfind("validation.", 0) == 0;
+                 name.rfind("validation.", 0) == 0 || name == "sweep.adaptive";
     }
     if (!skipping) out += line;
     else removed = true;

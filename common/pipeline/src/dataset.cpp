@@ -1,4 +1,5 @@
 #include <stdexcept>
+#include <unordered_map>
 
 #include "gaitsweep/pipeline/pipeline.hpp"
 
@@ -30,6 +31,7 @@ Dataset Dataset::subset(const std::vector<int>& rows) const {
     d.cost[i] = cost[r];
     d.point_id.push_back(point_id[r]);
     d.result_id.push_back(result_id[r]);
+    if (round.size() == static_cast<std::size_t>(size())) d.round.push_back(round[r]);
     if (collocation.size() == static_cast<std::size_t>(size())) d.collocation.push_back(collocation[r]);
   }
   return d;
@@ -83,6 +85,9 @@ Dataset loadDataset(const store::Store& db, const config::Definition& problem, b
   } else {
     d = fromRows(db.bestPerPoint(), problem);
   }
+  std::unordered_map<std::int64_t, int> round_of;
+  for (const store::PointRow& p : db.points()) round_of[p.id] = p.round;
+  for (const std::int64_t id : d.point_id) d.round.push_back(round_of.count(id) ? round_of[id] : 0);
   if (d.size() < 2)
     throw std::invalid_argument("the database has " + std::to_string(d.size()) +
                                 " point(s) with a converged result; the learners need at least 2");

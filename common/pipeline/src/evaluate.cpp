@@ -25,18 +25,25 @@ double seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-/// Rank of every point's coordinate among the distinct values of that axis (its grid line).
-std::vector<int> gridLine(const Eigen::MatrixXd& K, int axis) {
+/// Rank of every initial-grid point's coordinate among the distinct values of that axis over
+/// the grid's points (its grid line); −1 for a point an adaptive round added (on no line).
+std::vector<int> gridLine(const Dataset& data, int axis) {
+  const Eigen::MatrixXd& K = data.K;
+  const auto on_grid = [&](Eigen::Index i) {
+    return data.round.size() != static_cast<std::size_t>(K.rows()) || data.round[static_cast<std::size_t>(i)] == 0;
+  };
   std::vector<double> values(K.rows());
   for (Eigen::Index i = 0; i < K.rows(); ++i) values[i] = K(i, axis);
-  std::vector<double> distinct = values;
+  std::vector<double> distinct;
+  for (Eigen::Index i = 0; i < K.rows(); ++i)
+    if (on_grid(i)) distinct.push_back(values[i]);
   std::sort(distinct.begin(), distinct.end());
   std::vector<double> lines;
   for (const double v : distinct)
     if (lines.empty() || v - lines.back() > 1e-9 * std::max(1.0, std::abs(v))) lines.push_back(v);
-  std::vector<int> out(values.size());
+  std::vector<int> out(values.size(), -1);
   for (std::size_t i = 0; i < values.size(); ++i)
-    out[i] = static_cast<int>(std::lower_bound(lines.begin(), lines.end(), values[i] - 1e-9 * std::max(1.0, std::abs(values[i]))) - lines.begin());
+    if (on_grid(static_cast<Eigen::Index>(i))) out[i] = static_cast<int>(std::lower_bound(lines.begin(), lines.end(), values[i] - 1e-9 * std::max(1.0, std::abs(values[i]))) - lines.begin());
   return out;
 }
 
@@ -99,7 +106,7 @@ struct FoldLayout {
 
 /// The layout of a cross-validation, and `out` sized for its predictions.
 FoldLayout layoutFolds(const Dataset& data, const CvPlan& plan, int axis, int stride, FoldPredictions& out) {
-  const std::vector<int> line = axis >= 0 ? gridLine(data.K, axis) : std::vector<int>(data.size(), 0);
+  const std::vector<int> line = axis >= 0 ? gridLine(data, axis) : std::vector<int>(data.size(), 0);
   FoldLayout L;
   L.train.resize(plan.folds);
   L.test.resize(plan.folds);
@@ -415,7 +422,7 @@ struct Evaluation {
   /// Figs. 4-5: sampling density along k_s and along k_t (every line kept: `full`).
   void densityStudy(const learn::LearnerSpec& spec, const CvResult& full) const {
     for (int axis = 0; axis < 2; ++axis) {
-      const std::vector<int> line = gridLine(data.K, axis);
+      const std::vector<int> line = gridLine(data, axis);
       const int lines = *std::max_element(line.begin(), line.end()) + 1;
       const char* name = axis == 0 ? "ks" : "kt";
       for (const int stride : o.density_strides) {

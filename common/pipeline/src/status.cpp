@@ -4,7 +4,24 @@
 #include <cmath>
 #include <limits>
 
+#include "gaitsweep/config/config.hpp"
+
 namespace gaitsweep::pipeline {
+namespace {
+
+/// Whether the sweep's recorded config asks for adaptive rounds (a coordinator plans the first
+/// once the grid is done).
+bool adaptiveConfigured(const store::Store& db) {
+  const std::optional<store::SweepInfo> sweep = db.sweep();
+  if (!sweep) return false;
+  try {
+    return config::parseConfig(sweep->config_text, ".", "the database's config").sweep.adaptive.enabled();
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+}  // namespace
 
 SweepStatus sweepStatus(const store::Store& db, double now) {
   SweepStatus s;
@@ -17,7 +34,10 @@ SweepStatus sweepStatus(const store::Store& db, double now) {
   s.throughput_per_second = db.resultsSince(now - kThroughputSeconds) / kThroughputSeconds;
   const int remaining = p.tasks_pending + p.tasks_leased;
   s.eta_seconds = remaining == 0 ? 0.0 : s.throughput_per_second > 0.0 ? remaining / s.throughput_per_second : -1.0;
-  s.finished = db.complete();
+  for (const store::PointRow& pt : db.points()) ++(pt.origin == "adaptive" ? s.points_adaptive : s.points_grid);
+  s.adaptive_rounds = db.adaptiveRounds();
+  s.adaptive_ended = s.adaptive_rounds.empty() ? !adaptiveConfigured(db) : !s.adaptive_rounds.back().stop_reason.empty();
+  s.finished = db.complete() && s.adaptive_ended;
   s.complete = s.finished && p.tasks_failed == 0;
   s.failed_tasks = db.failedTasks();
   s.dropped_messages = db.dropped();

@@ -41,6 +41,8 @@ CREATE TABLE IF NOT EXISTS point (
   idx INTEGER NOT NULL,
   ks REAL NOT NULL,
   kt REAL NOT NULL,
+  origin TEXT NOT NULL DEFAULT 'grid' CHECK (origin IN ('grid', 'adaptive')),
+  round INTEGER NOT NULL DEFAULT 0,
   UNIQUE (sweep_id, idx)
 );
 )sql";
@@ -211,6 +213,19 @@ CREATE TABLE IF NOT EXISTS rollout_log (
   sole_toe_x REAL NOT NULL,
   columns TEXT NOT NULL,
   data BLOB NOT NULL
+);
+CREATE TABLE IF NOT EXISTS adaptive_round (
+  round INTEGER PRIMARY KEY,
+  sweep_id INTEGER NOT NULL REFERENCES sweep(id),
+  planned_at REAL NOT NULL,
+  criterion TEXT NOT NULL,
+  learner TEXT NOT NULL,
+  training_points INTEGER NOT NULL,
+  held_out_points INTEGER NOT NULL,
+  held_out_max_violation REAL,
+  held_out_median_violation REAL,
+  points INTEGER NOT NULL,
+  stop_reason TEXT
 );
 CREATE VIEW IF NOT EXISTS rollout_summary AS
   SELECT source, learner, COUNT(*) AS rollouts, SUM(walked) AS walked, AVG(walked) AS success_rate,
@@ -675,6 +690,19 @@ void Store::migrate(int from) {
     }
     if (!has_log) exec("ALTER TABLE rollout_request ADD COLUMN log INTEGER NOT NULL DEFAULT 0");
   }
+  // Adaptive sampling: where a point came from (adaptive_round comes from the schema).
+  // (Tests rebuild older schemas from this one: a column may be there already.)
+  if (from < 7) {
+    bool has_origin = false;
+    {
+      Stmt q(db_, "SELECT COUNT(*) FROM pragma_table_info('point') WHERE name = 'origin'");
+      has_origin = q.step() && q.integer(0) > 0;
+    }
+    if (!has_origin) {
+      exec("ALTER TABLE point ADD COLUMN origin TEXT NOT NULL DEFAULT 'grid' CHECK (origin IN ('grid', 'adaptive'))");
+      exec("ALTER TABLE point ADD COLUMN round INTEGER NOT NULL DEFAULT 0");
+    }
+  }
   exec(("UPDATE schema_version SET version = " + std::to_string(kSchemaVersion)).c_str());
 }
 
@@ -759,6 +787,10 @@ std::int64_t Store::openSweep(const SweepIdentity& id, double now) {
       throw std::invalid_argument("database '" + path_ + "' holds a sweep of another robot (URDF hash " +
                                   (old_hash.empty() ? std::string("unrecorded") : old_hash) + ", not " + id.urdf_hash +
                                   "); use a new database for a changed URDF");
+    // The same identity, but perhaps other tables outside it ([rollout], [validation],
+    // [sweep.adaptive]): the sweep records the config it was last served with.
+    Stmt text(db_, "UPDATE sweep SET config_text = ?1 WHERE id = ?2 AND config_text != ?1");
+    text.bind(1, id.config_text).bind(2, sweep_id).step();
     if (find.isNull(2) || old_hash.empty()) {  // recorded once (older schemas kept neither or only the text)
       Stmt robot(db_, "UPDATE sweep SET urdf_text = ?1, urdf_hash = ?2 WHERE id = ?3");
       robot.bind(1, id.urdf_text).bind(2, id.urdf_hash).bind(3, sweep_id).step();
@@ -1200,7 +1232,7 @@ std::vector<PointSummary> Store::pointSummaries() const {
          "AND t.status IN ('pending', 'leased')), "
          "(SELECT COUNT(*) FROM result r JOIN task t ON t.id = r.task_id WHERE t.point_id = pt.id "
          "AND t.kind != 'rollout' AND r.counted = 1 AND r.converged = 1), "
-         "b.cost FROM point pt LEFT JOIN best_per_point b ON b.point_id = pt.id ORDER BY pt.id");
+         "b.cost, pt.origin, pt.round FROM point pt LEFT JOIN best_per_point b ON b.point_id = pt.id ORDER BY pt.id");
   while (s.step()) {
     PointSummary p;
     p.point_id = s.integer(0);
@@ -1212,6 +1244,8 @@ std::vector<PointSummary> Store::pointSummaries() const {
     p.open = static_cast<int>(s.integer(6));
     p.converged = static_cast<int>(s.integer(7));
     if (!s.isNull(8)) p.best_cost = s.real(8);
+    p.origin = s.text(9);
+    p.round = static_cast<int>(s.integer(10));
     out.push_back(p);
   }
   return out;
@@ -1528,6 +1562,91 @@ std::vector<RolloutSummaryRow> Store::rolloutSummary() const {
     out.push_back({s.text(0), s.text(1), s.text(2), static_cast<int>(s.integer(3)), static_cast<int>(s.integer(4)),
                    s.real(5)});
   return out;
+}
+
+std::vector<PointRow> Store::points() const {
+  std::vector<PointRow> out;
+  Stmt s(db_, "SELECT id, idx, ks, kt, origin, round FROM point ORDER BY idx");
+  while (s.step())
+    out.push_back({s.integer(0), static_cast<int>(s.integer(1)), s.real(2), s.real(3), s.text(4),
+                   static_cast<int>(s.integer(5))});
+  return out;
+}
+
+std::vector<AdaptiveRoundRow> Store::adaptiveRounds() const {
+  std::vector<AdaptiveRoundRow> out;
+  Stmt s(db_,
+         "SELECT round, planned_at, criterion, learner, training_points, held_out_points, held_out_max_violation, "
+         "held_out_median_violation, points, COALESCE(stop_reason, '') FROM adaptive_round ORDER BY round");
+  while (s.step()) {
+    AdaptiveRoundRow r;
+    r.round = static_cast<int>(s.integer(0));
+    r.planned_at = s.real(1);
+    r.criterion = s.text(2);
+    r.learner = s.text(3);
+    r.training_points = static_cast<int>(s.integer(4));
+    r.held_out_points = static_cast<int>(s.integer(5));
+    if (!s.isNull(6)) r.held_out_max_violation = s.real(6);
+    if (!s.isNull(7)) r.held_out_median_violation = s.real(7);
+    r.points = static_cast<int>(s.integer(8));
+    r.stop_reason = s.text(9);
+    out.push_back(r);
+  }
+  return out;
+}
+
+int Store::planRound(std::int64_t sweep_id, const AdaptiveRoundRow& row, const std::vector<PlannedPoint>& points) {
+  if (row.round < 1) throw std::logic_error("store: adaptive round " + std::to_string(row.round));
+  if (row.points != static_cast<int>(points.size()))
+    throw std::logic_error("store: adaptive round row counts " + std::to_string(row.points) + " points, " +
+                           std::to_string(points.size()) + " given");
+  Tx tx(*this);
+  {
+    // A round that added points is never planned again (a resume continues after it); a row
+    // that only recorded why the rounds ended is replaced (a resume may allow more rounds).
+    Stmt prev(db_, "SELECT points FROM adaptive_round WHERE round = ?1");
+    prev.bind(1, static_cast<std::int64_t>(row.round));
+    if (prev.step() && prev.integer(0) > 0)
+      throw std::logic_error("store: adaptive round " + std::to_string(row.round) + " is already planned");
+  }
+  Stmt del(db_, "DELETE FROM adaptive_round WHERE round >= ?1 AND points = 0");
+  del.bind(1, static_cast<std::int64_t>(row.round)).step();
+  Stmt ins(db_,
+           "INSERT INTO adaptive_round (round, sweep_id, planned_at, criterion, learner, training_points, "
+           "held_out_points, held_out_max_violation, held_out_median_violation, points, stop_reason) VALUES "
+           "(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)");
+  ins.bind(1, static_cast<std::int64_t>(row.round)).bind(2, sweep_id).bind(3, row.planned_at).bind(4, row.criterion)
+      .bind(5, row.learner).bind(6, static_cast<std::int64_t>(row.training_points))
+      .bind(7, static_cast<std::int64_t>(row.held_out_points));
+  if (row.held_out_max_violation) ins.bind(8, *row.held_out_max_violation);
+  if (row.held_out_median_violation) ins.bind(9, *row.held_out_median_violation);
+  ins.bind(10, static_cast<std::int64_t>(row.points));
+  if (!row.stop_reason.empty()) ins.bind(11, row.stop_reason);
+  ins.step();
+  std::int64_t idx = 0;
+  {
+    Stmt next(db_, "SELECT COALESCE(MAX(idx) + 1, 0) FROM point WHERE sweep_id = ?1");
+    next.bind(1, sweep_id).step();
+    idx = next.integer(0);
+  }
+  const std::int64_t first = idx;
+  for (const PlannedPoint& p : points) {
+    Stmt insert(db_, "INSERT INTO point (sweep_id, idx, ks, kt, origin, round) VALUES (?1, ?2, ?3, ?4, 'adaptive', ?5)");
+    insert.bind(1, sweep_id).bind(2, idx).bind(3, p.ks).bind(4, p.kt).bind(5, static_cast<std::int64_t>(row.round))
+        .step();
+    const std::int64_t pid = sqlite3_last_insert_rowid(db_);
+    for (std::size_t k = 0; k < p.seeds.size(); ++k) {
+      Stmt t(db_, "INSERT INTO task (point_id, kind, start_index, seed, status) VALUES (?1, 'optimize', ?2, ?3, 'pending')");
+      t.bind(1, pid).bind(2, static_cast<std::int64_t>(k)).bind(3, static_cast<std::int64_t>(p.seeds[k])).step();
+    }
+    ++idx;
+  }
+  if (!points.empty()) {  // the sweep is open again until the round's tasks are done
+    Stmt open(db_, "UPDATE sweep SET completed_at = NULL WHERE id = ?1");
+    open.bind(1, sweep_id).step();
+  }
+  tx.commit();
+  return static_cast<int>(first);
 }
 
 bool Store::complete() const {

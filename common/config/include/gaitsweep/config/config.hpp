@@ -40,6 +40,21 @@ struct GridOptions {
   GridAxis kt{0.5, 1.08, 3};  //!< step time k_t, s
 };
 
+/// [sweep.adaptive]: after the initial grid, rounds of task points placed where the learned
+/// model is least trustworthy (not part of the sweep's identity: rounds may be added to a
+/// finished sweep). rounds = 0 switches it off.
+struct AdaptiveOptions {
+  int rounds = 0;               //!< rounds after the grid (0: a uniform sweep)
+  int points_per_round = 8;     //!< task points added per round
+  int budget_points = 0;        //!< most points the sweep may hold, the grid's included (0: no cap)
+  double target_violation = 0.0;  //!< stop once the held-out max dense violation is at most this (0: no target)
+  std::string criterion = "violation";  //!< variance (GPR), cv_error or violation
+  std::string learner = "gpr";  //!< the model the rounds fit (default settings)
+  int candidates = 200;         //!< seeded candidate points per round (also the held-out set of the target)
+  double min_spacing = 0.0;     //!< normalized distance kept to other points (0: half the grid's finer spacing)
+  bool enabled() const { return rounds > 0; }
+};
+
 /// [sweep] (the keys that exist so far).
 struct SweepOptions {
   gait::Cost cost = gait::Cost::kVelocity;  //!< cost of every solve
@@ -50,6 +65,7 @@ struct SweepOptions {
   double synthetic_seconds = 0.0;           //!< duration of a synthetic solve
   double heartbeat_seconds = 1.0;           //!< Paranoid Pirate heartbeat interval
   int liveness = 3;                         //!< missed heartbeats before a peer counts as lost
+  AdaptiveOptions adaptive;                 //!< [sweep.adaptive]
 };
 
 /// [validation]: which gaits the validation walks (besides every grid point's optimum).

@@ -35,6 +35,7 @@ struct Dataset {
   Eigen::VectorXd cost;
   std::vector<std::int64_t> point_id, result_id;
   std::vector<std::vector<double>> collocation;  //!< per row: the added collocation times of its result
+  std::vector<int> round;  //!< per row: the adaptive round that added its point (0: the initial grid)
   int nz = 0, nw = 0;
   int size() const { return static_cast<int>(K.rows()); }
   Dataset subset(const std::vector<int>& rows) const;
@@ -159,7 +160,8 @@ FoldPredictions predictFolds(const Dataset& data, const CvPlan& plan, const lear
 CvResult summarize(const Dataset& data, const config::Definition& problem, const FoldPredictions& predictions,
                    const Scorers* scorers, int threads);
 /// MSE in p over the test points of every fold (each fold's model trained on the others).
-/// axis −1: all training rows; 0/1: keep only every `stride`-th grid line along k_s / k_t.
+/// axis −1: all training rows; 0/1: keep only every `stride`-th grid line along k_s / k_t
+/// (the initial grid's lines: with stride > 1, points that adaptive rounds added are left out).
 /// With `score`, every prediction is also scored with the NLP: optimality loss
 /// (Γ(p̂) − Γ(p*)) / Γ(p*) (mean) and the largest constraint violation (max).
 CvResult crossValidate(const Dataset& data, const config::Definition& problem, const CvPlan& plan, const learn::LearnerSpec& spec,

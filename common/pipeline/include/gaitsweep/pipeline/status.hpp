@@ -22,7 +22,10 @@ struct SweepStatus {
   double throughput_per_second = 0.0;  //!< results over the last kThroughputSeconds
   double eta_seconds = -1.0;          //!< 0 when nothing is left; −1 unknown (no recent results)
   bool complete = false;              //!< finished without failures
-  bool finished = false;              //!< nothing pending or leased
+  bool finished = false;              //!< nothing pending or leased, and no adaptive round to come
+  int points_grid = 0, points_adaptive = 0;           //!< planned points by origin
+  std::vector<store::AdaptiveRoundRow> adaptive_rounds;  //!< [sweep.adaptive]: each round's row
+  bool adaptive_ended = false;        //!< the rounds ended (the last row says why), or there are none
   std::vector<store::FailedTask> failed_tasks;
   std::vector<store::DroppedCount> dropped_messages;
   std::string config_hash, urdf_hash;

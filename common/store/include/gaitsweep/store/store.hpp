@@ -29,7 +29,7 @@ struct sqlite3;
 
 namespace gaitsweep::store {
 
-constexpr int kSchemaVersion = 6;
+constexpr int kSchemaVersion = 7;
 
 /// Seconds since the epoch: the clock of every time the database keeps.
 double now();
@@ -269,6 +269,31 @@ struct PointSummary {
   int done = 0, failed = 0, open = 0; //!< optimize and refine tasks done, failed, pending or leased
   int converged = 0;                 //!< converged, counted results
   std::optional<double> best_cost;   //!< of best_per_point (none: no converged result yet)
+  std::string origin = "grid";       //!< grid, or adaptive (added by an adaptive round)
+  int round = 0;                     //!< the adaptive round that added it (0: the grid)
+};
+
+/// A planned task point (table point).
+struct PointRow {
+  std::int64_t id = 0;
+  int idx = 0;  //!< its index in the sweep: grid points first, then the rounds' in order
+  double ks = 0.0, kt = 0.0;
+  std::string origin;  //!< grid or adaptive
+  int round = 0;       //!< 0 for the grid
+};
+
+/// One adaptive round (table adaptive_round): the model the round fitted on the points done so
+/// far, its predictions' dense violation at the held-out candidates, and the points it added.
+/// A row that adds no point records why the rounds ended (stop_reason).
+struct AdaptiveRoundRow {
+  int round = 0;  //!< 1, 2, ...
+  double planned_at = 0.0;
+  std::string criterion, learner;
+  int training_points = 0;  //!< points with a best result the model was fitted on
+  int held_out_points = 0;  //!< candidates whose predictions were scored
+  std::optional<double> held_out_max_violation, held_out_median_violation;
+  int points = 0;           //!< task points added
+  std::string stop_reason;  //!< rounds, budget, target, no_candidate ("" while rounds may follow)
 };
 
 /// A counted result's time (solve-time histogram, throughput).
@@ -372,6 +397,15 @@ class Store {
   std::optional<ModelRow> latestModel() const;
   std::optional<SweepInfo> sweep() const;
   /// True when no task is pending or leased (the sweep has finished, maybe with failures).
+  /// Every planned point of the sweep, by index.
+  std::vector<PointRow> points() const;
+  std::vector<AdaptiveRoundRow> adaptiveRounds() const;
+  /// Plans one adaptive round in one transaction: its row and its points (origin 'adaptive',
+  /// indexes after the sweep's last), one optimize task per seed; reopens the sweep when it adds
+  /// points. Returns the first new point's index (the seeds' point index is idx = that + j).
+  /// A round that already added points is refused (std::logic_error): a resume never plans a
+  /// round twice. A row of the same round that added nothing (why the rounds ended) is replaced.
+  int planRound(std::int64_t sweep_id, const AdaptiveRoundRow& row, const std::vector<PlannedPoint>& points);
   bool complete() const;
   void markComplete(std::int64_t sweep_id, double now);
 
