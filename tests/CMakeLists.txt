@@ -274,4 +274,15 @@ add_test(NAME browser_report_default_run
 set_tests_properties(browser_report_default_run PROPERTIES FIXTURES_REQUIRED run_db SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 # Adaptive sampling: keys, candidates, criteria and rounds on a synthetic sweep database.
-gaitsweep_add_test(test_adaptive SOURCES test_adaptive.cpp DEPS gaitsweep::adaptive gaitsweep::pipeline)
+gaitsweep_add_test(test_adaptive SOURCES test_adaptive.cpp DEPS gaitsweep::adaptive gaitsweep::pipeline gaitsweep::report)
+# A coordinator killed in round 2 finishes the rounds on resume, with no point twice.
+add_test(NAME adaptive_resume_after_a_kill
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/adaptive_resume.sh $<TARGET_FILE:gaitsweep> ${PROJECT_SOURCE_DIR}/configs/default.toml
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(adaptive_resume_after_a_kill PROPERTIES TIMEOUT 600 FIXTURES_SETUP adaptive_db PASS_REGULAR_EXPRESSION
+  "killed in round 2: yes.*resume exit=0.*rounds: 1:2:- 2:2:- 3:2:- 4:0:rounds.*points: 12 grid, 6 adaptive.*duplicate points: 0.*points without exactly one optimize and one refine: 0.*tasks not done: 0.*tasks with more than one counted result: 0.*\"adaptive_ended\":true.*evaluate exit=0.*density rows: [1-9]")
+# Its report in the browser: the rounds' section, and the point maps of scattered points drawn.
+add_test(NAME browser_report_adaptive
+         COMMAND sh -c "${GSB} report --db adaptive_resume.db --out report_adaptive --json && ${GAITSWEEP_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/browser/check_page.py report file://${CMAKE_CURRENT_BINARY_DIR}/report_adaptive/index.html --shots report_adaptive_shots --expect-text \"#section-adaptive=Rounds\" \"#section-adaptive=ended: rounds\""
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(browser_report_adaptive PROPERTIES FIXTURES_REQUIRED adaptive_db SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -18,6 +18,7 @@
 #include "gaitsweep/identity/identity.hpp"
 #include "gaitsweep/pipeline/pipeline.hpp"
 #include "gaitsweep/pipeline/status.hpp"
+#include "gaitsweep/report/report.hpp"
 
 namespace gaitsweep::adaptive {
 namespace {
@@ -230,6 +231,17 @@ TEST(AdaptiveRound, PlansSpacedSeededPointsAndStoresTheRound) {
   std::optional<store::Lease> l = g.db->leaseNext("w", 3.0, 100.0, 1000);
   ASSERT_TRUE(l);
   EXPECT_EQ(l->seed, gait::startSeed(g.config.sweep.seed, 12, 0) & 0x7fffffffffffffffull);
+  // The report's section shows the round and every point by origin.
+  const nlohmann::json report = report::collect(*g.db);
+  const auto section = std::find_if(report.at("sections").begin(), report.at("sections").end(),
+                                    [](const nlohmann::json& x) { return x.at("name") == "adaptive"; });
+  ASSERT_NE(section, report.at("sections").end());
+  EXPECT_TRUE(section->at("present"));
+  EXPECT_EQ(section->at("tables").at(0).at("rows").size(), 1u);
+  const nlohmann::json& by_origin = section->at("charts").at(1).at("data");
+  ASSERT_EQ(by_origin.size(), 15u);
+  EXPECT_EQ(by_origin.at(14).at("c"), "round 01");
+  EXPECT_EQ(by_origin.at(0).at("c"), "grid");
   const pipeline::SweepStatus s = pipeline::sweepStatus(*g.db);
   EXPECT_EQ(s.points_grid, 12);
   EXPECT_EQ(s.points_adaptive, 3);

@@ -113,7 +113,8 @@ TEST_F(ReportDb, SectionsArePresentOnlyWithTheirData) {
   ASSERT_EQ(r.at("sections").size(), report::sectionNames().size());
   for (const char* present : {"sweep", "convergence", "solve_time", "cost_surface"})
     EXPECT_TRUE(section(r, present).at("present")) << present;
-  for (const char* absent : {"table1", "table2", "density", "parameters", "branches", "rollouts", "zmp_tracking"}) {
+  for (const char* absent :
+       {"adaptive", "table1", "table2", "density", "parameters", "branches", "rollouts", "zmp_tracking"}) {
     EXPECT_FALSE(section(r, absent).at("present")) << absent;
     EXPECT_FALSE(section(r, absent).at("note").get<std::string>().empty()) << absent;
   }

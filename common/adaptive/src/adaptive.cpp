@@ -201,8 +201,9 @@ RoundOutcome planNextRound(store::Store& db, const config::Config& config, const
   row.held_out_max_violation = held.max;
   row.held_out_median_violation = held.median;
   char line[200];
-  std::snprintf(line, sizeof line, "adaptive round %d: %s on %d points, held-out dense violation max %.3g, median %.3g",
-                round, a.learner.c_str(), data.size(), held.max, held.median);
+  std::snprintf(line, sizeof line,
+                "adaptive: %s fitted on %d points after round %d: held-out dense violation max %.3g, median %.3g",
+                a.learner.c_str(), data.size(), rounds_done, held.max, held.median);
   if (o.log) o.log(line);
   if (!ended && a.target_violation > 0.0 && held.max <= a.target_violation) ended = "target";
   if (ended) {

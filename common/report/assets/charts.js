@@ -1,6 +1,7 @@
 // gaitsweep charts: Vega specs built from the chart descriptions of a report section or a
 // dashboard endpoint. A description is {id, title, kind, x, y, value, data, ...}; kind is
-//   heatmap    data [{x, y, v}]: one cell per grid point, v by colour (null: grey)
+//   heatmap    data [{x, y, v}]: one cell per grid point, v by colour (null: grey); points
+//              off a grid (adaptive rounds) as coloured squares
 //   histogram  data [{v, series}]: counts in `bins` bins, stacked by series
 //   lines      data [{x, y, series}]: a line with points per series (xlog, ylog: log axes)
 //   scatter    data [{x, y, c}]: points coloured by category c
@@ -19,7 +20,44 @@ gs.fmt = function (v) {
 
 gs.axisTitle = function (t) { return t === undefined ? "" : String(t); };
 
+// Whether the points fill a grid (each distinct x with each distinct y) rather than lie
+// scattered (a sweep with adaptive rounds): scattered points are drawn as coloured squares.
+gs.isGrid = function (data) {
+  const xs = new Set(data.map(function (d) { return d.x; }));
+  const ys = new Set(data.map(function (d) { return d.y; }));
+  return xs.size * ys.size <= 1.2 * data.length;
+};
+
+gs.scatteredHeatmap = function (c, size) {
+  return {
+    width: size.width, height: size.height, padding: 5, autosize: "pad",
+    data: [{ name: "cells", values: c.data }],
+    scales: [
+      { name: "x", type: "linear", range: "width", zero: false, nice: true, domain: { data: "cells", field: "x" } },
+      { name: "y", type: "linear", range: "height", zero: false, nice: true, domain: { data: "cells", field: "y" } },
+      { name: "color", type: c.log ? "log" : "linear", range: { scheme: c.scheme || "viridis" },
+        domain: c.domain || { data: "cells", field: "v" }, zero: false, nice: false, reverse: !!c.reverse },
+    ],
+    axes: [
+      { orient: "bottom", scale: "x", title: gs.axisTitle(c.x) },
+      { orient: "left", scale: "y", title: gs.axisTitle(c.y) },
+    ],
+    legends: [{ fill: "color", title: gs.axisTitle(c.value), type: "gradient", format: ".3g" }],
+    marks: [{
+      type: "symbol", from: { data: "cells" },
+      encode: { enter: {
+        x: { scale: "x", field: "x" }, y: { scale: "y", field: "y" }, shape: { value: "square" },
+        size: { value: c.pointSize || 110 }, stroke: { value: "#333" }, strokeWidth: { value: 0.3 },
+        fill: [{ test: "datum.v === null || !isFinite(datum.v)", value: "#d0d0d0" },
+               { scale: "color", field: "v" }],
+        tooltip: { signal: "{'x': format(datum.x, '.3f'), 'y': format(datum.y, '.3f'), 'value': datum.v}" },
+      } },
+    }],
+  };
+};
+
 gs.heatmap = function (c, size) {
+  if (!gs.isGrid(c.data)) return gs.scatteredHeatmap(c, size);
   return {
     width: size.width, height: size.height, padding: 5, autosize: "pad",
     data: [{ name: "cells", values: c.data }],

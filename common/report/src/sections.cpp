@@ -169,6 +169,55 @@ json costSection(const std::vector<store::PointSummary>& points) {
   return s;
 }
 
+/// The adaptive rounds ([sweep.adaptive]): where the points came from, and how the held-out
+/// violation of the rounds' model fell.
+json adaptiveSection(const store::Store& db, const std::vector<store::PointSummary>& points) {
+  json s = section("adaptive", "Adaptive sampling: the rounds");
+  const std::vector<store::AdaptiveRoundRow> rounds = db.adaptiveRounds();
+  if (rounds.empty()) return absent(s, "A uniform sweep: no adaptive round ([sweep.adaptive] rounds = 0).");
+  s["present"] = true;
+  int grid = 0, added = 0;
+  for (const store::PointSummary& p : points) ++(p.origin == "adaptive" ? added : grid);
+  const store::AdaptiveRoundRow& last = rounds.back();
+  int planned = 0;
+  for (const store::AdaptiveRoundRow& r : rounds) planned += r.points > 0;
+  s["text"].push_back(std::to_string(grid) + " grid points and " + std::to_string(added) + " added by " +
+                      std::to_string(planned) + " round(s) (criterion " + last.criterion + ", learner " + last.learner +
+                      "). " +
+                      (last.stop_reason.empty() ? std::string("More rounds may follow.")
+                                                : "The rounds ended: " + last.stop_reason + "."));
+  s["text"].push_back("Each round fits the learner on the points done so far and scores its predictions on the dense "
+                      "time grid at seeded candidate points (the held-out set); the density study still uses the "
+                      "grid's lines.");
+  json t = table("Rounds", {"round", "training points", "held-out points", "held-out max violation",
+                            "held-out median violation", "points added", "ended"});
+  json c = chart("adaptive_violation", "Held-out dense violation of the rounds' model", "lines", "training points",
+                 "dense violation");
+  c["ylog"] = true;
+  c["legend"] = "statistic";
+  for (const store::AdaptiveRoundRow& r : rounds) {
+    t["rows"].push_back(json::array({r.round, r.training_points, r.held_out_points,
+                                     r.held_out_max_violation ? num(*r.held_out_max_violation) : json(nullptr),
+                                     r.held_out_median_violation ? num(*r.held_out_median_violation) : json(nullptr),
+                                     r.points, r.stop_reason}));
+    if (r.held_out_max_violation)
+      c["data"].push_back({{"x", r.training_points}, {"y", num(*r.held_out_max_violation)}, {"series", "max"}});
+    if (r.held_out_median_violation)
+      c["data"].push_back({{"x", r.training_points}, {"y", num(*r.held_out_median_violation)}, {"series", "median"}});
+  }
+  s["tables"].push_back(t);
+  s["charts"].push_back(c);
+  json m = chart("adaptive_points", "Task points by origin", "scatter", "k_s (m)", "k_t (s)");
+  m["legend"] = "origin";
+  for (const store::PointSummary& p : points) {
+    char label[32];
+    std::snprintf(label, sizeof label, "round %02d", p.round);
+    m["data"].push_back({{"x", p.ks}, {"y", p.kt}, {"c", p.origin == "adaptive" ? std::string(label) : "grid"}});
+  }
+  s["charts"].push_back(m);
+  return s;
+}
+
 // ---- the learners -----------------------------------------------------------------------
 
 const char* kLearnerOrder[] = {"knn", "tree", "poly", "epssvr", "nusvr", "gpr"};
@@ -488,9 +537,9 @@ json zmpSection(const store::Store& db) {
 }  // namespace
 
 const std::vector<std::string>& sectionNames() {
-  static const std::vector<std::string> names{"sweep",  "convergence", "solve_time", "cost_surface",
-                                              "table1", "table2",      "density",    "parameters",
-                                              "branches", "rollouts",  "zmp_tracking"};
+  static const std::vector<std::string> names{"sweep",    "convergence", "solve_time", "cost_surface",
+                                              "adaptive", "table1",      "table2",     "density",
+                                              "parameters", "branches",  "rollouts",   "zmp_tracking"};
   return names;
 }
 
@@ -509,6 +558,7 @@ json collect(const store::Store& db, const CollectOptions& options) {
   sections.push_back(convergenceSection(points));
   sections.push_back(solveTimeSection(times));
   sections.push_back(costSection(points));
+  sections.push_back(adaptiveSection(db, points));
   sections.push_back(tableOneSection(evals));
   sections.push_back(tableTwoSection(evals));
   sections.push_back(densitySection(evals));
