@@ -43,6 +43,13 @@ json progressJson(const store::Store& db, double now) {
   j["fraction"] = total > 0 ? static_cast<double>(settled) / total : 0.0;
   j["rate_per_s"] = st.throughput_per_second;
   j["eta_s"] = finished ? json(0.0) : (st.eta_seconds >= 0.0 ? json(st.eta_seconds) : json(nullptr));
+  int rounds = 0;
+  for (const store::AdaptiveRoundRow& r : st.adaptive_rounds) rounds += r.points > 0;
+  j["adaptive"] = {{"rounds", rounds}, {"ended", st.adaptive_ended}, {"points_grid", st.points_grid},
+                   {"points_adaptive", st.points_adaptive},
+                   {"held_out_max_violation", st.adaptive_rounds.empty() || !st.adaptive_rounds.back().held_out_max_violation
+                                                  ? json(nullptr)
+                                                  : num(*st.adaptive_rounds.back().held_out_max_violation)}};
   j["updated_at"] = now;
   return j;
 }
@@ -52,7 +59,8 @@ json pointsJson(const store::Store& db) {
   for (const store::PointSummary& p : db.pointSummaries())
     points.push_back({{"point_id", p.point_id}, {"ks", p.ks}, {"kt", p.kt}, {"starts", p.starts}, {"done", p.done},
                       {"failed", p.failed}, {"open", p.open}, {"converged", p.converged},
-                      {"best_cost", p.best_cost ? num(*p.best_cost) : json(nullptr)}});
+                      {"best_cost", p.best_cost ? num(*p.best_cost) : json(nullptr)}, {"origin", p.origin},
+                      {"round", p.round}});
   return {{"points", points}};
 }
 

@@ -105,7 +105,10 @@ gs.refresh = function () {
       document.getElementById("subtitle").className = "subtitle";
       document.getElementById("subtitle").textContent =
         progress.database + " · " + progress.cost + " cost · " +
-        (progress.finished ? "finished" : "running") + " · updated " + new Date(progress.updated_at * 1000).toLocaleTimeString();
+        (progress.finished ? "finished" : "running") +
+        (progress.adaptive && progress.adaptive.rounds > 0
+          ? " · adaptive round " + progress.adaptive.rounds + (progress.adaptive.ended ? " (ended)" : "") : "") +
+        " · updated " + new Date(progress.updated_at * 1000).toLocaleTimeString();
       document.getElementById("progress").textContent = progress.settled + " / " + progress.total;
       document.getElementById("fraction").textContent = (100 * progress.fraction).toFixed(1) + " %";
       document.getElementById("progress-bar").style.width = (100 * progress.fraction).toFixed(2) + "%";
