@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# The adaptive-sampling study: a uniform grid against adaptive rounds from a coarser grid, for
+# the same number of task points, and adaptive rounds continued to a larger budget; each
+# sweep's best learner (the learning stages' model) scored by `gaitsweep assess` at the same
+# seeded held-out points. Optionally a reference database (e.g. the paper's 22 x 11 grid) whose
+# latest model is scored the same way. Prints a Markdown table; every database, model, log and
+# assessment stays in the output folder (a rerun resumes what is missing).
+#
+#   bench/adaptive_study.sh CONFIG [--uniform 11x6] [--initial 6x3] [--per-round 8]
+#       [--budgets 66,121] [--criterion violation] [--reference DB] [--held-out 200] [--seed 7]
+#       [--workers 2] [--out DIR]
+#
+# CONFIG is a sweep config (its cost, starts and problem; its grid is replaced). The sweeps run
+# with `gaitsweep run --no-validate --no-report`.
+set -euo pipefail
+gs="${GAITSWEEP:-$(cd "$(dirname "$0")/.." && pwd)/build/cli/gaitsweep}"
+config="${1:?usage: $0 CONFIG [--uniform NxM] [--initial NxM] [--per-round K] [--budgets B1,B2] [--criterion C] [--reference DB] [--held-out N] [--seed S] [--workers W] [--out DIR]}"
+shift
+uniform=11x6 initial=6x3 per_round=8 budgets=66,121 criterion=violation reference="" held=200 seed=7 workers=2 out=adaptive_study
+while (($#)); do
+  case "$1" in
+    --uniform) uniform="$2"; shift 2 ;;
+    --initial) initial="$2"; shift 2 ;;
+    --per-round) per_round="$2"; shift 2 ;;
+    --budgets) budgets="$2"; shift 2 ;;
+    --criterion) criterion="$2"; shift 2 ;;
+    --reference) reference="$2"; shift 2 ;;
+    --held-out) held="$2"; shift 2 ;;
+    --seed) seed="$2"; shift 2 ;;
+    --workers) workers="$2"; shift 2 ;;
+    --out) out="$2"; shift 2 ;;
+    *) echo "adaptive_study: unknown option '$1'" >&2; exit 2 ;;
+  esac
+done
+[[ -f "$config" ]] || { echo "adaptive_study: config '$config' not found" >&2; exit 2; }
+[[ -z "$reference" || -f "$reference" ]] || { echo "adaptive_study: reference database '$reference' not found" >&2; exit 2; }
+mkdir -p "$out"
+config_dir=$(cd "$(dirname "$config")" && pwd)
+
+# A copy of CONFIG with grid NSxNT, an absolute URDF path and (optionally) adaptive keys.
+make_config() {  # grid adaptive_keys target
+  python3 - "$config" "$config_dir" "$1" "$2" "$3" <<'PY'
+import re, sys
+src, base, grid, adaptive, target = sys.argv[1:]
+ns, nt = grid.split("x")
+t = open(src).read()
+t = re.sub(r'(?m)^urdf = "([^"/][^"]*)"', lambda m: 'urdf = "%s/%s"' % (base, m.group(1)), t)
+t = re.sub(r'(?m)^(ks = \{[^}]*points = )\d+', r'\g<1>' + ns, t)
+t = re.sub(r'(?m)^(kt = \{[^}]*points = )\d+', r'\g<1>' + nt, t)
+if "[sweep.adaptive]" in t:
+    sys.exit("the config has its own [sweep.adaptive]")
+if adaptive:
+    t += "\n[sweep.adaptive]\n" + adaptive.replace(";", "\n") + "\n"
+open(target, "w").write(t)
+PY
+}
+
+sweep() {  # name config db model
+  if [[ ! -f "$out/$1.done" ]]; then
+    "$gs" run --config "$2" --db "$3" --model "$4" --no-validate --no-report --workers "$workers" > "$out/$1.log" 2>&1
+    touch "$out/$1.done"
+  fi
+}
+
+assess() {  # name model db
+  "$gs" assess --model "$2" --points "$held" --seed "$seed" --json > "$out/$1.assess.json"
+  python3 - "$1" "$out/$1.assess.json" "$3" <<'PY'
+import json, sqlite3, sys
+name, path, db = sys.argv[1:]
+a = json.load(open(path))
+c = sqlite3.connect("file:%s?mode=ro" % db, uri=True)
+points = c.execute("SELECT COUNT(*) FROM point").fetchone()[0]
+tasks = c.execute("SELECT COUNT(*) FROM task WHERE kind != 'rollout'").fetchone()[0]
+print("| %s | %d | %d | %s | %.3g | %.3g | %.3g | %.1f %% |" % (name, points, tasks, a["learner"],
+      a["max_violation_dense"], a["p90_violation_dense"], a["median_violation_dense"], 100 * a["dense_feasible_share"]))
+PY
+}
+
+IFS=, read -r -a budget_list <<< "$budgets"
+echo "| sweep | points | solves (tasks) | learner | held-out max | p90 | median | within dense_tol |"
+echo "|---|---|---|---|---|---|---|---|"
+make_config "$uniform" "" "$out/uniform.toml"
+sweep uniform "$out/uniform.toml" "$out/uniform.db" "$out/uniform.model"
+assess "uniform $uniform" "$out/uniform.model" "$out/uniform.db"
+n=0
+for b in "${budget_list[@]}"; do
+  n=$((n + 1))
+  rounds=$(( (b + per_round - 1) / per_round ))
+  make_config "$initial" "rounds = $rounds;points_per_round = $per_round;budget_points = $b;criterion = \"$criterion\"" "$out/adaptive$b.toml"
+  sweep "adaptive$b" "$out/adaptive$b.toml" "$out/adaptive.db" "$out/adaptive$b.model"
+  [[ -f "$out/adaptive$b.db" ]] || cp "$out/adaptive.db" "$out/adaptive$b.db"
+  assess "adaptive from $initial, budget $b" "$out/adaptive$b.model" "$out/adaptive$b.db"
+done
+if [[ -n "$reference" ]]; then
+  "$gs" export --db "$reference" --out "$out/reference.model" > /dev/null
+  assess "reference $(basename "$reference")" "$out/reference.model" "$reference"
+fi
