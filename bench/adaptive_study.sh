@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The adaptive-sampling study: a uniform grid against adaptive rounds from a coarser grid, for
 # the same number of task points, and adaptive rounds continued to a larger budget; each
-# sweep's best learner (the learning stages' model) scored by `gaitsweep assess` at the same
-# seeded held-out points. Optionally a reference database (e.g. the paper's 22 x 11 grid) whose
+# sweep's best learner (the learning stages' model) and GPR with its default settings (the
+# rounds' model; it separates the sampling from the model selection) trained on the same
+# points, scored by `gaitsweep assess` at the same seeded held-out points. Optionally a reference database (e.g. the paper's 22 x 11 grid) whose
 # latest model is scored the same way. Prints a Markdown table; every database, model, log and
 # assessment stays in the output folder (a rerun resumes what is missing).
 #
@@ -62,23 +63,27 @@ sweep() {  # name config db model
   fi
 }
 
-assess() {  # name model db
-  "$gs" assess --model "$2" --points "$held" --seed "$seed" --json > "$out/$1.assess.json"
-  python3 - "$1" "$out/$1.assess.json" "$3" <<'PY'
+assess() {  # name model db: the learning stages' model and GPR (default settings) trained on the same points
+  local tag=${2%.model}
+  "$gs" assess --model "$2" --points "$held" --seed "$seed" --json > "$tag.assess.json"
+  "$gs" train --db "$3" --learner gpr --out "$tag.gpr.model" > /dev/null
+  "$gs" assess --model "$tag.gpr.model" --points "$held" --seed "$seed" --json > "$tag.gpr.assess.json"
+  python3 - "$1" "$tag.assess.json" "$tag.gpr.assess.json" "$3" <<'PY'
 import json, sqlite3, sys
-name, path, db = sys.argv[1:]
-a = json.load(open(path))
+name, selected, gpr, db = sys.argv[1:]
+a, g = json.load(open(selected)), json.load(open(gpr))
 c = sqlite3.connect("file:%s?mode=ro" % db, uri=True)
 points = c.execute("SELECT COUNT(*) FROM point").fetchone()[0]
 tasks = c.execute("SELECT COUNT(*) FROM task WHERE kind != 'rollout'").fetchone()[0]
-print("| %s | %d | %d | %s | %.3g | %.3g | %.3g | %.1f %% |" % (name, points, tasks, a["learner"],
-      a["max_violation_dense"], a["p90_violation_dense"], a["median_violation_dense"], 100 * a["dense_feasible_share"]))
+print("| %s | %d | %d | %s: %.3g / %.3g / %.3g | %.3g / %.3g / %.3g |" % (name, points, tasks, a["learner"],
+      a["max_violation_dense"], a["p90_violation_dense"], a["median_violation_dense"],
+      g["max_violation_dense"], g["p90_violation_dense"], g["median_violation_dense"]))
 PY
 }
 
 IFS=, read -r -a budget_list <<< "$budgets"
-echo "| sweep | points | solves (tasks) | learner | held-out max | p90 | median | within dense_tol |"
-echo "|---|---|---|---|---|---|---|---|"
+echo "| sweep | points | solves (tasks) | selected learner: held-out max / p90 / median | GPR (default settings): max / p90 / median |"
+echo "|---|---|---|---|---|"
 make_config "$uniform" "" "$out/uniform.toml"
 sweep uniform "$out/uniform.toml" "$out/uniform.db" "$out/uniform.model"
 assess "uniform $uniform" "$out/uniform.model" "$out/uniform.db"
@@ -92,6 +97,8 @@ for b in "${budget_list[@]}"; do
   assess "adaptive from $initial, budget $b" "$out/adaptive$b.model" "$out/adaptive$b.db"
 done
 if [[ -n "$reference" ]]; then
-  "$gs" export --db "$reference" --out "$out/reference.model" > /dev/null
-  assess "reference $(basename "$reference")" "$out/reference.model" "$reference"
+  # A copy: `train` stores its model in the database it reads.
+  [[ -f "$out/reference.db" ]] || sqlite3 "$reference" ".backup '$out/reference.db'"
+  "$gs" export --db "$out/reference.db" --out "$out/reference.model" > /dev/null
+  assess "reference $(basename "$reference")" "$out/reference.model" "$out/reference.db"
 fi
