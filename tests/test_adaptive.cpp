@@ -163,14 +163,21 @@ TEST(Adaptive, CrossValidationErrorPointsToTheRoughCorner) {
   }
 }
 
-/// A swept 4 x 3 grid in a fresh database: every point's best is a synthetic gait, smooth in k.
+/// The default config with another grid size.
+std::string withGrid(std::string text, int ks_points, int kt_points) {
+  text.replace(text.find("points = 4 }"), 12, "points = " + std::to_string(ks_points) + " }");
+  text.replace(text.find("points = 3 }"), 12, "points = " + std::to_string(kt_points) + " }");
+  return text;
+}
+
+/// A swept grid (4 x 3 unless told) in a fresh database: every point's best is a synthetic gait, smooth in k.
 struct SweptGrid {
   std::string path;
   std::unique_ptr<store::Store> db;
   config::Config config;
-  explicit SweptGrid(const std::string& name, const std::string& adaptive_keys)
+  SweptGrid(const std::string& name, const std::string& adaptive_keys, int ks_points = 4, int kt_points = 3)
       : path((std::filesystem::temp_directory_path() / (std::to_string(getpid()) + "-" + name)).string()),
-        config(parse(withAdaptive(adaptive_keys))) {
+        config(parse(withGrid(withAdaptive(adaptive_keys), ks_points, kt_points))) {
     for (const char* suffix : {"", "-wal", "-shm", ".lock"}) std::remove((path + suffix).c_str());
     db = std::make_unique<store::Store>(path);
     const std::string urdf = readFile(std::string(GAITSWEEP_SOURCE_DIR) + "/models/biped6.urdf");
@@ -296,6 +303,15 @@ TEST(AdaptiveRound, TheRoundsEndAtTheirCountBudgetOrTarget) {
     EXPECT_EQ(end.row.stop_reason, "target");
     EXPECT_EQ(end.row.held_out_points, 8);
   }
+}
+
+TEST(AdaptiveRound, ALearnerThatCannotFitTheGridEndsTheRounds) {
+  // kNN (5 neighbours) on a 2 x 2 grid: too few points; the rounds end, the sweep goes on.
+  SweptGrid g("adaptive_few.db", "rounds = 3\nlearner = \"knn\"\ncandidates = 8", 2, 2);
+  const RoundOutcome end = planNextRound(*g.db, g.config);
+  EXPECT_TRUE(end.points.empty());
+  EXPECT_EQ(end.row.stop_reason, "too_few_points");
+  EXPECT_EQ(g.db->points().size(), 4u);
 }
 
 TEST(AdaptiveRound, TheDensityStudyKeepsTheGridsLines) {

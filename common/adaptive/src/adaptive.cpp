@@ -179,14 +179,22 @@ RoundOutcome planNextRound(store::Store& db, const config::Config& config, const
   pipeline::Dataset data;
   try {
     data = pipeline::loadDataset(db, def, false);
-  } catch (const std::invalid_argument&) {
+  } catch (const std::invalid_argument& e) {
     row.stop_reason = "too_few_points";
+    if (o.log) o.log(std::string("adaptive: the rounds end: ") + e.what());
     db.planRound(sweep->id, row, {});
     return out;
   }
   row.training_points = data.size();
   const std::unique_ptr<learn::Learner> model = learn::makeLearner(specOf(a.learner));
-  model->fit(data.K, data.X);
+  try {
+    model->fit(data.K, data.X);
+  } catch (const std::invalid_argument& e) {  // e.g. fewer points than the learner needs
+    row.stop_reason = "too_few_points";
+    if (o.log) o.log(std::string("adaptive: the rounds end: ") + e.what());
+    db.planRound(sweep->id, row, {});
+    return out;
+  }
   if (o.pump) o.pump();
   const std::vector<Eigen::Vector2d> cands = candidates(box, a.candidates, config.sweep.seed, round);
   const Assessment held = assess(
