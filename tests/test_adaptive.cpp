@@ -116,11 +116,12 @@ TEST(Adaptive, ABatchTakesTheWorstCandidatesKeptApart) {
   EXPECT_TRUE(pickSpaced(score, cands, {}, box, 2.0, 5).size() == 1u) << "the square holds one point that far apart";
 }
 
-TEST(Adaptive, TheSpacingDefaultsToHalfTheFinerGridStep) {
+TEST(Adaptive, TheSpacingShrinksAsPointsAccumulate) {
   config::Config c = parse(defaultConfig());  // 4 x 3: steps 1/3 and 1/2
-  EXPECT_DOUBLE_EQ(spacing(c), 1.0 / 6.0);
+  EXPECT_DOUBLE_EQ(spacing(c, 8), 1.0 / 6.0) << "at most half the grid's finer step";
+  EXPECT_DOUBLE_EQ(spacing(c, 100), 0.05) << "half the step of a uniform design of 100 points";
   c.sweep.adaptive.min_spacing = 0.02;
-  EXPECT_DOUBLE_EQ(spacing(c), 0.02);
+  EXPECT_DOUBLE_EQ(spacing(c, 100), 0.02);
 }
 
 /// Smooth outputs on a 4 x 3 grid, with one rough corner (k_s > 0.9, k_t < 0.7) where the
@@ -230,7 +231,7 @@ TEST(AdaptiveRound, PlansSpacedSeededPointsAndStoresTheRound) {
     EXPECT_EQ(points[i].round, 1);
     for (std::size_t j = 0; j < i; ++j)
       EXPECT_GE((box.unit({points[i].ks, points[i].kt}) - box.unit({points[j].ks, points[j].kt})).norm(),
-                spacing(g.config) - 1e-12);
+                spacing(g.config, 15) - 1e-12);
   }
   // Its tasks: one optimize per start, seeded from the point's index as the grid's are.
   const store::Progress p = g.db->progress();

@@ -84,11 +84,13 @@ std::vector<Eigen::Vector2d> candidates(const Box& box, int n, std::uint64_t see
   return out;
 }
 
-double spacing(const config::Config& config) {
+double spacing(const config::Config& config, int points_after) {
   if (config.sweep.adaptive.min_spacing > 0.0) return config.sweep.adaptive.min_spacing;
   const int ns = config.grid.ks.points, nt = config.grid.kt.points;
   const double hs = ns > 1 ? 1.0 / (ns - 1) : 1.0, ht = nt > 1 ? 1.0 / (nt - 1) : 1.0;
-  return 0.5 * std::min(hs, ht);
+  // Half the spacing of a uniform design of that many points in the unit square, so that the
+  // rounds may go as fine as a denser grid would; never wider than half the grid's finer step.
+  return std::min(0.5 * std::min(hs, ht), 0.5 / std::sqrt(std::max(1, points_after)));
 }
 
 std::vector<int> pickSpaced(const std::vector<double>& score, const std::vector<Eigen::Vector2d>& cands,
@@ -225,8 +227,8 @@ RoundOutcome planNextRound(store::Store& db, const config::Config& config, const
       criterionScores(a.criterion, a.learner, data.K, data.X, cands, violation, box, o.threads);
   std::vector<Eigen::Vector2d> existing;
   for (const store::PointRow& p : planned) existing.emplace_back(p.ks, p.kt);
-  const std::vector<int> pick =
-      pickSpaced(score, cands, existing, box, spacing(config), std::min(a.points_per_round, room));
+  const int take = std::min(a.points_per_round, room);
+  const std::vector<int> pick = pickSpaced(score, cands, existing, box, spacing(config, total + take), take);
   if (pick.empty()) {
     row.stop_reason = "no_candidate";
     db.planRound(sweep->id, row, {});

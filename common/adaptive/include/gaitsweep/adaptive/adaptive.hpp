@@ -37,8 +37,10 @@ Box gridBox(const config::GridOptions& grid);
 /// random offset (Cranley–Patterson), in the box. Same seed and round, same points.
 std::vector<Eigen::Vector2d> candidates(const Box& box, int n, std::uint64_t seed, int round);
 
-/// The normalized spacing the rounds keep: `min_spacing`, or (0) half the grid's finer spacing.
-double spacing(const config::Config& config);
+/// The normalized spacing a round keeps when the sweep will hold `points_after` points:
+/// `min_spacing`, or (0) 0.5 / √points_after (half the spacing of a uniform design of that
+/// many points), at most half the grid's finer spacing.
+double spacing(const config::Config& config, int points_after);
 
 struct RoundOptions {
   int threads = 0;                  //!< for the fits and the scores (0: all cores); results do not depend on it
