@@ -57,6 +57,16 @@ expect 2 "database 'foreign.db' is not a gaitsweep database" "$GS" export --db f
 expect 2 "database 'foreign.db' is not a gaitsweep database" "$GS" coordinator --db foreign.db --bind 'tcp://127.0.0.1:*' \
   --config "$GAITSWEEP_SOURCE_DIR/configs/default.toml"
 expect 2 "database 'foreign.db' is not a gaitsweep database" "$GS" retry --db foreign.db
+
+# [sweep.adaptive]: a bad key names the table, the key, the value and what is allowed.
+cp "$GAITSWEEP_SOURCE_DIR/configs/default.toml" adaptive_bad.toml
+sed -i "s|^urdf = .*|urdf = \"$GAITSWEEP_SOURCE_DIR/models/biped6.urdf\"|" adaptive_bad.toml
+printf '\n[sweep.adaptive]\nrounds = 2\ncriterion = "luck"\n' >> adaptive_bad.toml
+expect 2 '[sweep.adaptive] criterion = "luck": allowed: variance, cv_error, violation' "$GS" run --config adaptive_bad.toml --db adaptive_bad.db
+sed -i 's/^criterion = "luck"/budget_points = 5/' adaptive_bad.toml
+expect 2 "[sweep.adaptive] budget_points = 5: must exceed the initial grid's 12 points" "$GS" coordinator --config adaptive_bad.toml --db adaptive_bad.db --bind 'tcp://127.0.0.1:*'
+[ -e adaptive_bad.db ] && { echo "FAIL: a bad config created its database"; failures=$((failures + 1)); }
+expect 2 "--points: Value 0 not in range" "$GS" assess --model "$MODEL" --points 0
 expect 2 "database 'empty.urdf' is an empty file" "$GS" status --db empty.urdf
 expect 2 "database 'empty.urdf' is an empty file" "$GS" coordinator --db empty.urdf --bind 'tcp://127.0.0.1:*' \
   --config "$GAITSWEEP_SOURCE_DIR/configs/default.toml"
