@@ -286,3 +286,9 @@ add_test(NAME browser_report_adaptive
          COMMAND sh -c "${GSB} report --db adaptive_resume.db --out report_adaptive --json && ${GAITSWEEP_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/browser/check_page.py report file://${CMAKE_CURRENT_BINARY_DIR}/report_adaptive/index.html --shots report_adaptive_shots --expect-text \"#section-adaptive=Rounds\" \"#section-adaptive=ended: rounds\""
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(browser_report_adaptive PROPERTIES FIXTURES_REQUIRED adaptive_db SKIP_RETURN_CODE 77 TIMEOUT 300)
+# The same rounds served by a standalone coordinator to a remote worker.
+add_test(NAME cli_coordinator_adaptive
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/coordinator_adaptive.sh $<TARGET_FILE:gaitsweep> ${PROJECT_SOURCE_DIR}/configs/default.toml
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli_coordinator_adaptive PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION
+  "shut down \\(sweep complete\\); 32 result\\(s\\) sent.*worker exit=0.*coordinator exit=0.*adaptive rounds ended after round 2: rounds.*adaptive points\\|4")
