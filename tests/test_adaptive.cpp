@@ -95,10 +95,18 @@ TEST(Adaptive, CandidatesAreSeededInsideTheBoxAndNewEachRound) {
     EXPECT_LE(a[i][1], 1.08);
   }
   EXPECT_NE(a[0], c[0]);
-  // Low discrepancy: every quarter of the box along k_s holds about a quarter of them.
-  std::vector<int> quarter(4, 0);
-  for (const Eigen::Vector2d& k : a) ++quarter[std::min(3, static_cast<int>(k[0] / 0.3))];
-  for (const int q : quarter) EXPECT_NEAR(q, 16, 3);
+  // A quarter on the edges, as many on each; the rest inside, low-discrepancy: every quarter of
+  // the box along k_s holds about a quarter of them.
+  std::vector<int> edge(4, 0), quarter(4, 0);
+  for (const Eigen::Vector2d& k : a) {
+    if (k[1] == 0.5) ++edge[0];
+    else if (k[0] == 1.2) ++edge[1];
+    else if (k[1] == 1.08) ++edge[2];
+    else if (k[0] == 0.0) ++edge[3];
+    else ++quarter[std::min(3, static_cast<int>(k[0] / 0.3))];
+  }
+  for (const int e : edge) EXPECT_EQ(e, 4);
+  for (const int q : quarter) EXPECT_NEAR(q, 12, 2);
   const std::vector<Eigen::Vector2d> held = heldOutPoints(box, 64, 1);
   EXPECT_NE(held[0], a[0]) << "held-out points are another sequence";
 }

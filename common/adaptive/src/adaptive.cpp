@@ -74,12 +74,22 @@ std::vector<double> cvErrors(const learn::LearnerSpec& spec, const Eigen::Matrix
 std::vector<Eigen::Vector2d> candidates(const Box& box, int n, std::uint64_t seed, int round) {
   std::mt19937_64 rng(seed * 1000003ull + static_cast<std::uint64_t>(round));
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  const double sa = u(rng), sb = u(rng);
+  const double sa = u(rng), sb = u(rng), se = u(rng);
+  const auto at = [&](double a, double b) {
+    return Eigen::Vector2d(box.ks_min + a * (box.ks_max - box.ks_min), box.kt_min + b * (box.kt_max - box.kt_min));
+  };
+  // A quarter on the box's edges (where the held-out violations peak: a model has data on
+  // one side only), by a shifted van der Corput sequence along the perimeter; the rest inside.
+  const int on_edges = n / 4;
   std::vector<Eigen::Vector2d> out;
-  for (int i = 1; i <= n; ++i) {
-    const double a = std::fmod(radicalInverse(static_cast<std::uint64_t>(i), 2) + sa, 1.0);
-    const double b = std::fmod(radicalInverse(static_cast<std::uint64_t>(i), 3) + sb, 1.0);
-    out.emplace_back(box.ks_min + a * (box.ks_max - box.ks_min), box.kt_min + b * (box.kt_max - box.kt_min));
+  for (int i = 1; i <= n - on_edges; ++i)
+    out.push_back(at(std::fmod(radicalInverse(static_cast<std::uint64_t>(i), 2) + sa, 1.0),
+                     std::fmod(radicalInverse(static_cast<std::uint64_t>(i), 3) + sb, 1.0)));
+  for (int i = 1; i <= on_edges; ++i) {
+    const double t = 4.0 * std::fmod(radicalInverse(static_cast<std::uint64_t>(i), 2) + se, 1.0);
+    const int edge = std::min(3, static_cast<int>(t));
+    const double f = t - edge;
+    out.push_back(edge == 0 ? at(f, 0.0) : edge == 1 ? at(1.0, f) : edge == 2 ? at(1.0 - f, 1.0) : at(0.0, 1.0 - f));
   }
   return out;
 }

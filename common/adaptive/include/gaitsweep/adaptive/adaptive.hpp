@@ -33,8 +33,9 @@ struct Box {
 };
 Box gridBox(const config::GridOptions& grid);
 
-/// `n` candidate points of round `round`: a Halton sequence (bases 2, 3) shifted by a seeded
-/// random offset (Cranley–Patterson), in the box. Same seed and round, same points.
+/// `n` candidate points of round `round`: three quarters a Halton sequence (bases 2, 3) inside
+/// the box, one quarter on its edges (a van der Corput sequence along the perimeter), both
+/// shifted by seeded random offsets (Cranley–Patterson). Same seed and round, same points.
 std::vector<Eigen::Vector2d> candidates(const Box& box, int n, std::uint64_t seed, int round);
 
 /// The normalized spacing a round keeps when the sweep will hold `points_after` points:
