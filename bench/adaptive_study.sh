@@ -102,3 +102,34 @@ if [[ -n "$reference" ]]; then
   "$gs" export --db "$out/reference.db" --out "$out/reference.model" > /dev/null
   assess "reference $(basename "$reference")" "$out/reference.model" "$out/reference.db"
 fi
+
+# The rounds' curve: GPR (default settings) trained on the grid and the first r rounds of the
+# last adaptive database (a copy without the later points), at the same held-out points.
+subset() {  # name src_db condition
+  local db="$out/curve_$1.db"
+  rm -f "$db"*
+  sqlite3 "$2" ".backup '$db'"
+  sqlite3 "$db" "PRAGMA foreign_keys=OFF; DELETE FROM dataset;
+    DELETE FROM result WHERE task_id IN (SELECT t.id FROM task t JOIN point p ON p.id = t.point_id WHERE NOT ($3));
+    DELETE FROM task WHERE point_id IN (SELECT id FROM point p WHERE NOT ($3));
+    DELETE FROM point WHERE id IN (SELECT id FROM point p WHERE NOT ($3));"
+  "$gs" train --db "$db" --learner gpr --out "$out/curve_$1.model" > /dev/null
+  "$gs" assess --model "$out/curve_$1.model" --points "$held" --seed "$seed" --json > "$out/curve_$1.json"
+  python3 - "$1" "$out/curve_$1.json" "$db" <<'PY'
+import json, sqlite3, sys
+name, path, db = sys.argv[1:]
+a = json.load(open(path))
+c = sqlite3.connect("file:%s?mode=ro" % db, uri=True)
+points = c.execute("SELECT COUNT(*) FROM point").fetchone()[0]
+tasks = c.execute("SELECT COUNT(*) FROM task WHERE kind != 'rollout'").fetchone()[0]
+print("| %s | %d | %d | %.3g / %.3g / %.3g |" % (name, points, tasks, a["max_violation_dense"],
+      a["p90_violation_dense"], a["median_violation_dense"]))
+PY
+}
+echo
+echo "| GPR (default settings, uncurated) trained on | points | solves | held-out max / p90 / median |"
+echo "|---|---|---|---|"
+last_round=$(sqlite3 "$out/adaptive.db" "SELECT COALESCE(MAX(round), 0) FROM point")
+for ((r = 0; r <= last_round; r++)); do subset "grid_and_rounds_1_to_$r" "$out/adaptive.db" "p.round <= $r"; done
+
+[[ -z "$reference" ]] || subset "reference" "$out/reference.db" "1"
