@@ -103,8 +103,8 @@ if [[ -n "$reference" ]]; then
   assess "reference $(basename "$reference")" "$out/reference.model" "$out/reference.db"
 fi
 
-# The rounds' curve: GPR (default settings) trained on the grid and the first r rounds of the
-# last adaptive database (a copy without the later points), at the same held-out points.
+# The rounds' curve: GPR (default settings) trained on the curated grid and first r rounds of
+# the last adaptive database (a copy without the later points), at the same held-out points.
 subset() {  # name src_db condition
   local db="$out/curve_$1.db"
   rm -f "$db"*
@@ -113,6 +113,7 @@ subset() {  # name src_db condition
     DELETE FROM result WHERE task_id IN (SELECT t.id FROM task t JOIN point p ON p.id = t.point_id WHERE NOT ($3));
     DELETE FROM task WHERE point_id IN (SELECT id FROM point p WHERE NOT ($3));
     DELETE FROM point WHERE id IN (SELECT id FROM point p WHERE NOT ($3));"
+  "$gs" curate --db "$db" > /dev/null  # as the learning stages do (the torque cost's branches need it)
   "$gs" train --db "$db" --learner gpr --out "$out/curve_$1.model" > /dev/null
   "$gs" assess --model "$out/curve_$1.model" --points "$held" --seed "$seed" --json > "$out/curve_$1.json"
   python3 - "$1" "$out/curve_$1.json" "$db" <<'PY'
@@ -127,7 +128,7 @@ print("| %s | %d | %d | %.3g / %.3g / %.3g |" % (name, points, tasks, a["max_vio
 PY
 }
 echo
-echo "| GPR (default settings, uncurated) trained on | points | solves | held-out max / p90 / median |"
+echo "| GPR (default settings) trained on the curated | points | solves | held-out max / p90 / median |"
 echo "|---|---|---|---|"
 last_round=$(sqlite3 "$out/adaptive.db" "SELECT COALESCE(MAX(round), 0) FROM point")
 for ((r = 0; r <= last_round; r++)); do subset "grid_and_rounds_1_to_$r" "$out/adaptive.db" "p.round <= $r"; done
