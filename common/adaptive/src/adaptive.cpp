@@ -175,7 +175,6 @@ RoundOutcome planNextRound(store::Store& db, const config::Config& config, const
   RoundOutcome out;
   store::AdaptiveRoundRow& row = out.row;
   row.round = round;
-  row.planned_at = store::now();
   row.criterion = a.criterion;
   row.learner = a.learner;
   const char* ended = rounds_done >= a.rounds ? "rounds" : room <= 0 ? "budget" : nullptr;
@@ -194,6 +193,7 @@ RoundOutcome planNextRound(store::Store& db, const config::Config& config, const
   } catch (const std::invalid_argument& e) {
     row.stop_reason = "too_few_points";
     if (o.log) o.log(std::string("adaptive: the rounds end: ") + e.what());
+    row.planned_at = store::now();
     db.planRound(sweep->id, row, {});
     return out;
   }
@@ -204,6 +204,7 @@ RoundOutcome planNextRound(store::Store& db, const config::Config& config, const
   } catch (const std::invalid_argument& e) {  // e.g. fewer points than the learner needs
     row.stop_reason = "too_few_points";
     if (o.log) o.log(std::string("adaptive: the rounds end: ") + e.what());
+    row.planned_at = store::now();
     db.planRound(sweep->id, row, {});
     return out;
   }
@@ -228,6 +229,7 @@ RoundOutcome planNextRound(store::Store& db, const config::Config& config, const
   if (!ended && a.target_violation > 0.0 && held.max <= a.target_violation) ended = "target";
   if (ended) {
     row.stop_reason = ended;
+    row.planned_at = store::now();
     db.planRound(sweep->id, row, {});
     return out;
   }
@@ -241,6 +243,7 @@ RoundOutcome planNextRound(store::Store& db, const config::Config& config, const
   const std::vector<int> pick = pickSpaced(score, cands, existing, box, spacing(config, total + take), take);
   if (pick.empty()) {
     row.stop_reason = "no_candidate";
+    row.planned_at = store::now();
     db.planRound(sweep->id, row, {});
     return out;
   }
@@ -255,6 +258,7 @@ RoundOutcome planNextRound(store::Store& db, const config::Config& config, const
     points.push_back(std::move(p));
   }
   row.points = static_cast<int>(points.size());
+  row.planned_at = store::now();  // when it was decided (after the fit and the scores)
   const int first = db.planRound(sweep->id, row, points);
   if (first != total) throw std::logic_error("adaptive: point indexes are not contiguous");
   return out;
