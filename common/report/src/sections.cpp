@@ -209,6 +209,7 @@ json adaptiveSection(const store::Store& db, const std::vector<store::PointSumma
   s["charts"].push_back(c);
   json m = chart("adaptive_points", "Task points by origin", "scatter", "k_s (m)", "k_t (s)");
   m["legend"] = "origin";
+  m["scheme"] = "viridis";  // the grid first (darkest), then the rounds in order
   for (const store::PointSummary& p : points) {
     char label[32];
     std::snprintf(label, sizeof label, "round %02d", p.round);
