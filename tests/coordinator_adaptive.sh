@@ -4,6 +4,7 @@
 # and gets its Shutdown only after the last round.
 #   coordinator_adaptive.sh GAITSWEEP CONFIG
 set -u
+. "$(dirname "$0")/coordinator_endpoint.sh"
 GS=$1
 SOURCE_CONFIG=$2
 rm -f coord_adaptive.db coord_adaptive.db-wal coord_adaptive.db-shm coord_adaptive.err
@@ -14,13 +15,7 @@ printf '\n[sweep.adaptive]\nrounds = 2\npoints_per_round = 2\ncandidates = 12\n'
 "$GS" coordinator --config $CONFIG --db coord_adaptive.db --bind 'tcp://127.0.0.1:*' --no-learn --no-validate \
   --no-report 2> coord_adaptive.err > /dev/null &
 C=$!
-EP=
-for i in $(seq 100); do
-  EP=$(sed -n 's/^coordinator: serving .* on \(tcp:[^ ]*\)$/\1/p' coord_adaptive.err)
-  [ -n "$EP" ] && break
-  sleep 0.1
-done
-[ -n "$EP" ] || { echo "no endpoint"; cat coord_adaptive.err; kill $C; exit 1; }
+coordinator_endpoint coord_adaptive.err $C
 "$GS" worker --connect "$EP" --give-up 20
 echo "worker exit=$?"
 wait $C

@@ -5,6 +5,7 @@
 # learning (here only the optimal gaits: one worker walks them in about 30 s).
 #   coordinator_learns.sh GAITSWEEP CONFIG
 set -u
+. "$(dirname "$0")/coordinator_endpoint.sh"
 GS=$1
 SOURCE_CONFIG=$2
 rm -f coord_learn.db coord_learn.db-wal coord_learn.db-shm coord_learn.model coord_learn.err
@@ -15,13 +16,7 @@ sed -e "s|^urdf = .*|urdf = \"$URDF\"|" -e 's/^predicted = true/predicted = fals
 "$GS" coordinator --config "$CONFIG" --db coord_learn.db --bind 'tcp://127.0.0.1:*' --model coord_learn.model \
   2> coord_learn.err > /dev/null &
 C=$!
-EP=
-for i in $(seq 100); do
-  EP=$(sed -n 's/^coordinator: serving .* on \(tcp:[^ ]*\)$/\1/p' coord_learn.err)
-  [ -n "$EP" ] && break
-  sleep 0.1
-done
-[ -n "$EP" ] || { echo "no endpoint"; cat coord_learn.err; kill $C; exit 1; }
+coordinator_endpoint coord_learn.err $C
 "$GS" worker --connect "$EP" --give-up 20 --quiet > /dev/null 2>&1 &
 wait $C
 echo "coordinator exit=$?"

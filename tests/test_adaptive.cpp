@@ -13,6 +13,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_helpers.hpp"
+
 #include "gaitsweep/adaptive/adaptive.hpp"
 #include "gaitsweep/gait/global_search.hpp"
 #include "gaitsweep/identity/identity.hpp"
@@ -23,12 +25,7 @@
 namespace gaitsweep::adaptive {
 namespace {
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using gaitsweep::testing::readFile;
 
 std::string defaultConfig() { return readFile(std::string(GAITSWEEP_SOURCE_DIR) + "/configs/default.toml"); }
 

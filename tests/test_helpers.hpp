@@ -1,7 +1,9 @@
 #pragma once
 // Shared fixtures for the tests: the default robot and seeded random states.
 
+#include <fstream>
 #include <random>
+#include <sstream>
 #include <string>
 
 #include <Eigen/Core>
@@ -18,6 +20,14 @@ namespace gaitsweep::testing {
 
 inline std::string sourcePath(const std::string& relative) {
   return std::string(GAITSWEEP_SOURCE_DIR) + "/" + relative;
+}
+
+/// A whole file as text ("" when it cannot be read).
+inline std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 inline const model::Model& defaultRobot() {

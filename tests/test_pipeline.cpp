@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_helpers.hpp"
+
 #include "gaitsweep/learn/model_file.hpp"
 #include "gaitsweep/pipeline/pipeline.hpp"
 #include "gaitsweep/pipeline/status.hpp"
@@ -19,12 +21,7 @@
 namespace gaitsweep::pipeline {
 namespace {
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using gaitsweep::testing::readFile;
 
 /// A 6 x 5 grid with 2 starts per point. Start 0 lies on the main branch z_A(k) (cubic in k),
 /// start 1 on a second branch z_A + offset. In a corner (`trap`, 6 points) the second branch

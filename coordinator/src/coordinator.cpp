@@ -568,10 +568,7 @@ struct Coordinator::Impl {
     std::uint64_t index = 0;
     for (const double ks : config.grid.ks.values())
       for (const double kt : config.grid.kt.values()) {
-        store::PlannedPoint p{ks, kt, {}};
-        for (int k = 0; k < config.sweep.starts_per_point; ++k)
-          p.seeds.push_back(gait::startSeed(config.sweep.seed, index, k) & 0x7fffffffffffffffull);
-        points.push_back(std::move(p));
+        points.push_back({ks, kt, gait::pointSeeds(config.sweep.seed, index, config.sweep.starts_per_point)});
         ++index;
       }
     store.planTasks(sweep_id, points);

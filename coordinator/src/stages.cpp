@@ -76,33 +76,51 @@ bool adapts(const config::Config& config) {
   return config.sweep.adaptive.enabled() && config.sweep.solver != "synthetic";
 }
 
-/// The adaptive rounds after the grid ([sweep.adaptive]): each plans its points (or ends the
-/// rounds) and `serve` solves them. A resumed job continues after the last planned round.
-Outcome adaptiveRounds(Outcome outcome, store::Store& store, const config::Config& config, const StageOptions& o,
-                       StageReport& r, const std::function<Outcome()>& serve, const std::function<void()>& pump = {}) {
-  if (!config.sweep.adaptive.enabled()) return outcome;
-  if (config.sweep.solver == "synthetic") {
-    r.adaptive_stop = "the synthetic solver's results are not gaits";
-    return outcome;
+/// How the grid and its adaptive rounds ended.
+struct Rounds {
+  Outcome outcome = Outcome::kStopped;
+  int rounds = 0;    //!< rounds that added points
+  std::string stop;  //!< why the rounds ended ("" without rounds, or stopped)
+};
+
+/// The adaptive rounds after the grid ([sweep.adaptive]), whose serve ended with `outcome`:
+/// each plans its points (or ends the rounds) and `serve` solves them. A resumed job continues
+/// after the last planned round.
+Rounds adaptiveRounds(Outcome outcome, store::Store& store, const config::Config& config, const StageOptions& o,
+                      const std::function<Outcome()>& serve, const std::function<void()>& pump = {}) {
+  Rounds r{outcome, 0, ""};
+  if (!config.sweep.adaptive.enabled()) return r;
+  if (!adapts(config)) {
+    r.stop = "the synthetic solver's results are not gaits";
+    return r;
   }
   adaptive::RoundOptions ro;
   ro.threads = o.learning.threads;
   ro.pump = pump;
   ro.log = o.log;
-  while (outcome != Outcome::kStopped) {
+  while (r.outcome != Outcome::kStopped) {
     const adaptive::RoundOutcome round = adaptive::planNextRound(store, config, ro);
-    r.adaptive_rounds = round.row.round - (round.points.empty() ? 1 : 0);
+    r.rounds = round.row.round - (round.points.empty() ? 1 : 0);
     if (round.points.empty()) {
-      r.adaptive_stop = round.row.stop_reason;
-      if (o.log) o.log("adaptive rounds ended after round " + std::to_string(r.adaptive_rounds) + ": " + round.row.stop_reason);
+      r.stop = round.row.stop_reason;
+      if (o.log) o.log("adaptive rounds ended after round " + std::to_string(r.rounds) + ": " + r.stop);
       break;
     }
     if (o.log)
       o.log("adaptive round " + std::to_string(round.row.round) + ": " + std::to_string(round.points.size()) +
             " points added (" + round.row.criterion + ")");
-    outcome = serve();
+    r.outcome = serve();
   }
-  return outcome;
+  return r;
+}
+
+/// The learning stages after the grid and its rounds, with the rounds' count in the report.
+StageReport afterRounds(const Rounds& rounds, store::Store& store, const config::Config& config,
+                        const StageOptions& o, const std::function<void()>& pump = {}) {
+  StageReport r = afterSweep(rounds.outcome, store, config, o, pump);
+  r.adaptive_rounds = rounds.rounds;
+  r.adaptive_stop = rounds.stop;
+  return r;
 }
 
 }  // namespace
@@ -119,15 +137,12 @@ StageReport serveStages(Coordinator& coordinator, store::Store& store, const con
   const auto pump = [&] { coordinator.pump(store); };
   const auto serve = [&] { return coordinator.serve(store, stop, progress); };
   coordinator.setShutdownWhenComplete(!validates(config, options) && !adapts(config));
-  StageReport rounds;
-  const Outcome sweep = adaptiveRounds(serve(), store, config, options, rounds, serve, pump);
+  const Rounds rounds = adaptiveRounds(serve(), store, config, options, serve, pump);
   // The workers wait for the validation: the learning keeps them connected.
-  StageReport r = afterSweep(sweep, store, config, options, pump);
-  r.adaptive_rounds = rounds.adaptive_rounds;
-  r.adaptive_stop = rounds.adaptive_stop;
+  StageReport r = afterRounds(rounds, store, config, options, pump);
   coordinator.setShutdownWhenComplete(true);
   // Without a validation after the rounds, one more turn tells the workers to shut down.
-  if (!r.validation && adapts(config) && sweep != Outcome::kStopped && !stop.load()) serve();
+  if (!r.validation && adapts(config) && rounds.outcome != Outcome::kStopped && !stop.load()) serve();
   if (r.validation) r.validated = coordinator.serve(store, stop, progress);
   writeReport(r, store, options, r.overall() == Outcome::kStopped || stop.load());
   return r;
@@ -137,11 +152,7 @@ StageReport runLocalStages(store::Store& store, const config::Config& config, co
                            const StageOptions& options, const std::atomic<bool>& stop,
                            const std::function<void(const store::Progress&)>& progress) {
   const auto serve = [&] { return runLocalSweep(store, config, local, stop, progress); };
-  StageReport rounds;
-  const Outcome sweep = adaptiveRounds(serve(), store, config, options, rounds, serve);
-  StageReport r = afterSweep(sweep, store, config, options);
-  r.adaptive_rounds = rounds.adaptive_rounds;
-  r.adaptive_stop = rounds.adaptive_stop;
+  StageReport r = afterRounds(adaptiveRounds(serve(), store, config, options, serve), store, config, options);
   if (r.validation) r.validated = runLocalSweep(store, config, local, stop, progress);
   writeReport(r, store, options, r.overall() == Outcome::kStopped || stop.load());
   return r;

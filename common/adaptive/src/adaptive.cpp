@@ -127,13 +127,19 @@ std::vector<int> pickSpaced(const std::vector<double>& score, const std::vector<
 
 std::vector<double> criterionScores(const std::string& criterion, const std::string& learner, const Eigen::MatrixXd& K,
                                     const Eigen::MatrixXd& X, const std::vector<Eigen::Vector2d>& cands, const std::vector<double>& violation,
-                                    const Box& box, int threads) {
+                                    const Box& box, int threads, const learn::Learner* fitted) {
   std::vector<double> s(cands.size(), 0.0);
   if (criterion == "violation") return violation;
   if (criterion == "variance") {
-    learn::GprLearner gpr(learn::gprOptions(specOf("gpr")));
-    gpr.fit(K, X);
-    for (std::size_t i = 0; i < cands.size(); ++i) s[i] = gpr.variance(cands[i]).sum();
+    // The round's own GPR when it is one (variance needs learner = "gpr"), else one fitted here.
+    std::unique_ptr<learn::GprLearner> own;
+    const auto* gpr = dynamic_cast<const learn::GprLearner*>(fitted);
+    if (!gpr) {
+      own = std::make_unique<learn::GprLearner>(learn::gprOptions(specOf("gpr")));
+      own->fit(K, X);
+      gpr = own.get();
+    }
+    for (std::size_t i = 0; i < cands.size(); ++i) s[i] = gpr->variance(cands[i]).sum();
     return s;
   }
   if (criterion == "cv_error") {
@@ -185,28 +191,24 @@ RoundOutcome planNextRound(store::Store& db, const config::Config& config, const
     out.recomputed = false;
     return out;
   }
+  // The rounds end here: the row (no points) says why.
+  const auto end = [&](const std::string& reason, const std::string& why = "") {
+    row.stop_reason = reason;
+    row.planned_at = store::now();
+    if (o.log && !why.empty()) o.log("adaptive: the rounds end: " + why);
+    db.planRound(sweep->id, row, {});
+    return out;
+  };
   const config::Definition def = pipeline::sweepDefinition(db);
   const Box box = gridBox(config.grid);
   pipeline::Dataset data;
-  try {
-    data = pipeline::loadDataset(db, def, false);
-  } catch (const std::invalid_argument& e) {
-    row.stop_reason = "too_few_points";
-    if (o.log) o.log(std::string("adaptive: the rounds end: ") + e.what());
-    row.planned_at = store::now();
-    db.planRound(sweep->id, row, {});
-    return out;
-  }
-  row.training_points = data.size();
   const std::unique_ptr<learn::Learner> model = learn::makeLearner(specOf(a.learner));
   try {
+    data = pipeline::loadDataset(db, def, false);
+    row.training_points = data.size();
     model->fit(data.K, data.X);
-  } catch (const std::invalid_argument& e) {  // e.g. fewer points than the learner needs
-    row.stop_reason = "too_few_points";
-    if (o.log) o.log(std::string("adaptive: the rounds end: ") + e.what());
-    row.planned_at = store::now();
-    db.planRound(sweep->id, row, {});
-    return out;
+  } catch (const std::invalid_argument& e) {  // fewer points than the learner needs
+    return end("too_few_points", e.what());
   }
   if (o.pump) o.pump();
   const std::vector<Eigen::Vector2d> cands = candidates(box, a.candidates, config.sweep.seed, round);
@@ -227,35 +229,22 @@ RoundOutcome planNextRound(store::Store& db, const config::Config& config, const
                 a.learner.c_str(), data.size(), rounds_done, held.max, held.median);
   if (o.log) o.log(line);
   if (!ended && a.target_violation > 0.0 && held.max <= a.target_violation) ended = "target";
-  if (ended) {
-    row.stop_reason = ended;
-    row.planned_at = store::now();
-    db.planRound(sweep->id, row, {});
-    return out;
-  }
+  if (ended) return end(ended);
   std::vector<double> violation;
   for (const PointScore& p : held.points) violation.push_back(p.max_violation_dense);
   const std::vector<double> score =
-      criterionScores(a.criterion, a.learner, data.K, data.X, cands, violation, box, o.threads);
+      criterionScores(a.criterion, a.learner, data.K, data.X, cands, violation, box, o.threads, model.get());
   std::vector<Eigen::Vector2d> existing;
   for (const store::PointRow& p : planned) existing.emplace_back(p.ks, p.kt);
   const int take = std::min(a.points_per_round, room);
   const std::vector<int> pick = pickSpaced(score, cands, existing, box, spacing(config, total + take), take);
-  if (pick.empty()) {
-    row.stop_reason = "no_candidate";
-    row.planned_at = store::now();
-    db.planRound(sweep->id, row, {});
-    return out;
-  }
+  if (pick.empty()) return end("no_candidate");
   std::vector<store::PlannedPoint> points;
   for (std::size_t j = 0; j < pick.size(); ++j) {
     const Eigen::Vector2d& k = cands[static_cast<std::size_t>(pick[j])];
     out.points.push_back(k);
-    store::PlannedPoint p{k[0], k[1], {}};
     const auto idx = static_cast<std::uint64_t>(total) + j;  // Store::planRound's indexes
-    for (int s = 0; s < config.sweep.starts_per_point; ++s)
-      p.seeds.push_back(gait::startSeed(config.sweep.seed, idx, static_cast<std::uint64_t>(s)) & 0x7fffffffffffffffull);
-    points.push_back(std::move(p));
+    points.push_back({k[0], k[1], gait::pointSeeds(config.sweep.seed, idx, config.sweep.starts_per_point)});
   }
   row.points = static_cast<int>(points.size());
   row.planned_at = store::now();  // when it was decided (after the fit and the scores)

@@ -17,4 +17,11 @@ std::uint64_t startSeed(std::uint64_t sweep_seed, std::uint64_t point_index,
   return splitmix64(splitmix64(splitmix64(sweep_seed) ^ point_index) ^ start_index);
 }
 
+std::vector<std::uint64_t> pointSeeds(std::uint64_t sweep_seed, std::uint64_t point_index, int starts) {
+  std::vector<std::uint64_t> seeds;
+  for (int k = 0; k < starts; ++k)
+    seeds.push_back(startSeed(sweep_seed, point_index, static_cast<std::uint64_t>(k)) & 0x7fffffffffffffffull);
+  return seeds;
+}
+
 }  // namespace gaitsweep::gait

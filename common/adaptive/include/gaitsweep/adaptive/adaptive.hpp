@@ -22,6 +22,7 @@
 
 #include "gaitsweep/config/config.hpp"
 #include "gaitsweep/config/setup.hpp"
+#include "gaitsweep/learn/learner.hpp"
 #include "gaitsweep/store/store.hpp"
 
 namespace gaitsweep::adaptive {
@@ -61,12 +62,13 @@ struct RoundOutcome {
 /// Throws std::invalid_argument for a database without a sweep.
 RoundOutcome planNextRound(store::Store& db, const config::Config& config, const RoundOptions& options = {});
 
-/// The scores by which a round ranks candidates (larger: less trustworthy), from a model fitted
-/// on `data` and the predictions' dense violations `violation` at the candidates `cands`.
+/// The scores by which a round ranks candidates (larger: less trustworthy), from the training
+/// data (K, X) and the predictions' dense violations `violation` at the candidates `cands`.
+/// `fitted`: the round's model on (K, X), reused when it is the GPR that `variance` needs.
 /// Exposed for tests.
 std::vector<double> criterionScores(const std::string& criterion, const std::string& learner, const Eigen::MatrixXd& K,
                                     const Eigen::MatrixXd& X, const std::vector<Eigen::Vector2d>& cands, const std::vector<double>& violation,
-                                    const Box& box, int threads);
+                                    const Box& box, int threads, const learn::Learner* fitted = nullptr);
 
 /// Greedy batch: the highest-scoring candidates, each at least `spacing` (unit-square distance)
 /// from every `existing` point and from those picked before it; at most `n`. Ties go to the

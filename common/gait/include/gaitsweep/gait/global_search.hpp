@@ -4,6 +4,7 @@
 /// seeded starts; the sweep coordinator plans them and refines each point's best one.
 
 #include <cstdint>
+#include <vector>
 
 namespace gaitsweep::gait {
 
@@ -12,5 +13,10 @@ namespace gaitsweep::gait {
 /// which points are solved.
 std::uint64_t startSeed(std::uint64_t sweep_seed, std::uint64_t point_index,
                         std::uint64_t start_index);
+
+/// The seeds of the `starts` starts of point `point_index`: startSeed() of each, kept to 63
+/// bits so that they store as SQLite integers. The grid's points and the adaptive rounds'
+/// are seeded alike.
+std::vector<std::uint64_t> pointSeeds(std::uint64_t sweep_seed, std::uint64_t point_index, int starts);
 
 }  // namespace gaitsweep::gait
