@@ -28,11 +28,13 @@ struct WalkArgs {
 };
 
 nlohmann::json stepJson(int n, const sim::StepReport& s, const plan::WalkStep& planned,
-                        const std::optional<polish::PolishResult>& polished) {
+                        const std::optional<polish::PolishResult>& polished,
+                        const std::optional<polish::PolishResult>& transition) {
   nlohmann::json j = {{"step", n},
                       {"ks", s.task.ks_m},
                       {"kt", s.task.kt_s},
                       {"blended", s.blended},
+                      {"optimized", planned.optimized},
                       {"reached", s.reached},
                       {"walked", s.walked},
                       {"fell", s.fell},
@@ -49,6 +51,15 @@ nlohmann::json stepJson(int n, const sim::StepReport& s, const plan::WalkStep& p
     j["polished"] = polished->success;
     j["polish_status"] = polished->status;
     j["polish_seconds"] = polished->polish_seconds;
+  }
+  if (transition) {
+    j["transition_status"] = transition->status;
+    j["transition_seconds"] = transition->polish_seconds;
+    j["transition_iterations"] = transition->polish_iterations;
+    j["transition_cost"] = transition->cost;
+    j["transition_max_violation_dense"] = transition->max_violation_dense;
+    j["transition_worst_constraint"] = transition->worst_constraint;
+    j["transition_worst_constraint_t"] = transition->worst_constraint_t;
   }
   return j;
 }
@@ -80,12 +91,17 @@ void printWalkJson(const WalkArgs& a, const learn::ModelInfo& info, const sim::R
   nlohmann::json per_step = nlohmann::json::array();
   for (std::size_t n = 0; n < r.step_reports.size(); ++n)
     per_step.push_back(stepJson(static_cast<int>(n), r.step_reports[n], w.plan.steps[n],
-                                w.polished.empty() ? std::nullopt : w.polished[n]));
+                                w.polished.empty() ? std::nullopt : w.polished[n],
+                                w.transitions.empty() ? std::nullopt : w.transitions[n]));
+  int optimized = 0;
+  for (const plan::WalkStep& s : w.plan.steps) optimized += s.optimized;
   nlohmann::json j = {{"learner", info.learner},
                       {"spec", info.spec},
                       {"cost", info.cost},
                       {"blend", a.o.blend},
                       {"polish", a.o.polish},
+                      {"optimize_transitions", a.o.optimize_transitions},
+                      {"transitions_optimized", optimized},
                       {"fell_at_step", r.fell ? nlohmann::json(r.fell_at_step) : nlohmann::json()},
                       {"plan_seconds", w.plan_seconds},
                       {"settings_hash", config::rolloutSettingsHash(options)},
@@ -100,13 +116,16 @@ void printWalkJson(const WalkArgs& a, const learn::ModelInfo& info, const sim::R
 void printWalkText(const WalkArgs& a, const learn::ModelInfo& info, const pipeline::WalkOutcome& w) {
   const sim::RolloutResult& r = w.rollout;
   std::printf("walk of %zu steps, %s (%s cost, %s), %s%s\n", r.step_reports.size(), info.learner.c_str(),
-              info.cost.c_str(), info.spec.c_str(), a.o.blend ? "switches blended" : "switches not blended",
+              info.cost.c_str(), info.spec.c_str(),
+              a.o.optimize_transitions ? "switches optimized"
+              : a.o.blend              ? "switches blended"
+                                       : "switches not blended",
               a.o.polish ? ", polished" : "");
   std::printf("%4s %7s %6s %5s %7s %9s %8s %9s %8s %7s %8s\n", "step", "ks_m", "kt_s", "blend", "verdict", "pitch_rad",
               "slip_m", "touch_m", "cop_m", "tau", "zmp_off");
   for (std::size_t n = 0; n < r.step_reports.size(); ++n) {
     const sim::StepReport& s = r.step_reports[n];
-    std::printf("%4zu %7.3f %6.3f %5s %7s", n, s.task.ks_m, s.task.kt_s, s.blended ? "yes" : "", verdictOf(s));
+    std::printf("%4zu %7.3f %6.3f %5s %7s", n, s.task.ks_m, s.task.kt_s, s.blended ? "yes" : w.plan.steps[n].optimized ? "opt" : "", verdictOf(s));
     if (s.reached) {
       std::printf(" %9.4f %8.4f ", s.max_pitch_error, s.max_slip);
       if (s.touchdown_seen) std::printf("%9.4f", s.touchdown_error);
@@ -131,6 +150,8 @@ void runWalk(WalkArgs& a) {
   a.o.polish_options.second_try = !a.no_second_try;
   a.o.polish_options.fallback = a.fallback;
   a.o.blend = !a.no_blend;
+  if (a.o.optimize_transitions && a.no_blend)
+    throw UsageError("--optimize-transitions and --no-blend exclude each other (a transition that fails is blended)");
   const std::vector<gait::Task> steps = stepsOf(a);
   const learn::Predictor predictor = loadPredictor(a.model);
   const learn::ModelInfo& info = predictor.info();
@@ -181,6 +202,9 @@ void addWalkCommand(CLI::App& app) {
                   "With --polish: Ipopt iterations per round of the first try")
       ->check(CLI::Range(1, 10000));
   cmd->add_flag("--no-blend", a->no_blend, "Switch gaits at the step boundary without blending (q jumps there)");
+  cmd->add_flag("--optimize-transitions", a->o.optimize_transitions,
+                "Solve every step that switches gaits as its own NLP (both ends the gaits', every constraint, the "
+                "model's cost) instead of blending it; one that does not converge is blended");
   cmd->add_flag("--strict", a->o.strict, "Refuse a step outside the trained range (exit 2)");
   cmd->add_option("--config", a->config,
                   "Take the [rollout] settings from this config (default: the model's own)")

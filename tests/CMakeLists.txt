@@ -232,6 +232,11 @@ walk_test(cli_walk_constant_sequence_is_the_rollout
 walk_test(cli_walk_polish
   "${GSB} walk --model walk.model --sequence '0.5,0.75;0.5,0.75;0.7,0.7' --polish --json"
   "\"per_step\".*\"polish_status\":\"success\",\"polished\":true.*\"polish\":true.*\"walked\":true")
+# Every switch solved as its own NLP: both transitions are optimized (converged at their
+# collocation) and the walk walks.
+walk_test(cli_walk_optimize_transitions
+  "${GSB} walk --model walk.model --sequence '0.6,0.7;0.8,0.6;0.8,0.6;0.6,0.7' --optimize-transitions --json && ${GSB} walk --model walk.model --sequence '0.6,0.7;0.8,0.6' --optimize-transitions"
+  "\"optimize_transitions\":true,\"per_step\":.*\"optimized\":true.*\"transition_status\":\"(success|dense_infeasible)\".*\"optimized\":false.*\"optimized\":true.*\"transition_status\".*\"transitions_optimized\":2,.*\"walked\":true.*switches optimized.*1 +0.800 +0.600 +opt +walked.*walked all 2 steps")
 walk_test(cli_walk_warns_outside_the_range
   "${GSB} walk --model walk.model --sequence '0.2,0.9;0.1,0.9' 2>&1 >/dev/null; echo exit=$?"
   "warning: step 1 \\\\(ks 0.1 m, kt 0.9 s\\\\) is outside the trained range ks \\\\[0.2, 1\\\\], kt \\\\[0.55, 0.9\\\\]")
@@ -245,8 +250,8 @@ walk_test(cli_walk_from_file
   "printf 'ks,kt\\\\n0.4,0.8\\\\n# a comment\\\\n0.6,0.7\\\\n' > walk_steps.csv && ${GSB} walk --model walk.model --from-file walk_steps.csv --json && printf 'k_s,k_t\\\\n0.4,0.8\\\\n' > walk_bad.csv && ${GSB} walk --model walk.model --from-file walk_bad.csv; echo exit=$?; printf 'ks,kt\\\\n0.4,0.8\\\\n0.6\\\\n' > walk_bad.csv && ${GSB} walk --model walk.model --from-file walk_bad.csv; echo exit=$?"
   "\"steps\":2.*\"walked\":true.*line 1 must be the header 'ks,kt', not 'k_s,k_t'.*exit=2.*line 3 \\\\(step 1\\\\) is '0.6', not 'ks,kt'.*exit=2")
 walk_test(cli_walk_usage_errors
-  "${GSB} walk --model walk.model 2>&1; echo exit=$?; ${GSB} walk --model walk.model --sequence '0.4,0.8' --fallback 2>&1; echo exit=$?; ${GSB} walk --model walk.model --sequence '0.4,0.8' --plot /nonexistent/x.png 2>&1; echo exit=$?; ${GSB} walk --model walk.model --sequence \"$(yes '0.4,0.8' | head -1001 | paste -sd';')\" 2>&1; echo exit=$?"
-  "exactly one of --sequence and --from-file.*exit=2.*--fallback needs --polish.*exit=2.*cannot write '/nonexistent/x.png'.*exit=2.*1001 steps; at most 1000.*exit=2")
+  "${GSB} walk --model walk.model 2>&1; echo exit=$?; ${GSB} walk --model walk.model --sequence '0.4,0.8' --fallback 2>&1; echo exit=$?; ${GSB} walk --model walk.model --sequence '0.4,0.8' --optimize-transitions --no-blend 2>&1; echo exit=$?; ${GSB} walk --model walk.model --sequence '0.4,0.8' --plot /nonexistent/x.png 2>&1; echo exit=$?; ${GSB} walk --model walk.model --sequence \"$(yes '0.4,0.8' | head -1001 | paste -sd';')\" 2>&1; echo exit=$?"
+  "exactly one of --sequence and --from-file.*exit=2.*--fallback needs --polish.*exit=2.*--optimize-transitions and --no-blend exclude each other.*exit=2.*cannot write '/nonexistent/x.png'.*exit=2.*1001 steps; at most 1000.*exit=2")
 
 # What people look at: the report and the dashboard.
 gaitsweep_add_test(test_report SOURCES test_report.cpp

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "gaitsweep/gait/solver.hpp"
+#include "gaitsweep/gait/transition.hpp"
 #include "test_helpers.hpp"
 
 namespace gaitsweep::gait {
@@ -88,6 +89,98 @@ INSTANTIATE_TEST_SUITE_P(
                       FdCase{Split::kLoadShare, Cost::kTorque, 1.0, 0.6},
                       FdCase{Split::kLeastSquares, Cost::kTorque, 0.3, 1.0},
                       FdCase{Split::kLoadShare, Cost::kTorque, 0.6, 0.8, {0.137, 0.5, 0.91}}));
+
+/// A transition between two seeded starts (not optima: any two gaits): 0.4 m / 0.8 s into
+/// 0.7 m / 0.65 s.
+struct TransitionCase {
+  Fixture s;
+  GaitProblem from{s.m, s.traj, s.cyclic, s.options, {0.4, 0.8}, Cost::kTorque};
+  GaitProblem to{s.m, s.traj, s.cyclic, s.options, {0.7, 0.65}, Cost::kTorque};
+  Eigen::VectorXd x_from = drawStart(from, s.start, 5), x_to = drawStart(to, s.start, 6);
+  TransitionProblem t{s.m, s.traj, s.options, Cost::kTorque, from.task(), from.splineParameters(x_from),
+                      to.task(), to.splineParameters(x_to)};
+};
+
+TEST(TransitionProblem, JacobianAndGradientEqualCentralDifferencesWithFixedEnds) {
+  const TransitionCase c;
+  const GaitProblem& p = c.t.problem();
+  ASSERT_FALSE(p.cyclic().cyclic());
+  EXPECT_EQ(p.numZ(), 6 * (32 - 6));
+  Eigen::VectorXd x = c.t.blendStart(c.x_to.tail(c.to.numW()));
+  for (int i = 0; i < p.numW(); ++i) x[p.numZ() + i] = 0.1 + 0.8 * (i + 1.0) / (p.numW() + 1);
+  Evaluation e, plus, minus;
+  p.evaluate(x, true, e);
+  const Eigen::MatrixXd J = denseJacobian(p, e);
+  const double h = 6e-6;
+  double worst = 0.0, worst_grad = 0.0;
+  for (int col = 0; col < p.numVariables(); ++col) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp[col] += h;
+    xm[col] -= h;
+    p.evaluate(xp, false, plus);
+    p.evaluate(xm, false, minus);
+    const Eigen::VectorXd fd = (plus.g - minus.g) / (2 * h);
+    worst = std::max(worst, ((J.col(col) - fd).cwiseAbs().array() / (1.0 + fd.cwiseAbs().array())).maxCoeff());
+    worst_grad = std::max(worst_grad, std::abs(e.gradient[col] - (plus.cost - minus.cost) / (2 * h)) /
+                                          (1.0 + std::abs(e.gradient[col])));
+  }
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_LT(worst_grad, 1e-6);
+}
+
+TEST(TransitionProblem, StartsAndEndsInTheGaitsStatesAndLeavesTheirOwnRowsOut) {
+  const TransitionCase c;
+  const GaitProblem& p = c.t.problem();
+  const Eigen::VectorXd x = c.t.blendStart(c.x_to.tail(c.to.numW()));
+  const Eigen::VectorXd pt = p.splineParameters(x), pa = c.from.splineParameters(c.x_from),
+                        pb = c.to.splineParameters(c.x_to);
+  // In real time: the previous gait's start (its own k_t) and the new gait's end.
+  Eigen::Matrix<double, 4, 6> a, b, ta, tb;
+  c.s.traj.evaluate(pt, 0.0, 0.65, 2, ta);
+  c.s.traj.evaluate(pa, 0.0, 0.8, 2, a);
+  c.s.traj.evaluate(pt, 0.65, 0.65, 2, tb);
+  c.s.traj.evaluate(pb, 0.65, 0.65, 2, b);
+  EXPECT_LT((ta.topRows(3) - a.topRows(3)).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((tb.topRows(3) - b.topRows(3)).cwiseAbs().maxCoeff(), 1e-9);
+  // No lift-off rows, none in the first or the last collocation interval, planted rows where the
+  // new gait's front foot ends.
+  const double head = c.s.options.single_support_ratio / c.s.options.collocation_single;
+  const double tail = (1.0 - c.s.options.single_support_ratio) / c.s.options.collocation_double;
+  for (int r = 0; r < p.numConstraints(); ++r) {
+    const GaitProblem::RowInfo info = p.rowInfo(r);
+    EXPECT_NE(info.block, "liftoff");
+    if (info.knot < 0) continue;
+    const double ks = p.knots()[info.knot].s;
+    EXPECT_TRUE(ks >= head - 1e-12 && ks <= 1.0 - tail + 1e-12) << info.block << " at s = " << ks;
+  }
+  EXPECT_TRUE(std::isfinite(p.task().front_x_m));
+  EXPECT_NE(p.task().front_x_m, 0.5 * 0.7);  // a seeded start does not land exactly at k_s / 2
+  EXPECT_NEAR(p.task().front_x_m, 0.5 * 0.7, 0.1);
+  // The joint limits on the control points: a fixed point alone is no row (nothing can move
+  // it), and a velocity row of a fixed and a free point has the fixed one's share in its bounds.
+  std::map<std::string, int> linear;
+  Eigen::VectorXd lo, up;
+  p.constraintBounds(lo, up);
+  const int n = 32, d = 5;
+  const std::vector<double>& knots = c.s.traj.spline().knots();
+  for (int r = 0; r < p.numConstraints(); ++r) {
+    const GaitProblem::RowInfo info = p.rowInfo(r);
+    if (info.knot >= 0) continue;
+    const int index = linear[info.block]++;
+    if (info.block != "joint_velocity" || index % (n - 1 - 4) != 0) continue;
+    // The first row of joint j is its control points 2 → 3 (0 → 1 and 1 → 2 are fixed alone).
+    const int j = index / (n - 1 - 4);
+    const double f = d / (knots[2 + d + 1] - knots[2 + 1]) / 0.65;
+    const double vmax = c.s.m.limits[j].velocity;
+    EXPECT_NEAR(up[r], vmax + f * pt[j * n + 2], 1e-9 * vmax) << "joint " << j;
+    EXPECT_NEAR(lo[r], -vmax + f * pt[j * n + 2], 1e-9 * vmax) << "joint " << j;
+  }
+  EXPECT_EQ(linear["joint_position"], 0);
+  EXPECT_EQ(linear["joint_velocity"], 6 * (n - 1 - 4));
+  EXPECT_THROW(TransitionProblem(c.s.m, c.s.traj, c.s.options, Cost::kTorque, c.from.task(), pa.head(5), c.to.task(), pb),
+               std::invalid_argument);
+  EXPECT_THROW(c.t.blendStart(Eigen::VectorXd::Zero(1)), std::invalid_argument);
+}
 
 TEST(GaitProblem, AddedKnotsCarryTheInequalityRowsOnly) {
   Fixture s;

@@ -146,5 +146,33 @@ TEST(CyclicSubspace, RejectsBadArguments) {
   EXPECT_THROW(cyclic.toP(Eigen::VectorXd::Zero(3)), std::invalid_argument);
 }
 
+TEST(FixedEndsSubspace, EndsAreTheGivenGaitsAndTheInteriorIsFree) {
+  const SplineTrajectory traj(BSpline(5, 32), 6);
+  const Eigen::VectorXd a = Eigen::VectorXd::LinSpaced(192, -1.0, 1.0);
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(192, 2.0, 0.5);
+  const CyclicSubspace s = CyclicSubspace::withFixedEnds(traj, a, b, 3);
+  EXPECT_FALSE(s.cyclic());
+  EXPECT_TRUE(CyclicSubspace(traj, kLegSwap, 3).cyclic());
+  EXPECT_EQ(s.dimension(), 6 * (32 - 6));
+  Eigen::VectorXd z = Eigen::VectorXd::LinSpaced(s.dimension(), 5.0, 7.0);
+  const Eigen::VectorXd p = s.toP(z);
+  // q, q̇, q̈ at both ends are the given gaits' (the first and last three control points),
+  // whatever z is; the jerk is not fixed.
+  Eigen::Matrix<double, 4, 6> pa, pb, sa, sb;
+  traj.evaluate(p, 0.0, 0.7, 3, sa);
+  traj.evaluate(a, 0.0, 0.7, 3, pa);
+  traj.evaluate(p, 0.7, 0.7, 3, sb);
+  traj.evaluate(b, 0.7, 0.7, 3, pb);
+  EXPECT_LT((sa.topRows(3) - pa.topRows(3)).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((sb.topRows(3) - pb.topRows(3)).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_GT((sa.row(3) - pa.row(3)).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_LT((s.toZ(p) - z).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_EQ(s.P().nonZeros(), s.dimension());  // a selection
+  EXPECT_THROW(CyclicSubspace::withFixedEnds(traj, a.head(10), b, 3), std::invalid_argument);
+  EXPECT_THROW(CyclicSubspace::withFixedEnds(traj, a, b, 6), std::invalid_argument);
+  EXPECT_THROW(CyclicSubspace::withFixedEnds(SplineTrajectory(BSpline(5, 6), 6), a.head(36), b.head(36), 3),
+               std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace gaitsweep::spline

@@ -6,11 +6,13 @@
 #include <map>
 #include <tuple>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "allocation_counter.hpp"
 #include "gaitsweep/gait/problem.hpp"
 #include "gaitsweep/gait/solver.hpp"
+#include "gaitsweep/gait/transition.hpp"
 #include "gaitsweep/plan/walk.hpp"
 #include "gaitsweep/sim/rollout.hpp"
 #include "simbody_residual.hpp"
@@ -365,6 +367,58 @@ TEST(WalkRollout, BlendedTransitionsBetweenOptimalGaitsWalk) {
   EXPECT_TRUE(r.step_reports[2].blended);
   EXPECT_TRUE(r.step_reports[4].blended);
   for (const sim::StepReport& s : r.step_reports) EXPECT_TRUE(s.walked) << sim::causeName(s.cause);
+}
+
+/// `to` with the optimized transition from `from` (solved from the blend on the control points).
+plan::StepGait withTransition(const plan::StepGait& from, const plan::StepGait& to, gait::SolveResult* out = nullptr) {
+  const testing::GaitFixture& f = fixture();
+  const gait::TransitionProblem t(f.m, f.traj, f.options, gait::Cost::kVelocity, from.task, from.p, to.task, to.p);
+  gait::SolveResult r = gait::solveFrom(t.problem(), t.blendStart(to.w), f.options.tol);
+  plan::StepGait g = to;
+  g.transition_p = r.p;
+  g.transition_w = r.w;
+  if (out) *out = std::move(r);
+  return g;
+}
+
+TEST(WalkTransition, OptimizedBetweenOptimaIsFeasibleC2AndWalks) {
+  const plan::StepGait &a = optimalGait(0.4, 0.8), &b = optimalGait(0.6, 0.7);
+  gait::SolveResult ab, ba;
+  const std::vector<plan::StepGait> g = {a, a, withTransition(a, b, &ab), b, withTransition(b, a, &ba), a};
+  // Between optima (their ends at rest where the task says) the transition holds every
+  // constraint on the dense grid, as an optimum does.
+  EXPECT_EQ(ab.status, gait::SolveStatus::kSuccess) << gait::statusName(ab.status);
+  EXPECT_EQ(ba.status, gait::SolveStatus::kSuccess) << gait::statusName(ba.status);
+  EXPECT_LE(ab.score.max_violation_dense, fixture().options.dense_tol)
+      << ab.score.worst.worst_block << " at " << ab.score.worst.worst_t << " s";
+  const plan::WalkPlan walk = planWalk(g);
+  ASSERT_EQ(walk.steps.size(), 6u);
+  for (int n : {2, 4}) {
+    EXPECT_TRUE(walk.steps[n].optimized) << n;
+    EXPECT_FALSE(walk.steps[n].blended) << n;
+    EXPECT_DOUBLE_EQ(walk.steps[n].duration_s, g[n].task.kt_s);  // the new gait's own time
+    EXPECT_DOUBLE_EQ(walk.steps[n].touchdown_s, fixture().options.single_support_ratio * g[n].task.kt_s);
+  }
+  EXPECT_FALSE(walk.steps[3].optimized);  // the gait it switched to, continued
+  EXPECT_LT(worstSwitchGap(walk), 1e-9);
+  // The optimized steps keep the planned ZMP on the support; at least the blended ones do not
+  // do better.
+  const plan::WalkPlan blended = planWalk({a, a, b, b, a, a});
+  EXPECT_LE(walk.steps[2].zmp_excess_m, 1e-3);
+  EXPECT_LE(walk.steps[2].zmp_excess_m, blended.steps[2].zmp_excess_m + 1e-9);
+  const sim::RolloutResult r = sim::rollout(fixture().m, walk, rolloutOptions());
+  EXPECT_TRUE(r.walked) << sim::causeName(r.cause) << " at step " << r.fell_at_step;
+  for (const sim::StepReport& s : r.step_reports) EXPECT_TRUE(s.walked) << sim::causeName(s.cause);
+  // A transition that does not fit the walk is refused, naming the step.
+  std::vector<plan::StepGait> bad = g;
+  bad[2].transition_w.resize(0);
+  try {
+    planWalk(bad);
+    ADD_FAILURE() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("step 2"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("optimized transition"));
+  }
 }
 
 TEST(WalkRollout, AJumpTheControllerCannotFollowIsAFallAtThatStep) {

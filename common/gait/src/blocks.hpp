@@ -335,7 +335,7 @@ class LiftOffBlock : public FootAtRestBlock<LiftOffBlock> {
   double targetX() const { return -0.5 * ctx_.task.ks_m; }
 };
 
-/// Double support: the front foot planted at +k_s/2. At touchdown (u = 0) pose, velocity and
+/// Double support: the front foot planted at +k_s/2 (Task::frontX). At touchdown (u = 0) pose, velocity and
 /// acceleration (9 rows); at the later planted knots pose and velocity (6 rows).
 ///
 /// Why not all nine at every double-support knot: the foot pitch is linear in q, so its
@@ -350,7 +350,7 @@ class PlantedBlock : public FootAtRestBlock<PlantedBlock> {
  public:
   explicit PlantedBlock(const BlockContext& c) : FootAtRestBlock("planted", c) {}
   int rows(const Knot& k) const override { return k.planted ? (k.u == 0.0 ? 9 : 6) : 0; }
-  double targetX() const { return 0.5 * ctx_.task.ks_m; }
+  double targetX() const { return ctx_.task.frontX(); }
 };
 
 /// Adaptive collocation's added double-support knots: the planted foot's pose and velocity
@@ -370,7 +370,7 @@ class PlantedBandBlock : public FootAtRestBlock<PlantedBandBlock> {
     (void)r;
     return std::max({0.0, lo - g, g - up});
   }
-  double targetX() const { return 0.5 * ctx_.task.ks_m; }
+  double targetX() const { return ctx_.task.frontX(); }
 };
 
 /// The cost integrand at a knot: |q̇|² or |τ|².

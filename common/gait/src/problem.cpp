@@ -109,6 +109,9 @@ GaitProblem::GaitProblem(const model::Model& model, const spline::SplineTrajecto
   std::vector<Knot> knots = uniformKnots(task.kt_s, options.single_support_ratio, options.collocation_single,
                                          options.collocation_double, options.planted_every);
   const double ts = options.single_support_ratio * task.kt_s;
+  double last_planted_u = 0.0;
+  for (const Knot& k : knots)
+    if (k.planted) last_planted_u = std::max(last_planted_u, k.u);
   for (const double s : extra_s) {
     if (!(s > 0.0 && s < 1.0))
       throw std::invalid_argument("collocation: added time " + std::to_string(s) + " is outside (0, 1)");
@@ -119,7 +122,10 @@ GaitProblem::GaitProblem(const model::Model& model, const spline::SplineTrajecto
     if (k.t >= ts) {
       k.phase = model::Phase::kDoubleSupport;
       k.u = (k.t - ts) / (task.kt_s - ts);
-      k.band = true;
+      // A transition ends in the next gait's state, whose front foot may not quite be at rest
+      // (a prediction's): after the last planted knot a band could not hold, so there the dense
+      // check only reports the drift.
+      k.band = cyclic.cyclic() || k.u < last_planted_u;
     }
     knots.push_back(k);
   }
@@ -228,6 +234,17 @@ void GaitProblem::layoutRows(const Knot& k, KnotLayout& L) {
 
 void GaitProblem::build(std::vector<Knot> knots) {
   knots_ = std::move(knots);
+  if (!cyclic_.cyclic()) {
+    // A transition: its state at t = 0 is the previous gait's and at t = k_t the next one's,
+    // both fixed, and within the first and the last collocation interval it still depends
+    // mostly on those fixed control points. The rows there are the two gaits' own violations,
+    // not this step's to meet (a prediction's small ones would make the step infeasible), so
+    // neither the collocation, nor the dense check, nor the added knots constrain them.
+    const double head = options_.single_support_ratio / options_.collocation_single;
+    const double tail = (1.0 - options_.single_support_ratio) / options_.collocation_double;
+    for (Knot& k : knots_)
+      if (k.s < head - 1e-12 || k.s > 1.0 - tail + 1e-12) k.constrained = k.planted = k.liftoff = k.band = false;
+  }
   nz_ = cyclic_.dimension();
   nw_ = phases_.numW();
   makeBlocks();
@@ -267,9 +284,18 @@ void GaitProblem::buildLinearRows() {
       e[static_cast<int>(it.col())] += it.value();
     return e;
   };
+  // A transition's fixed control points (p0) are constants: they shift a row's bounds, and a
+  // row of fixed points alone is left out (nothing can change it).
   const std::vector<int>& free = cyclic_.freeIndices();
+  const Eigen::VectorXd& p0 = cyclic_.p0();
   std::vector<char> is_free(traj_.numParams(), 0);
   for (const int f : free) is_free[f] = 1;
+  const auto add = [&](LinearRow row, double constant) {
+    if (row.entries.empty()) return;
+    row.lower -= constant;
+    row.upper -= constant;
+    linear_.push_back(std::move(row));
+  };
   for (int j = 0; j < 6; ++j) {
     const model::JointLimits& l = model_.limits[j];
     const double half = 0.5 * (l.upper - l.lower) * shrink, mid = 0.5 * (l.upper + l.lower);
@@ -277,7 +303,7 @@ void GaitProblem::buildLinearRows() {
       if (is_free[j * n + i]) continue;
       LinearRow row{"joint_position", mid - half, mid + half, {}};
       for (const auto& [col, v] : prow(j * n + i)) row.entries.emplace_back(col, v);
-      linear_.push_back(row);
+      add(row, p0[j * n + i]);
     }
     const double vmax = l.velocity * shrink;
     for (int i = 0; i + 1 < n; ++i) {
@@ -288,7 +314,7 @@ void GaitProblem::buildLinearRows() {
       LinearRow row{"joint_velocity", -vmax, vmax, {}};
       for (const auto& [col, v] : e)
         if (v != 0.0) row.entries.emplace_back(col, v);
-      linear_.push_back(row);
+      add(row, f * (p0[j * n + i + 1] - p0[j * n + i]));
     }
   }
 }

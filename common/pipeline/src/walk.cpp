@@ -1,5 +1,6 @@
 #include "gaitsweep/pipeline/walk.hpp"
 
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -33,6 +34,36 @@ bool parsePair(const std::string& text, gait::Task& out) {
     return false;
   }
   return ia == a.size() && ib == b.size();
+}
+
+/// Replaces the blend of every step that switches gaits by its optimized transition (each
+/// distinct switch solved once); one that does not converge at its collocation keeps the blend.
+void optimizeTransitions(const polish::Polisher& polisher, plan::Planner& planner, WalkOutcome& out) {
+  using Key = std::array<double, 4>;
+  std::map<Key, polish::PolishResult> done;
+  out.transitions.resize(static_cast<std::size_t>(planner.steps()));
+  for (int n = 1; n < planner.steps(); ++n) {
+    const plan::StepGait& from = planner.gait(n - 1);
+    plan::StepGait& to = planner.gait(n);
+    if (from.task.ks_m == to.task.ks_m && from.task.kt_s == to.task.kt_s && from.p == to.p && from.w == to.w)
+      continue;  // no switch
+    const Key key{from.task.ks_m, from.task.kt_s, to.task.ks_m, to.task.kt_s};
+    auto it = done.find(key);
+    if (it == done.end())
+      it = done.emplace(key, polisher.transition({key[0], key[1]}, from.p, {key[2], key[3]}, to.p, to.w)).first;
+    const polish::PolishResult& r = it->second;
+    out.transitions[static_cast<std::size_t>(n)] = r;
+    if (r.success || r.status == "dense_infeasible") {
+      to.transition_p = r.p;
+      to.transition_w = r.x.tail(to.w.size());
+    } else {
+      char note[240];
+      std::snprintf(note, sizeof note,
+                    "step %d (ks %g m, kt %g s): the transition from ks %g m, kt %g s did not converge (%s); blending it",
+                    n, key[2], key[3], key[0], key[1], r.status.c_str());
+      out.warnings.push_back(note);
+    }
+  }
 }
 
 }  // namespace
@@ -96,14 +127,15 @@ WalkOutcome walkSequence(const learn::Predictor& predictor, const std::vector<ga
   out.warnings = planner.check(steps, o.strict);
   const auto start = std::chrono::steady_clock::now();
   planner.predict(steps);
+  std::optional<polish::Polisher> polisher;
+  if (o.polish || o.optimize_transitions) polisher.emplace(predictor, o.polish_options);
   if (o.polish) {
-    const polish::Polisher polisher(predictor, o.polish_options);
     std::map<std::pair<double, double>, polish::PolishResult> done;  // each distinct point once
     out.polished.resize(steps.size());
     for (std::size_t n = 0; n < steps.size(); ++n) {
       const auto key = std::make_pair(steps[n].ks_m, steps[n].kt_s);
       auto it = done.find(key);
-      if (it == done.end()) it = done.emplace(key, polisher.polish(Eigen::Vector2d(key.first, key.second))).first;
+      if (it == done.end()) it = done.emplace(key, polisher->polish(Eigen::Vector2d(key.first, key.second))).first;
       const polish::PolishResult& r = it->second;
       out.polished[n] = r;
       if (r.success) {
@@ -118,6 +150,7 @@ WalkOutcome walkSequence(const learn::Predictor& predictor, const std::vector<ga
       }
     }
   }
+  if (o.optimize_transitions) optimizeTransitions(*polisher, planner, out);
   out.plan = planner.blend();
   out.plan_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   sim::RolloutRequest request;

@@ -90,6 +90,8 @@ void Planner::predict(const std::vector<gait::Task>& steps) {
     g.w.resize(predictor_.wDim());
     predictor_.predict(Eigen::Vector2d(g.task.ks_m, g.task.kt_s), x_, g.p);
     g.w = x_.tail(predictor_.wDim());
+    g.transition_p.resize(0);  // a transition belongs to the walk it was optimized for
+    g.transition_w.resize(0);
   }
 }
 

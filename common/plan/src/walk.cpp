@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "gaitsweep/gait/task.hpp"
+
 namespace gaitsweep::plan {
 namespace {
 
@@ -40,8 +42,8 @@ bool sameGait(const StepGait& a, const StepGait& b) {
 BlendWeight blendBC(double u) {
   if (u <= 0.0) return {0.0, 0.0, 0.0};
   if (u >= 1.0) return {1.0, 0.0, 0.0};
-  const double u2 = u * u, u3 = u2 * u;
-  return {u3 * (10.0 - 15.0 * u + 6.0 * u2), 30.0 * u2 * (1.0 - 2.0 * u + u2), 60.0 * u * (1.0 - 3.0 * u + 2.0 * u2)};
+  const double u2 = u * u;
+  return {gait::blendWeight(u), 30.0 * u2 * (1.0 - 2.0 * u + u2), 60.0 * u * (1.0 - 3.0 * u + 2.0 * u2)};
 }
 
 double plannedZmp(const gait::TrajectorySample& s) {
@@ -122,14 +124,15 @@ void WalkPlanner::reserve(WalkPlan& out, int steps, double max_kt_s) const {
   out.samples.reserve(static_cast<std::size_t>(std::max(steps, 0)) * static_cast<std::size_t>(samplesOf(max_kt_s)));
 }
 
-void WalkPlanner::pureStep(const StepGait& g, gait::TrajectorySample* out, int count) {
-  const double kt = g.task.kt_s;
+void WalkPlanner::pureStep(const gait::Task& task, const Eigen::VectorXd& p, const Eigen::VectorXd& w,
+                           gait::TrajectorySample* out, int count) {
+  const double kt = task.kt_s;
   Derivs d;
   for (int i = 0; i < count; ++i) {
     const double t = std::min(kt, i * options_.dt);
-    trajectory_.evaluate(g.p, t, kt, 2, d);
+    trajectory_.evaluate(p, t, kt, 2, d);
     gait::sampleAt(model_, data_, t, d.row(0).transpose(), d.row(1).transpose(), d.row(2).transpose(),
-                   phases_.contactAt(g.w, t / kt), out[i]);
+                   phases_.contactAt(w, t / kt), out[i]);
   }
 }
 
@@ -171,6 +174,12 @@ void WalkPlanner::plan(const StepGait* gaits, int count, WalkPlan& out) {
     if (!(std::isfinite(g.task.kt_s) && g.task.kt_s > 0.0) || !(std::isfinite(g.task.ks_m) && g.task.ks_m >= 0.0))
       throw std::invalid_argument("plan: " + stepName(n, g.task) +
                                   ": the step time must be positive and the stride non-negative, both finite");
+    if (g.transition_p.size() != 0 &&
+        (g.transition_p.size() != trajectory_.numParams() || g.transition_w.size() != phases_.numW()))
+      throw std::invalid_argument("plan: " + stepName(n, g.task) + ": the optimized transition has " +
+                                  std::to_string(g.transition_p.size()) + " spline and " +
+                                  std::to_string(g.transition_w.size()) + " load-share parameters, the walk " +
+                                  std::to_string(trajectory_.numParams()) + " and " + std::to_string(phases_.numW()));
     if (g.p.size() != trajectory_.numParams() || g.w.size() != phases_.numW())
       throw std::invalid_argument("plan: " + stepName(n, g.task) + ": the gait has " + std::to_string(g.p.size()) +
                                   " spline and " + std::to_string(g.w.size()) + " load-share parameters, the walk " +
@@ -185,7 +194,9 @@ void WalkPlanner::plan(const StepGait* gaits, int count, WalkPlan& out) {
     const StepGait& g = gaits[n];
     WalkStep& s = out.steps[static_cast<std::size_t>(n)];
     s.task = g.task;
-    s.blended = options_.blend && n > 0 && !sameGait(gaits[n - 1], g);
+    const bool switches = n > 0 && !sameGait(gaits[n - 1], g);
+    s.optimized = switches && g.transition_p.size() != 0;
+    s.blended = options_.blend && switches && !s.optimized;
     const double ka = n > 0 ? gaits[n - 1].task.kt_s : g.task.kt_s;
     s.duration_s = s.blended ? transitionDuration(ka, g.task.kt_s, rp) : g.task.kt_s;
     s.touchdown_s = s.blended ? 0.5 * rp * (ka + g.task.kt_s) : rp * g.task.kt_s;
@@ -203,7 +214,8 @@ void WalkPlanner::plan(const StepGait* gaits, int count, WalkPlan& out) {
     WalkStep& s = out.steps[static_cast<std::size_t>(n)];
     gait::TrajectorySample* dst = out.samples.data() + s.first;
     if (s.blended) transitionStep(gaits[n - 1], gaits[n], dst, s.count);
-    else pureStep(gaits[n], dst, s.count);
+    else if (s.optimized) pureStep(gaits[n].task, gaits[n].transition_p, gaits[n].transition_w, dst, s.count);
+    else pureStep(gaits[n].task, gaits[n].p, gaits[n].w, dst, s.count);
     s.zmp_excess_m = 0.0;
     int outside = 0;
     for (int i = 0; i < s.count; ++i) {

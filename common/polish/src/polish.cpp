@@ -11,6 +11,7 @@
 #include "gaitsweep/gait/global_search.hpp"
 #include "gaitsweep/gait/problem.hpp"
 #include "gaitsweep/gait/solver.hpp"
+#include "gaitsweep/gait/transition.hpp"
 
 namespace gaitsweep::polish {
 
@@ -92,6 +93,7 @@ PolishResult resultOf(const gait::SolveResult& r, const gait::GaitProblem& probl
   out.max_violation = r.score.max_violation;
   out.max_violation_dense = r.score.max_violation_dense;
   out.worst_constraint = r.score.worst.worst_block;
+  out.worst_constraint_t = r.score.worst.worst_t;
   out.polish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return out;
 }
@@ -154,6 +156,19 @@ PolishResult Polisher::solve(const Eigen::Vector2d& k, int starts) const {
     return out;
   }
   return resultOf(*best, problem, t0);
+}
+
+PolishResult Polisher::transition(const Eigen::Vector2d& k_from, const Eigen::VectorXd& p_from,
+                                  const Eigen::Vector2d& k_to, const Eigen::VectorXd& p_to,
+                                  const Eigen::VectorXd& w_to) const {
+  const Impl& m = *impl_;
+  const auto t0 = Clock::now();
+  const config::Setup& setup = *m.definition.setup;
+  const gait::ProblemOptions& po = m.definition.config.problem;
+  const gait::TransitionProblem transition(setup.model, setup.trajectory, po, m.cost, {k_from[0], k_from[1]}, p_from,
+                                           {k_to[0], k_to[1]}, p_to);
+  const gait::SolveResult r = gait::solveFrom(transition.problem(), transition.blendStart(w_to), po.tol);
+  return resultOf(r, transition.problem(), t0);
 }
 
 }  // namespace gaitsweep::polish

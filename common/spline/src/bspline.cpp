@@ -170,6 +170,39 @@ CyclicSubspace::CyclicSubspace(const SplineTrajectory& trajectory,
   p0_ = Eigen::VectorXd::Zero(J * n);
 }
 
+CyclicSubspace CyclicSubspace::withFixedEnds(const SplineTrajectory& trajectory, const Eigen::VectorXd& p_start,
+                                             const Eigen::VectorXd& p_end, int orders) {
+  const int J = trajectory.numJoints();
+  const int n = trajectory.spline().size();
+  const int r = orders;
+  if (p_start.size() != trajectory.numParams() || p_end.size() != trajectory.numParams())
+    throw std::invalid_argument("fixed ends: the gaits have " + std::to_string(p_start.size()) + " and " +
+                                std::to_string(p_end.size()) + " spline parameters; expected " +
+                                std::to_string(trajectory.numParams()));
+  if (r < 1 || r > trajectory.spline().degree() || n <= 2 * r)
+    throw std::invalid_argument("fixed ends: orders " + std::to_string(r) +
+                                " must be in [1, degree] with control_points > 2 * orders");
+  CyclicSubspace s;
+  s.orders_ = r;
+  s.cyclic_ = false;
+  s.p0_ = Eigen::VectorXd::Zero(J * n);
+  std::vector<Eigen::Triplet<double>> triplets;
+  for (int j = 0; j < J; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int pi = j * n + i;
+      if (i < r) s.p0_[pi] = p_start[pi];
+      else if (i >= n - r) s.p0_[pi] = p_end[pi];
+      else {
+        triplets.emplace_back(pi, static_cast<int>(s.free_.size()), 1.0);
+        s.free_.push_back(pi);
+      }
+    }
+  s.P_.resize(J * n, s.dimension());
+  s.P_.setFromTriplets(triplets.begin(), triplets.end());
+  s.P_.makeCompressed();
+  return s;
+}
+
 Eigen::VectorXd CyclicSubspace::toP(const Eigen::VectorXd& z) const {
   if (z.size() != dimension())
     throw std::invalid_argument("z has " + std::to_string(z.size()) + " entries; expected " +

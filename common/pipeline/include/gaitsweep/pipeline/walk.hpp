@@ -1,7 +1,8 @@
 #pragma once
 /// \file
 /// `gaitsweep walk`: a sequence of steps planned from a model (each gait predicted, optionally
-/// polished; the switches blended per eq. 10) and walked in Simbody, with the verdict per step.
+/// polished; the switches blended per eq. 10 or optimized) and walked in Simbody, with the
+/// verdict per step.
 
 #include <optional>
 #include <string>
@@ -28,6 +29,9 @@ struct WalkOptions {
   bool blend = true;     //!< blend the switches (eq. 10)
   bool polish = false;   //!< polish every step's prediction (each distinct task point once)
   polish::PolishOptions polish_options;
+  /// Optimize every transition step (polish::Polisher::transition, each distinct switch once)
+  /// instead of blending it; a transition whose NLP does not converge is blended.
+  bool optimize_transitions = false;
   double dt = 0.001;     //!< plan sample period, s
   bool log = false;      //!< keep the rollout's per-tick log
 };
@@ -37,8 +41,11 @@ struct WalkOutcome {
   std::vector<std::string> warnings;  //!< steps outside the trained range, polishes that failed
   /// Per step with WalkOptions::polish: its polish (a failed one leaves the prediction in place).
   std::vector<std::optional<polish::PolishResult>> polished;
+  /// Per step with WalkOptions::optimize_transitions: its optimized transition (none for a step
+  /// that does not switch gaits; a failed one leaves the blend in place).
+  std::vector<std::optional<polish::PolishResult>> transitions;
   plan::WalkPlan plan;
-  double plan_seconds = 0.0;    //!< prediction, polish and blend
+  double plan_seconds = 0.0;    //!< prediction, polish, transitions and blend
   sim::RolloutResult rollout;
 };
 

@@ -24,7 +24,8 @@
 /// legs swapped; at α = r_p the phase runs at G_n's own rate (T = k_t,n, T′ = 0), so q, q̇, q̈
 /// are G_n's. The transition step lasts D_n = ∫₀¹ T dα = k_t,n − r_p (k_t,n − k_t,n−1) / 2 and
 /// lands at t = r_p (k_t,n−1 + k_t,n) / 2. Without blending (PlanOptions::blend false) step n
-/// simply starts G_n: q jumps at the switch.
+/// simply starts G_n: q jumps at the switch. A transition step whose StepGait carries an
+/// optimized transition (transition_p) walks that instead, for k_t,n, landing at r_p k_t,n.
 ///
 /// ## Frames
 /// Every sample is in its step's frame, as gait::TrajectorySample has it: the stance sole
@@ -59,6 +60,11 @@ BlendWeight blendBC(double u);
 struct StepGait {
   gait::Task task;
   Eigen::VectorXd p, w;
+  /// An optimized transition into this gait from the previous step's (gait::TransitionProblem,
+  /// polish::Polisher::transition): when set, the step walks this trajectory as it is, in its
+  /// own k_t, instead of the blend. It ends in this gait's end state, so the next step continues
+  /// from p as after any step of this gait. Empty: none.
+  Eigen::VectorXd transition_p{}, transition_w{};
 };
 
 /// A step of the planned walk: where its samples are and where it stands.
@@ -69,7 +75,8 @@ struct WalkStep {
   double touchdown_s = 0.0;  //!< time since the step's start when the front foot lands
   double x0_m = 0.0;       //!< world x of the stance sole reference point
   int stance_leg = 0;      //!< n mod 2
-  bool blended = false;    //!< a transition from the previous step's gait
+  bool blended = false;    //!< a transition from the previous step's gait, blended (eq. 10)
+  bool optimized = false;  //!< a transition from the previous step's gait, walked as optimized (StepGait::transition_p)
   int first = 0;           //!< its first sample in WalkPlan::samples
   int count = 0;           //!< its number of samples (both ends included)
   /// The planned ZMP against the support (the stance sole in single support; from the rear
@@ -140,7 +147,8 @@ class WalkPlanner {
 
  private:
   int samplesOf(double duration) const;
-  void pureStep(const StepGait& g, gait::TrajectorySample* out, int count);
+  void pureStep(const gait::Task& task, const Eigen::VectorXd& p, const Eigen::VectorXd& w, gait::TrajectorySample* out,
+                int count);
   void transitionStep(const StepGait& from, const StepGait& to, gait::TrajectorySample* out, int count);
 
   const model::Model& model_;

@@ -43,6 +43,7 @@ struct PolishResult {
   double max_violation = 0.0;           //!< at its collocation times
   double max_violation_dense = 0.0;     //!< on the dense grid
   std::string worst_constraint;         //!< where the dense maximum sits
+  double worst_constraint_t = 0.0;      //!< and when, s into the step (−1: not tied to a time)
   int tries = 1;                        //!< 1, or 2 when the second try ran
   bool fell_back = false;               //!< the result is the fallback's full solve
 };
@@ -67,6 +68,15 @@ class Polisher {
   /// `starts` seeded starts (0: the config's [sweep] starts_per_point), the cheapest converged
   /// one refined. Status "no_converged_start" when none converges.
   PolishResult solve(const Eigen::Vector2d& k, int starts = 0) const;
+
+  /// The optimized transition step from the gait (k_from, p_from) into (k_to, p_to, w_to)
+  /// (gait::TransitionProblem): solved from the eq. 10 blend on the control points, with the
+  /// dense refinement rounds of every solve. `x` is [z; w] of the transition's own subspace
+  /// (its interior control points); `p` is what a walk plays. A step that converged at its
+  /// collocation but not within the dense bound ("dense_infeasible") is still returned: its
+  /// ends are the two gaits', and their own violations there cannot be optimized away.
+  PolishResult transition(const Eigen::Vector2d& k_from, const Eigen::VectorXd& p_from, const Eigen::Vector2d& k_to,
+                          const Eigen::VectorXd& p_to, const Eigen::VectorXd& w_to) const;
 
   const PolishOptions& options() const;
 

@@ -87,6 +87,16 @@ class CyclicSubspace {
   CyclicSubspace(const SplineTrajectory& trajectory, const std::vector<int>& leg_swap,
                  int orders = 3);
 
+  /// Not cyclic: the subspace of a transition step between two gaits. The first `orders`
+  /// control points of every joint are fixed at those of `p_start` and the last `orders` at
+  /// those of `p_end` (so q, q̇, q̈ at both ends are theirs, in this trajectory's time); z
+  /// collects the n − 2 · orders others of each joint, and p0 holds the fixed ones. Throws
+  /// std::invalid_argument unless both have N_SPLINE entries and n > 2 · orders.
+  static CyclicSubspace withFixedEnds(const SplineTrajectory& trajectory, const Eigen::VectorXd& p_start,
+                                      const Eigen::VectorXd& p_end, int orders = 3);
+  /// False for withFixedEnds(): the step's ends are given rather than matched to each other.
+  bool cyclic() const { return cyclic_; }
+
   int dimension() const { return static_cast<int>(free_.size()); }
   int orders() const { return orders_; }
   const Eigen::SparseMatrix<double>& P() const { return P_; }
@@ -102,7 +112,9 @@ class CyclicSubspace {
   const std::vector<int>& freeIndices() const { return free_; }
 
  private:
-  int orders_;
+  CyclicSubspace() = default;
+  int orders_ = 3;
+  bool cyclic_ = true;
   std::vector<int> free_;
   Eigen::SparseMatrix<double> P_;
   Eigen::VectorXd p0_;
