@@ -1,15 +1,16 @@
 #!/usr/bin/env bash
 # The walk study: N seeded random 20-step sequences inside a model's trained range (|Δk_s| ≤
 # 0.2 m and |Δk_t| ≤ 0.1 s per step), each walked in Simbody by `gaitsweep walk` with and
-# without blending, and (with --polish) with every step polished; prints the success rates as a
-# Markdown table and leaves every walk's JSON in the output folder.
+# without blending, with --optimize the switches optimized (walk --optimize-transitions), and
+# with --polish every step polished; prints the success rates as a Markdown table and leaves
+# every walk's JSON in the output folder.
 #
-#   bench/walk_table.sh MODEL [--sequences 100] [--seed 1] [--steps 20] [--jobs 2] [--polish] [--out DIR]
+#   bench/walk_table.sh MODEL [--sequences 100] [--seed 1] [--steps 20] [--jobs 2] [--polish] [--optimize] [--out DIR]
 set -euo pipefail
 gs="${GAITSWEEP:-$(cd "$(dirname "$0")/.." && pwd)/build/cli/gaitsweep}"
-model="${1:?usage: $0 MODEL [--sequences N] [--seed S] [--steps K] [--jobs J] [--polish] [--out DIR]}"
+model="${1:?usage: $0 MODEL [--sequences N] [--seed S] [--steps K] [--jobs J] [--polish] [--optimize] [--out DIR]}"
 shift
-n=100 seed=1 steps=20 jobs=2 polish=0 out=walk_table
+n=100 seed=1 steps=20 jobs=2 polish=0 optimize=0 out=walk_table
 while (($#)); do
   case "$1" in
     --sequences) n="$2"; shift 2 ;;
@@ -17,6 +18,7 @@ while (($#)); do
     --steps) steps="$2"; shift 2 ;;
     --jobs) jobs="$2"; shift 2 ;;
     --polish) polish=1; shift ;;
+    --optimize) optimize=1; shift ;;
     --out) out="$2"; shift 2 ;;
     *) echo "walk_table: unknown option '$1'" >&2; exit 2 ;;
   esac
@@ -44,6 +46,8 @@ with open(path, "w") as f:
 PY
 variants=("blend:" "noblend:--no-blend")
 ((polish)) && variants+=("blend_polish:--polish" "noblend_polish:--no-blend --polish")
+((optimize)) && variants+=("optimized:--optimize-transitions")
+((optimize && polish)) && variants+=("optimized_polish:--optimize-transitions --polish")
 for v in "${variants[@]}"; do
   name="${v%%:*}" flags="${v#*:}"
   echo "walk_table: $n sequences, $name" >&2
@@ -56,7 +60,8 @@ python3 - "$out" "$n" "${variants[@]}" <<'PY'
 import glob, json, sys
 out, n, variants = sys.argv[1], int(sys.argv[2]), [v.split(":")[0] for v in sys.argv[3:]]
 label = {"blend": "blended", "noblend": "not blended", "blend_polish": "blended, polished",
-         "noblend_polish": "not blended, polished"}
+         "noblend_polish": "not blended, polished", "optimized": "optimized",
+         "optimized_polish": "optimized, polished"}
 print("| switches | walked | fell | off (a threshold broken) | steps that walked in a failed sequence (median of 20) | planning s (median) |")
 print("|---|---|---|---|---|---|")
 for v in variants:

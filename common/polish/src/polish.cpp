@@ -167,7 +167,9 @@ PolishResult Polisher::transition(const Eigen::Vector2d& k_from, const Eigen::Ve
   const gait::ProblemOptions& po = m.definition.config.problem;
   const gait::TransitionProblem transition(setup.model, setup.trajectory, po, m.cost, {k_from[0], k_from[1]}, p_from,
                                            {k_to[0], k_to[1]}, p_to);
-  const gait::SolveResult r = gait::solveFrom(transition.problem(), transition.blendStart(w_to), po.tol);
+  gait::FirstRun first;
+  first.max_iter = m.options.transition_iterations;
+  const gait::SolveResult r = gait::solveFrom(transition.problem(), transition.blendStart(w_to), po.tol, first);
   return resultOf(r, transition.problem(), t0);
 }
 
