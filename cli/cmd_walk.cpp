@@ -1,6 +1,6 @@
 // `gaitsweep walk`: a sequence of steps planned from a model (predicted, optionally polished,
-// the switches blended) and walked in Simbody, with the verdict per step; its log, plot and
-// animation.
+// the switches blended or optimized) and walked in Simbody, with the verdict per step; its
+// log, plot and animation.
 
 #include <cstdio>
 #include <fstream>
@@ -187,7 +187,8 @@ void runWalk(WalkArgs& a) {
 void addWalkCommand(CLI::App& app) {
   auto a = std::make_shared<WalkArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "walk", "Walk a sequence of steps in Simbody: each gait from a model, the switches blended (eq. 10)");
+      "walk",
+      "Walk a sequence of steps in Simbody: each gait from a model, the switches blended (eq. 10) or optimized");
   cmd->add_option("--model", a->model, "Model file (gaitsweep train / export)")->required()->check(CLI::ExistingFile);
   auto* seq = cmd->add_option("--sequence", a->sequence, "The steps, \"ks,kt;ks,kt;...\" (m, s)");
   auto* file = cmd->add_option("--from-file", a->from_file, "The steps as CSV: header ks,kt, one step per row")
