@@ -30,8 +30,9 @@ struct PolishOptions {
   bool second_try = true;    //!< a failed first try is followed by Ipopt's own start from the prediction
   bool fallback = false;     //!< a polish that still fails falls back to the full multi-start solve
   /// Ipopt iteration budget of each round of a transition (transition()) [200]: a round that
-  /// needs more ends it, keeping the last round that converged (measured: rounds take about 20;
-  /// the rare one that wanders off ran 700–1000 iterations into a dearer, more violating point).
+  /// needs more ends it, keeping the last round that converged (measured on predicted gaits:
+  /// rounds take about 20, but 169 of 1,535 transitions had one that ran 500–1,000 iterations,
+  /// and some of those ended at a dearer, more violating point).
   int transition_iterations = 200;
 };
 
