@@ -125,7 +125,8 @@ void printWalkText(const WalkArgs& a, const learn::ModelInfo& info, const pipeli
               "slip_m", "touch_m", "cop_m", "tau", "zmp_off");
   for (std::size_t n = 0; n < r.step_reports.size(); ++n) {
     const sim::StepReport& s = r.step_reports[n];
-    std::printf("%4zu %7.3f %6.3f %5s %7s", n, s.task.ks_m, s.task.kt_s, s.blended ? "yes" : w.plan.steps[n].optimized ? "opt" : "", verdictOf(s));
+    const char* blend = s.blended ? "yes" : w.plan.steps[n].optimized ? "opt" : "";
+    std::printf("%4zu %7.3f %6.3f %5s %7s", n, s.task.ks_m, s.task.kt_s, blend, verdictOf(s));
     if (s.reached) {
       std::printf(" %9.4f %8.4f ", s.max_pitch_error, s.max_slip);
       if (s.touchdown_seen) std::printf("%9.4f", s.touchdown_error);

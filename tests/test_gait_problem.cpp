@@ -27,6 +27,27 @@ Eigen::MatrixXd denseJacobian(const GaitProblem& p, const Evaluation& e) {
   return J;
 }
 
+/// Central differences (h ≈ ε^(1/3)) of the rows (F, one column per variable) and of the cost.
+struct Differences {
+  Eigen::MatrixXd F;
+  Eigen::VectorXd grad;
+};
+Differences centralDifferences(const GaitProblem& p, const Eigen::VectorXd& x) {
+  Differences d{Eigen::MatrixXd(p.numConstraints(), p.numVariables()), Eigen::VectorXd(p.numVariables())};
+  Evaluation plus, minus;
+  const double h = 6e-6;
+  for (int c = 0; c < p.numVariables(); ++c) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp[c] += h;
+    xm[c] -= h;
+    p.evaluate(xp, false, plus);
+    p.evaluate(xm, false, minus);
+    d.F.col(c) = (plus.g - minus.g) / (2 * h);
+    d.grad[c] = (plus.cost - minus.cost) / (2 * h);
+  }
+  return d;
+}
+
 struct FdCase {
   Split split;
   Cost cost;
@@ -45,21 +66,10 @@ TEST_P(BlockDerivatives, JacobianAndGradientEqualCentralDifferences) {
     Eigen::VectorXd x = drawStart(p, s.start, seed);
     // Move the load share off its ramp so that its derivatives are exercised too.
     for (int i = 0; i < p.numW(); ++i) x[p.numZ() + i] = 0.1 + 0.8 * (i + 1.0) / (p.numW() + 1);
-    Evaluation e, plus, minus;
+    Evaluation e;
     p.evaluate(x, true, e);
     const Eigen::MatrixXd J = denseJacobian(p, e);
-    Eigen::MatrixXd F(p.numConstraints(), p.numVariables());
-    Eigen::VectorXd grad(p.numVariables());
-    const double h = 6e-6;  // ≈ ε^(1/3)
-    for (int c = 0; c < p.numVariables(); ++c) {
-      Eigen::VectorXd xp = x, xm = x;
-      xp[c] += h;
-      xm[c] -= h;
-      p.evaluate(xp, false, plus);
-      p.evaluate(xm, false, minus);
-      F.col(c) = (plus.g - minus.g) / (2 * h);
-      grad[c] = (plus.cost - minus.cost) / (2 * h);
-    }
+    const auto [F, grad] = centralDifferences(p, x);
     // Per block: the worst relative error over its rows.
     std::map<std::string, double> worst;
     for (int r = 0; r < p.numConstraints(); ++r) {
@@ -108,22 +118,13 @@ TEST(TransitionProblem, JacobianAndGradientEqualCentralDifferencesWithFixedEnds)
   EXPECT_EQ(p.numZ(), 6 * (32 - 6));
   Eigen::VectorXd x = c.t.blendStart(c.x_to.tail(c.to.numW()));
   for (int i = 0; i < p.numW(); ++i) x[p.numZ() + i] = 0.1 + 0.8 * (i + 1.0) / (p.numW() + 1);
-  Evaluation e, plus, minus;
+  Evaluation e;
   p.evaluate(x, true, e);
   const Eigen::MatrixXd J = denseJacobian(p, e);
-  const double h = 6e-6;
-  double worst = 0.0, worst_grad = 0.0;
-  for (int col = 0; col < p.numVariables(); ++col) {
-    Eigen::VectorXd xp = x, xm = x;
-    xp[col] += h;
-    xm[col] -= h;
-    p.evaluate(xp, false, plus);
-    p.evaluate(xm, false, minus);
-    const Eigen::VectorXd fd = (plus.g - minus.g) / (2 * h);
-    worst = std::max(worst, ((J.col(col) - fd).cwiseAbs().array() / (1.0 + fd.cwiseAbs().array())).maxCoeff());
-    worst_grad = std::max(worst_grad, std::abs(e.gradient[col] - (plus.cost - minus.cost) / (2 * h)) /
-                                          (1.0 + std::abs(e.gradient[col])));
-  }
+  const Differences d = centralDifferences(p, x);
+  const double worst = ((J - d.F).cwiseAbs().array() / (1.0 + d.F.cwiseAbs().array())).maxCoeff();
+  const double worst_grad =
+      ((e.gradient - d.grad).cwiseAbs().array() / (1.0 + e.gradient.cwiseAbs().array())).maxCoeff();
   EXPECT_LT(worst, 1e-6);
   EXPECT_LT(worst_grad, 1e-6);
 }

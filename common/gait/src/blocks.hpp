@@ -335,8 +335,8 @@ class LiftOffBlock : public FootAtRestBlock<LiftOffBlock> {
   double targetX() const { return -0.5 * ctx_.task.ks_m; }
 };
 
-/// Double support: the front foot planted at +k_s/2 (Task::frontX). At touchdown (u = 0) pose, velocity and
-/// acceleration (9 rows); at the later planted knots pose and velocity (6 rows).
+/// Double support: the front foot planted at +k_s/2 (Task::frontX). At touchdown (u = 0) pose,
+/// velocity and acceleration (9 rows); at the later planted knots pose and velocity (6 rows).
 ///
 /// Why not all nine at every double-support knot: the foot pitch is linear in q, so its
 /// conditions are linear in z, and double support spans only about six spline intervals

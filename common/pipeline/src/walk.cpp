@@ -45,8 +45,7 @@ void optimizeTransitions(const polish::Polisher& polisher, plan::Planner& planne
   for (int n = 1; n < planner.steps(); ++n) {
     const plan::StepGait& from = planner.gait(n - 1);
     plan::StepGait& to = planner.gait(n);
-    if (from.task.ks_m == to.task.ks_m && from.task.kt_s == to.task.kt_s && from.p == to.p && from.w == to.w)
-      continue;  // no switch
+    if (plan::sameGait(from, to)) continue;  // no switch
     const Key key{from.task.ks_m, from.task.kt_s, to.task.ks_m, to.task.kt_s};
     auto it = done.find(key);
     if (it == done.end())

@@ -33,11 +33,11 @@ std::string stepName(int n, const gait::Task& t) {
   return buf;
 }
 
+}  // namespace
+
 bool sameGait(const StepGait& a, const StepGait& b) {
   return a.task.ks_m == b.task.ks_m && a.task.kt_s == b.task.kt_s && a.p == b.p && a.w == b.w;
 }
-
-}  // namespace
 
 BlendWeight blendBC(double u) {
   if (u <= 0.0) return {0.0, 0.0, 0.0};

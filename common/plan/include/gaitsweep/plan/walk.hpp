@@ -67,6 +67,10 @@ struct StepGait {
   Eigen::VectorXd transition_p{}, transition_w{};
 };
 
+/// The same task point and the same parameters: no switch between the two steps (the walk
+/// neither blends nor optimizes it).
+bool sameGait(const StepGait& a, const StepGait& b);
+
 /// A step of the planned walk: where its samples are and where it stands.
 struct WalkStep {
   gait::Task task;         //!< the step's gait (the one its double support walks)
@@ -76,7 +80,7 @@ struct WalkStep {
   double x0_m = 0.0;       //!< world x of the stance sole reference point
   int stance_leg = 0;      //!< n mod 2
   bool blended = false;    //!< a transition from the previous step's gait, blended (eq. 10)
-  bool optimized = false;  //!< a transition from the previous step's gait, walked as optimized (StepGait::transition_p)
+  bool optimized = false;  //!< a transition from the previous step's gait, optimized (StepGait::transition_p)
   int first = 0;           //!< its first sample in WalkPlan::samples
   int count = 0;           //!< its number of samples (both ends included)
   /// The planned ZMP against the support (the stance sole in single support; from the rear
