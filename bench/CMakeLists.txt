@@ -1,7 +1,7 @@
 add_executable(gaitsweep-bench bench_dynamics.cpp)
 target_compile_options(gaitsweep-bench PRIVATE ${GAITSWEEP_WARNINGS})
 target_compile_definitions(gaitsweep-bench PRIVATE GAITSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(gaitsweep-bench PRIVATE gaitsweep::model gaitsweep::spline benchmark::benchmark)
+target_link_libraries(gaitsweep-bench PRIVATE gaitsweep::gait gaitsweep::model gaitsweep::spline benchmark::benchmark)
 
 add_executable(gaitsweep-solve-bench bench_solve.cpp)
 target_compile_options(gaitsweep-solve-bench PRIVATE ${GAITSWEEP_WARNINGS})

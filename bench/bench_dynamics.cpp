@@ -1,11 +1,15 @@
 // Google Benchmark: inverse dynamics (double and 18-direction AD) and spline evaluation,
-// the inner loop of every NLP evaluation. Build Release; run on one core, e.g.
+// the inner loop of every NLP evaluation, and the gait NLP's own evaluations per Ipopt
+// iteration (values, values with gradient and Jacobian, the Lagrangian Hessian) at the
+// default collocation. Build Release; run on one core, e.g.
 //   taskset -c 1 build/bench/gaitsweep-bench --benchmark_repetitions=5
 
 #include <random>
 
 #include <benchmark/benchmark.h>
 
+#include "gaitsweep/gait/problem.hpp"
+#include "gaitsweep/gait/solver.hpp"
 #include "gaitsweep/model/dynamics.hpp"
 #include "gaitsweep/spline/bspline.hpp"
 
@@ -81,6 +85,36 @@ void BM_SplineEvaluate(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SplineEvaluate);
+
+/// The default gait NLP at (0.6 m, 0.8 s), velocity cost, at a seeded start.
+struct Nlp {
+  spline::SplineTrajectory traj{spline::BSpline(5, 32), 6};
+  spline::CyclicSubspace cyclic{traj, {3, 4, 5, 0, 1, 2}, 3};
+  gait::GaitProblem problem{robot(), traj, cyclic, gait::ProblemOptions{}, {0.6, 0.8}, gait::Cost::kVelocity};
+  Eigen::VectorXd x = gait::drawStart(problem, gait::StartOptions{}, 1);
+  std::vector<double> multipliers = std::vector<double>(problem.numConstraints(), 0.01);
+};
+
+void BM_GaitEvaluate(benchmark::State& state) {
+  const Nlp nlp;
+  gait::Evaluation e;
+  const bool derivatives = state.range(0) != 0;
+  for (auto _ : state) {
+    nlp.problem.evaluate(nlp.x, derivatives, e);
+    benchmark::DoNotOptimize(e.g.data());
+  }
+}
+BENCHMARK(BM_GaitEvaluate)->ArgName("derivatives")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+void BM_GaitHessian(benchmark::State& state) {
+  const Nlp nlp;
+  Eigen::VectorXd values;
+  for (auto _ : state) {
+    nlp.problem.hessian(nlp.x, 1.0, nlp.multipliers.data(), values);
+    benchmark::DoNotOptimize(values.data());
+  }
+}
+BENCHMARK(BM_GaitHessian)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -38,6 +38,8 @@ target_include_directories(gaitsweep_polish_shared PUBLIC
 target_link_libraries(gaitsweep_polish_shared
   PUBLIC gaitsweep_predictor_shared
   PRIVATE gaitsweep::config gaitsweep::gait)
+# The solver's KKT door, libhsl.so (common/kkt), is installed in <libdir>/gaitsweep.
+set_target_properties(gaitsweep_polish_shared PROPERTIES INSTALL_RPATH "$ORIGIN/gaitsweep")
 
 # gaitsweep::planner: walks of any sequence of steps from a model file (plan::Planner, the
 # blend of eq. 10, inverse dynamics on it). The planner, the robot model and the trajectory
@@ -96,5 +98,7 @@ if(GAITSWEEP_BUILD_PYTHON)
   target_link_libraries(gaitsweep_python PRIVATE gaitsweep::polish gaitsweep::plan gaitsweep::learn gaitsweep::gait)
   set(GAITSWEEP_PYTHON_DIR lib/python3/dist-packages CACHE STRING
       "Where the Python module is installed, relative to the prefix (Debian's python3 reads <prefix>/lib/python3/dist-packages)")
+  file(RELATIVE_PATH kkt_dir /${GAITSWEEP_PYTHON_DIR} /${GAITSWEEP_PRIVATE_LIBDIR})
+  set_target_properties(gaitsweep_python PROPERTIES INSTALL_RPATH "$ORIGIN/${kkt_dir}")
   install(TARGETS gaitsweep_python LIBRARY DESTINATION ${GAITSWEEP_PYTHON_DIR})
 endif()

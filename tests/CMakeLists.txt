@@ -58,6 +58,7 @@ cli_expect(cli_bad_urdf 2 "URDF 'tests/CMakeLists.txt': parse error" robot --urd
 
 gaitsweep_add_test(test_gait_problem SOURCES test_gait_problem.cpp DEPS gaitsweep::gait)
 gaitsweep_add_test(test_gait_solve SOURCES test_gait_solve.cpp DEPS gaitsweep::gait)
+gaitsweep_add_test(test_kkt SOURCES test_kkt.cpp DEPS gaitsweep::kkt gaitsweep::kkt_ma27 gaitsweep::gait)
 
 # gaitsweep solve: JSON interface, trajectory file, and clear errors with exit code 2.
 add_test(NAME cli_solve_json COMMAND ${GS} solve --ks 0.6 --kt 0.8 --cost velocity --seed 1

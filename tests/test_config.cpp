@@ -206,6 +206,14 @@ TEST(Config, DenseFeasibilityIsRequiredByDefaultAndItsKeysAreChecked) {
               AllOf(HasSubstr("[problem] max_refinements = 21"), HasSubstr("[0, 20]")));
 }
 
+TEST(Config, TheLinearSolverIsCondensedByDefaultOrMumps) {
+  EXPECT_EQ(parseConfig(kMinimal, "/base").problem.linear_solver, gaitsweep::gait::LinearSolver::kCondensed);
+  EXPECT_EQ(parseConfig(std::string(kMinimal) + "[problem]\nlinear_solver = \"mumps\"\n", "/base").problem.linear_solver,
+            gaitsweep::gait::LinearSolver::kMumps);
+  EXPECT_THAT(configError(std::string(kMinimal) + "[problem]\nlinear_solver = \"ma57\"\n"),
+              AllOf(HasSubstr("[problem] linear_solver = \"ma57\""), HasSubstr("allowed: condensed, mumps")));
+}
+
 TEST(Config, OutOfRangeIntegerNamesTheRange) {
   EXPECT_THAT(configError(std::string(kMinimal) + "[spline]\ndegree = 12\n"),
               AllOf(HasSubstr("[spline] degree = 12"), HasSubstr("must be an integer in [3, 9]")));

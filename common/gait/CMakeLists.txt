@@ -5,4 +5,4 @@ gaitsweep_add_library(gait
   SOURCES src/options.cpp src/nominal.cpp src/trajectory.cpp src/nominal_scan.cpp
           src/problem.cpp src/solver.cpp src/global_search.cpp src/transition.cpp
   DEPS gaitsweep::model gaitsweep::spline
-  PRIVATE_DEPS PkgConfig::IPOPT)
+  PRIVATE_DEPS PkgConfig::IPOPT gaitsweep::kkt_ma27)

@@ -248,6 +248,8 @@ void readProblem(Table& top, const std::string& source_name, Config& c) {
   p.lbfgs_memory = problem.integer("lbfgs_memory", d.lbfgs_memory, 1, 500);
   p.hessian = choice(problem, "hessian", gait::hessianName(d.hessian), "limited-memory, finite-difference",
                      gait::parseHessian);
+  p.linear_solver = choice(problem, "linear_solver", gait::linearSolverName(d.linear_solver), "condensed, mumps",
+                           gait::parseLinearSolver);
   p.max_seconds =
       problem.number("max_seconds", d.max_seconds, 0.01, 1e6, "must be in [0.01, 1e6] s");
   p.print_level = problem.integer("print_level", d.print_level, 0, 12);

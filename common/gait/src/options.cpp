@@ -33,4 +33,14 @@ const char* hessianName(Hessian hessian) {
   return hessian == Hessian::kLimitedMemory ? "limited-memory" : "finite-difference";
 }
 
+LinearSolver parseLinearSolver(const std::string& name) {
+  if (name == "condensed") return LinearSolver::kCondensed;
+  if (name == "mumps") return LinearSolver::kMumps;
+  throw std::invalid_argument("linear_solver '" + name + "' is unknown; allowed: condensed, mumps");
+}
+
+const char* linearSolverName(LinearSolver solver) {
+  return solver == LinearSolver::kCondensed ? "condensed" : "mumps";
+}
+
 }  // namespace gaitsweep::gait

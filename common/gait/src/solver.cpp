@@ -17,6 +17,7 @@
 #include <IpTNLP.hpp>
 
 #include "gaitsweep/gait/nominal.hpp"
+#include "gaitsweep/kkt/ma27.hpp"
 
 namespace gaitsweep::gait {
 namespace {
@@ -293,7 +294,15 @@ SolveResult ipoptRun(const GaitProblem& problem, const GaitProblem& dense, const
   app->Options()->SetStringValue("sb", "yes");
   app->Options()->SetStringValue("hessian_approximation",
                                  o.hessian == Hessian::kLimitedMemory ? "limited-memory" : "exact");
-  app->Options()->SetStringValue("linear_solver", "mumps");
+  if (o.linear_solver == LinearSolver::kCondensed && gaitsweep_kkt_ma27_available()) {
+    // gaitsweep::kkt behind Ipopt's MA27 door (libhsl.so, linked and so loaded): the 1,100
+    // inequality rows and their slacks are eliminated as 1×1 and 2×2 pivots and the ~200
+    // remaining unknowns factored dense. MA27's MC19 scaling is not there, and not needed.
+    app->Options()->SetStringValue("linear_solver", "ma27");
+    app->Options()->SetStringValue("linear_system_scaling", "none");
+  } else {
+    app->Options()->SetStringValue("linear_solver", "mumps");
+  }
   app->Options()->SetStringValue("mu_strategy", "adaptive");
   // Rows and cost are scaled by the problem itself (GaitProblem row scales, objectiveScale);
   // Ipopt's gradient-based scaling on top of them measurably hurt convergence.

@@ -23,39 +23,42 @@ void forwardKinematics(const Model& model, DataTpl<S>& d, const Vec6T<S>& q, con
   d.v[0].setZero();
   d.a[0].setZero();
 
+  // Written coefficient by coefficient: with an AD scalar, every expression then lands in its
+  // destination, where Eigen's vector operations would evaluate it into a temporary and copy.
   for (int k = 0; k < kNumJoints; ++k) {
     const ChainJoint& j = model.chain[k];
     const int u = k, dn = k + 1;
     const S qk = j.axis_sign * q[j.q_index];
     const S vk = j.axis_sign * v[j.q_index];
     const S ak = j.axis_sign * a[j.q_index];
-    const V2 o = j.origin.template cast<S>();
-    if (!j.reversed) {  // upstream body is the URDF parent
-      d.theta[dn] = d.theta[u] + j.origin_pitch + qk;
-      d.omega[dn] = d.omega[u] + vk;
-      d.alpha[dn] = d.alpha[u] + ak;
-      d.cos_theta[dn] = cos(d.theta[dn]);
-      d.sin_theta[dn] = sin(d.theta[dn]);
-      const V2 r = rotate(d.cos_theta[u], d.sin_theta[u], o);
-      d.p[dn] = d.p[u] + r;
-      d.v[dn] = d.v[u] + crossAngular(d.omega[u], r);
-      d.a[dn] = d.a[u] + crossAngular(d.alpha[u], r) - d.omega[u] * d.omega[u] * r;
-    } else {  // upstream body is the URDF child: walk the joint backwards
-      d.theta[dn] = d.theta[u] - j.origin_pitch - qk;
-      d.omega[dn] = d.omega[u] - vk;
-      d.alpha[dn] = d.alpha[u] - ak;
-      d.cos_theta[dn] = cos(d.theta[dn]);
-      d.sin_theta[dn] = sin(d.theta[dn]);
-      const V2 r = -rotate(d.cos_theta[dn], d.sin_theta[dn], o);
-      d.p[dn] = d.p[u] + r;
-      d.v[dn] = d.v[u] + crossAngular(d.omega[dn], r);
-      d.a[dn] = d.a[u] + crossAngular(d.alpha[dn], r) - d.omega[dn] * d.omega[dn] * r;
-    }
+    // Forwards, the upstream body is the URDF parent; reversed (upstream = URDF child), the
+    // joint is walked backwards and its origin lies in the downstream body's frame.
+    const double sign = j.reversed ? -1.0 : 1.0;
+    d.theta[dn] = d.theta[u] + sign * (j.origin_pitch + qk);
+    d.omega[dn] = d.omega[u] + sign * vk;
+    d.alpha[dn] = d.alpha[u] + sign * ak;
+    d.cos_theta[dn] = cos(d.theta[dn]);
+    d.sin_theta[dn] = sin(d.theta[dn]);
+    const int frame = j.reversed ? dn : u;
+    const S& c = d.cos_theta[frame];
+    const S& s = d.sin_theta[frame];
+    const S& w = d.omega[frame];
+    const S& al = d.alpha[frame];
+    V2 r;
+    r.x() = sign * (c * j.origin.x() + s * j.origin.y());
+    r.y() = sign * (c * j.origin.y() - s * j.origin.x());
+    const S w2 = w * w;
+    d.p[dn].x() = d.p[u].x() + r.x();
+    d.p[dn].y() = d.p[u].y() + r.y();
+    d.v[dn].x() = d.v[u].x() + w * r.y();
+    d.v[dn].y() = d.v[u].y() - w * r.x();
+    d.a[dn].x() = d.a[u].x() + al * r.y() - w2 * r.x();
+    d.a[dn].y() = d.a[u].y() - al * r.x() - w2 * r.y();
   }
 
   const int f = body::kSwingFoot;
   const auto corner = [&](double x) {
-    return V2(d.p[f] + rotate(d.cos_theta[f], d.sin_theta[f], V2(S(x), S(model.sole.z))));
+    return V2(d.p[f] + rotateFixed(d.cos_theta[f], d.sin_theta[f], Eigen::Vector2d(x, model.sole.z)));
   };
   d.swing_heel = corner(model.sole.heel_x);
   d.swing_toe = corner(model.sole.toe_x);
@@ -94,16 +97,19 @@ const Vec6T<S>& inverseDynamics(const Model& model, DataTpl<S>& d, const Vec6T<S
   forwardKinematics(model, d, q, v, a);
 
   // Backward pass: inertial wrench (m(a_c − g), I α) of each subtree k..6 about the origin.
-  const V2 gravity(S(0), S(-model.gravity));
   WrenchT<S> acc;
   for (int k = kNumBodies - 1; k >= 0; --k) {
     const BodyInertia& b = model.bodies[k];
-    const V2 rc = rotate(d.cos_theta[k], d.sin_theta[k], V2(b.com.template cast<S>()));
-    const V2 c = d.p[k] + rc;
-    const V2 ac = d.a[k] + crossAngular(d.alpha[k], rc) - d.omega[k] * d.omega[k] * rc;
-    const V2 f = b.mass * (ac - gravity);
-    acc.force += f;
-    acc.moment += b.inertia * d.alpha[k] + crossMoment(c, f);
+    const V2 rc = rotateFixed(d.cos_theta[k], d.sin_theta[k], b.com);
+    V2 c, f;
+    c.x() = d.p[k].x() + rc.x();
+    c.y() = d.p[k].y() + rc.y();
+    const S w2 = d.omega[k] * d.omega[k];
+    f.x() = b.mass * (d.a[k].x() + d.alpha[k] * rc.y() - w2 * rc.x());  // m (a_c − g), g = (0, −g)
+    f.y() = b.mass * (d.a[k].y() - d.alpha[k] * rc.x() - w2 * rc.y() + model.gravity);
+    acc.force.x() += f.x();
+    acc.force.y() += f.y();
+    acc.moment += b.inertia * d.alpha[k] + (c.y() * f.x() - c.x() * f.y());  // + (c × f)_y
     d.subtree[k] = acc;
   }
   d.wrench_total = d.subtree[0];
@@ -130,9 +136,10 @@ const Vec6T<S>& inverseDynamics(const Model& model, DataTpl<S>& d, const Vec6T<S
   for (int k = 0; k < kNumJoints; ++k) {
     const ChainJoint& j = model.chain[k];
     const V2& joint_point = j.reversed ? d.p[k] : d.p[k + 1];
-    const WrenchT<S> sub = d.subtree[k + 1] - w1_origin;
-    const S n = sub.moment - crossMoment(joint_point, sub.force);
-    d.tau[j.q_index] = (j.reversed ? -j.axis_sign : j.axis_sign) * n;
+    const WrenchT<S>& sub = d.subtree[k + 1];  // less w1_origin, coefficient by coefficient
+    const S fx = sub.force.x() - w1_origin.force.x(), fz = sub.force.y() - w1_origin.force.y();
+    d.tau[j.q_index] = (j.reversed ? -j.axis_sign : j.axis_sign) *
+                       (sub.moment - w1_origin.moment - (joint_point.y() * fx - joint_point.x() * fz));
   }
 
   // Centres of pressure: x_p = c_x − M / F_z for a wrench about a ground point c.

@@ -34,6 +34,14 @@ enum class Hessian {
 Hessian parseHessian(const std::string& name);
 const char* hessianName(Hessian hessian);
 
+/// [problem] linear_solver: the KKT solver inside Ipopt.
+enum class LinearSolver {
+  kCondensed,  //!< gaitsweep::kkt: 1×1 and 2×2 pivots eliminated, the rest dense (Bunch–Kaufman)
+  kMumps,      //!< MUMPS, Ipopt's sparse multifrontal default
+};
+LinearSolver parseLinearSolver(const std::string& name);
+const char* linearSolverName(LinearSolver solver);
+
 /// [problem]: the NLP of one step. Defaults in brackets.
 struct ProblemOptions {
   double single_support_ratio = 0.8;  //!< r_p [0.8]: single support is [0, r_p k_t]
@@ -58,6 +66,7 @@ struct ProblemOptions {
   double refine_tol = 1e-9;           //!< tol of refine() [1e-9]
   int max_iter = 1000;                //!< Ipopt max_iter [1000]
   Hessian hessian = Hessian::kFiniteDifference;  //!< second derivatives [finite-difference]
+  LinearSolver linear_solver = LinearSolver::kCondensed;  //!< Ipopt's KKT solver [condensed]
   int lbfgs_memory = 6;               //!< Ipopt limited_memory_max_history [6]
   double max_seconds = 60.0;          //!< Ipopt max_cpu_time [60]
   double dense_dt = 0.001;            //!< s, time step of max_violation_dense [0.001]

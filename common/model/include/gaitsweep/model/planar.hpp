@@ -18,6 +18,16 @@ Vec2T<S> rotate(const S& c, const S& s, const Vec2T<S>& r) {
   return Vec2T<S>(c * r.x() + s * r.y(), -s * r.x() + c * r.y());
 }
 
+/// R(θ) r for a constant body-frame vector r: the same as rotate(), without lifting r to S
+/// (with an AD scalar, products with doubles instead of with zero-derivative AD values).
+template <typename S>
+Vec2T<S> rotateFixed(const S& c, const S& s, const Eigen::Vector2d& r) {
+  Vec2T<S> out;  // filled coefficient by coefficient: an AD expression lands in place
+  out.x() = c * r.x() + s * r.y();
+  out.y() = c * r.y() - s * r.x();
+  return out;
+}
+
 /// ω × r for an angular rate ω about +y and an in-plane vector r.
 template <typename S>
 Vec2T<S> crossAngular(const S& w, const Vec2T<S>& r) {

@@ -1,0 +1,452 @@
+#include "gaitsweep/kkt/condensed.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+extern "C" {
+// LAPACK, Bunch–Kaufman: the trailing arguments are the hidden lengths of the character ones.
+void dsytrf_(const char* uplo, const int* n, double* a, const int* lda, int* ipiv, double* work, const int* lwork,
+             int* info, std::size_t uplo_length);
+void dsytrs_(const char* uplo, const int* n, const int* nrhs, const double* a, const int* lda, const int* ipiv,
+             double* b, const int* ldb, int* info, std::size_t uplo_length);
+}
+
+namespace gaitsweep::kkt {
+namespace {
+
+constexpr int kMagic = 0x6b6b74;  // "kkt": the ints of a factor start with it
+constexpr int kHeader = 6;        // magic, n, dense order, pivot blocks, 2 spare
+
+/// The matrix as rows of distinct neighbours (both triangles), with the diagonal apart.
+struct Rows {
+  std::vector<std::int64_t> start;
+  std::vector<int> col;
+  std::vector<double> value;
+  std::vector<double> diagonal;
+
+  int size(int i) const { return static_cast<int>(start[i + 1] - start[i]); }
+};
+
+void checkIndices(const Triplets& t) {
+  for (std::int64_t k = 0; k < t.nz; ++k) {
+    const int i = t.row[k] - t.base, j = t.col[k] - t.base;
+    if (i < 0 || i >= t.n || j < 0 || j >= t.n)
+      throw std::invalid_argument("kkt: entry " + std::to_string(k) + " at (" + std::to_string(t.row[k]) + ", " +
+                                  std::to_string(t.col[k]) + ") is outside a matrix of order " +
+                                  std::to_string(t.n));
+  }
+}
+
+/// Merges the triplets into rows; duplicates and (i, j) with (j, i) are summed. Without
+/// values only the pattern is built.
+Rows mergeRows(const Triplets& t, const double* values) {
+  const int n = t.n;
+  Rows r;
+  r.start.assign(n + 1, 0);
+  r.diagonal.assign(n, 0.0);
+  for (std::int64_t k = 0; k < t.nz; ++k) {
+    const int i = t.row[k] - t.base, j = t.col[k] - t.base;
+    if (i == j) continue;
+    ++r.start[i + 1];
+    ++r.start[j + 1];
+  }
+  std::partial_sum(r.start.begin(), r.start.end(), r.start.begin());
+  std::vector<int> col(static_cast<std::size_t>(r.start[n]));
+  std::vector<double> value(values ? col.size() : 0);
+  std::vector<std::int64_t> fill(r.start.begin(), r.start.end() - 1);
+  for (std::int64_t k = 0; k < t.nz; ++k) {
+    const int i = t.row[k] - t.base, j = t.col[k] - t.base;
+    if (i == j) {
+      if (values) r.diagonal[i] += values[k];
+      continue;
+    }
+    col[fill[i]] = j;
+    col[fill[j]] = i;
+    if (values) value[fill[i]] = value[fill[j]] = values[k];
+    ++fill[i];
+    ++fill[j];
+  }
+  // Duplicates merged in place, row by row (`where` maps a column to its slot in the row).
+  std::vector<std::int64_t> where(n, -1);
+  std::int64_t out = 0;
+  std::int64_t begin = 0;
+  for (int i = 0; i < n; ++i) {
+    const std::int64_t end = r.start[i + 1];
+    const std::int64_t row_begin = out;
+    for (std::int64_t k = begin; k < end; ++k) {
+      const int j = col[k];
+      if (where[j] >= row_begin) {
+        if (values) value[where[j]] += value[k];
+        continue;
+      }
+      where[j] = out;
+      col[out] = j;
+      if (values) value[out] = value[k];
+      ++out;
+    }
+    begin = end;
+    r.start[i + 1] = out;
+  }
+  col.resize(out);
+  if (values) value.resize(out);
+  r.col = std::move(col);
+  r.value = std::move(value);
+  return r;
+}
+
+/// The largest |entry| of row i off the diagonal, leaving column `skip` out.
+double offMax(const Rows& r, int i, int skip) {
+  double m = 0.0;
+  for (std::int64_t k = r.start[i]; k < r.start[i + 1]; ++k)
+    if (r.col[k] != skip) m = std::max(m, std::abs(r.value[k]));
+  return m;
+}
+
+double entry(const Rows& r, int i, int j) {
+  for (std::int64_t k = r.start[i]; k < r.start[i + 1]; ++k)
+    if (r.col[k] == j) return r.value[k];
+  return 0.0;
+}
+
+/// A pivot block as accepted: one or two indices.
+struct Block {
+  int first, second;  // second = -1 for a 1×1 pivot
+};
+
+}  // namespace
+
+Analysis analyse(const Triplets& t, int max_degree) {
+  if (t.n < 0 || t.nz < 0) throw std::invalid_argument("kkt: negative order or entry count");
+  checkIndices(t);
+  const Rows r = mergeRows(t, nullptr);
+  const int n = t.n;
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&r](int a, int b) { return r.size(a) < r.size(b); });
+  Analysis a;
+  a.role.assign(n, Analysis::kDense);
+  for (const int i : order) {
+    if (r.size(i) > max_degree) break;  // sorted: every later index has more neighbours
+    int pivots = 0, neighbour = -1;
+    for (std::int64_t k = r.start[i]; k < r.start[i + 1] && pivots < 2; ++k)
+      if (a.role[r.col[k]] != Analysis::kDense) {
+        ++pivots;
+        neighbour = r.col[k];
+      }
+    if (pivots == 0) {
+      a.role[i] = Analysis::kSingle;
+    } else if (pivots == 1 && a.role[neighbour] == Analysis::kSingle) {
+      a.role[i] = neighbour;
+      a.role[neighbour] = i;
+    }
+  }
+  // Storage if every block is accepted; a delayed block moves its indices to the dense part.
+  std::int64_t dense = 0, doubles = 0, ints = kHeader + 2 * static_cast<std::int64_t>(n);
+  for (int i = 0; i < n; ++i) {
+    const int role = a.role[i];
+    if (role == Analysis::kDense) {
+      ++dense;
+    } else if (role == Analysis::kSingle) {
+      doubles += 3 + r.size(i);
+      ints += 4 + r.size(i);
+    } else if (role > i) {
+      const std::int64_t neighbours = r.size(i) + r.size(role) - 2;  // at most
+      doubles += 3 + 2 * neighbours;
+      ints += 4 + neighbours;
+    }
+  }
+  a.doubles = dense * dense + doubles;
+  a.ints = ints;
+  return a;
+}
+
+FactorResult factorize(const Triplets& t, const double* values, const int* role, double pivtol, const Storage& out) {
+  const int n = t.n;
+  // Every value is read here, before anything is written: `values` may be `out.a`.
+  const Rows r = mergeRows(t, values);
+  FactorResult result;
+
+  // Accept or delay the pivot blocks by Duff–Reid's test: the growth |B⁻¹| m ≤ 1/pivtol,
+  // m the largest entries of the block's rows outside it.
+  std::vector<char> dense(n, 0);
+  std::vector<Block> blocks;
+  for (int i = 0; i < n; ++i) {
+    const int partner = role[i];
+    if (partner == Analysis::kDense) {
+      dense[i] = 1;
+    } else if (partner == Analysis::kSingle) {
+      const double a = r.diagonal[i];
+      if (a != 0.0 && std::isfinite(a) && std::abs(a) * 1.0 >= pivtol * offMax(r, i, -1)) {
+        blocks.push_back({i, -1});
+      } else {
+        dense[i] = 1;
+        ++result.delayed;
+      }
+    } else if (partner > i) {
+      const double a = r.diagonal[i], c = r.diagonal[partner], b = entry(r, i, partner);
+      const double m0 = offMax(r, i, partner), m1 = offMax(r, partner, i);
+      const double det = a * c - b * b;
+      bool ok = det != 0.0 && std::isfinite(det);
+      if (ok) {
+        const double g0 = (std::abs(c) * m0 + std::abs(b) * m1) / std::abs(det);
+        const double g1 = (std::abs(b) * m0 + std::abs(a) * m1) / std::abs(det);
+        ok = g0 * pivtol <= 1.0 && g1 * pivtol <= 1.0;
+      }
+      if (ok) {
+        blocks.push_back({i, partner});
+        continue;
+      }
+      ++result.delayed;
+      // One of the two may still be a 1×1 pivot (its partner then is a dense neighbour).
+      const auto ratio = [&](double d, double m) {
+        const double off = std::max(m, std::abs(b));
+        return d != 0.0 && std::isfinite(d) && std::abs(d) >= pivtol * off ? std::abs(d) / std::max(off, 1e-300)
+                                                                            : -1.0;
+      };
+      const double ri = ratio(a, m0), rp = ratio(c, m1);
+      if (ri < 0.0 && rp < 0.0) {
+        dense[i] = dense[partner] = 1;
+      } else if (ri >= rp) {
+        blocks.push_back({i, -1});
+        dense[partner] = 1;
+      } else {
+        blocks.push_back({partner, -1});
+        dense[i] = 1;
+      }
+    }
+  }
+  std::sort(blocks.begin(), blocks.end(), [](const Block& x, const Block& y) { return x.first < y.first; });
+  std::vector<int> position(n, -1), dense_index;
+  for (int i = 0; i < n; ++i)
+    if (dense[i]) {
+      position[i] = static_cast<int>(dense_index.size());
+      dense_index.push_back(i);
+    }
+  const int nd = static_cast<int>(dense_index.size());
+  result.dense = nd;
+
+  // The blocks' dense neighbours (each block's rows outside it).
+  std::vector<std::vector<int>> neighbours(blocks.size());
+  std::vector<int> seen(n, -1);
+  std::int64_t doubles = static_cast<std::int64_t>(nd) * nd, ints = kHeader + 2 * static_cast<std::int64_t>(nd);
+  for (std::size_t b = 0; b < blocks.size(); ++b) {
+    const Block& B = blocks[b];
+    for (const int m : {B.first, B.second}) {
+      if (m < 0) continue;
+      for (std::int64_t k = r.start[m]; k < r.start[m + 1]; ++k) {
+        const int j = r.col[k];
+        if (j == B.first || j == B.second || seen[j] == static_cast<int>(b)) continue;
+        seen[j] = static_cast<int>(b);
+        neighbours[b].push_back(j);
+      }
+    }
+    const std::int64_t count = static_cast<std::int64_t>(neighbours[b].size());
+    doubles += 3 + (B.second < 0 ? 1 : 2) * count;
+    ints += 4 + count;
+  }
+  if (ints > out.liw) {
+    result.status = FactorResult::kNeedInts;
+    result.need = ints;
+    return result;
+  }
+  if (doubles > out.la) {
+    result.status = FactorResult::kNeedDoubles;
+    result.need = doubles;
+    return result;
+  }
+
+  int* iw = out.iw;
+  iw[0] = kMagic;
+  iw[1] = n;
+  iw[2] = nd;
+  iw[3] = static_cast<int>(blocks.size());
+  iw[4] = iw[5] = 0;
+  std::copy(dense_index.begin(), dense_index.end(), iw + kHeader);
+  int* ipiv = iw + kHeader + nd;
+  int* block_ints = ipiv + nd;
+
+  // The dense part: its own entries (lower triangle, column-major) ...
+  double* S = out.a;
+  const std::size_t ld = static_cast<std::size_t>(nd);
+  std::fill(S, S + ld * ld, 0.0);
+  for (int p = 0; p < nd; ++p) {
+    const int i = dense_index[p];
+    S[p + p * ld] = r.diagonal[i];
+    for (std::int64_t k = r.start[i]; k < r.start[i + 1]; ++k) {
+      const int q = position[r.col[k]];
+      if (q >= 0 && q < p) S[p + q * ld] = r.value[k];
+    }
+  }
+  // ... less each pivot block's Schur complement Rᵀ B⁻¹ R. Consecutive blocks with the same
+  // dense neighbours (the rows of one collocation knot) are summed in a small dense matrix
+  // first and scattered into S once.
+  double* block_doubles = S + ld * ld;
+  std::vector<int> local(n, -1);
+  std::vector<double> T;
+  std::vector<int> group;        // the dense positions of the current group's neighbours
+  std::vector<double> M;         // its sum, lower triangle, column-major
+  const auto flush = [&]() {
+    const int g = static_cast<int>(group.size());
+    for (int l2 = 0; l2 < g; ++l2) {
+      double* column = S + static_cast<std::size_t>(group[l2]) * ld;
+      const double* m = M.data() + static_cast<std::size_t>(l2) * g;
+      for (int l1 = l2; l1 < g; ++l1) column[group[l1]] -= m[l1];
+    }
+    group.clear();
+  };
+  for (std::size_t b = 0; b < blocks.size(); ++b) {
+    const Block& B = blocks[b];
+    std::vector<int>& nb = neighbours[b];
+    std::sort(nb.begin(), nb.end(), [&position](int x, int y) { return position[x] < position[y]; });
+    const int count = static_cast<int>(nb.size());
+    const int k = B.second < 0 ? 1 : 2;
+    for (int l = 0; l < count; ++l) local[nb[l]] = l;
+    double* binv = block_doubles;
+    double* R = block_doubles + 3;
+    std::fill(R, R + static_cast<std::size_t>(k) * count, 0.0);
+    bool row_used[2] = {false, false};
+    for (int row = 0; row < k; ++row) {
+      const int m = row == 0 ? B.first : B.second;
+      for (std::int64_t e = r.start[m]; e < r.start[m + 1]; ++e) {
+        const int j = r.col[e];
+        if (local[j] >= 0 && j != B.first && j != B.second) {
+          R[row * count + local[j]] = r.value[e];
+          row_used[row] = row_used[row] || r.value[e] != 0.0;
+        }
+      }
+    }
+    if (k == 1) {
+      const double a = r.diagonal[B.first];
+      binv[0] = 1.0 / a;
+      binv[1] = binv[2] = 0.0;
+      result.negative += a < 0.0;
+    } else {
+      const double a = r.diagonal[B.first], c = r.diagonal[B.second], off = entry(r, B.first, B.second);
+      const double det = a * c - off * off;
+      binv[0] = c / det;
+      binv[1] = -off / det;
+      binv[2] = a / det;
+      result.negative += det < 0.0 ? 1 : (a + c < 0.0 ? 2 : 0);
+    }
+    // T = B⁻¹ R; the block adds Rᵀ T (rows of R that are zero, such as a slack's, skipped).
+    T.assign(static_cast<std::size_t>(k) * count, 0.0);
+    for (int l = 0; l < count; ++l) {
+      if (k == 1) {
+        T[l] = binv[0] * R[l];
+      } else {
+        T[l] = binv[0] * R[l] + binv[1] * R[count + l];
+        T[count + l] = binv[1] * R[l] + binv[2] * R[count + l];
+      }
+    }
+    bool same = static_cast<int>(group.size()) == count;
+    for (int l = 0; same && l < count; ++l) same = group[l] == position[nb[l]];
+    if (!same) {
+      flush();
+      for (int l = 0; l < count; ++l) group.push_back(position[nb[l]]);
+      M.assign(static_cast<std::size_t>(count) * count, 0.0);
+    }
+    for (int row = 0; row < k; ++row) {
+      if (!row_used[row]) continue;
+      const double* Rr = R + static_cast<std::size_t>(row) * count;
+      const double* Tr = T.data() + static_cast<std::size_t>(row) * count;
+      for (int l2 = 0; l2 < count; ++l2) {
+        const double t = Tr[l2];
+        if (t == 0.0) continue;
+        double* m = M.data() + static_cast<std::size_t>(l2) * count;
+        for (int l1 = l2; l1 < count; ++l1) m[l1] += Rr[l1] * t;
+      }
+    }
+    for (int l = 0; l < count; ++l) local[nb[l]] = -1;
+    block_ints[0] = k;
+    block_ints[1] = B.first;
+    block_ints[2] = B.second;
+    block_ints[3] = count;
+    for (int l = 0; l < count; ++l) block_ints[4 + l] = position[nb[l]];
+    block_ints += 4 + count;
+    block_doubles += 3 + static_cast<std::size_t>(k) * count;
+  }
+  flush();
+
+  int zeros = 0;
+  if (nd > 0) {
+    int info = 0, lwork = -1;
+    double query = 0.0;
+    dsytrf_("L", &nd, S, &nd, ipiv, &query, &lwork, &info, 1);
+    lwork = std::max(1, static_cast<int>(query));
+    std::vector<double> work(static_cast<std::size_t>(lwork));
+    dsytrf_("L", &nd, S, &nd, ipiv, work.data(), &lwork, &info, 1);
+    if (info < 0) throw std::logic_error("kkt: dsytrf rejected argument " + std::to_string(-info));
+    // The inertia of D: a 1×1 block by its sign, a 2×2 block by its determinant.
+    for (int p = 0; p < nd;) {
+      const double a = S[p + p * ld];
+      if (ipiv[p] > 0 || p + 1 == nd) {
+        zeros += a == 0.0 || !std::isfinite(a);
+        result.negative += a < 0.0;
+        ++p;
+      } else {
+        const double b = S[p + 1 + p * ld], c = S[p + 1 + (p + 1) * ld];
+        const double det = a * c - b * b;
+        zeros += det == 0.0 || !std::isfinite(det);
+        result.negative += det < 0.0 ? 1 : (a < 0.0 ? 2 : 0);
+        p += 2;
+      }
+    }
+  }
+  result.rank = n - zeros;
+  if (zeros > 0) result.status = FactorResult::kSingular;
+  return result;
+}
+
+void solve(const Storage& in, double* rhs, double* work) {
+  const int* iw = in.iw;
+  if (iw[0] != kMagic) throw std::logic_error("kkt: solve without a factor");
+  const int nd = iw[2], nb = iw[3];
+  const int* dense_index = iw + kHeader;
+  const int* ipiv = dense_index + nd;
+  const std::size_t ld = static_cast<std::size_t>(nd);
+  const double* S = in.a;
+  for (int p = 0; p < nd; ++p) work[p] = rhs[dense_index[p]];
+  // Forward: the dense right-hand side less Rᵀ B⁻¹ b_E.
+  const int* bi = ipiv + nd;
+  const double* bd = S + ld * ld;
+  for (int b = 0; b < nb; ++b) {
+    const int k = bi[0], count = bi[3];
+    const int* pos = bi + 4;
+    const double* R = bd + 3;
+    const double r0 = rhs[bi[1]], r1 = k == 2 ? rhs[bi[2]] : 0.0;
+    const double y0 = bd[0] * r0 + bd[1] * r1, y1 = bd[1] * r0 + bd[2] * r1;
+    for (int l = 0; l < count; ++l) work[pos[l]] -= R[l] * y0;
+    if (k == 2)
+      for (int l = 0; l < count; ++l) work[pos[l]] -= R[count + l] * y1;
+    bi += 4 + count;
+    bd += 3 + static_cast<std::size_t>(k) * count;
+  }
+  if (nd > 0) {
+    const int one = 1;
+    int info = 0;
+    dsytrs_("L", &nd, &one, S, &nd, ipiv, work, &nd, &info, 1);
+  }
+  // Back: each block from its own rows less R x_D.
+  bi = ipiv + nd;
+  bd = S + ld * ld;
+  for (int b = 0; b < nb; ++b) {
+    const int k = bi[0], count = bi[3];
+    const int* pos = bi + 4;
+    const double* R = bd + 3;
+    double r0 = rhs[bi[1]], r1 = k == 2 ? rhs[bi[2]] : 0.0;
+    for (int l = 0; l < count; ++l) r0 -= R[l] * work[pos[l]];
+    if (k == 2)
+      for (int l = 0; l < count; ++l) r1 -= R[count + l] * work[pos[l]];
+    rhs[bi[1]] = bd[0] * r0 + bd[1] * r1;
+    if (k == 2) rhs[bi[2]] = bd[1] * r0 + bd[2] * r1;
+    bi += 4 + count;
+    bd += 3 + static_cast<std::size_t>(k) * count;
+  }
+  for (int p = 0; p < nd; ++p) rhs[dense_index[p]] = work[p];
+}
+
+}  // namespace gaitsweep::kkt
