@@ -13,7 +13,7 @@ jobs="${JOBS:-2}"
 
 packages=(
   build-essential cmake pkg-config git
-  libeigen3-dev coinor-libipopt-dev libzmq3-dev cppzmq-dev
+  libeigen3-dev coinor-libipopt-dev liblapack-dev libzmq3-dev cppzmq-dev
   libsqlite3-dev sqlite3 libprotobuf-dev protobuf-compiler
   libsimbody-dev libsvm-dev liburdfdom-dev libconsole-bridge-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
