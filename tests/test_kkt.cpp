@@ -147,6 +147,25 @@ TEST(CondensedKkt, PivotsThatFailTheThresholdJoinTheDensePartAndTheSolutionStays
   EXPECT_LT((strict.x - exact).norm() / exact.norm(), 1e-8);
 }
 
+TEST(CondensedKkt, TheMergedPatternIsReusedOnlyForTheSameTriplets) {
+  // Two matrices of one order and entry count whose patterns differ in one entry, factored
+  // in turn: each must be solved as itself, not with the other's merged pattern.
+  const Matrix a = augmented(12, 30, 2, 4, 2.0, 0.0, 21);
+  Matrix b(a.n);
+  for (std::size_t k = 0; k < a.value.size(); ++k) {
+    int i = a.row[k] - 1, j = a.col[k] - 1;
+    if (k + 1 == a.value.size()) j = (j + 1) % i;  // the last entry, an equality row's, moves
+    b.add(i, j, a.value[k]);
+  }
+  const Eigen::VectorXd rhs = Eigen::VectorXd::Random(a.n);
+  for (int round = 0; round < 2; ++round)
+    for (const Matrix* m : {&a, static_cast<const Matrix*>(&b)}) {
+      const Solved s = factorAndSolve(*m, rhs);
+      ASSERT_EQ(s.factor.status, FactorResult::kOk);
+      EXPECT_LT((m->dense * s.x - rhs).norm(), 1e-10 * rhs.norm() * m->dense.norm()) << (m == &a ? "a" : "b");
+    }
+}
+
 TEST(CondensedKkt, AZeroRowIsSingularWithItsRank) {
   Matrix m = augmented(10, 20, 0, 4, 1.0, 0.0, 5);
   Matrix z(m.n + 1);  // the same plus an index whose row and diagonal are zero

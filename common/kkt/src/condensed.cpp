@@ -21,14 +21,19 @@ namespace {
 constexpr int kMagic = 0x6b6b74;  // "kkt": the ints of a factor start with it
 constexpr int kHeader = 6;        // magic, n, dense order, pivot blocks, 2 spare
 
-/// The matrix as rows of distinct neighbours (both triangles), with the diagonal apart.
-struct Rows {
+/// The merged pattern of a triplet matrix: rows of distinct neighbours (both triangles) and,
+/// per triplet, the slots its value is added to.
+struct Pattern {
+  int n = -1, base = 0;
+  std::vector<int> row_in, col_in;  // the triplets it was built from
   std::vector<std::int64_t> start;
   std::vector<int> col;
-  std::vector<double> value;
-  std::vector<double> diagonal;
+  std::vector<std::int64_t> slot_ij, slot_ji;  // slot_ij = −1 − i: a diagonal entry of row i
 
-  int size(int i) const { return static_cast<int>(start[i + 1] - start[i]); }
+  bool matches(const Triplets& t) const {
+    return n == t.n && base == t.base && static_cast<std::int64_t>(row_in.size()) == t.nz &&
+           std::equal(row_in.begin(), row_in.end(), t.row) && std::equal(col_in.begin(), col_in.end(), t.col);
+  }
 };
 
 void checkIndices(const Triplets& t) {
@@ -41,60 +46,100 @@ void checkIndices(const Triplets& t) {
   }
 }
 
-/// Merges the triplets into rows; duplicates and (i, j) with (j, i) are summed. Without
-/// values only the pattern is built.
-Rows mergeRows(const Triplets& t, const double* values) {
+/// Merges the triplets into rows; duplicates and (i, j) with (j, i) share a slot.
+Pattern buildPattern(const Triplets& t) {
+  checkIndices(t);
   const int n = t.n;
-  Rows r;
-  r.start.assign(n + 1, 0);
-  r.diagonal.assign(n, 0.0);
+  Pattern p;
+  p.n = n;
+  p.base = t.base;
+  p.row_in.assign(t.row, t.row + t.nz);
+  p.col_in.assign(t.col, t.col + t.nz);
+  p.start.assign(n + 1, 0);
   for (std::int64_t k = 0; k < t.nz; ++k) {
     const int i = t.row[k] - t.base, j = t.col[k] - t.base;
     if (i == j) continue;
-    ++r.start[i + 1];
-    ++r.start[j + 1];
+    ++p.start[i + 1];
+    ++p.start[j + 1];
   }
-  std::partial_sum(r.start.begin(), r.start.end(), r.start.begin());
-  std::vector<int> col(static_cast<std::size_t>(r.start[n]));
-  std::vector<double> value(values ? col.size() : 0);
-  std::vector<std::int64_t> fill(r.start.begin(), r.start.end() - 1);
+  std::partial_sum(p.start.begin(), p.start.end(), p.start.begin());
+  std::vector<int> col(static_cast<std::size_t>(p.start[n]));
+  std::vector<std::int64_t> fill(p.start.begin(), p.start.end() - 1);
+  p.slot_ij.resize(static_cast<std::size_t>(t.nz));
+  p.slot_ji.resize(static_cast<std::size_t>(t.nz));
   for (std::int64_t k = 0; k < t.nz; ++k) {
     const int i = t.row[k] - t.base, j = t.col[k] - t.base;
     if (i == j) {
-      if (values) r.diagonal[i] += values[k];
+      p.slot_ij[k] = -1 - i;
       continue;
     }
-    col[fill[i]] = j;
-    col[fill[j]] = i;
-    if (values) value[fill[i]] = value[fill[j]] = values[k];
-    ++fill[i];
-    ++fill[j];
+    p.slot_ij[k] = fill[i];
+    p.slot_ji[k] = fill[j];
+    col[fill[i]++] = j;
+    col[fill[j]++] = i;
   }
-  // Duplicates merged in place, row by row (`where` maps a column to its slot in the row).
-  std::vector<std::int64_t> where(n, -1);
-  std::int64_t out = 0;
-  std::int64_t begin = 0;
+  // Duplicates merged in place, row by row (`where` maps a column to its slot in the row);
+  // `moved` maps each unmerged slot to its merged one.
+  std::vector<std::int64_t> where(n, -1), moved(col.size());
+  std::int64_t out = 0, begin = 0;
   for (int i = 0; i < n; ++i) {
-    const std::int64_t end = r.start[i + 1];
+    const std::int64_t end = p.start[i + 1];
     const std::int64_t row_begin = out;
     for (std::int64_t k = begin; k < end; ++k) {
       const int j = col[k];
-      if (where[j] >= row_begin) {
-        if (values) value[where[j]] += value[k];
-        continue;
+      if (where[j] < row_begin) {
+        where[j] = out;
+        col[out++] = j;
       }
-      where[j] = out;
-      col[out] = j;
-      if (values) value[out] = value[k];
-      ++out;
+      moved[k] = where[j];
     }
     begin = end;
-    r.start[i + 1] = out;
+    p.start[i + 1] = out;
   }
   col.resize(out);
-  if (values) value.resize(out);
-  r.col = std::move(col);
-  r.value = std::move(value);
+  p.col = std::move(col);
+  for (std::int64_t k = 0; k < t.nz; ++k)
+    if (p.slot_ij[k] >= 0) {
+      p.slot_ij[k] = moved[p.slot_ij[k]];
+      p.slot_ji[k] = moved[p.slot_ji[k]];
+    }
+  return p;
+}
+
+/// Ipopt factors one pattern again and again: the last one merged on this thread is kept
+/// (compared entry by entry with the triplets before it is used).
+const Pattern& patternOf(const Triplets& t) {
+  thread_local Pattern cached;
+  if (!cached.matches(t)) cached = buildPattern(t);
+  return cached;
+}
+
+/// The matrix as rows of distinct neighbours (both triangles), with the diagonal apart.
+struct Rows {
+  const std::vector<std::int64_t>& start;
+  const std::vector<int>& col;
+  std::vector<double> value;
+  std::vector<double> diagonal;
+
+  int size(int i) const { return static_cast<int>(start[i + 1] - start[i]); }
+};
+
+/// The rows of the pattern; with values, the entries summed into their slots.
+Rows mergeRows(const Triplets& t, const double* values) {
+  const Pattern& p = patternOf(t);
+  Rows r{p.start, p.col, {}, {}};
+  if (!values) return r;
+  r.value.assign(p.col.size(), 0.0);
+  r.diagonal.assign(t.n, 0.0);
+  for (std::int64_t k = 0; k < t.nz; ++k) {
+    const std::int64_t a = p.slot_ij[k];
+    if (a < 0) {
+      r.diagonal[-1 - a] += values[k];
+    } else {
+      r.value[a] += values[k];
+      r.value[p.slot_ji[k]] += values[k];
+    }
+  }
   return r;
 }
 
@@ -121,7 +166,6 @@ struct Block {
 
 Analysis analyse(const Triplets& t, int max_degree) {
   if (t.n < 0 || t.nz < 0) throw std::invalid_argument("kkt: negative order or entry count");
-  checkIndices(t);
   const Rows r = mergeRows(t, nullptr);
   const int n = t.n;
   std::vector<int> order(n);
