@@ -476,16 +476,20 @@ void GaitProblem::setInputs(const Local& u, KnotEval<S>& e) const {
       e.v[j] = u[6 + j];
       e.a[j] = u[12 + j];
     } else {
-      using D = typename S::DerType;
-      e.q[j] = S(u[j], D::Unit(j));
-      e.v[j] = S(u[6 + j], D::Unit(6 + j));
-      e.a[j] = S(u[12 + j], D::Unit(12 + j));
+      using D = typename S::DerType;  // set in place: an AD value assigned would be copied
+      e.q[j].value() = u[j];
+      e.q[j].derivatives() = D::Unit(j);
+      e.v[j].value() = u[6 + j];
+      e.v[j].derivatives() = D::Unit(6 + j);
+      e.a[j].value() = u[12 + j];
+      e.a[j].derivatives() = D::Unit(12 + j);
     }
   }
   if constexpr (std::is_same_v<S, double>) {
     e.lambda = u[18];
   } else {
-    e.lambda = S(u[18], S::DerType::Unit(18));
+    e.lambda.value() = u[18];
+    e.lambda.derivatives() = S::DerType::Unit(18);
   }
   model::ContactT<S> contact = model::ContactT<S>::single();
   if (e.knot->phase == model::Phase::kDoubleSupport)

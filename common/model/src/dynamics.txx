@@ -57,12 +57,14 @@ void forwardKinematics(const Model& model, DataTpl<S>& d, const Vec6T<S>& q, con
   }
 
   const int f = body::kSwingFoot;
-  const auto corner = [&](double x) {
-    return V2(d.p[f] + rotateFixed(d.cos_theta[f], d.sin_theta[f], Eigen::Vector2d(x, model.sole.z)));
+  const auto corner = [&](double x, V2& out) {  // p_f + R(θ_f) (x, sole.z)
+    const double z = model.sole.z;
+    out.x() = d.p[f].x() + d.cos_theta[f] * x + d.sin_theta[f] * z;
+    out.y() = d.p[f].y() + d.cos_theta[f] * z - d.sin_theta[f] * x;
   };
-  d.swing_heel = corner(model.sole.heel_x);
-  d.swing_toe = corner(model.sole.toe_x);
-  d.swing_ref = corner(0.0);
+  corner(model.sole.heel_x, d.swing_heel);
+  corner(model.sole.toe_x, d.swing_toe);
+  corner(0.0, d.swing_ref);
 }
 
 namespace detail {
@@ -97,56 +99,65 @@ const Vec6T<S>& inverseDynamics(const Model& model, DataTpl<S>& d, const Vec6T<S
   forwardKinematics(model, d, q, v, a);
 
   // Backward pass: inertial wrench (m(a_c − g), I α) of each subtree k..6 about the origin.
-  WrenchT<S> acc;
+  // Coefficient by coefficient, as in forwardKinematics.
   for (int k = kNumBodies - 1; k >= 0; --k) {
     const BodyInertia& b = model.bodies[k];
     const V2 rc = rotateFixed(d.cos_theta[k], d.sin_theta[k], b.com);
-    V2 c, f;
-    c.x() = d.p[k].x() + rc.x();
-    c.y() = d.p[k].y() + rc.y();
     const S w2 = d.omega[k] * d.omega[k];
-    f.x() = b.mass * (d.a[k].x() + d.alpha[k] * rc.y() - w2 * rc.x());  // m (a_c − g), g = (0, −g)
-    f.y() = b.mass * (d.a[k].y() - d.alpha[k] * rc.x() - w2 * rc.y() + model.gravity);
-    acc.force.x() += f.x();
-    acc.force.y() += f.y();
-    acc.moment += b.inertia * d.alpha[k] + (c.y() * f.x() - c.x() * f.y());  // + (c × f)_y
-    d.subtree[k] = acc;
+    const S fx = b.mass * (d.a[k].x() + d.alpha[k] * rc.y() - w2 * rc.x());  // m (a_c − g), g = (0, −g)
+    const S fz = b.mass * (d.a[k].y() - d.alpha[k] * rc.x() - w2 * rc.y() + model.gravity);
+    // + I α + (c × f)_y with the centre of mass c = p_k + rc
+    const S moment = b.inertia * d.alpha[k] + ((d.p[k].y() + rc.y()) * fx - (d.p[k].x() + rc.x()) * fz);
+    WrenchT<S>& sub = d.subtree[k];
+    if (k + 1 < kNumBodies) {
+      const WrenchT<S>& up = d.subtree[k + 1];
+      sub.force.x() = up.force.x() + fx;
+      sub.force.y() = up.force.y() + fz;
+      sub.moment = up.moment + moment;
+    } else {
+      sub.force.x() = fx;
+      sub.force.y() = fz;
+      sub.moment = moment;
+    }
   }
   d.wrench_total = d.subtree[0];
 
   // Contact split. Stance reference point = origin; swing reference point c₁.
-  const V2 c1 = d.swing_ref;
-  WrenchT<S> w1;  // swing foot wrench about c₁
-  if (contact.phase == Phase::kDoubleSupport) {
-    const WrenchT<S>& w = d.wrench_total;
-    if (contact.split == SplitMode::kLeastSquares) {
-      w1 = detail::leastSquaresFront(w, c1);
-    } else {
-      w1.force = contact.force_share * w.force;
-      const S m_rest = w.moment - crossMoment(c1, w1.force);
-      w1.moment = contact.moment_share * m_rest;
-    }
+  const V2& c1 = d.swing_ref;
+  WrenchT<S>& w1 = d.wrench_swing;  // swing foot wrench about c₁
+  const WrenchT<S>& w = d.wrench_total;
+  if (contact.phase != Phase::kDoubleSupport) {
+    w1.force.x() = w1.force.y() = w1.moment = S(0);
+  } else if (contact.split == SplitMode::kLeastSquares) {
+    w1 = detail::leastSquaresFront(w, c1);
+  } else {
+    w1.force.x() = contact.force_share * w.force.x();
+    w1.force.y() = contact.force_share * w.force.y();
+    w1.moment = contact.moment_share * (w.moment - (c1.y() * w1.force.x() - c1.x() * w1.force.y()));
   }
-  const WrenchT<S> w1_origin{w1.force, w1.moment + crossMoment(c1, w1.force)};
-  d.wrench_swing = w1;
-  d.wrench_stance = d.wrench_total - w1_origin;
+  // The swing wrench's moment about the origin: M₁ + (c₁ × F₁)_y.
+  const S m1_origin = w1.moment + (c1.y() * w1.force.x() - c1.x() * w1.force.y());
+  d.wrench_stance.force.x() = w.force.x() - w1.force.x();
+  d.wrench_stance.force.y() = w.force.y() - w1.force.y();
+  d.wrench_stance.moment = w.moment - m1_origin;
 
   // Joint torques: moment the upstream body exerts on the downstream subtree about the joint
   // point, less the swing contact's share (it acts on the last body, inside every subtree).
   for (int k = 0; k < kNumJoints; ++k) {
     const ChainJoint& j = model.chain[k];
     const V2& joint_point = j.reversed ? d.p[k] : d.p[k + 1];
-    const WrenchT<S>& sub = d.subtree[k + 1];  // less w1_origin, coefficient by coefficient
-    const S fx = sub.force.x() - w1_origin.force.x(), fz = sub.force.y() - w1_origin.force.y();
+    const WrenchT<S>& sub = d.subtree[k + 1];  // less the swing wrench about the origin
+    const S fx = sub.force.x() - w1.force.x(), fz = sub.force.y() - w1.force.y();
     d.tau[j.q_index] = (j.reversed ? -j.axis_sign : j.axis_sign) *
-                       (sub.moment - w1_origin.moment - (joint_point.y() * fx - joint_point.x() * fz));
+                       (sub.moment - m1_origin - (joint_point.y() * fx - joint_point.x() * fz));
   }
 
   // Centres of pressure: x_p = c_x − M / F_z for a wrench about a ground point c.
   d.zmp_stance = -d.wrench_stance.moment / d.wrench_stance.force.y();
-  d.zmp_swing = contact.phase == Phase::kDoubleSupport
-                    ? S(c1.x() - d.wrench_swing.moment / d.wrench_swing.force.y())
-                    : S(0);
+  if (contact.phase == Phase::kDoubleSupport)
+    d.zmp_swing = c1.x() - d.wrench_swing.moment / d.wrench_swing.force.y();
+  else
+    d.zmp_swing = S(0);
   return d.tau;
 }
 
