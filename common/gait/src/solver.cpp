@@ -332,11 +332,13 @@ SolveResult ipoptRun(const GaitProblem& problem, const GaitProblem& dense, const
     for (const char* push : {"bound_push", "bound_frac", "slack_bound_push", "slack_bound_frac"})
       app->Options()->SetNumericValue(push, first.bound_push);
   if (warm) {
-    // From the last round's primal-dual point: measured on the benchmark's pairs, pushes and
-    // a barrier of 1e-3 need about half the iterations of a cold re-start, while pushes of
-    // 1e-6 pin the previously active rows to their bounds and stall in restoration.
+    // From the last round's primal-dual point: measured on the benchmark's pairs, pushes of
+    // 1e-3 need about half the iterations of a cold re-start; pushes of 1e-4 took 91 instead
+    // of 79 (velocity medians), and of 1e-6 pin the previously active rows to their bounds
+    // and stall in restoration. The adaptive barrier starts from its own oracle (mu_init
+    // 1e-2, 1e-3 and 1e-4 gave the same iterations on every pair); a monotone barrier from
+    // 1e-5 saved 3 of 79 iterations and is not worth a second strategy.
     app->Options()->SetStringValue("warm_start_init_point", "yes");
-    app->Options()->SetNumericValue("mu_init", 1e-3);
     for (const char* push : {"warm_start_bound_push", "warm_start_bound_frac", "warm_start_slack_bound_push",
                              "warm_start_slack_bound_frac", "warm_start_mult_bound_push"})
       app->Options()->SetNumericValue(push, 1e-3);
