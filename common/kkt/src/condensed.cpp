@@ -157,6 +157,13 @@ double entry(const Rows& r, int i, int j) {
   return 0.0;
 }
 
+/// A 1×1 pivot d against the largest entry `off` beside it in its row: |d| / off if it
+/// passes the threshold test |d| ≥ pivtol · off, else −1.
+double pivotRatio(double d, double off, double pivtol) {
+  if (d == 0.0 || !std::isfinite(d) || std::abs(d) < pivtol * off) return -1.0;
+  return std::abs(d) / std::max(off, 1e-300);
+}
+
 /// A pivot block as accepted: one or two indices.
 struct Block {
   int first, second;  // second = -1 for a 1×1 pivot
@@ -223,8 +230,7 @@ FactorResult factorize(const Triplets& t, const double* values, const int* role,
     if (partner == Analysis::kDense) {
       dense[i] = 1;
     } else if (partner == Analysis::kSingle) {
-      const double a = r.diagonal[i];
-      if (a != 0.0 && std::isfinite(a) && std::abs(a) * 1.0 >= pivtol * offMax(r, i, -1)) {
+      if (pivotRatio(r.diagonal[i], offMax(r, i, -1), pivtol) >= 0.0) {
         blocks.push_back({i, -1});
       } else {
         dense[i] = 1;
@@ -246,12 +252,8 @@ FactorResult factorize(const Triplets& t, const double* values, const int* role,
       }
       ++result.delayed;
       // One of the two may still be a 1×1 pivot (its partner then is a dense neighbour).
-      const auto ratio = [&](double d, double m) {
-        const double off = std::max(m, std::abs(b));
-        return d != 0.0 && std::isfinite(d) && std::abs(d) >= pivtol * off ? std::abs(d) / std::max(off, 1e-300)
-                                                                            : -1.0;
-      };
-      const double ri = ratio(a, m0), rp = ratio(c, m1);
+      const double ri = pivotRatio(a, std::max(m0, std::abs(b)), pivtol);
+      const double rp = pivotRatio(c, std::max(m1, std::abs(b)), pivtol);
       if (ri < 0.0 && rp < 0.0) {
         dense[i] = dense[partner] = 1;
       } else if (ri >= rp) {

@@ -44,9 +44,7 @@ void forwardKinematics(const Model& model, DataTpl<S>& d, const Vec6T<S>& q, con
     const S& s = d.sin_theta[frame];
     const S& w = d.omega[frame];
     const S& al = d.alpha[frame];
-    V2 r;
-    r.x() = sign * (c * j.origin.x() + s * j.origin.y());
-    r.y() = sign * (c * j.origin.y() - s * j.origin.x());
+    const V2 r = rotate(c, s, Eigen::Vector2d(sign * j.origin));
     const S w2 = w * w;
     d.p[dn].x() = d.p[u].x() + r.x();
     d.p[dn].y() = d.p[u].y() + r.y();
@@ -58,9 +56,9 @@ void forwardKinematics(const Model& model, DataTpl<S>& d, const Vec6T<S>& q, con
 
   const int f = body::kSwingFoot;
   const auto corner = [&](double x, V2& out) {  // p_f + R(θ_f) (x, sole.z)
-    const double z = model.sole.z;
-    out.x() = d.p[f].x() + d.cos_theta[f] * x + d.sin_theta[f] * z;
-    out.y() = d.p[f].y() + d.cos_theta[f] * z - d.sin_theta[f] * x;
+    const V2 r = rotate(d.cos_theta[f], d.sin_theta[f], Eigen::Vector2d(x, model.sole.z));
+    out.x() = d.p[f].x() + r.x();
+    out.y() = d.p[f].y() + r.y();
   };
   corner(model.sole.heel_x, d.swing_heel);
   corner(model.sole.toe_x, d.swing_toe);
@@ -102,7 +100,7 @@ const Vec6T<S>& inverseDynamics(const Model& model, DataTpl<S>& d, const Vec6T<S
   // Coefficient by coefficient, as in forwardKinematics.
   for (int k = kNumBodies - 1; k >= 0; --k) {
     const BodyInertia& b = model.bodies[k];
-    const V2 rc = rotateFixed(d.cos_theta[k], d.sin_theta[k], b.com);
+    const V2 rc = rotate(d.cos_theta[k], d.sin_theta[k], b.com);
     const S w2 = d.omega[k] * d.omega[k];
     const S fx = b.mass * (d.a[k].x() + d.alpha[k] * rc.y() - w2 * rc.x());  // m (a_c − g), g = (0, −g)
     const S fz = b.mass * (d.a[k].y() - d.alpha[k] * rc.x() - w2 * rc.y() + model.gravity);
@@ -133,10 +131,10 @@ const Vec6T<S>& inverseDynamics(const Model& model, DataTpl<S>& d, const Vec6T<S
   } else {
     w1.force.x() = contact.force_share * w.force.x();
     w1.force.y() = contact.force_share * w.force.y();
-    w1.moment = contact.moment_share * (w.moment - (c1.y() * w1.force.x() - c1.x() * w1.force.y()));
+    w1.moment = contact.moment_share * (w.moment - crossMoment(c1, w1.force));
   }
   // The swing wrench's moment about the origin: M₁ + (c₁ × F₁)_y.
-  const S m1_origin = w1.moment + (c1.y() * w1.force.x() - c1.x() * w1.force.y());
+  const S m1_origin = w1.moment + crossMoment(c1, w1.force);
   d.wrench_stance.force.x() = w.force.x() - w1.force.x();
   d.wrench_stance.force.y() = w.force.y() - w1.force.y();
   d.wrench_stance.moment = w.moment - m1_origin;

@@ -12,17 +12,12 @@ namespace gaitsweep::model {
 template <typename S>
 using Vec2T = Eigen::Matrix<S, 2, 1>;
 
-/// R(θ) r: rotates a body-frame vector into the world frame.
+/// R(θ) r: rotates a constant body-frame vector into the world frame. r stays double: with an
+/// AD scalar the products are with doubles, not with zero-derivative AD values, and the
+/// result is filled coefficient by coefficient, so each AD expression lands in place.
 template <typename S>
-Vec2T<S> rotate(const S& c, const S& s, const Vec2T<S>& r) {
-  return Vec2T<S>(c * r.x() + s * r.y(), -s * r.x() + c * r.y());
-}
-
-/// R(θ) r for a constant body-frame vector r: the same as rotate(), without lifting r to S
-/// (with an AD scalar, products with doubles instead of with zero-derivative AD values).
-template <typename S>
-Vec2T<S> rotateFixed(const S& c, const S& s, const Eigen::Vector2d& r) {
-  Vec2T<S> out;  // filled coefficient by coefficient: an AD expression lands in place
+Vec2T<S> rotate(const S& c, const S& s, const Eigen::Vector2d& r) {
+  Vec2T<S> out;
   out.x() = c * r.x() + s * r.y();
   out.y() = c * r.y() - s * r.x();
   return out;
