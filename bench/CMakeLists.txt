@@ -43,3 +43,9 @@ target_link_libraries(gaitsweep-embed-bench PRIVATE gaitsweep::predictor benchma
 add_executable(gaitsweep-walk-bench bench_walk.cpp)
 target_compile_options(gaitsweep-walk-bench PRIVATE ${GAITSWEEP_WARNINGS})
 target_link_libraries(gaitsweep-walk-bench PRIVATE gaitsweep::plan benchmark::benchmark)
+
+add_executable(gaitsweep-kkt-bench bench_kkt.cpp)
+target_compile_options(gaitsweep-kkt-bench PRIVATE ${GAITSWEEP_WARNINGS})
+target_compile_definitions(gaitsweep-kkt-bench PRIVATE GAITSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(gaitsweep-kkt-bench PRIVATE gaitsweep::gait gaitsweep::kkt gaitsweep::model gaitsweep::spline
+                      benchmark::benchmark)

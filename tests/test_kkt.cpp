@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -164,6 +166,35 @@ TEST(CondensedKkt, TheMergedPatternIsReusedOnlyForTheSameTriplets) {
       ASSERT_EQ(s.factor.status, FactorResult::kOk);
       EXPECT_LT((m->dense * s.x - rhs).norm(), 1e-10 * rhs.norm() * m->dense.norm()) << (m == &a ? "a" : "b");
     }
+}
+
+TEST(CondensedKkt, OnePatternFactoredWithOtherValuesAndOtherAcceptedBlocksIsSolvedAsItself) {
+  // The structure of a factor is kept between calls while the pattern and the accepted pivot
+  // blocks stay the same. Here one pattern gets three sets of values: b perturbs a (mostly the
+  // same blocks accepted), c spreads the slacks over 10^±8 (more blocks delayed), then a again.
+  const Matrix a = augmented(25, 60, 3, 6, 3.0, 0.0, 3), c = augmented(25, 60, 3, 6, 8.0, 0.0, 3);
+  ASSERT_EQ(a.row, c.row);
+  ASSERT_EQ(a.col, c.col);
+  Matrix perturbed(a.n);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.9, 1.1);
+  for (std::size_t k = 0; k < a.value.size(); ++k)
+    perturbed.add(a.row[k] - 1, a.col[k] - 1, a.value[k] * u(rng));
+  const Matrix& b = perturbed;
+  const Eigen::VectorXd rhs = Eigen::VectorXd::Random(a.n);
+  int delayed_a = -1, delayed_c = -1, dense_a = -1, dense_c = -1;
+  for (const Matrix* m : {&a, &b, &c, &a, &c}) {
+    const char* name = m == &a ? "a" : m == &b ? "b" : "c";
+    const Solved s = factorAndSolve(*m, rhs, 1e-4);
+    ASSERT_EQ(s.factor.status, FactorResult::kOk) << name;
+    EXPECT_EQ(s.factor.negative, negativeEigenvalues(m->dense)) << name;
+    const Eigen::VectorXd exact = m->dense.fullPivLu().solve(rhs);
+    EXPECT_LT((s.x - exact).norm() / exact.norm(), 1e-8) << name;
+    if (m == &a) std::tie(delayed_a, dense_a) = std::make_pair(s.factor.delayed, s.factor.dense);
+    if (m == &c) std::tie(delayed_c, dense_c) = std::make_pair(s.factor.delayed, s.factor.dense);
+  }
+  EXPECT_GT(delayed_c, delayed_a);
+  EXPECT_GT(dense_c, dense_a);  // c's delayed blocks are in its dense part, not a's plan
 }
 
 TEST(CondensedKkt, AZeroRowIsSingularWithItsRank) {

@@ -20,11 +20,14 @@ namespace {
 
 constexpr int kMagic = 0x6b6b74;  // "kkt": the ints of a factor start with it
 constexpr int kHeader = 6;        // magic, n, dense order, pivot blocks, 2 spare
+// A pivot block's first int: its order (1 or 2), with these flags for rows of R that are zero.
+constexpr int kOrderMask = 3, kZeroFirstRow = 4, kZeroSecondRow = 8;
 
 /// The merged pattern of a triplet matrix: rows of distinct neighbours (both triangles) and,
 /// per triplet, the slots its value is added to.
 struct Pattern {
   int n = -1, base = 0;
+  std::uint64_t generation = 0;     // distinguishes the patterns merged on one thread
   std::vector<int> row_in, col_in;  // the triplets it was built from
   std::vector<std::int64_t> start;
   std::vector<int> col;
@@ -110,37 +113,44 @@ Pattern buildPattern(const Triplets& t) {
 /// (compared entry by entry with the triplets before it is used).
 const Pattern& patternOf(const Triplets& t) {
   thread_local Pattern cached;
-  if (!cached.matches(t)) cached = buildPattern(t);
+  thread_local std::uint64_t generations = 0;
+  if (!cached.matches(t)) {
+    cached = buildPattern(t);
+    cached.generation = ++generations;
+  }
   return cached;
 }
 
 /// The matrix as rows of distinct neighbours (both triangles), with the diagonal apart.
 struct Rows {
+  const Pattern& pattern;
   const std::vector<std::int64_t>& start;
   const std::vector<int>& col;
-  std::vector<double> value;
-  std::vector<double> diagonal;
+  const std::vector<double>& value;
+  const std::vector<double>& diagonal;
 
   int size(int i) const { return static_cast<int>(start[i + 1] - start[i]); }
 };
 
-/// The rows of the pattern; with values, the entries summed into their slots.
+/// The rows of the pattern; with values, the entries summed into their slots (buffers kept
+/// per thread: Ipopt factors matrices of one size again and again).
 Rows mergeRows(const Triplets& t, const double* values) {
   const Pattern& p = patternOf(t);
-  Rows r{p.start, p.col, {}, {}};
-  if (!values) return r;
-  r.value.assign(p.col.size(), 0.0);
-  r.diagonal.assign(t.n, 0.0);
-  for (std::int64_t k = 0; k < t.nz; ++k) {
-    const std::int64_t a = p.slot_ij[k];
-    if (a < 0) {
-      r.diagonal[-1 - a] += values[k];
-    } else {
-      r.value[a] += values[k];
-      r.value[p.slot_ji[k]] += values[k];
+  thread_local std::vector<double> value, diagonal;
+  if (values) {
+    value.assign(p.col.size(), 0.0);
+    diagonal.assign(t.n, 0.0);
+    for (std::int64_t k = 0; k < t.nz; ++k) {
+      const std::int64_t a = p.slot_ij[k];
+      if (a < 0) {
+        diagonal[-1 - a] += values[k];
+      } else {
+        value[a] += values[k];
+        value[p.slot_ji[k]] += values[k];
+      }
     }
   }
-  return r;
+  return Rows{p, p.start, p.col, value, diagonal};
 }
 
 /// The largest |entry| of row i off the diagonal, leaving column `skip` out.
@@ -215,6 +225,115 @@ Analysis analyse(const Triplets& t, int max_degree) {
   return a;
 }
 
+namespace {
+
+/// What the accepted blocks fix, apart from the values: the dense part's indices, each
+/// block's dense neighbours and where their entries sit in the merged rows, the groups of
+/// consecutive blocks that share their neighbours, and the factor's ints. Ipopt's systems
+/// keep one pattern and, mostly, the same accepted blocks from one factorization to the
+/// next, so the last plan is kept per thread and rebuilt only when either changes.
+struct Plan {
+  std::uint64_t generation = 0;   // of the pattern it was made for
+  std::vector<int> role;          // the analysis it was made for
+  std::vector<char> dense;        // its accepted blocks: every index not dense is in one
+  std::vector<Block> blocks;
+  std::vector<int> dense_index;   // dense position → index
+  std::vector<std::int64_t> dense_slot;  // the dense part's own off-diagonal entries: merged slot ...
+  std::vector<std::int64_t> dense_at;    // ... and its place in S (lower triangle, column-major)
+  std::vector<int> count;         // per block: its dense neighbours
+  std::vector<char> new_group;    // per block: its neighbours differ from the previous block's
+  std::vector<std::int64_t> gather_begin;  // per block row (2 per block): into gather_*
+  std::vector<std::int64_t> gather_slot;   // merged slot of an entry of R ...
+  std::vector<int> gather_local;           // ... and its column in R
+  std::vector<int> ints;          // the factor's ints after the header and the pivots
+  std::int64_t doubles = 0;       // storage of the factor
+  std::int64_t total_ints = 0;
+  int lwork = 0;                  // dsytrf's workspace for the dense order
+
+  bool fits(const Pattern& p, const int* r, const std::vector<char>& d) const {
+    return generation == p.generation && dense == d && std::equal(role.begin(), role.end(), r);
+  }
+};
+
+Plan makePlan(const Rows& r, const int* role, const std::vector<char>& dense, std::vector<Block> blocks) {
+  const int n = static_cast<int>(dense.size());
+  Plan plan;
+  plan.generation = r.pattern.generation;
+  plan.role.assign(role, role + n);
+  plan.dense = dense;
+  std::sort(blocks.begin(), blocks.end(), [](const Block& x, const Block& y) { return x.first < y.first; });
+  std::vector<int> position(n, -1);
+  for (int i = 0; i < n; ++i)
+    if (dense[i]) {
+      position[i] = static_cast<int>(plan.dense_index.size());
+      plan.dense_index.push_back(i);
+    }
+  const int nd = static_cast<int>(plan.dense_index.size());
+  const std::size_t ld = static_cast<std::size_t>(nd);
+  for (int p = 0; p < nd; ++p) {
+    const int i = plan.dense_index[p];
+    for (std::int64_t k = r.start[i]; k < r.start[i + 1]; ++k) {
+      const int q = position[r.col[k]];
+      if (q >= 0 && q < p) {
+        plan.dense_slot.push_back(k);
+        plan.dense_at.push_back(static_cast<std::int64_t>(p) + static_cast<std::int64_t>(q) * nd);
+      }
+    }
+  }
+  std::int64_t doubles = static_cast<std::int64_t>(ld * ld), ints = kHeader + 2 * static_cast<std::int64_t>(nd);
+  std::vector<int> seen(n, -1), local(n, -1), nb, previous;
+  for (std::size_t b = 0; b < blocks.size(); ++b) {
+    const Block& B = blocks[b];
+    nb.clear();
+    for (const int m : {B.first, B.second}) {
+      if (m < 0) continue;
+      for (std::int64_t k = r.start[m]; k < r.start[m + 1]; ++k) {
+        const int j = r.col[k];
+        if (j == B.first || j == B.second || seen[j] == static_cast<int>(b)) continue;
+        seen[j] = static_cast<int>(b);
+        nb.push_back(j);
+      }
+    }
+    std::sort(nb.begin(), nb.end(), [&position](int x, int y) { return position[x] < position[y]; });
+    const int count = static_cast<int>(nb.size());
+    for (int l = 0; l < count; ++l) local[nb[l]] = l;
+    for (const int m : {B.first, B.second}) {
+      plan.gather_begin.push_back(static_cast<std::int64_t>(plan.gather_slot.size()));
+      if (m < 0) continue;
+      for (std::int64_t k = r.start[m]; k < r.start[m + 1]; ++k) {
+        const int j = r.col[k];
+        if (local[j] >= 0 && j != B.first && j != B.second) {
+          plan.gather_slot.push_back(k);
+          plan.gather_local.push_back(local[j]);
+        }
+      }
+    }
+    for (int l = 0; l < count; ++l) local[nb[l]] = -1;
+    plan.new_group.push_back(nb != previous);
+    plan.count.push_back(count);
+    plan.ints.insert(plan.ints.end(), {B.second < 0 ? 1 : 2, B.first, B.second, count});
+    for (int l = 0; l < count; ++l) plan.ints.push_back(position[nb[l]]);
+    doubles += 3 + (B.second < 0 ? 1 : 2) * static_cast<std::int64_t>(count);
+    ints += 4 + count;
+    std::swap(previous, nb);
+  }
+  plan.gather_begin.push_back(static_cast<std::int64_t>(plan.gather_slot.size()));
+  plan.blocks = std::move(blocks);
+  plan.doubles = doubles;
+  plan.total_ints = ints;
+  if (nd > 0) {
+    int info = 0, lwork = -1;
+    double query = 0.0;
+    double unused = 0.0;  // a workspace query reads neither the matrix nor the pivots
+    int unused_pivot = 0;
+    dsytrf_("L", &nd, &unused, &nd, &unused_pivot, &query, &lwork, &info, 1);
+    plan.lwork = std::max(1, static_cast<int>(query));
+  }
+  return plan;
+}
+
+}  // namespace
+
 FactorResult factorize(const Triplets& t, const double* values, const int* role, double pivtol, const Storage& out) {
   const int n = t.n;
   // Every value is read here, before anything is written: `values` may be `out.a`.
@@ -223,8 +342,10 @@ FactorResult factorize(const Triplets& t, const double* values, const int* role,
 
   // Accept or delay the pivot blocks by Duff–Reid's test: the growth |B⁻¹| m ≤ 1/pivtol,
   // m the largest entries of the block's rows outside it.
-  std::vector<char> dense(n, 0);
-  std::vector<Block> blocks;
+  thread_local std::vector<char> dense;
+  thread_local std::vector<Block> blocks;
+  dense.assign(n, 0);
+  blocks.clear();
   for (int i = 0; i < n; ++i) {
     const int partner = role[i];
     if (partner == Analysis::kDense) {
@@ -265,43 +386,18 @@ FactorResult factorize(const Triplets& t, const double* values, const int* role,
       }
     }
   }
-  std::sort(blocks.begin(), blocks.end(), [](const Block& x, const Block& y) { return x.first < y.first; });
-  std::vector<int> position(n, -1), dense_index;
-  for (int i = 0; i < n; ++i)
-    if (dense[i]) {
-      position[i] = static_cast<int>(dense_index.size());
-      dense_index.push_back(i);
-    }
-  const int nd = static_cast<int>(dense_index.size());
+  thread_local Plan plan;
+  if (!plan.fits(r.pattern, role, dense)) plan = makePlan(r, role, dense, blocks);
+  const int nd = static_cast<int>(plan.dense_index.size());
   result.dense = nd;
-
-  // The blocks' dense neighbours (each block's rows outside it).
-  std::vector<std::vector<int>> neighbours(blocks.size());
-  std::vector<int> seen(n, -1);
-  std::int64_t doubles = static_cast<std::int64_t>(nd) * nd, ints = kHeader + 2 * static_cast<std::int64_t>(nd);
-  for (std::size_t b = 0; b < blocks.size(); ++b) {
-    const Block& B = blocks[b];
-    for (const int m : {B.first, B.second}) {
-      if (m < 0) continue;
-      for (std::int64_t k = r.start[m]; k < r.start[m + 1]; ++k) {
-        const int j = r.col[k];
-        if (j == B.first || j == B.second || seen[j] == static_cast<int>(b)) continue;
-        seen[j] = static_cast<int>(b);
-        neighbours[b].push_back(j);
-      }
-    }
-    const std::int64_t count = static_cast<std::int64_t>(neighbours[b].size());
-    doubles += 3 + (B.second < 0 ? 1 : 2) * count;
-    ints += 4 + count;
-  }
-  if (ints > out.liw) {
+  if (plan.total_ints > out.liw) {
     result.status = FactorResult::kNeedInts;
-    result.need = ints;
+    result.need = plan.total_ints;
     return result;
   }
-  if (doubles > out.la) {
+  if (plan.doubles > out.la) {
     result.status = FactorResult::kNeedDoubles;
-    result.need = doubles;
+    result.need = plan.doubles;
     return result;
   }
 
@@ -309,60 +405,48 @@ FactorResult factorize(const Triplets& t, const double* values, const int* role,
   iw[0] = kMagic;
   iw[1] = n;
   iw[2] = nd;
-  iw[3] = static_cast<int>(blocks.size());
+  iw[3] = static_cast<int>(plan.blocks.size());
   iw[4] = iw[5] = 0;
-  std::copy(dense_index.begin(), dense_index.end(), iw + kHeader);
+  std::copy(plan.dense_index.begin(), plan.dense_index.end(), iw + kHeader);
   int* ipiv = iw + kHeader + nd;
-  int* block_ints = ipiv + nd;
+  std::copy(plan.ints.begin(), plan.ints.end(), ipiv + nd);
 
   // The dense part: its own entries (lower triangle, column-major) ...
   double* S = out.a;
   const std::size_t ld = static_cast<std::size_t>(nd);
   std::fill(S, S + ld * ld, 0.0);
-  for (int p = 0; p < nd; ++p) {
-    const int i = dense_index[p];
-    S[p + p * ld] = r.diagonal[i];
-    for (std::int64_t k = r.start[i]; k < r.start[i + 1]; ++k) {
-      const int q = position[r.col[k]];
-      if (q >= 0 && q < p) S[p + q * ld] = r.value[k];
-    }
-  }
+  for (int p = 0; p < nd; ++p) S[p + p * ld] = r.diagonal[plan.dense_index[p]];
+  for (std::size_t e = 0; e < plan.dense_slot.size(); ++e) S[plan.dense_at[e]] = r.value[plan.dense_slot[e]];
   // ... less each pivot block's Schur complement Rᵀ B⁻¹ R. Consecutive blocks with the same
   // dense neighbours (the rows of one collocation knot) are summed in a small dense matrix
   // first and scattered into S once.
   double* block_doubles = S + ld * ld;
-  std::vector<int> local(n, -1);
-  std::vector<double> T;
-  std::vector<int> group;        // the dense positions of the current group's neighbours
-  std::vector<double> M;         // its sum, lower triangle, column-major
+  thread_local std::vector<double> T, M;
+  const int* group = nullptr;  // the dense positions of the current group's neighbours
+  int group_size = 0;
   const auto flush = [&]() {
-    const int g = static_cast<int>(group.size());
-    for (int l2 = 0; l2 < g; ++l2) {
+    for (int l2 = 0; l2 < group_size; ++l2) {
       double* column = S + static_cast<std::size_t>(group[l2]) * ld;
-      const double* m = M.data() + static_cast<std::size_t>(l2) * g;
-      for (int l1 = l2; l1 < g; ++l1) column[group[l1]] -= m[l1];
+      const double* m = M.data() + static_cast<std::size_t>(l2) * group_size;
+      for (int l1 = l2; l1 < group_size; ++l1) column[group[l1]] -= m[l1];
     }
-    group.clear();
+    group_size = 0;
   };
-  for (std::size_t b = 0; b < blocks.size(); ++b) {
-    const Block& B = blocks[b];
-    std::vector<int>& nb = neighbours[b];
-    std::sort(nb.begin(), nb.end(), [&position](int x, int y) { return position[x] < position[y]; });
-    const int count = static_cast<int>(nb.size());
+  int* block_ints = ipiv + nd;
+  for (std::size_t b = 0; b < plan.blocks.size(); ++b) {
+    const Block& B = plan.blocks[b];
+    const int count = plan.count[b];
     const int k = B.second < 0 ? 1 : 2;
-    for (int l = 0; l < count; ++l) local[nb[l]] = l;
     double* binv = block_doubles;
     double* R = block_doubles + 3;
     std::fill(R, R + static_cast<std::size_t>(k) * count, 0.0);
     bool row_used[2] = {false, false};
     for (int row = 0; row < k; ++row) {
-      const int m = row == 0 ? B.first : B.second;
-      for (std::int64_t e = r.start[m]; e < r.start[m + 1]; ++e) {
-        const int j = r.col[e];
-        if (local[j] >= 0 && j != B.first && j != B.second) {
-          R[row * count + local[j]] = r.value[e];
-          row_used[row] = row_used[row] || r.value[e] != 0.0;
-        }
+      double* Rr = R + static_cast<std::size_t>(row) * count;
+      for (std::int64_t e = plan.gather_begin[2 * b + row]; e < plan.gather_begin[2 * b + row + 1]; ++e) {
+        const double v = r.value[plan.gather_slot[e]];
+        Rr[plan.gather_local[e]] = v;
+        row_used[row] = row_used[row] || v != 0.0;
       }
     }
     if (k == 1) {
@@ -379,7 +463,7 @@ FactorResult factorize(const Triplets& t, const double* values, const int* role,
       result.negative += det < 0.0 ? 1 : (a + c < 0.0 ? 2 : 0);
     }
     // T = B⁻¹ R; the block adds Rᵀ T (rows of R that are zero, such as a slack's, skipped).
-    T.assign(static_cast<std::size_t>(k) * count, 0.0);
+    T.resize(static_cast<std::size_t>(k) * count);
     for (int l = 0; l < count; ++l) {
       if (k == 1) {
         T[l] = binv[0] * R[l];
@@ -388,11 +472,10 @@ FactorResult factorize(const Triplets& t, const double* values, const int* role,
         T[count + l] = binv[1] * R[l] + binv[2] * R[count + l];
       }
     }
-    bool same = static_cast<int>(group.size()) == count;
-    for (int l = 0; same && l < count; ++l) same = group[l] == position[nb[l]];
-    if (!same) {
+    if (plan.new_group[b]) {
       flush();
-      for (int l = 0; l < count; ++l) group.push_back(position[nb[l]]);
+      group = block_ints + 4;
+      group_size = count;
       M.assign(static_cast<std::size_t>(count) * count, 0.0);
     }
     for (int row = 0; row < k; ++row) {
@@ -406,12 +489,9 @@ FactorResult factorize(const Triplets& t, const double* values, const int* role,
         for (int l1 = l2; l1 < count; ++l1) m[l1] += Rr[l1] * t;
       }
     }
-    for (int l = 0; l < count; ++l) local[nb[l]] = -1;
-    block_ints[0] = k;
-    block_ints[1] = B.first;
-    block_ints[2] = B.second;
-    block_ints[3] = count;
-    for (int l = 0; l < count; ++l) block_ints[4 + l] = position[nb[l]];
+    // The solve skips the rows of R that are zero (a slack's: its only neighbour is its row's
+    // multiplier, inside the block).
+    block_ints[0] = k | (row_used[0] ? 0 : kZeroFirstRow) | (k == 2 && !row_used[1] ? kZeroSecondRow : 0);
     block_ints += 4 + count;
     block_doubles += 3 + static_cast<std::size_t>(k) * count;
   }
@@ -419,11 +499,9 @@ FactorResult factorize(const Triplets& t, const double* values, const int* role,
 
   int zeros = 0;
   if (nd > 0) {
-    int info = 0, lwork = -1;
-    double query = 0.0;
-    dsytrf_("L", &nd, S, &nd, ipiv, &query, &lwork, &info, 1);
-    lwork = std::max(1, static_cast<int>(query));
-    std::vector<double> work(static_cast<std::size_t>(lwork));
+    int info = 0, lwork = plan.lwork;
+    thread_local std::vector<double> work;
+    work.resize(static_cast<std::size_t>(lwork));
     dsytrf_("L", &nd, S, &nd, ipiv, work.data(), &lwork, &info, 1);
     if (info < 0) throw std::logic_error("kkt: dsytrf rejected argument " + std::to_string(-info));
     // The inertia of D: a 1×1 block by its sign, a 2×2 block by its determinant.
@@ -460,13 +538,15 @@ void solve(const Storage& in, double* rhs, double* work) {
   const int* bi = ipiv + nd;
   const double* bd = S + ld * ld;
   for (int b = 0; b < nb; ++b) {
-    const int k = bi[0], count = bi[3];
+    const int k = bi[0] & kOrderMask, count = bi[3];
+    const bool first = !(bi[0] & kZeroFirstRow), second = k == 2 && !(bi[0] & kZeroSecondRow);
     const int* pos = bi + 4;
     const double* R = bd + 3;
     const double r0 = rhs[bi[1]], r1 = k == 2 ? rhs[bi[2]] : 0.0;
     const double y0 = bd[0] * r0 + bd[1] * r1, y1 = bd[1] * r0 + bd[2] * r1;
-    for (int l = 0; l < count; ++l) work[pos[l]] -= R[l] * y0;
-    if (k == 2)
+    if (first)
+      for (int l = 0; l < count; ++l) work[pos[l]] -= R[l] * y0;
+    if (second)
       for (int l = 0; l < count; ++l) work[pos[l]] -= R[count + l] * y1;
     bi += 4 + count;
     bd += 3 + static_cast<std::size_t>(k) * count;
@@ -480,12 +560,14 @@ void solve(const Storage& in, double* rhs, double* work) {
   bi = ipiv + nd;
   bd = S + ld * ld;
   for (int b = 0; b < nb; ++b) {
-    const int k = bi[0], count = bi[3];
+    const int k = bi[0] & kOrderMask, count = bi[3];
+    const bool first = !(bi[0] & kZeroFirstRow), second = k == 2 && !(bi[0] & kZeroSecondRow);
     const int* pos = bi + 4;
     const double* R = bd + 3;
     double r0 = rhs[bi[1]], r1 = k == 2 ? rhs[bi[2]] : 0.0;
-    for (int l = 0; l < count; ++l) r0 -= R[l] * work[pos[l]];
-    if (k == 2)
+    if (first)
+      for (int l = 0; l < count; ++l) r0 -= R[l] * work[pos[l]];
+    if (second)
       for (int l = 0; l < count; ++l) r1 -= R[count + l] * work[pos[l]];
     rhs[bi[1]] = bd[0] * r0 + bd[1] * r1;
     if (k == 2) rhs[bi[2]] = bd[1] * r0 + bd[2] * r1;
