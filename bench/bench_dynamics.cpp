@@ -1,7 +1,8 @@
 // Google Benchmark: inverse dynamics (double and 18-direction AD) and spline evaluation,
 // the inner loop of every NLP evaluation, and the gait NLP's own evaluations per Ipopt
-// iteration (values, values with gradient and Jacobian, the Lagrangian Hessian) at the
-// default collocation. Build Release; run on one core, e.g.
+// iteration (values, values with gradient and Jacobian, the Lagrangian Hessian, and the
+// Hessian's two steps: the differences at x, and their weighting with the multipliers that
+// an iteration reusing them pays) at the default collocation. Build Release; run on one core, e.g.
 //   taskset -c 1 build/bench/gaitsweep-bench --benchmark_repetitions=5
 
 #include <random>
@@ -115,6 +116,28 @@ void BM_GaitHessian(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_GaitHessian)->Unit(benchmark::kMicrosecond);
+
+void BM_GaitHessianParts(benchmark::State& state) {  // the differences alone (x-dependent)
+  const Nlp nlp;
+  gait::HessianParts parts;
+  for (auto _ : state) {
+    nlp.problem.hessianParts(nlp.x, parts);
+    benchmark::DoNotOptimize(parts.knots.data());
+  }
+}
+BENCHMARK(BM_GaitHessianParts)->Unit(benchmark::kMicrosecond);
+
+void BM_GaitHessianFromParts(benchmark::State& state) {  // weighted with new multipliers
+  const Nlp nlp;
+  gait::HessianParts parts;
+  nlp.problem.hessianParts(nlp.x, parts);
+  Eigen::VectorXd values;
+  for (auto _ : state) {
+    nlp.problem.hessian(parts, 1.0, nlp.multipliers.data(), values);
+    benchmark::DoNotOptimize(values.data());
+  }
+}
+BENCHMARK(BM_GaitHessianFromParts)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -4,15 +4,18 @@
 // by side in one run: "uniform" on the collocation alone (dense_tol = inf, as before adaptive
 // collocation), then "config" as configured (default dense_tol = 1e-3, 3 rounds; --dense-tol X
 // and --max-refinements N override them). With --compare-mumps both are also solved with
-// linear_solver = "mumps", pair by pair, against the configured solver (default condensed).
+// linear_solver = "mumps", pair by pair, against the configured solver (default condensed);
+// with --compare-fresh-hessian with hessian_reuse = 0 (the Hessian's differences taken at
+// every iterate) against the configured reuse.
 // Release, one core:
 //   taskset -c 1 build/bench/gaitsweep-solve-bench --cost velocity [--config FILE] [--json]
-//       [--dense-tol 1e-3 [--max-refinements 3]] [--compare-mumps]
+//       [--dense-tol 1e-3 [--max-refinements 3]] [--compare-mumps] [--compare-fresh-hessian]
 
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <iostream>
 #include <limits>
 #include <string>
@@ -59,7 +62,8 @@ struct Variant {
     runs.push_back({{"variant", name}, {"ks", ks}, {"kt", kt}, {"seed", seed}, {"status", gait::statusName(r.status)},
                     {"cost", r.score.cost}, {"max_violation", r.score.max_violation},
                     {"max_violation_dense", r.score.max_violation_dense}, {"worst_constraint", r.score.worst.worst_block},
-                    {"refinements", r.refinements}, {"iterations", r.iterations}, {"seconds", r.seconds}});
+                    {"refinements", r.refinements}, {"iterations", r.iterations}, {"hessians", r.hessians},
+                    {"hessian_differences", r.hessian_differences}, {"seconds", r.seconds}});
     if (print)
       std::printf("%-17s ks %.2f kt %.2f seed %llu  %-16s cost %-10.5g viol %.1e dense %.1e (%s)  %d ref  %4d it  %.3f s\n",
                   name.c_str(), ks, kt, static_cast<unsigned long long>(seed), gait::statusName(r.status),
@@ -90,7 +94,7 @@ struct Variant {
 
 int main(int argc, char** argv) {
   std::string cost_name = "velocity", config_path = GAITSWEEP_SOURCE_DIR "/configs/default.toml";
-  bool json = false, compare_mumps = false;
+  bool json = false, compare_mumps = false, compare_fresh = false;
   double dense_tol = -1.0;
   int max_refinements = -1;
   for (int i = 1; i < argc; ++i) {
@@ -100,9 +104,10 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--max-refinements") && i + 1 < argc) max_refinements = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--json")) json = true;
     else if (!std::strcmp(argv[i], "--compare-mumps")) compare_mumps = true;
+    else if (!std::strcmp(argv[i], "--compare-fresh-hessian")) compare_fresh = true;
     else {
       std::fprintf(stderr, "usage: %s [--cost velocity|torque] [--config FILE] [--json] [--dense-tol X "
-                           "[--max-refinements N]] [--compare-mumps]\n", argv[0]);
+                           "[--max-refinements N]] [--compare-mumps] [--compare-fresh-hessian]\n", argv[0]);
       return 2;
     }
   }
@@ -113,16 +118,23 @@ int main(int argc, char** argv) {
   variants[0].options.dense_tol = std::numeric_limits<double>::infinity();
   if (dense_tol > 0.0) variants[1].options.dense_tol = dense_tol;
   if (max_refinements >= 0) variants[1].options.max_refinements = max_refinements;
-  if (compare_mumps) {
-    const std::string solver = gait::linearSolverName(cfg.problem.linear_solver);
-    for (int v = 0; v < 2; ++v) {
-      Variant mumps = variants[v];
-      mumps.name += "/mumps";
-      mumps.options.linear_solver = gait::LinearSolver::kMumps;
-      variants[v].name += "/" + solver;
-      variants.push_back(std::move(mumps));
+  // Each variant again with one option changed, solved pair by pair beside it.
+  const auto compare = [&variants](const std::string& mine, const std::string& theirs,
+                                   const std::function<void(gait::ProblemOptions&)>& change) {
+    const std::size_t count = variants.size();
+    for (std::size_t v = 0; v < count; ++v) {
+      Variant other = variants[v];
+      other.name += "/" + theirs;
+      change(other.options);
+      variants[v].name += "/" + mine;
+      variants.push_back(std::move(other));
     }
-  }
+  };
+  if (compare_mumps)
+    compare(gait::linearSolverName(cfg.problem.linear_solver), "mumps",
+            [](gait::ProblemOptions& o) { o.linear_solver = gait::LinearSolver::kMumps; });
+  if (compare_fresh)
+    compare("reuse", "fresh", [](gait::ProblemOptions& o) { o.hessian_reuse = 0.0; });
   const double ks[] = {0.0, 0.3, 0.6, 0.9, 1.2};
   const double kt[] = {0.5, 0.7, 0.9, 1.08};
   for (int a = 0; a < 5; ++a)

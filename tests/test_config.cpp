@@ -214,6 +214,16 @@ TEST(Config, TheLinearSolverIsCondensedByDefaultOrMumps) {
               AllOf(HasSubstr("[problem] linear_solver = \"ma57\""), HasSubstr("allowed: condensed, mumps")));
 }
 
+TEST(Config, HessianReuseDefaultsToOneHundredthAndIsChecked) {
+  EXPECT_DOUBLE_EQ(parseConfig(kMinimal, "/base").problem.hessian_reuse, 1e-2);
+  EXPECT_DOUBLE_EQ(parseConfig(std::string(kMinimal) + "[problem]\nhessian_reuse = 0\n", "/base").problem.hessian_reuse,
+                   0.0);
+  EXPECT_THAT(configError(std::string(kMinimal) + "[problem]\nhessian_reuse = -0.1\n"),
+              AllOf(HasSubstr("[problem] hessian_reuse = -0.1"), HasSubstr("must be in [0, 1]")));
+  EXPECT_THAT(configError(std::string(kMinimal) + "[problem]\nhessian_reuse = \"yes\"\n"),
+              HasSubstr("[problem] hessian_reuse"));
+}
+
 TEST(Config, OutOfRangeIntegerNamesTheRange) {
   EXPECT_THAT(configError(std::string(kMinimal) + "[spline]\ndegree = 12\n"),
               AllOf(HasSubstr("[spline] degree = 12"), HasSubstr("must be an integer in [3, 9]")));

@@ -316,6 +316,40 @@ TEST(GaitProblem, HessianEqualsDifferencesOfTheLagrangianGradient) {
   EXPECT_LT(worst, 1e-4);
 }
 
+TEST(GaitProblem, HessianPartsAreTheMultipliersFreePartAndWeightToTheSameHessian) {
+  // The parts at x, weighted with σ and any multipliers, are the Hessian at x for them: the
+  // parts hold nothing of the multipliers they were not taken with (a solve reuses one set
+  // of parts with the multipliers of several iterations).
+  Fixture s;
+  for (const Cost cost : {Cost::kVelocity, Cost::kTorque}) {
+    const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.5, 0.9}, cost);
+    const Eigen::VectorXd x = drawStart(p, s.start, 9);
+    HessianParts parts;
+    p.hessianParts(x, parts);
+    ASSERT_EQ(parts.x, x);
+    const Eigen::VectorXd y1 = Eigen::VectorXd::LinSpaced(p.numConstraints(), -1.0, 1.0);
+    const Eigen::VectorXd y2 = Eigen::VectorXd::LinSpaced(p.numConstraints(), 2.0, -0.5).cwiseProduct(y1);
+    Eigen::VectorXd direct, weighted;
+    for (const auto& [sigma, y] : {std::pair{0.7, y1}, std::pair{1.3, y2}}) {
+      p.hessian(x, sigma, y.data(), direct);
+      p.hessian(parts, sigma, y.data(), weighted);
+      EXPECT_EQ(direct, weighted) << costName(cost);
+    }
+    // They differ where they should: other multipliers, another Hessian.
+    p.hessian(parts, 0.7, y2.data(), weighted);
+    p.hessian(x, 0.7, y1.data(), direct);
+    EXPECT_GT((direct - weighted).cwiseAbs().maxCoeff(), 1e-6) << costName(cost);
+  }
+  // Parts of another problem (other knots) are refused.
+  const GaitProblem other(s.m, s.traj, s.cyclic, s.options, {0.5, 0.9}, Cost::kVelocity, std::vector<double>{0.3});
+  HessianParts parts;
+  other.hessianParts(drawStart(other, s.start, 9), parts);
+  const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.5, 0.9}, Cost::kVelocity);
+  Eigen::VectorXd values;
+  const Eigen::VectorXd y = Eigen::VectorXd::Zero(p.numConstraints());
+  EXPECT_THROW(p.hessian(parts, 1.0, y.data(), values), std::invalid_argument);
+}
+
 TEST(SolveStatus, EveryIpoptReturnCodeMapsToANamedStatus) {
   const int codes[] = {0, 1, 2, 3, 4, 5, 6, -1, -2, -3, -4, -10, -11, -12, -13, -100, -101, -102, -199};
   std::set<std::string> names;

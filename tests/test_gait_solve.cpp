@@ -186,6 +186,30 @@ TEST(Solve, SameSeedReproducesBitForBit) {
   EXPECT_GT((s11 - s12).norm(), 1e-3);  // different seeds, different starts
 }
 
+TEST(Solve, ReusedHessianDifferencesReachTheSameOptimum) {
+  // hessian_reuse weights the last differences with new multipliers while x stays near
+  // where they were taken; 0 takes them at every iterate. Same optimum either way, both
+  // costs, and the reuse happens (the refinement rounds start next to the last solution).
+  Fixture s;
+  for (const Cost cost : {Cost::kVelocity, Cost::kTorque}) {
+    ProblemOptions fresh = s.options, reuse = s.options;
+    fresh.hessian_reuse = 0.0;
+    reuse.hessian_reuse = 1e-2;
+    const GaitProblem pf(s.m, s.traj, s.cyclic, fresh, {0.3, 0.7}, cost), pr(s.m, s.traj, s.cyclic, reuse, {0.3, 0.7}, cost);
+    const SolveResult a = solve(pf, s.start, 3), b = solve(pr, s.start, 3);
+    ASSERT_TRUE(a.converged()) << costName(cost) << " " << statusName(a.status);
+    ASSERT_TRUE(b.converged()) << costName(cost) << " " << statusName(b.status);
+    EXPECT_EQ(a.hessian_differences, a.hessians) << costName(cost);
+    EXPECT_GT(a.hessians, 0);
+    EXPECT_LT(b.hessian_differences, b.hessians) << costName(cost);
+    EXPECT_NEAR(b.score.cost, a.score.cost, 1e-5 * a.score.cost) << costName(cost);
+    EXPECT_LE(b.score.max_violation_dense, s.options.dense_tol) << costName(cost);
+    EXPECT_LT(b.score.max_violation, 1e-5) << costName(cost);
+    std::printf("%s: fresh %d iterations, %d Hessians; reuse %d iterations, %d of %d Hessians differenced\n",
+                costName(cost), a.iterations, a.hessians, b.iterations, b.hessian_differences, b.hessians);
+  }
+}
+
 TEST(Solve, RefineKeepsTheSolutionAndTightensIt) {
   Fixture s;
   const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, Cost::kVelocity);

@@ -250,6 +250,7 @@ void readProblem(Table& top, const std::string& source_name, Config& c) {
                      gait::parseHessian);
   p.linear_solver = choice(problem, "linear_solver", gait::linearSolverName(d.linear_solver), "condensed, mumps",
                            gait::parseLinearSolver);
+  p.hessian_reuse = problem.number("hessian_reuse", d.hessian_reuse, 0.0, 1.0, "must be in [0, 1]");
   p.max_seconds =
       problem.number("max_seconds", d.max_seconds, 0.01, 1e6, "must be in [0.01, 1e6] s");
   p.print_level = problem.integer("print_level", d.print_level, 0, 12);

@@ -620,49 +620,89 @@ int GaitProblem::hessianNonZeros() const {
 
 void GaitProblem::hessian(const Eigen::VectorXd& x, double sigma, const double* multipliers,
                           Eigen::VectorXd& values, double h) const {
-  buildHessianPattern();
-  values.setZero(static_cast<int>(hess_rows_.size()));
+  HessianParts parts;
+  hessianParts(x, parts, h);
+  hessian(parts, sigma, multipliers, values);
+}
+
+void GaitProblem::hessianParts(const Eigen::VectorXd& x, HessianParts& parts, double h) const {
+  parts.x = x;
+  parts.knots.resize(knots_.size());
   const Eigen::VectorXd p = splineParameters(x);
   KnotEval<AD19> e(model_);
   std::vector<AD19> rows;
-  using Matrix = Eigen::Matrix<double, kLocalInputs, kLocalInputs>;
-  Eigen::MatrixXd T, Hx;
   for (std::size_t i = 0; i < knots_.size(); ++i) {
     const KnotLayout& L = layouts_[i];
     const Knot& k = knots_[i];
+    HessianParts::Knot& part = parts.knots[i];
     e.knot = &k;
     rows.resize(L.rows);
-    const auto gradient = [&](const Local& u) {
-      setInputs(u, e);
-      Local g = sigma * k.weight * costIntegrand(cost_, e).derivatives();
-      knotRows(L, e, rows.data());
-      for (int r = 0; r < L.rows; ++r)
-        g += multipliers[L.row_begin + r] * L.row_scale[r] * rows[r].derivatives();
-      return g;
-    };
-    const Local u0 = localInputs(L, p, x, k);
-    const Local g0 = gradient(u0);
-    // ∂τ/∂q̈ at u0, read before the differences below overwrite the knot's state.
-    Eigen::Matrix<double, 6, 6> dtau_da;
-    for (int j = 0; j < 6; ++j) dtau_da.row(j) = e.data.tau[j].derivatives().segment<6>(12).transpose();
-    Matrix H = Matrix::Zero();
     // Every row is affine in q̈ (inverse dynamics is linear in it, the foot acceleration
     // too), so differences are taken along q, q̇ and λ only; the q̈ columns follow by
     // symmetry, and the q̈–q̈ block is the cost's own: 0 for |q̇|², 2 Jᵀ J for |τ|² with
     // J = ∂τ/∂q̈, exact from the AD derivatives.
-    const bool has_share = !L.lambda_map.empty();
-    for (int d = 0; d < kLocalInputs; ++d) {
-      if (d >= 12 && d < 18) continue;
-      if (d == 18 && !has_share) continue;
+    part.directions.clear();
+    for (int d = 0; d < 12; ++d) part.directions.push_back(d);
+    if (!L.lambda_map.empty()) part.directions.push_back(18);
+    const int nd = static_cast<int>(part.directions.size());
+    // Column block d, row 0 the cost's gradient, then each row's: at u0 first, then the
+    // differences overwrite them.
+    auto& D = part.differences;
+    D.resize(1 + L.rows, kLocalInputs * nd);
+    Eigen::Matrix<double, Eigen::Dynamic, kLocalInputs, Eigen::RowMajor> g0(1 + L.rows, kLocalInputs);
+    const auto gradients = [&](const Local& u, auto&& out) {
+      setInputs(u, e);
+      out.row(0) = costIntegrand(cost_, e).derivatives().transpose();
+      knotRows(L, e, rows.data());
+      for (int r = 0; r < L.rows; ++r) out.row(1 + r) = rows[r].derivatives().transpose();
+    };
+    const Local u0 = localInputs(L, p, x, k);
+    gradients(u0, g0);
+    // ∂τ/∂q̈ at u0, read before the differences below overwrite the knot's state.
+    for (int j = 0; j < 6; ++j) part.dtau_da.row(j) = e.data.tau[j].derivatives().segment<6>(12).transpose();
+    for (int c = 0; c < nd; ++c) {
+      const int d = part.directions[c];
       Local u = u0;
       const double step = h * std::max(1.0, std::abs(u0[d]));
       u[d] += step;
-      H.col(d) = (gradient(u) - g0) / step;
+      auto block = D.middleCols<kLocalInputs>(kLocalInputs * c);
+      gradients(u, block);
+      block = (block - g0) / step;
     }
+  }
+}
+
+void GaitProblem::hessian(const HessianParts& parts, double sigma, const double* multipliers,
+                          Eigen::VectorXd& values) const {
+  buildHessianPattern();
+  if (parts.knots.size() != knots_.size())
+    throw std::invalid_argument("Hessian parts of " + std::to_string(parts.knots.size()) + " knots; expected " +
+                                std::to_string(knots_.size()));
+  values.setZero(static_cast<int>(hess_rows_.size()));
+  using Matrix = Eigen::Matrix<double, kLocalInputs, kLocalInputs>;
+  Eigen::MatrixXd T, Hx;
+  Eigen::VectorXd weights, columns;
+  for (std::size_t i = 0; i < knots_.size(); ++i) {
+    const KnotLayout& L = layouts_[i];
+    const Knot& k = knots_[i];
+    const HessianParts::Knot& part = parts.knots[i];
+    if (part.differences.rows() != 1 + L.rows ||
+        part.differences.cols() != kLocalInputs * static_cast<Eigen::Index>(part.directions.size()))
+      throw std::invalid_argument("Hessian parts of knot " + std::to_string(i) + " do not fit its " +
+                                  std::to_string(L.rows) + " rows");
+    // The columns along the differenced inputs: the differences weighted by σ w (the cost)
+    // and by each row's scaled multiplier.
+    weights.resize(1 + L.rows);
+    weights[0] = sigma * k.weight;
+    for (int r = 0; r < L.rows; ++r) weights[1 + r] = multipliers[L.row_begin + r] * L.row_scale[r];
+    columns.noalias() = part.differences.transpose() * weights;
+    Matrix H = Matrix::Zero();
+    for (std::size_t c = 0; c < part.directions.size(); ++c)
+      H.col(part.directions[c]) = columns.segment<kLocalInputs>(kLocalInputs * static_cast<Eigen::Index>(c));
     for (int d = 12; d < 18; ++d) H.col(d) = H.row(d).transpose();
     H.block<6, 6>(12, 12).setZero();
     if (cost_ == Cost::kTorque)
-      H.block<6, 6>(12, 12) = 2.0 * sigma * k.weight * dtau_da.transpose() * dtau_da;
+      H.block<6, 6>(12, 12) = 2.0 * sigma * k.weight * part.dtau_da.transpose() * part.dtau_da;
     const Matrix Hs = 0.5 * (H + H.transpose());
     // Hx = Bᵀ Hs B with B's sparsity: T = Hs B, then Hx = Bᵀ T.
     const int ns = static_cast<int>(L.support.size());

@@ -122,7 +122,15 @@ class GaitTNLP : public Ipopt::TNLP {
       return true;
     }
     try {
-      problem_.hessian(Eigen::Map<const Eigen::VectorXd>(x, n), obj_factor, lambda, hess_);
+      // The differences depend on x alone: near the point where they were taken (the last
+      // iterations of a solve, a refinement round) they are weighted with the new multipliers.
+      const Eigen::Map<const Eigen::VectorXd> at(x, n);
+      ++hessians_;
+      if (parts_.x.size() != n || !((at - parts_.x).lpNorm<Eigen::Infinity>() <= problem_.options().hessian_reuse)) {
+        problem_.hessianParts(at, parts_);
+        ++hessian_differences_;
+      }
+      problem_.hessian(parts_, obj_factor, lambda, hess_);
     } catch (const std::exception&) {
       return false;
     }
@@ -141,6 +149,8 @@ class GaitTNLP : public Ipopt::TNLP {
   }
 
   const Eigen::VectorXd& solution() const { return solution_; }
+  int hessians() const { return hessians_; }
+  int hessianDifferences() const { return hessian_differences_; }
   const Duals& duals() const { return duals_; }
 
  private:
@@ -171,6 +181,8 @@ class GaitTNLP : public Ipopt::TNLP {
   bool exact_;
   std::vector<int> jac_rows_, jac_cols_, hess_rows_, hess_cols_;
   Eigen::VectorXd hess_;
+  HessianParts parts_;
+  int hessians_ = 0, hessian_differences_ = 0;
   Eigen::VectorXd solution_;
 };
 
@@ -355,6 +367,8 @@ SolveResult ipoptRun(const GaitProblem& problem, const GaitProblem& dense, const
   r.status = statusFromIpopt(status);
   if (Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = app->Statistics(); IsValid(stats))
     r.iterations = stats->IterationCount();
+  r.hessians = nlp->hessians();
+  r.hessian_differences = nlp->hessianDifferences();
   r.x = nlp->solution().size() == problem.numVariables() ? nlp->solution() : x0;
   r.z = r.x.head(problem.numZ());
   r.w = r.x.tail(problem.numW());
@@ -430,12 +444,15 @@ SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, dou
     const Duals warm = carryOver(duals, last, *next_problem);
     refined = std::move(next_problem);
     const SolveResult next = ipoptRun(*refined, dense, r.x, tol, first, &warm, &duals);
-    const int iterations = r.iterations + next.iterations;
+    const int iterations = r.iterations + next.iterations, hessians = r.hessians + next.hessians,
+              differences = r.hessian_differences + next.hessian_differences;
     const double seconds = r.seconds + next.seconds;
     // A round that does not converge keeps the last converged solution (and its collocation):
     // a KKT point that misses the dense bound, which a refine can still take further.
     if (next.converged()) r = next;
     r.iterations = iterations;
+    r.hessians = hessians;
+    r.hessian_differences = differences;
     r.seconds = seconds;
     r.refinements = round;
     if (!next.converged()) break;

@@ -67,6 +67,10 @@ struct ProblemOptions {
   int max_iter = 1000;                //!< Ipopt max_iter [1000]
   Hessian hessian = Hessian::kFiniteDifference;  //!< second derivatives [finite-difference]
   LinearSolver linear_solver = LinearSolver::kCondensed;  //!< Ipopt's KKT solver [condensed]
+  /// With the finite-difference Hessian: while x stays within this ∞-norm distance of where
+  /// the Hessian's differences were last taken, Ipopt's next Hessian reuses them, weighted
+  /// with its own multipliers (GaitProblem::hessianParts); 0 = differences at every iterate [1e-2]
+  double hessian_reuse = 1e-2;
   int lbfgs_memory = 6;               //!< Ipopt limited_memory_max_history [6]
   double max_seconds = 60.0;          //!< Ipopt max_cpu_time [60]
   double dense_dt = 0.001;            //!< s, time step of max_violation_dense [0.001]

@@ -64,6 +64,21 @@ struct KnotEval {
 class Block;
 
 /// Whole-problem values (and derivatives) at one x.
+/// The x-dependent parts of the Lagrangian Hessian (GaitProblem::hessianParts): per knot,
+/// the forward differences of the local gradients of the cost (row 0) and of each constraint
+/// row along the differenced inputs, and ∂τ/∂q̈ for the torque cost's q̈–q̈ block.
+struct HessianParts {
+  Eigen::VectorXd x;  //!< where they were taken
+  struct Knot {
+    std::vector<int> directions;  //!< the local inputs differenced (q, q̇, and λ where it acts)
+    /// (1 + rows) × (19 · directions): row 0 the cost, then each row; block d holds the
+    /// difference quotient of the gradient along directions[d]
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> differences;
+    Eigen::Matrix<double, 6, 6> dtau_da;
+  };
+  std::vector<Knot> knots;
+};
+
 struct Evaluation {
   double cost = 0.0;
   Eigen::VectorXd gradient;  //!< dΓ/dx
@@ -138,6 +153,12 @@ class GaitProblem {
   /// constant local-to-x map B. Values in the order of hessianPattern().
   void hessian(const Eigen::VectorXd& x, double sigma, const double* multipliers,
                Eigen::VectorXd& values, double h = 1e-7) const;
+  /// The same Hessian in two steps. hessianParts() does the differences at x, of the cost's
+  /// and of every row's local gradient apart (what depends on x alone, and the expensive
+  /// part); hessian(parts, …) weights them with σ and the multipliers and maps them to x.
+  /// A caller may weight one set of parts with the multipliers of several iterations.
+  void hessianParts(const Eigen::VectorXd& x, HessianParts& parts, double h = 1e-7) const;
+  void hessian(const HessianParts& parts, double sigma, const double* multipliers, Eigen::VectorXd& values) const;
 
   /// Normalized constraint violation at x.
   Violation violation(const Eigen::VectorXd& x) const;

@@ -78,6 +78,8 @@ struct SolveResult {
   int iterations = 0;        //!< Ipopt iterations, summed over the refinement rounds
   double seconds = 0.0;      //!< wall time of the Ipopt calls
   int refinements = 0;       //!< rounds of adaptive collocation used
+  int hessians = 0;          //!< Lagrangian Hessians Ipopt asked for, summed over the rounds
+  int hessian_differences = 0;  //!< of them, those that took new differences (the rest reused them)
   std::vector<double> collocation;  //!< the added collocation times (normalized) it was finally solved with
   Eigen::VectorXd x;         //!< [z; w]
   Eigen::VectorXd z;         //!< cyclic-subspace coordinates
