@@ -6,6 +6,9 @@
 // on one core, e.g.
 //   taskset -c 1 build/bench/gaitsweep-kkt-bench --benchmark_repetitions=5
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <random>
 #include <vector>
 
