@@ -236,16 +236,16 @@ struct Plan {
   std::uint64_t generation = 0;   // of the pattern it was made for
   std::vector<int> role;          // the analysis it was made for
   std::vector<char> dense;        // its accepted blocks: every index not dense is in one
-  std::vector<Block> blocks;
+  int blocks = 0;                 // pivot blocks, in the order of their first index
   std::vector<int> dense_index;   // dense position → index
   std::vector<std::int64_t> dense_slot;  // the dense part's own off-diagonal entries: merged slot ...
   std::vector<std::int64_t> dense_at;    // ... and its place in S (lower triangle, column-major)
-  std::vector<int> count;         // per block: its dense neighbours
   std::vector<char> new_group;    // per block: its neighbours differ from the previous block's
   std::vector<std::int64_t> gather_begin;  // per block row (2 per block): into gather_*
   std::vector<std::int64_t> gather_slot;   // merged slot of an entry of R ...
   std::vector<int> gather_local;           // ... and its column in R
-  std::vector<int> ints;          // the factor's ints after the header and the pivots
+  std::vector<int> ints;          // the factor's ints after the header and the pivots: per block
+                                  // its order, indices, neighbour count and their dense positions
   std::int64_t doubles = 0;       // storage of the factor
   std::int64_t total_ints = 0;
   int lwork = 0;                  // dsytrf's workspace for the dense order
@@ -310,7 +310,6 @@ Plan makePlan(const Rows& r, const int* role, const std::vector<char>& dense, st
     }
     for (int l = 0; l < count; ++l) local[nb[l]] = -1;
     plan.new_group.push_back(nb != previous);
-    plan.count.push_back(count);
     plan.ints.insert(plan.ints.end(), {B.second < 0 ? 1 : 2, B.first, B.second, count});
     for (int l = 0; l < count; ++l) plan.ints.push_back(position[nb[l]]);
     doubles += 3 + (B.second < 0 ? 1 : 2) * static_cast<std::int64_t>(count);
@@ -318,7 +317,7 @@ Plan makePlan(const Rows& r, const int* role, const std::vector<char>& dense, st
     std::swap(previous, nb);
   }
   plan.gather_begin.push_back(static_cast<std::int64_t>(plan.gather_slot.size()));
-  plan.blocks = std::move(blocks);
+  plan.blocks = static_cast<int>(blocks.size());
   plan.doubles = doubles;
   plan.total_ints = ints;
   if (nd > 0) {
@@ -405,7 +404,7 @@ FactorResult factorize(const Triplets& t, const double* values, const int* role,
   iw[0] = kMagic;
   iw[1] = n;
   iw[2] = nd;
-  iw[3] = static_cast<int>(plan.blocks.size());
+  iw[3] = plan.blocks;
   iw[4] = iw[5] = 0;
   std::copy(plan.dense_index.begin(), plan.dense_index.end(), iw + kHeader);
   int* ipiv = iw + kHeader + nd;
@@ -433,10 +432,9 @@ FactorResult factorize(const Triplets& t, const double* values, const int* role,
     group_size = 0;
   };
   int* block_ints = ipiv + nd;
-  for (std::size_t b = 0; b < plan.blocks.size(); ++b) {
-    const Block& B = plan.blocks[b];
-    const int count = plan.count[b];
-    const int k = B.second < 0 ? 1 : 2;
+  for (int b = 0; b < plan.blocks; ++b) {
+    const Block B{block_ints[1], block_ints[2]};
+    const int k = block_ints[0], count = block_ints[3];
     double* binv = block_doubles;
     double* R = block_doubles + 3;
     std::fill(R, R + static_cast<std::size_t>(k) * count, 0.0);

@@ -63,7 +63,6 @@ struct KnotEval {
 
 class Block;
 
-/// Whole-problem values (and derivatives) at one x.
 /// The x-dependent parts of the Lagrangian Hessian (GaitProblem::hessianParts): per knot,
 /// the forward differences of the local gradients of the cost (row 0) and of each constraint
 /// row along the differenced inputs, and ∂τ/∂q̈ for the torque cost's q̈–q̈ block.
@@ -79,6 +78,7 @@ struct HessianParts {
   std::vector<Knot> knots;
 };
 
+/// Whole-problem values (and derivatives) at one x.
 struct Evaluation {
   double cost = 0.0;
   Eigen::VectorXd gradient;  //!< dΓ/dx
