@@ -363,14 +363,18 @@ TEST(RolloutConfig, KeysAreReadAndCheckedNamingTheTable) {
   const Config c = parseConfig(std::string(kMinimal) +
                                    "[rollout]\nsteps = 4\nintegrator = \"semi_explicit_euler2\"\naccuracy = 1e-2\n"
                                    "[rollout.contact]\nstiffness = 2e6\n[rollout.controller]\njoint_kp = [1, 2, 3]\n"
-                                   "balance = false\n[rollout.thresholds]\nwalk_slip_m = 0.05\n",
+                                   "balance = false\nanchor = \"plan\"\n[rollout.thresholds]\nwalk_slip_m = 0.05\n",
                                "/base", "test.toml");
   EXPECT_EQ(c.rollout.steps, 4);
   EXPECT_EQ(c.rollout.integrator, sim::Integrator::kSemiExplicitEuler2);
   EXPECT_EQ(c.rollout.contact.stiffness, 2e6);
   EXPECT_EQ(c.rollout.controller.kp, (std::array<double, 3>{1, 2, 3}));
   EXPECT_FALSE(c.rollout.controller.balance);
+  EXPECT_EQ(c.rollout.controller.anchor, sim::Anchor::kPlan);
+  EXPECT_EQ(parseConfig(kMinimal, "/base", "test.toml").rollout.controller.anchor, sim::Anchor::kStanceFoot);
   EXPECT_EQ(c.rollout.thresholds.walk_slip_m, 0.05);
+  EXPECT_THAT(configError(std::string(kMinimal) + "[rollout.controller]\nanchor = \"world\"\n"),
+              AllOf(HasSubstr("[rollout.controller] anchor = \"world\""), HasSubstr("stance_foot, plan")));
   EXPECT_THAT(configError(std::string(kMinimal) + "[rollout]\nintegrator = \"euler\"\n"),
               AllOf(HasSubstr("[rollout] integrator = \"euler\""), HasSubstr("semi_explicit_euler2")));
   EXPECT_THAT(configError(std::string(kMinimal) + "[rollout.controller]\njoint_kp = [1, 2]\n"),
@@ -396,6 +400,10 @@ TEST(RolloutConfig, TheCanonicalTomlRoundTripsAndItsHashFollowsTheSettings) {
   EXPECT_EQ(config::rolloutSettingsHash(back), config::rolloutSettingsHash(o));
   o.steps = 11;
   EXPECT_NE(config::rolloutSettingsHash(back), config::rolloutSettingsHash(o));
+  sim::RolloutOptions at_plan;
+  at_plan.controller.anchor = sim::Anchor::kPlan;
+  EXPECT_EQ(config::parseRolloutToml(config::rolloutToml(at_plan), "canonical").controller.anchor, sim::Anchor::kPlan);
+  EXPECT_NE(config::rolloutSettingsHash(at_plan), config::rolloutSettingsHash(sim::RolloutOptions{}));
   EXPECT_THROW(config::parseRolloutToml("[problem]\ntol = 1e-3\n", "x"), std::invalid_argument);
 }
 

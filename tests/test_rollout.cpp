@@ -82,21 +82,53 @@ TEST(Rollout, ATorqueCostOptimumWalksToo) {
   EXPECT_TRUE(r.walked) << describe(r);
 }
 
-TEST(Rollout, AShortStrideTorqueOptimumLandsEarlyAndNeedsASofterFrontAnkle) {
+TEST(Rollout, AShortStrideTorqueOptimumLandsEarlyAndASofterFrontAnkleAbsorbsIt) {
   // Its swing foot is within 0.5 mm of the ground for the last 35 ms of single support and
-  // lands early; at full gains the impact rings in the front ankle's rate term, saturates
-  // it and the pitch error grows step by step.
+  // lands early; at full gains the impact rings in the front ankle's rate term and saturates
+  // it. With the planned footholds as the anchor that was a failure (the pitch error grew
+  // step by step); anchored at the stance foot it walks, but the soft ankle still keeps it
+  // five times closer to the plan.
   const sim::PlannedGait g = plan(0.1714, 0.906, gait::Cost::kTorque);
   sim::RolloutOptions stiff;
   stiff.controller.touchdown_ankle_gain = 1.0;
+  sim::RolloutOptions stiff_at_plan = stiff;
+  stiff_at_plan.controller.anchor = sim::Anchor::kPlan;
+  const sim::RolloutResult r0 = sim::rollout(testing::defaultRobot(), g, stiff_at_plan);
   const sim::RolloutResult r1 = sim::rollout(testing::defaultRobot(), g, stiff);
   const sim::RolloutResult r2 = sim::rollout(testing::defaultRobot(), g, {});
+  RecordProperty("full_gains_anchor_plan", describe(r0));
   RecordProperty("full_gains", describe(r1));
   RecordProperty("default", describe(r2));
-  std::printf("full gains: %s\ndefault:    %s\n", describe(r1).c_str(), describe(r2).c_str());
-  EXPECT_FALSE(r1.walked) << describe(r1);
+  std::printf("full gains, plan anchor: %s\nfull gains:              %s\ndefault:                 %s\n",
+              describe(r0).c_str(), describe(r1).c_str(), describe(r2).c_str());
+  EXPECT_FALSE(r0.walked) << describe(r0);
   EXPECT_TRUE(r2.walked) << describe(r2);
   EXPECT_LT(r2.metrics.max_pitch_error, 0.5 * r1.metrics.max_pitch_error);
+  EXPECT_LT(r2.metrics.saturated_fraction, 0.5 * r1.metrics.saturated_fraction);
+}
+
+TEST(Rollout, ALongQuickTorqueOptimumWalksWhenEachStepIsAnchoredAtItsStanceFoot) {
+  // Its swing foot strikes about 25 ms early and bounces, so it lands a few mm off its
+  // foothold. Anchored at the planned footholds, the base is then pulled against the legs
+  // towards where it would be had the foot landed exactly, and the error grows from step
+  // to step until the robot falls in pitch (measured: 4 mm at the second step, 9, 22, 88 mm,
+  // a fall at 3.8 s). Anchored at the stance foot, each step starts from where it stands.
+  const sim::PlannedGait g = plan(0.9143, 0.616, gait::Cost::kTorque);
+  sim::RolloutOptions planned;
+  planned.controller.anchor = sim::Anchor::kPlan;
+  const sim::RolloutResult at_plan = sim::rollout(testing::defaultRobot(), g, planned);
+  const sim::RolloutResult at_foot = sim::rollout(testing::defaultRobot(), g, {});
+  RecordProperty("anchor_plan", describe(at_plan));
+  RecordProperty("anchor_stance_foot", describe(at_foot));
+  std::printf("anchor plan:        %s\nanchor stance foot: %s\n", describe(at_plan).c_str(), describe(at_foot).c_str());
+  EXPECT_TRUE(at_plan.fell) << describe(at_plan);
+  EXPECT_EQ(at_plan.cause, sim::Cause::kPitch);
+  EXPECT_TRUE(at_foot.walked) << describe(at_foot);
+  EXPECT_LT(at_foot.metrics.max_pitch_error, 0.05);
+  EXPECT_LT(at_foot.metrics.max_touchdown_error, 0.02);
+  // The front foot's placement error is counted over the whole double support, so the few mm
+  // it slides after the bounce are in it (the stance foot's slip is counted separately).
+  EXPECT_GT(at_foot.metrics.max_touchdown_error, 0.0);
 }
 
 TEST(Rollout, WithoutTheFeedForwardTorqueTheSameGaitFalls) {

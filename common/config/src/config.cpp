@@ -360,6 +360,7 @@ void readRollout(Table& top, const std::string& source_name, Config& c) {
   k.control_rate_hz = controller.number("control_rate_hz", dk.control_rate_hz, 10.0, 1e5, "must be in [10, 1e5] Hz");
   k.touchdown_ankle_gain = controller.number("touchdown_ankle_gain", dk.touchdown_ankle_gain, 0.0, 1.0, "must be in [0, 1]");
   k.touchdown_lead_s = controller.number("touchdown_lead_s", dk.touchdown_lead_s, 0.0, 1.0, "must be in [0, 1] s");
+  k.anchor = choice(controller, "anchor", sim::anchorName(dk.anchor), "stance_foot, plan", sim::parseAnchor);
   controller.rejectUnknown();
 
   Table thresholds(rollout.subtable("thresholds"), "rollout.thresholds", source_name);
@@ -442,7 +443,7 @@ std::string rolloutToml(const sim::RolloutOptions& r) {
     << "\nbase_kp = " << nums(k.base_kp) << "\nbase_kd = " << nums(k.base_kd)
     << "\nfeedforward_scale = " << num(k.feedforward_scale) << "\nbalance = " << (k.balance ? "true" : "false")
     << "\ncontrol_rate_hz = " << num(k.control_rate_hz) << "\ntouchdown_ankle_gain = " << num(k.touchdown_ankle_gain)
-    << "\ntouchdown_lead_s = " << num(k.touchdown_lead_s) << "\n";
+    << "\ntouchdown_lead_s = " << num(k.touchdown_lead_s) << "\nanchor = \"" << sim::anchorName(k.anchor) << "\"\n";
   const auto& t = r.thresholds;
   s << "\n[rollout.thresholds]\nfall_pitch_rad = " << num(t.fall_pitch_rad) << "\nfall_height_m = "
     << num(t.fall_height_m) << "\nfall_contact_m = " << num(t.fall_contact_m)

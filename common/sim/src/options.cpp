@@ -31,4 +31,12 @@ const char* integratorName(Integrator integrator) {
   return "?";
 }
 
+Anchor parseAnchor(const std::string& name) {
+  if (name == "stance_foot") return Anchor::kStanceFoot;
+  if (name == "plan") return Anchor::kPlan;
+  throw std::invalid_argument("unknown anchor '" + name + "'; allowed: stance_foot, plan");
+}
+
+const char* anchorName(Anchor anchor) { return anchor == Anchor::kPlan ? "plan" : "stance_foot"; }
+
 }  // namespace gaitsweep::sim

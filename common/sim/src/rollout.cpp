@@ -161,11 +161,15 @@ class Walk {
     const double tl = std::clamp(t - step.start_s, 0.0, step.duration_s);
     const Reference r = referenceAt(step, tl);
     const Legs& L = legs_[step.stance_leg % 2];
-    const double x0 = step.x0_m;  // the stance foot's world x in step n
     StepReport& report = reports_[static_cast<std::size_t>(n)];
     report.reached = true;
 
     biped_.system().realize(state, SimTK::Stage::Dynamics);
+    // Where the stance foot stood when step n began (its first tick, kept for the step).
+    double& stance_start = stance_start_[static_cast<std::size_t>(n)];
+    if (std::isnan(stance_start)) stance_start = soleRef(state, L.stance_foot).x();
+    // The world x of the step's frame: the plan draws each step with its stance foot at 0.
+    const double x0 = o_.controller.anchor == Anchor::kPlan ? step.x0_m : stance_start;
 
     // Torques: feed-forward + PD (robot convention, plan order) + balance.
     const auto& c = o_.controller;
@@ -224,19 +228,13 @@ class Walk {
     report.max_pitch_error = std::max(report.max_pitch_error, pitch_err);
 
     const Eigen::Vector2d stance = soleRef(state, L.stance_foot), swing = soleRef(state, L.swing_foot);
-    if (n != step_) {  // first tick of step n
-      step_ = n;
-      stance_start_ = stance.x();
-      touchdown_seen_ = false;
-    }
-    const double slip = std::abs(stance.x() - stance_start_);
+    const double slip = std::abs(stance.x() - stance_start);
     metrics_.max_slip = std::max(metrics_.max_slip, slip);
     report.max_slip = std::max(report.max_slip, slip);
-    if (!touchdown_seen_ && tl >= step.touchdown_s) {
-      touchdown_seen_ = true;
+    if (tl >= step.touchdown_s) {  // the front foot from its foothold, while it should be planted
       const double e = std::abs(swing.x() - (r.swing.x() + x0));
       metrics_.max_touchdown_error = std::max(metrics_.max_touchdown_error, e);
-      report.touchdown_error = e;
+      report.touchdown_error = std::max(report.touchdown_error, e);
       report.touchdown_seen = true;
     }
 
@@ -387,9 +385,8 @@ class Walk {
 
   bool ticked_ = false;
   double last_tick_ = 0.0;
-  int step_ = -1;
-  double stance_start_ = 0.0;
-  bool touchdown_seen_ = false;
+  /// Per step: the stance sole's world x at the step's first tick (NaN until then).
+  std::vector<double> stance_start_ = std::vector<double>(walk_.steps.size(), std::numeric_limits<double>::quiet_NaN());
   RolloutMetrics metrics_;
   double cop_sq_ = 0.0;
   long cop_n_ = 0, saturated_ = 0, joint_ticks_ = 0;

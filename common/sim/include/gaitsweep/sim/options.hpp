@@ -31,6 +31,14 @@ enum class Integrator {
 Integrator parseIntegrator(const std::string& name);
 const char* integratorName(Integrator integrator);
 
+/// Where a step's plan (drawn in its stance foot's frame) is placed in the world.
+enum class Anchor {
+  kStanceFoot,  //!< "stance_foot": at the stance foot where it stands at the step's start
+  kPlan,        //!< "plan": at the planned foothold n k_s / 2, whatever the earlier steps did
+};
+Anchor parseAnchor(const std::string& name);
+const char* anchorName(Anchor anchor);
+
 /// Feed-forward + PD + balance (paper eqs. 8–9), evaluated at `control_rate_hz` and held.
 struct ControllerOptions {
   std::array<double, 3> kp{400.0, 400.0, 200.0};  //!< N·m/rad per hip, knee, ankle
@@ -44,6 +52,12 @@ struct ControllerOptions {
   /// touchdown to the end of the step: a foot that lands early meets a softer ankle (1: off) [0.3]
   double touchdown_ankle_gain = 0.3;
   double touchdown_lead_s = 0.05;  //!< s [0.05]
+  /// Where the base reference, the planned ZMP and the landing point of each step are placed:
+  /// at the real stance foot, as a step planner re-plans from where the foot stands
+  /// [stance_foot]; `plan` keeps the planned footholds (a foot that lands 1 cm off then
+  /// has its base pulled 1 cm against its legs, and on quick long torque-cost steps that
+  /// error grows about 2.5× per step).
+  Anchor anchor = Anchor::kStanceFoot;
 };
 
 /// Errors are measured from the plan (never absolute heights: a squatting gait is a gait).

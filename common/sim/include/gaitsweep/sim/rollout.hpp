@@ -52,7 +52,7 @@ struct RolloutMetrics {
   double max_base_height_error = 0.0; //!< m, |z − z*| of the base
   double max_pitch_error = 0.0;       //!< rad
   double max_slip = 0.0;              //!< m, stance foot's horizontal travel within a step
-  double max_touchdown_error = 0.0;   //!< m, swing foot from its planned landing point
+  double max_touchdown_error = 0.0;   //!< m, front foot from its planned foothold, touchdown to step end
   double cop_rms = 0.0;               //!< m, centre of pressure vs planned ZMP (loaded ticks)
   double cop_max = 0.0;               //!< m
   double max_torque_ratio = 0.0;      //!< max |τ commanded| / effort (before the clamp)
@@ -84,7 +84,7 @@ struct StepReport {
   double max_base_height_error = 0.0;  //!< m
   double max_slip = 0.0;           //!< m
   bool touchdown_seen = false;     //!< the planned touchdown was reached
-  double touchdown_error = 0.0;    //!< m (when seen)
+  double touchdown_error = 0.0;    //!< m, max over the step's double support (when seen)
   double cop_rms = 0.0;            //!< m
   double max_torque_ratio = 0.0;
 };
