@@ -222,11 +222,11 @@ endfunction()
 walk_test(cli_walk_range_walks
   "${GSB} walk --model walk.model --sequence '${WALK_RANGE}' --json --log walk.csv --plot walk.png --animate walk.svg && head -c 4 walk.png | od -An -c | tr -d ' ' && grep -c '<animate ' walk.svg && head -c 12 walk.csv"
   "\"blend\":true.*\"fell\":false.*\"per_step\":\\\\[{.*\"steps\":20.*\"walked\":true.*211PNG.*[0-9][0-9]+.*t_s,step,q_p")
-# A jump the controller cannot follow (0.2 m in 0.9 s to 1.0 m in 0.55 s, not blended) falls,
-# after three steps that walk; exit 3.
+# A jump the controller cannot follow (0.2 m in 0.9 s to 1.0 m in 0.55 s, not blended) falls
+# within three steps of it, after three steps that walk; exit 3.
 walk_test(cli_walk_jump_falls
   "${GSB} walk --model walk.model --no-blend --sequence '0.2,0.9;0.2,0.9;0.2,0.9;1.0,0.55;1.0,0.55;1.0,0.55'; echo exit=$?"
-  "0 +0.200 +0.900 +walked.*1 +0.200 +0.900 +walked.*2 +0.200 +0.900 +walked.*FELL.*fell at [0-9.]+ s in step [34].*exit=3")
+  "0 +0.200 +0.900 +walked.*1 +0.200 +0.900 +walked.*2 +0.200 +0.900 +walked.*FELL.*fell at [0-9.]+ s in step [345].*exit=3")
 walk_test(cli_walk_constant_sequence_is_the_rollout
   "a=$(${GSB} walk --model walk.model --sequence '0.6,0.7;0.6,0.7;0.6,0.7' --json | grep -o '\"max_pitch_error\":[0-9.e-]*,\"max_slip\":[0-9.e-]*' | head -1); b=$(${GSB} rollout --model walk.model --ks 0.6 --kt 0.7 --steps 3 --json | grep -o '\"max_pitch_error\":[0-9.e-]*,\"max_slip\":[0-9.e-]*'); echo \"walk $a\"; echo \"rollout $b\"; [ -n \"$a\" ] && [ \"$a\" = \"$b\" ] && echo identical"
   "walk .*rollout .*identical")

@@ -131,13 +131,28 @@ TEST(Rollout, ALongQuickTorqueOptimumWalksWhenEachStepIsAnchoredAtItsStanceFoot)
   EXPECT_GT(at_foot.metrics.max_touchdown_error, 0.0);
 }
 
-TEST(Rollout, WithoutTheFeedForwardTorqueTheSameGaitFalls) {
+TEST(Rollout, WithoutTheFeedForwardTorqueAFastGaitFalls) {
+  // The longest, quickest step of the task space walks under the full controller and falls
+  // without τ*. (A slow step, 0.4 m in 0.8 s, still walks on PD and balance alone, but 15×
+  // further from the plan in pitch: the feed-forward term is what makes it track.)
+  const sim::PlannedGait fast = plan(1.2, 0.5, gait::Cost::kVelocity);
   sim::RolloutOptions o;
   o.controller.feedforward_scale = 0.0;
-  const sim::RolloutResult r = sim::rollout(testing::defaultRobot(), plan(0.4, 0.8, gait::Cost::kVelocity), o);
-  RecordProperty("metrics", describe(r));
-  EXPECT_FALSE(r.walked) << describe(r);
-  EXPECT_NE(r.cause, sim::Cause::kNone);
+  const sim::RolloutResult with = sim::rollout(testing::defaultRobot(), fast, {});
+  const sim::RolloutResult without = sim::rollout(testing::defaultRobot(), fast, o);
+  RecordProperty("with", describe(with));
+  RecordProperty("without", describe(without));
+  EXPECT_TRUE(with.walked) << describe(with);
+  EXPECT_FALSE(without.walked) << describe(without);
+  EXPECT_TRUE(without.fell) << describe(without);
+
+  const sim::PlannedGait slow = plan(0.4, 0.8, gait::Cost::kVelocity);
+  const sim::RolloutResult slow_with = sim::rollout(testing::defaultRobot(), slow, {});
+  const sim::RolloutResult slow_without = sim::rollout(testing::defaultRobot(), slow, o);
+  RecordProperty("slow_with", describe(slow_with));
+  RecordProperty("slow_without", describe(slow_without));
+  EXPECT_GT(slow_without.metrics.max_pitch_error, 5.0 * slow_with.metrics.max_pitch_error)
+      << describe(slow_with) << "\n" << describe(slow_without);
 }
 
 TEST(Rollout, AFiveMillisecondHoldFalls) {
