@@ -5,7 +5,9 @@
 # rounds' model; it separates the sampling from the model selection) trained on the same
 # points, scored by `gaitsweep assess` at the same seeded held-out points. Optionally a reference database (e.g. the paper's 22 x 11 grid) whose
 # latest model is scored the same way. Prints a Markdown table; every database, model, log and
-# assessment stays in the output folder (a rerun resumes what is missing).
+# assessment stays in the output folder (a rerun resumes what is missing). A third table scores a
+# fixed panel of learners (kNN n = 1, 2, 5, tree, polynomial, GPR default and squared-exponential)
+# on every library and gives the best of them per statistic.
 #
 #   bench/adaptive_study.sh CONFIG [--uniform 11x6] [--initial 6x3] [--per-round 8]
 #       [--budgets 66,121] [--criterion violation] [--reference DB] [--held-out 200] [--seed 7]
@@ -99,9 +101,51 @@ done
 if [[ -n "$reference" ]]; then
   # A copy: `train` stores its model in the database it reads.
   [[ -f "$out/reference.db" ]] || sqlite3 "$reference" ".backup '$out/reference.db'"
-  "$gs" export --db "$out/reference.db" --out "$out/reference.model" > /dev/null
+  # Once: the study's own `train` runs store their models in that copy, and a later export
+  # would take the newest of them instead of the reference's own.
+  [[ -f "$out/reference.model" ]] || "$gs" export --db "$out/reference.db" --out "$out/reference.model" > /dev/null
   assess "reference $(basename "$reference")" "$out/reference.model" "$out/reference.db"
 fi
+
+# The panel: one fixed set of learners and settings trained on each library and scored at the
+# same held-out points, so that "the best learner" of a library is the best one measured, not
+# the one its CV MSE in p selects (which can be an SVR that is orders of magnitude off the grid).
+panel_specs=("kNN n=1:--learner knn --neighbors 1" "kNN n=2:--learner knn --neighbors 2"
+             "kNN n=5:--learner knn --neighbors 5" "tree:--learner tree --max-depth 0"
+             "poly 5:--learner poly --degree 5" "GPR:--learner gpr"
+             "GPR sq. exp.:--learner gpr --correlation squared_exponential --nugget 0.001")
+panel() {  # name db
+  local tag="$out/panel_${1//[^A-Za-z0-9]/_}" i
+  for i in "${!panel_specs[@]}"; do
+    if [[ ! -f "$tag.$i.json" ]]; then
+      # shellcheck disable=SC2086  # the flags are words
+      "$gs" train --db "$2" --out "$tag.$i.model" ${panel_specs[$i]#*:} > /dev/null
+      "$gs" assess --model "$tag.$i.model" --points "$held" --seed "$seed" --json > "$tag.$i.json.part"
+      mv "$tag.$i.json.part" "$tag.$i.json"
+    fi
+  done
+  python3 - "$1" "$tag" "$2" "${panel_specs[@]}" <<'PY'
+import json, sqlite3, sys
+name, tag, db, specs = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4:]
+rows = []
+for i, spec in enumerate(specs):
+    a = json.load(open("%s.%d.json" % (tag, i)))
+    rows.append((spec.split(":")[0], a["max_violation_dense"], a["p90_violation_dense"], a["median_violation_dense"]))
+c = sqlite3.connect("file:%s?mode=ro" % db, uri=True)
+points = c.execute("SELECT COUNT(*) FROM point").fetchone()[0]
+tasks = c.execute("SELECT COUNT(*) FROM task WHERE kind != 'rollout'").fetchone()[0]
+best = lambda k: min(rows, key=lambda r: r[k])
+m, p, q = best(1), best(2), best(3)
+print("| %s | %d | %d | %s: %.3g / %.3g / %.3g | %s: %.3g | %s: %.3g |" % (name, points, tasks, m[0], m[1], m[2], m[3],
+      p[0], p[2], q[0], q[3]))
+PY
+}
+echo
+echo "| library | points | solves | best of the panel by max: max / p90 / median | best p90 | best median |"
+echo "|---|---|---|---|---|---|"
+panel "uniform $uniform" "$out/uniform.db"
+for b in "${budget_list[@]}"; do panel "adaptive from $initial, budget $b" "$out/adaptive$b.db"; done
+[[ -z "$reference" ]] || panel "reference $(basename "$reference")" "$out/reference.db"
 
 # The rounds' curve: GPR (default settings) trained on the curated grid and first r rounds of
 # the last adaptive database (a copy without the later points), at the same held-out points.
