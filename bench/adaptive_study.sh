@@ -10,16 +10,16 @@
 # on every library and gives the best of them per statistic.
 #
 #   bench/adaptive_study.sh CONFIG [--uniform 11x6] [--initial 6x3] [--per-round 8]
-#       [--budgets 66,121] [--criterion violation] [--reference DB] [--held-out 200] [--seed 7]
+#       [--budgets 66,121] [--criterion violation] [--learner gpr] [--reference DB] [--held-out 200] [--seed 7]
 #       [--workers 2] [--out DIR]
 #
 # CONFIG is a sweep config (its cost, starts and problem; its grid is replaced). The sweeps run
 # with `gaitsweep run --no-validate --no-report`.
 set -euo pipefail
 gs="${GAITSWEEP:-$(cd "$(dirname "$0")/.." && pwd)/build/cli/gaitsweep}"
-config="${1:?usage: $0 CONFIG [--uniform NxM] [--initial NxM] [--per-round K] [--budgets B1,B2] [--criterion C] [--reference DB] [--held-out N] [--seed S] [--workers W] [--out DIR]}"
+config="${1:?usage: $0 CONFIG [--uniform NxM] [--initial NxM] [--per-round K] [--budgets B1,B2] [--criterion C] [--learner L] [--reference DB] [--held-out N] [--seed S] [--workers W] [--out DIR]}"
 shift
-uniform=11x6 initial=6x3 per_round=8 budgets=66,121 criterion=violation reference="" held=200 seed=7 workers=2 out=adaptive_study
+uniform=11x6 initial=6x3 per_round=8 budgets=66,121 criterion=violation learner=gpr reference="" held=200 seed=7 workers=2 out=adaptive_study
 while (($#)); do
   case "$1" in
     --uniform) uniform="$2"; shift 2 ;;
@@ -27,6 +27,7 @@ while (($#)); do
     --per-round) per_round="$2"; shift 2 ;;
     --budgets) budgets="$2"; shift 2 ;;
     --criterion) criterion="$2"; shift 2 ;;
+    --learner) learner="$2"; shift 2 ;;  # the rounds' model ([sweep.adaptive] learner)
     --reference) reference="$2"; shift 2 ;;
     --held-out) held="$2"; shift 2 ;;
     --seed) seed="$2"; shift 2 ;;
@@ -93,7 +94,7 @@ n=0
 for b in "${budget_list[@]}"; do
   n=$((n + 1))
   rounds=$(( (b + per_round - 1) / per_round ))
-  make_config "$initial" "rounds = $rounds;points_per_round = $per_round;budget_points = $b;criterion = \"$criterion\"" "$out/adaptive$b.toml"
+  make_config "$initial" "rounds = $rounds;points_per_round = $per_round;budget_points = $b;criterion = \"$criterion\";learner = \"$learner\"" "$out/adaptive$b.toml"
   sweep "adaptive$b" "$out/adaptive$b.toml" "$out/adaptive.db" "$out/adaptive$b.model"
   [[ -f "$out/adaptive$b.db" ]] || cp "$out/adaptive.db" "$out/adaptive$b.db"
   assess "adaptive from $initial, budget $b" "$out/adaptive$b.model" "$out/adaptive$b.db"
