@@ -111,8 +111,8 @@ TEST(Rollout, ALongQuickTorqueOptimumWalksWhenEachStepIsAnchoredAtItsStanceFoot)
   // Its swing foot strikes about 25 ms early and bounces, so it lands a few mm off its
   // foothold. Anchored at the planned footholds, the base is then pulled against the legs
   // towards where it would be had the foot landed exactly, and the error grows from step
-  // to step until the robot falls in pitch (measured: 4 mm at the second step, 9, 22, 88 mm,
-  // a fall at 3.8 s). Anchored at the stance foot, each step starts from where it stands.
+  // to step until the robot falls in pitch (measured: 3, 9, 22, 88 mm at the starts of steps
+  // 1-4, a fall at 3.8 s). Anchored at the stance foot, each step starts from where it stands.
   const sim::PlannedGait g = plan(0.9143, 0.616, gait::Cost::kTorque);
   sim::RolloutOptions planned;
   planned.controller.anchor = sim::Anchor::kPlan;
@@ -127,13 +127,14 @@ TEST(Rollout, ALongQuickTorqueOptimumWalksWhenEachStepIsAnchoredAtItsStanceFoot)
   EXPECT_LT(at_foot.metrics.max_pitch_error, 0.05);
   EXPECT_LT(at_foot.metrics.max_touchdown_error, 0.02);
   // The front foot's placement error is counted over the whole double support, so the few mm
-  // it slides after the bounce are in it (the stance foot's slip is counted separately).
-  EXPECT_GT(at_foot.metrics.max_touchdown_error, 0.0);
+  // it slides after the bounce are in it (measured: 5.1 mm; at the touchdown instant alone
+  // it was 1.1 mm).
+  EXPECT_GT(at_foot.metrics.max_touchdown_error, 0.003);
 }
 
 TEST(Rollout, WithoutTheFeedForwardTorqueAFastGaitFalls) {
   // The longest, quickest step of the task space walks under the full controller and falls
-  // without τ*. (A slow step, 0.4 m in 0.8 s, still walks on PD and balance alone, but 15×
+  // without τ*. (A slow step, 0.4 m in 0.8 s, still walks on PD and balance alone, but about 16×
   // further from the plan in pitch: the feed-forward term is what makes it track.)
   const sim::PlannedGait fast = plan(1.2, 0.5, gait::Cost::kVelocity);
   sim::RolloutOptions o;
