@@ -7,7 +7,8 @@
 //       [--ref fixed|relative] [--ref-accuracy 1e-4] [--steps 10] [--gaits quick|full]
 //       [--candidates all|a,b,...]
 //   taskset -c 0 build/bench/gaitsweep-rollout-bench --once SETTING [--steps N] [--repeat R]
-//       # one setting's rollout(s) of the timing gait, printed (for perf / valgrind)
+//       # one setting's rollout(s) of the timing gait, printed with the integrator's work
+//       # (steps and dynamics evaluations per simulated ms; for perf / valgrind)
 //
 // Timings (BM_Rollout/<setting>; mean, median, stddev of 3 repetitions of one rollout): the
 // gait k_s 0.4 m, k_t 0.8 s (velocity cost) for 10 steps (8 simulated seconds); counters `rtf`
@@ -31,9 +32,10 @@
 // candidate its real-time factor (total simulated / total wall seconds over the set, from the
 // rollout's own clock; rtf_cpu per CPU second), its verdict agreement and its worst metric
 // deviation. By default --check leaves out the reference-grade and intermediate settings
-// (rkm_1e-4, rkm_3e-3, rk3_3e-3) and those the timings show no faster than the defaults or than
-// a checked setting of the same integrator (rkm_3e-2, rk3_1e-3, rkf_1e-2, see2_1e-3,
-// verlet_1e-2); --candidates all adds them.
+// (rkm_1e-4, rkm_3e-3), those the timings show no faster than a checked setting of the same
+// integrator (rkm_3e-2, rk3_1e-3, rkf_1e-2, verlet_1e-2), and the studies of other physics:
+// the sole damping (damping_*) and Simbody's regularized friction as the rollouts ran before
+// (stribeck_*, c = 1); compare those with --ref relative --candidates a,b or --candidates all.
 
 #include <algorithm>
 #include <chrono>
@@ -144,17 +146,34 @@ struct Setting {
   bool checked = true;  //!< in --check by default (false: no faster than the defaults in the timings)
 };
 
-sim::RolloutOptions with(sim::Integrator integrator, double accuracy, double transition_velocity = 0.05) {
+sim::RolloutOptions with(sim::Integrator integrator, double accuracy) {
   sim::RolloutOptions o;
   o.integrator = integrator;
   o.accuracy = accuracy;
+  return o;
+}
+
+/// Simbody's regularized friction, as the rollouts ran before the anchored soles (c = 1).
+sim::RolloutOptions stribeck(sim::Integrator integrator, double accuracy, double transition_velocity = 0.05) {
+  sim::RolloutOptions o = with(integrator, accuracy);
+  o.contact.model = sim::ContactModel::kStribeck;
+  o.contact.dissipation = 1.0;
   o.contact.transition_velocity = transition_velocity;
+  return o;
+}
+
+/// The default anchored soles with other damping (c_t, c).
+sim::RolloutOptions damped(double friction_damping, double dissipation) {
+  sim::RolloutOptions o;
+  o.contact.friction_damping = friction_damping;
+  o.contact.dissipation = dissipation;
   return o;
 }
 
 /// The defaults first, then the candidates. max_step_s stays 0 (= the 1 ms hold) throughout:
 /// the control tick is a periodic event every 1 ms, so no integrator step can be longer, and
-/// [rollout] rejects max_step_s above the hold.
+/// [rollout] rejects max_step_s above the hold. The `stribeck_` settings are the old contact
+/// model (other physics: compare them with --ref relative).
 std::vector<Setting> settings() {
   using I = sim::Integrator;
   return {
@@ -164,15 +183,18 @@ std::vector<Setting> settings() {
       {"rkm_1e-2", with(I::kRungeKuttaMerson, 1e-2)},
       {"rkm_3e-2", with(I::kRungeKuttaMerson, 3e-2), false},
       {"rk3_1e-3", with(I::kRungeKutta3, 1e-3), false},
-      {"rk3_3e-3", with(I::kRungeKutta3, 3e-3), false},
       {"rk3_1e-2", with(I::kRungeKutta3, 1e-2)},
       {"rkf_1e-2", with(I::kRungeKuttaFeldberg, 1e-2), false},
-      {"see2_1e-3", with(I::kSemiExplicitEuler2, 1e-3), false},
       {"see2_1e-2", with(I::kSemiExplicitEuler2, 1e-2)},
       {"verlet_1e-2", with(I::kVerlet, 1e-2), false},
-      {"rkm_1e-3_vt0.1", with(I::kRungeKuttaMerson, 1e-3, 0.1)},
-      {"rkm_1e-2_vt0.1", with(I::kRungeKuttaMerson, 1e-2, 0.1)},
-      {"see2_1e-2_vt0.1", with(I::kSemiExplicitEuler2, 1e-2, 0.1)},
+      {"damping_ct300_c1", damped(300.0, 1.0), false},  // the ankles chatter on some torque gaits
+      {"damping_ct1000_c1", damped(1000.0, 1.0), false},
+      {"damping_ct300_c3", damped(300.0, 3.0), false},
+      {"stribeck_rkm_1e-3", stribeck(I::kRungeKuttaMerson, 1e-3), false},
+      {"stribeck_rkm_1e-2", stribeck(I::kRungeKuttaMerson, 1e-2), false},
+      {"stribeck_rk3_1e-2", stribeck(I::kRungeKutta3, 1e-2), false},
+      {"stribeck_see2_1e-2", stribeck(I::kSemiExplicitEuler2, 1e-2), false},
+      {"stribeck_rkm_1e-3_vt0.1", stribeck(I::kRungeKuttaMerson, 1e-3, 0.1), false},
   };
 }
 
@@ -295,8 +317,8 @@ sim::RolloutOptions referenceFor(const sim::RolloutOptions& candidate, bool rela
 
 std::string referenceName(const sim::RolloutOptions& r) {
   char buf[96];
-  std::snprintf(buf, sizeof buf, "ref_%s_%g_vt%g", sim::integratorName(r.integrator), r.accuracy,
-                r.contact.transition_velocity);
+  std::snprintf(buf, sizeof buf, "ref_%s_%s_%g", sim::contactModelName(r.contact.model), sim::integratorName(r.integrator),
+                r.accuracy);
   return buf;
 }
 
@@ -411,6 +433,11 @@ int runOnce(const std::string& name, int steps, int repeat) {
     for (int i = 0; i < repeat; ++i) {
       const sim::RolloutResult r = sim::rollout(robot(), g.plan, s.options);
       printMetrics(s.name.c_str(), r);
+      const double ms = 1e3 * r.simulated_s;
+      std::printf("    integrator: %ld steps (%.2f per ms), %ld attempted, %ld dynamics evaluations (%.1f per ms, "
+                  "%.1f us each)\n",
+                  r.integrator_steps, r.integrator_steps / ms, r.integrator_attempts, r.dynamics_evaluations,
+                  r.dynamics_evaluations / ms, 1e6 * r.seconds / static_cast<double>(std::max(1L, r.dynamics_evaluations)));
     }
     return 0;
   }

@@ -375,6 +375,22 @@ TEST(RolloutConfig, KeysAreReadAndCheckedNamingTheTable) {
   EXPECT_EQ(c.rollout.thresholds.walk_slip_m, 0.05);
   EXPECT_THAT(configError(std::string(kMinimal) + "[rollout.controller]\nanchor = \"world\"\n"),
               AllOf(HasSubstr("[rollout.controller] anchor = \"world\""), HasSubstr("stance_foot, plan")));
+  // The contact model and its keys.
+  const Config stribeck = parseConfig(std::string(kMinimal) +
+                                          "[rollout.contact]\nmodel = \"stribeck\"\nfriction_stiffness = 2e5\n"
+                                          "friction_damping = 800\nfriction_update_s = 5e-4\n",
+                                      "/base", "test.toml");
+  EXPECT_EQ(stribeck.rollout.contact.model, sim::ContactModel::kStribeck);
+  EXPECT_EQ(stribeck.rollout.contact.friction_stiffness, 2e5);
+  EXPECT_EQ(stribeck.rollout.contact.friction_damping, 800.0);
+  EXPECT_EQ(stribeck.rollout.contact.friction_update_s, 5e-4);
+  EXPECT_EQ(parseConfig(kMinimal, "/base", "test.toml").rollout.contact.model, sim::ContactModel::kAnchored);
+  EXPECT_THAT(configError(std::string(kMinimal) + "[rollout.contact]\nmodel = \"coulomb\"\n"),
+              AllOf(HasSubstr("[rollout.contact] model = \"coulomb\""), HasSubstr("anchored, stribeck")));
+  EXPECT_THAT(configError(std::string(kMinimal) + "[rollout.contact]\nfriction_damping = -1\n"),
+              HasSubstr("[rollout.contact] friction_damping = -1: must be in [0, 1e6] N s/m"));
+  EXPECT_THAT(configError(std::string(kMinimal) + "[rollout.contact]\nfriction_update_s = 0.1\n"),
+              HasSubstr("[rollout.contact] friction_update_s = 0.1: must be in [1e-5, 0.01] s"));
   EXPECT_THAT(configError(std::string(kMinimal) + "[rollout]\nintegrator = \"euler\"\n"),
               AllOf(HasSubstr("[rollout] integrator = \"euler\""), HasSubstr("semi_explicit_euler2")));
   EXPECT_THAT(configError(std::string(kMinimal) + "[rollout.controller]\njoint_kp = [1, 2]\n"),
@@ -404,7 +420,32 @@ TEST(RolloutConfig, TheCanonicalTomlRoundTripsAndItsHashFollowsTheSettings) {
   at_plan.controller.anchor = sim::Anchor::kPlan;
   EXPECT_EQ(config::parseRolloutToml(config::rolloutToml(at_plan), "canonical").controller.anchor, sim::Anchor::kPlan);
   EXPECT_NE(config::rolloutSettingsHash(at_plan), config::rolloutSettingsHash(sim::RolloutOptions{}));
+  sim::RolloutOptions stribeck;
+  stribeck.contact.model = sim::ContactModel::kStribeck;
+  stribeck.contact.friction_damping = 123.5;
+  const sim::RolloutOptions stribeck_back = config::parseRolloutToml(config::rolloutToml(stribeck), "canonical");
+  EXPECT_EQ(stribeck_back.contact.model, sim::ContactModel::kStribeck);
+  EXPECT_EQ(stribeck_back.contact.friction_damping, 123.5);
+  EXPECT_NE(config::rolloutSettingsHash(stribeck), config::rolloutSettingsHash(sim::RolloutOptions{}));
   EXPECT_THROW(config::parseRolloutToml("[problem]\ntol = 1e-3\n", "x"), std::invalid_argument);
+}
+
+TEST(RolloutConfig, SettingsStoredBeforeAKeyExistedKeepTheirMeaning) {
+  // A database's rollout_settings (and the assignments of its pending rollouts) hold the
+  // canonical text of their time: without `model` it was Simbody's regularized friction,
+  // without `anchor` the planned footholds. Parsed today, they run the physics their hash names.
+  const sim::RolloutOptions old = config::parseRolloutToml(
+      "[rollout]\nsteps = 10\n[rollout.contact]\ndissipation = 1.0\n[rollout.controller]\nbalance = true\n", "stored");
+  EXPECT_EQ(old.contact.model, sim::ContactModel::kStribeck);
+  EXPECT_EQ(old.controller.anchor, sim::Anchor::kPlan);
+  EXPECT_EQ(old.contact.dissipation, 1.0);
+  // Today's canonical text names both, so it parses back to today's defaults.
+  const sim::RolloutOptions now = config::parseRolloutToml(config::rolloutToml(sim::RolloutOptions{}), "canonical");
+  EXPECT_EQ(now.contact.model, sim::ContactModel::kAnchored);
+  EXPECT_EQ(now.controller.anchor, sim::Anchor::kStanceFoot);
+  // A user's config file is not a stored text: there the defaults apply.
+  EXPECT_EQ(parseConfig(std::string(kMinimal) + "[rollout.contact]\ndissipation = 1.0\n", "/base", "t.toml").rollout.contact.model,
+            sim::ContactModel::kAnchored);
 }
 
 TEST(RolloutConfig, TheSweepsIdentityLeavesRolloutAndValidationOut) {

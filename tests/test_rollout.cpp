@@ -1,6 +1,7 @@
 // The rollout engine: Simbody with compliant sole contact walks the library's gaits under the
 // paper's controller, and its verdict separates walking from falling.
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -108,16 +109,20 @@ TEST(Rollout, AShortStrideTorqueOptimumLandsEarlyAndASofterFrontAnkleAbsorbsIt) 
 }
 
 TEST(Rollout, ALongQuickTorqueOptimumWalksWhenEachStepIsAnchoredAtItsStanceFoot) {
-  // Its swing foot strikes about 25 ms early and bounces, so it lands a few mm off its
-  // foothold. Anchored at the planned footholds, the base is then pulled against the legs
-  // towards where it would be had the foot landed exactly, and the error grows from step
-  // to step until the robot falls in pitch (measured: 3, 9, 22, 88 mm at the starts of steps
-  // 1-4, a fall at 3.8 s). Anchored at the stance foot, each step starts from where it stands.
+  // Measured on Simbody's regularized (stribeck) friction with c = 1, where the swing foot
+  // strikes about 25 ms early, bounces and lands a few mm off its foothold. Anchored at the
+  // planned footholds, the base is then pulled against the legs towards where it would be had
+  // the foot landed exactly, and the error grows from step to step until the robot falls in
+  // pitch (measured: 3, 9, 22, 88 mm at the starts of steps 1-4, a fall at 3.8 s). Anchored at
+  // the stance foot, each step starts from where it stands.
   const sim::PlannedGait g = plan(0.9143, 0.616, gait::Cost::kTorque);
-  sim::RolloutOptions planned;
+  sim::RolloutOptions regularized;
+  regularized.contact.model = sim::ContactModel::kStribeck;
+  regularized.contact.dissipation = 1.0;
+  sim::RolloutOptions planned = regularized;
   planned.controller.anchor = sim::Anchor::kPlan;
   const sim::RolloutResult at_plan = sim::rollout(testing::defaultRobot(), g, planned);
-  const sim::RolloutResult at_foot = sim::rollout(testing::defaultRobot(), g, {});
+  const sim::RolloutResult at_foot = sim::rollout(testing::defaultRobot(), g, regularized);
   RecordProperty("anchor_plan", describe(at_plan));
   RecordProperty("anchor_stance_foot", describe(at_foot));
   std::printf("anchor plan:        %s\nanchor stance foot: %s\n", describe(at_plan).c_str(), describe(at_foot).c_str());
@@ -130,6 +135,55 @@ TEST(Rollout, ALongQuickTorqueOptimumWalksWhenEachStepIsAnchoredAtItsStanceFoot)
   // it slides after the bounce are in it (measured: 5.1 mm; at the touchdown instant alone
   // it was 1.1 mm).
   EXPECT_GT(at_foot.metrics.max_touchdown_error, 0.003);
+  // The default sole (anchored friction, c = 2) holds the landing foot where it strikes: anchored
+  // at the stance foot it walks with a third of that error (measured 1.8 mm).
+  const sim::RolloutResult anchored = sim::rollout(testing::defaultRobot(), g, {});
+  RecordProperty("anchored_contact", describe(anchored));
+  EXPECT_TRUE(anchored.walked) << describe(anchored);
+  EXPECT_LT(anchored.metrics.max_touchdown_error, 0.5 * at_foot.metrics.max_touchdown_error) << describe(anchored);
+}
+
+TEST(Rollout, TheAnchoredContactConvergesAsTheIntegratorTightens) {
+  // The anchors move only at their 1 ms updates, never at the integrator's steps, so the
+  // physics does not depend on the steps taken: 10x tighter accuracy changes every metric by
+  // less than 5 % (or 0.2 mm). (Anchors moved after every integrator step instead: the CoP
+  // peak moved by 14 %.)
+  const sim::PlannedGait g = plan(0.4, 0.8, gait::Cost::kVelocity);
+  sim::RolloutOptions tight;
+  tight.accuracy = 1e-4;
+  const sim::RolloutResult a = sim::rollout(testing::defaultRobot(), g, {});
+  const sim::RolloutResult b = sim::rollout(testing::defaultRobot(), g, tight);
+  RecordProperty("default", describe(a));
+  RecordProperty("accuracy_1e-4", describe(b));
+  ASSERT_TRUE(a.walked) << describe(a);
+  ASSERT_TRUE(b.walked) << describe(b);
+  const auto near = [](double x, double ref) { return std::abs(x - ref) <= std::max(0.05 * std::abs(ref), 2e-4); };
+  EXPECT_TRUE(near(a.metrics.cop_rms, b.metrics.cop_rms)) << describe(a) << "\n" << describe(b);
+  EXPECT_TRUE(near(a.metrics.cop_max, b.metrics.cop_max)) << describe(a) << "\n" << describe(b);
+  EXPECT_TRUE(near(a.metrics.max_slip, b.metrics.max_slip)) << describe(a) << "\n" << describe(b);
+  EXPECT_TRUE(near(a.metrics.max_touchdown_error, b.metrics.max_touchdown_error)) << describe(a) << "\n" << describe(b);
+  EXPECT_TRUE(near(a.metrics.max_pitch_error, b.metrics.max_pitch_error)) << describe(a) << "\n" << describe(b);
+}
+
+TEST(Rollout, WithoutSoleDampingTheStanceAnkleChattersAtTheControlRate) {
+  // Stepping in place on the torque cost: the foot rocks on its stiff soles at a few hundred
+  // hertz, and the ankle's rate term, sampled at 1 kHz, drives that rocking instead of damping
+  // it. Undamped, torques flip sign every tick at the effort limit and the stance foot
+  // shuffles; the default damping (c = 2, 500 N s/m per corner) keeps the loop stable.
+  const sim::PlannedGait g = plan(0.0, 0.79, gait::Cost::kTorque);
+  sim::RolloutOptions soft;
+  soft.contact.dissipation = 1.0;
+  soft.contact.friction_damping = 300.0;
+  const sim::RolloutResult chatter = sim::rollout(testing::defaultRobot(), g, soft);
+  const sim::RolloutResult calm = sim::rollout(testing::defaultRobot(), g, {});
+  RecordProperty("undamped", describe(chatter));
+  RecordProperty("default", describe(calm));
+  std::printf("undamped: %s\ndefault:  %s\n", describe(chatter).c_str(), describe(calm).c_str());
+  EXPECT_GT(chatter.metrics.saturated_fraction, 0.02) << describe(chatter);
+  EXPECT_LT(calm.metrics.saturated_fraction, 0.002) << describe(calm);
+  EXPECT_TRUE(calm.walked) << describe(calm);
+  EXPECT_LT(calm.metrics.cop_rms, 0.25 * chatter.metrics.cop_rms);
+  EXPECT_LT(calm.metrics.max_slip, 0.002);
 }
 
 TEST(Rollout, WithoutTheFeedForwardTorqueAFastGaitFalls) {

@@ -159,27 +159,7 @@ TEST(Simulator, FlightConservesEnergyAndCentreOfMassIsParabola) {
 }
 
 // ---------------------------------------------------------------------------------------
-// 3–4. Drops onto the ground with brick soles.
-
-/// The corners of every contact brick on `link`, in Ground.
-std::vector<SimTK::Vec3> brickCorners(const sim::SimbodyBiped& sim, const SimTK::State& state,
-                                      const std::string& link) {
-  std::vector<SimTK::Vec3> out;
-  const SimTK::MobilizedBody& body = sim.link(link);
-  const SimTK::Body& b = body.getBody();
-  for (int i = 0; i < b.getNumContactSurfaces(); ++i) {
-    const SimTK::ContactGeometry& shape = b.getContactSurface(i).getShape();
-    if (!SimTK::ContactGeometry::Brick::isInstance(shape)) continue;
-    const SimTK::Vec3 half = SimTK::ContactGeometry::Brick::getAs(shape).getHalfLengths();
-    const SimTK::Transform& x_bs = b.getContactSurfaceTransform(i);
-    for (int c = 0; c < 8; ++c) {
-      const SimTK::Vec3 corner((c & 1 ? 1 : -1) * half[0], (c & 2 ? 1 : -1) * half[1],
-                               (c & 4 ? 1 : -1) * half[2]);
-      out.push_back(body.findStationLocationInGround(state, x_bs * corner));
-    }
-  }
-  return out;
-}
+// 3–4. Drops onto the ground with brick soles, for both contact models.
 
 struct DropResult {
   double mass = 0.0;              //!< kg
@@ -223,18 +203,18 @@ DropResult drop(const sim::ContactOptions& contact, double duration, bool rigid,
   system.realize(state, SimTK::Stage::Position);
   double lowest = std::numeric_limits<double>::infinity();
   for (const std::string& foot : sim.feet())
-    for (const SimTK::Vec3& p : brickCorners(sim, state, foot)) lowest = std::min(lowest, p[1]);
+    for (const SimTK::Vec3& p : sim.soleCorners(state, foot)) lowest = std::min(lowest, p[1]);
   sim.setBase(state, Eigen::Vector3d(0, z_guess + 0.05 - lowest, 0), Eigen::Vector3d::Zero());
   system.realize(state, SimTK::Stage::Position);
   r.min_sole_height = std::numeric_limits<double>::infinity();
   for (const std::string& foot : sim.feet())
-    for (const SimTK::Vec3& p : brickCorners(sim, state, foot))
+    for (const SimTK::Vec3& p : sim.soleCorners(state, foot))
       r.min_sole_height = std::min(r.min_sole_height, p[1]);
 
   system.realize(state, SimTK::Stage::Dynamics);
   r.mass = matter.calcSystemMass(state);
   r.e0 = system.calcEnergy(state);
-  const double d0 = sim.contact().getDissipatedEnergy(state);
+  const double d0 = sim.dissipatedEnergy(state);
   const SimTK::SpatialVec h0 = matter.calcSystemMomentumAboutGroundOrigin(state);
 
   // Trapezoid sums of the external impulses: Σfx, Σfz, and the moment about the origin of
@@ -263,7 +243,7 @@ DropResult drop(const sim::ContactOptions& contact, double duration, bool rigid,
     const SimTK::State& s = integ->getState();
     system.realize(s, SimTK::Stage::Dynamics);
     const double e = system.calcEnergy(s);
-    const double dissipated = sim.contact().getDissipatedEnergy(s) - d0;
+    const double dissipated = sim.dissipatedEnergy(s) - d0;
     r.worst_ledger_rel = std::max(r.worst_ledger_rel, std::abs(e + dissipated - r.e0) / std::abs(r.e0));
     r.worst_energy_rel = std::max(r.worst_energy_rel, std::abs(e - r.e0) / std::abs(r.e0));
     r.dissipated = dissipated;
@@ -284,7 +264,7 @@ DropResult drop(const sim::ContactOptions& contact, double duration, bool rigid,
       const sim::GroundReaction g = sim.reaction(s, foot);
       if (g.fz <= 1.0) continue;  // the CoP of a grazing touch is ill-conditioned
       double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-      for (const SimTK::Vec3& p : brickCorners(sim, s, foot)) {
+      for (const SimTK::Vec3& p : sim.soleCorners(s, foot)) {
         lo = std::min(lo, p[0]);
         hi = std::max(hi, p[0]);
       }
@@ -332,9 +312,20 @@ void record(const DropResult& r) {
 // The free fall to touchdown takes sqrt(2 · 0.05 / g) = 0.10 s.
 constexpr double kTouchdown = 0.101;
 
-TEST(Simulator, DropEnergyLedgerBalances) {
+/// Both contact models, each tracking the energy it takes.
+class Drop : public ::testing::TestWithParam<sim::ContactModel> {
+ protected:
+  sim::ContactOptions contact() const {
+    sim::ContactOptions c;
+    c.model = GetParam();
+    c.track_energy = true;
+    return c;
+  }
+};
+
+TEST_P(Drop, EnergyLedgerBalances) {
   // Zero torques, free joints: the robot lands and folds.
-  const DropResult r = drop(sim::ContactOptions{}, 0.5, false, 2e-4);
+  const DropResult r = drop(contact(), 0.5, false, 2e-4);
   record(r);
   EXPECT_NEAR(r.min_sole_height, 0.05, 1e-12);
   EXPECT_NEAR(r.first_touch_s, kTouchdown, 2e-3);
@@ -350,13 +341,16 @@ TEST(Simulator, DropEnergyLedgerBalances) {
   EXPECT_LT(r.impulse_z_err, 1e-3);
   EXPECT_LT(r.angular_err, 1e-3);
   EXPECT_GT(r.cop_samples, 50);
-  EXPECT_LT(r.worst_cop_outside, 1e-4);
+  // The CoP is taken on the ground plane, the forces act at the corners, up to 3 mm deep at
+  // the 13 kN impact: a tangential force there moves it by depth × fx / fz (anchored friction
+  // holds the landing feet with up to mu_s N; measured 1.2e-4 m, stribeck's 2e-6 m).
+  EXPECT_LT(r.worst_cop_outside, GetParam() == sim::ContactModel::kStribeck ? 1e-4 : 3e-4);
 }
 
-TEST(Simulator, RigidDropComesToBearItsWeightOnTheSoles) {
+TEST_P(Drop, RigidRobotComesToBearItsWeightOnTheSoles) {
   // Joints locked: one rigid body that can stand on its flat feet (the CoM is 1 mm ahead of
   // the ankles, inside the soles).
-  const DropResult r = drop(sim::ContactOptions{}, 1.0, true, 2e-4, 0.6);
+  const DropResult r = drop(contact(), 1.0, true, 2e-4, 0.6);
   record(r);
   EXPECT_NEAR(r.first_touch_s, kTouchdown, 2e-3);
   EXPECT_LT(r.worst_ledger_rel, 1e-4);
@@ -375,14 +369,17 @@ TEST(Simulator, RigidDropComesToBearItsWeightOnTheSoles) {
   EXPECT_LT(r.worst_cop_outside, 1e-4);
 }
 
-TEST(Simulator, ElasticFrictionlessDropDissipatesNothing) {
-  sim::ContactOptions c;
+TEST_P(Drop, ElasticFrictionlessDropDissipatesNothing) {
+  sim::ContactOptions c = contact();
   c.dissipation = 0.0;
   c.mu_static = c.mu_dynamic = c.mu_viscous = 0.0;
   const DropResult r = drop(c, 0.3, false, 2e-4);
   record(r);
   EXPECT_GT(r.max_fz, 0.0);  // it did touch
-  EXPECT_LT(std::abs(r.dissipated), 1e-9 * r.e0);
+  // Stribeck integrates the dissipation itself (exactly 0 here); anchored takes the contact's
+  // work less what the corners store, so its figure is the integrator's error on that work
+  // (measured 2e-8 of E0).
+  EXPECT_LT(std::abs(r.dissipated), (GetParam() == sim::ContactModel::kStribeck ? 1e-9 : 1e-6) * r.e0);
   // Without a dissipated term, gravity + kinetic + contact potential alone is conserved
   // (measured 6e-8; with c = 1 it falls by 5 %).
   EXPECT_LT(r.worst_energy_rel, 1e-4);
@@ -391,6 +388,119 @@ TEST(Simulator, ElasticFrictionlessDropDissipatesNothing) {
   EXPECT_LT(r.impulse_x_err, 1e-8);
   EXPECT_LT(r.impulse_z_err, 1e-3);
   EXPECT_LT(r.angular_err, 1e-3);
+}
+
+INSTANTIATE_TEST_SUITE_P(Contact, Drop, ::testing::Values(sim::ContactModel::kStribeck, sim::ContactModel::kAnchored),
+                         [](const ::testing::TestParamInfo<sim::ContactModel>& info) {
+                           return std::string(sim::contactModelName(info.param));
+                         });
+
+// ---------------------------------------------------------------------------------------
+// 5. Friction: the robot, its joints locked, stands on the ground and is pushed sideways at
+// its feet (so that it cannot tip) with a fraction of its weight.
+
+struct PushResult {
+  double travel = 0.0;        //!< m, the soles' x travel during the push
+  double late_speed = 0.0;    //!< m/s, the soles' mean x speed over the push's second half
+  double friction_ratio = 0.0;  //!< |Σ fx| / Σ fz over the push's second half
+};
+
+PushResult push(sim::ContactModel model, double fraction, double duration, double mu_static = 0.8,
+               double mu_dynamic = 0.6) {
+  const model::Model& m = testing::defaultRobot();
+  sim::ContactOptions contact;
+  contact.model = model;
+  contact.mu_static = mu_static;
+  contact.mu_dynamic = mu_dynamic;
+  const sim::SimbodyBiped sim(m.urdf_text, m.gravity, contact);
+  const SimTK::MultibodySystem& system = sim.system();
+  SimTK::State state = system.getDefaultState();
+  for (int j = 0; j < 6; ++j) {
+    sim.setJoint(state, m.joint_names[j], 0.0, 0.0);
+    sim.joint(m.joint_names[j]).lock(state);
+  }
+  // Soles 0.2 mm into the ground: about the sink under the robot's weight.
+  sim.setBase(state, Eigen::Vector3d(0, 1.0, 0), Eigen::Vector3d::Zero());
+  system.realize(state, SimTK::Stage::Position);
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const std::string& foot : sim.feet())
+    for (const SimTK::Vec3& p : sim.soleCorners(state, foot)) lowest = std::min(lowest, p[1]);
+  sim.setBase(state, Eigen::Vector3d(0, 1.0 - lowest - 2e-4, 0), Eigen::Vector3d::Zero());
+
+  const std::unique_ptr<SimTK::Integrator> integ = rkm(system, 1e-5, 1e-3);
+  SimTK::TimeStepper stepper(system, *integ);
+  stepper.initialize(state);
+  const double settle = 0.5;
+  stepper.stepTo(settle);  // stand still first
+  SimTK::State s = stepper.getState();
+  const double force = fraction * m.total_mass * m.gravity / static_cast<double>(sim.feet().size());
+  system.realize(s, SimTK::Stage::Position);
+  for (const std::string& foot : sim.feet()) {
+    // At the middle of the sole's bottom (its 4 lowest corners), so that the push tips nothing.
+    std::vector<SimTK::Vec3> corners = sim.soleCorners(s, foot);
+    std::sort(corners.begin(), corners.end(), [](const SimTK::Vec3& a, const SimTK::Vec3& b) { return a[1] < b[1]; });
+    const SimTK::Vec3 sole = 0.25 * (corners[0] + corners[1] + corners[2] + corners[3]);
+    const SimTK::Vec3 arm = sole - sim.link(foot).getBodyOriginLocation(s);
+    const SimTK::Vec3 f(force, 0, 0);
+    sim.control().setOneBodyForce(s, sim.link(foot), SimTK::SpatialVec(arm % f, f));
+  }
+  stepper.initialize(s);
+  // The soles' mean x (the robot is rigid: one number for both feet).
+  const auto soles = [&](const SimTK::State& at) {
+    double x = 0.0;
+    for (const std::string& foot : sim.feet())
+      for (const SimTK::Vec3& p : sim.soleCorners(at, foot)) x += p[0] / (8.0 * static_cast<double>(sim.feet().size()));
+    return x;
+  };
+  const double x0 = soles(stepper.getState());
+  stepper.stepTo(settle + duration / 2);
+  const double x_half = soles(stepper.getState());
+  double fx = 0.0, fz = 0.0;
+  const int samples = 100;
+  for (int k = 1; k <= samples; ++k) {
+    stepper.stepTo(settle + duration / 2 + k * duration / 2 / samples);
+    system.realize(stepper.getState(), SimTK::Stage::Dynamics);
+    for (const std::string& foot : sim.feet()) {
+      const sim::GroundReaction g = sim.reaction(stepper.getState(), foot);
+      fx += g.fx;
+      fz += g.fz;
+    }
+  }
+  PushResult r;
+  const double x1 = soles(stepper.getState());
+  r.travel = x1 - x0;
+  r.late_speed = (x1 - x_half) / (duration / 2);
+  r.friction_ratio = std::abs(fx) / fz;
+  return r;
+}
+
+TEST(Friction, AnchoredSolesHoldAPushBelowStaticFrictionWhereRegularizedOnesCreep) {
+  // 30 % of the weight, below mu_s = 0.8 and mu_d = 0.6: a real sole sticks. The anchored
+  // springs give k_t per corner (8 corners: 0.3 W / 8e5 N/m = 0.17 mm); the regularized
+  // friction can only resist by sliding, at about v_t F / (mu N) = 1.5 cm/s.
+  const PushResult anchored = push(sim::ContactModel::kAnchored, 0.3, 1.0);
+  const PushResult stribeck = push(sim::ContactModel::kStribeck, 0.3, 1.0);
+  RecordProperty("anchored_travel_m", fmt(anchored.travel));
+  RecordProperty("stribeck_travel_m", fmt(stribeck.travel));
+  RecordProperty("stribeck_late_speed_m_per_s", fmt(stribeck.late_speed));
+  EXPECT_GT(anchored.travel, 0.0);
+  EXPECT_LT(anchored.travel, 5e-4);
+  EXPECT_LT(std::abs(anchored.late_speed), 5e-4);  // measured 1.3e-4: the stiff body still rocks
+  EXPECT_NEAR(anchored.friction_ratio, 0.3, 0.01);  // the ground holds the push
+  EXPECT_GT(stribeck.travel, 5e-3);
+  EXPECT_GT(stribeck.late_speed, 5e-3);
+}
+
+TEST(Friction, AnchoredSolesSlideUnderAPushBeyondStaticFrictionAtTheDynamicCoefficient) {
+  // With mu_s = 0.35 and mu_d = 0.3, a backward push of 0.4 W breaks the feet loose; they
+  // slide with the friction force at mu_d of the load, so the robot accelerates at
+  // (0.4 - 0.3) g (backwards, so that it leans onto its toes, the sole's long side).
+  const PushResult r = push(sim::ContactModel::kAnchored, -0.4, 0.4, 0.35, 0.3);
+  RecordProperty("travel_m", fmt(r.travel));
+  RecordProperty("friction_ratio", fmt(r.friction_ratio));
+  EXPECT_NEAR(r.friction_ratio, 0.3, 0.005);
+  const double g = testing::defaultRobot().gravity, expected = -0.5 * 0.1 * g * 0.4 * 0.4;
+  EXPECT_NEAR(r.travel, expected, 0.05 * std::abs(expected));
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 # The rollout options and their names, without Simbody: what the config reader needs.
 gaitsweep_add_library(sim_options SOURCES src/options.cpp)
 gaitsweep_add_library(sim
-  SOURCES src/simbody_biped.cpp src/rollout.cpp
+  SOURCES src/simbody_biped.cpp src/sole_contact.cpp src/rollout.cpp
   DEPS Eigen3::Eigen gaitsweep::model gaitsweep::gait gaitsweep::plan gaitsweep::sim_options
   PRIVATE_DEPS SimTKsimbody urdfdom::urdfdom_model)
 # Debian's SimTKcommon is built without NDEBUG, and the layout of its inline StateImpl depends on

@@ -336,6 +336,8 @@ void readRollout(Table& top, const std::string& source_name, Config& c) {
 
   Table contact(rollout.subtable("contact"), "rollout.contact", source_name);
   const sim::ContactOptions dc;
+  r.contact.model = choice(contact, "model", sim::contactModelName(dc.model), "anchored, stribeck",
+                           sim::parseContactModel);
   r.contact.stiffness = contact.number("stiffness", dc.stiffness, 1e3, 1e10, "must be in [1e3, 1e10] N/m");
   r.contact.dissipation = contact.number("dissipation", dc.dissipation, 0.0, 100.0, "must be in [0, 100] s/m");
   r.contact.mu_static = contact.number("mu_static", dc.mu_static, 0.0, 5.0, "must be in [0, 5]");
@@ -343,6 +345,12 @@ void readRollout(Table& top, const std::string& source_name, Config& c) {
   r.contact.mu_viscous = contact.number("mu_viscous", dc.mu_viscous, 0.0, 100.0, "must be in [0, 100] s/m");
   r.contact.transition_velocity = contact.number("transition_velocity", dc.transition_velocity, 1e-5, 1.0,
                                                  "must be in [1e-5, 1] m/s");
+  r.contact.friction_stiffness = contact.number("friction_stiffness", dc.friction_stiffness, 1e2, 1e9,
+                                                "must be in [1e2, 1e9] N/m");
+  r.contact.friction_damping = contact.number("friction_damping", dc.friction_damping, 0.0, 1e6,
+                                              "must be in [0, 1e6] N s/m");
+  r.contact.friction_update_s = contact.number("friction_update_s", dc.friction_update_s, 1e-5, 0.01,
+                                               "must be in [1e-5, 0.01] s");
   contact.rejectUnknown();
   if (r.contact.mu_dynamic > r.contact.mu_static)
     contact.fail("mu_dynamic", Table::format(r.contact.mu_dynamic),
@@ -435,9 +443,11 @@ std::string rolloutToml(const sim::RolloutOptions& r) {
   s << "[rollout]\nsteps = " << r.steps << "\nintegrator = \"" << sim::integratorName(r.integrator)
     << "\"\naccuracy = " << num(r.accuracy) << "\nmax_step_s = " << num(r.max_step_s) << "\n";
   const auto& c = r.contact;
-  s << "\n[rollout.contact]\nstiffness = " << num(c.stiffness) << "\ndissipation = " << num(c.dissipation)
+  s << "\n[rollout.contact]\nmodel = \"" << sim::contactModelName(c.model) << "\"\nstiffness = " << num(c.stiffness) << "\ndissipation = " << num(c.dissipation)
     << "\nmu_static = " << num(c.mu_static) << "\nmu_dynamic = " << num(c.mu_dynamic)
-    << "\nmu_viscous = " << num(c.mu_viscous) << "\ntransition_velocity = " << num(c.transition_velocity) << "\n";
+    << "\nmu_viscous = " << num(c.mu_viscous) << "\ntransition_velocity = " << num(c.transition_velocity)
+    << "\nfriction_stiffness = " << num(c.friction_stiffness) << "\nfriction_damping = " << num(c.friction_damping)
+    << "\nfriction_update_s = " << num(c.friction_update_s) << "\n";
   const auto& k = r.controller;
   s << "\n[rollout.controller]\njoint_kp = " << nums(k.kp) << "\njoint_kd = " << nums(k.kd)
     << "\nbase_kp = " << nums(k.base_kp) << "\nbase_kd = " << nums(k.base_kd)
@@ -465,6 +475,11 @@ sim::RolloutOptions parseRolloutToml(const std::string& text, const std::string&
   Table top(&root, "", source_name);
   readRollout(top, source_name, c);
   top.rejectUnknown();
+  // Settings stored before a key existed keep the meaning their hash was made for: the
+  // contact model came with the anchored soles (before it, Simbody's regularized friction),
+  // the anchor with the stance-foot anchor (before it, the planned footholds).
+  if (!root.at_path("rollout.contact.model")) c.rollout.contact.model = sim::ContactModel::kStribeck;
+  if (!root.at_path("rollout.controller.anchor")) c.rollout.controller.anchor = sim::Anchor::kPlan;
   return c.rollout;
 }
 

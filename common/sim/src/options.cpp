@@ -37,6 +37,14 @@ Anchor parseAnchor(const std::string& name) {
   throw std::invalid_argument("unknown anchor '" + name + "'; allowed: stance_foot, plan");
 }
 
+ContactModel parseContactModel(const std::string& name) {
+  if (name == "anchored") return ContactModel::kAnchored;
+  if (name == "stribeck") return ContactModel::kStribeck;
+  throw std::invalid_argument("unknown contact model '" + name + "'; allowed: anchored, stribeck");
+}
+
+const char* contactModelName(ContactModel model) { return model == ContactModel::kAnchored ? "anchored" : "stribeck"; }
+
 const char* anchorName(Anchor anchor) { return anchor == Anchor::kPlan ? "plan" : "stance_foot"; }
 
 }  // namespace gaitsweep::sim

@@ -465,7 +465,11 @@ RolloutResult rollout(const model::Model& model, const plan::WalkPlan& walk, con
   stepper.stepTo(end);
   const double simulated = stepper.getTime();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return w.finish(simulated, wall);
+  RolloutResult result = w.finish(simulated, wall);
+  result.integrator_steps = integ->getNumStepsTaken();
+  result.integrator_attempts = integ->getNumStepsAttempted();
+  result.dynamics_evaluations = integ->getNumRealizations();
+  return result;
 }
 
 void writeRolloutLog(std::ostream& out, const model::Model& model, const std::vector<LogRow>& log) {

@@ -7,6 +7,8 @@
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include "sole_contact.hpp"
+
 namespace gaitsweep::sim {
 namespace {
 
@@ -64,7 +66,7 @@ SimbodyBiped::SimbodyBiped(const std::string& urdf_text, double gravity, const C
   build(urdf_text);
   addContact(contact);
   system_.realizeTopology();
-  ground_surface_ = tracker_->getContactSurfaceIndex(SimTK::GroundIndex, 0);
+  if (tracker_) ground_surface_ = tracker_->getContactSurfaceIndex(SimTK::GroundIndex, 0);
 }
 
 void SimbodyBiped::build(const std::string& urdf_text) {
@@ -108,9 +110,44 @@ void SimbodyBiped::build(const std::string& urdf_text) {
   add(*root, base_);
 }
 
+namespace {
+
+std::vector<Vec3> boxCorners(const Transform& pose, const Vec3& half) {
+  std::vector<Vec3> out;
+  for (int c = 0; c < 8; ++c)
+    out.push_back(pose * Vec3(c & 1 ? half[0] : -half[0], c & 2 ? half[1] : -half[1], c & 4 ? half[2] : -half[2]));
+  return out;
+}
+
+}  // namespace
+
 void SimbodyBiped::addContact(const ContactOptions& o) {
   if (feet_.empty())
     throw std::invalid_argument("URDF: no foot (a leaf link with a <collision> box) for the ground contact");
+  control_.emplace(forces_, matter_);
+  if (o.model == ContactModel::kAnchored) {
+    std::vector<ContactFoot> feet;
+    for (const std::string& foot : feet_) {
+      const auto& [pose, half] = boxes_.at(foot);
+      ContactFoot f{links_.at(foot), boxCorners(pose, half)};
+      anchored_foot_[foot] = static_cast<int>(feet.size());
+      foot_bodies_[foot] = f.body;
+      feet.push_back(std::move(f));
+    }
+    AnchoredContactParameters p;
+    p.stiffness = o.stiffness / 2.0;  // two equal surfaces in series, as Simbody combines them
+    p.dissipation = o.dissipation;
+    p.mu_static = o.mu_static;
+    p.mu_dynamic = o.mu_dynamic;
+    p.friction_stiffness = o.friction_stiffness;
+    p.friction_damping = o.friction_damping;
+    p.track_energy = o.track_energy;
+    auto* contact = new AnchoredSoleContact(matter_, forces_, std::move(feet), p);
+    anchored_ = contact;
+    SimTK::Force::Custom(forces_, contact);  // the force owns the implementation
+    contact->addAnchorUpdates(system_, o.friction_update_s);
+    return;
+  }
   tracker_.emplace(system_);
   contact_.emplace(system_, *tracker_);
   contact_->setTransitionVelocity(o.transition_velocity);
@@ -128,7 +165,22 @@ void SimbodyBiped::addContact(const ContactOptions& o) {
     matter_.updMobilizedBody(body).updBody().addContactSurface(pose, surface);
     foot_bodies_[foot] = body;
   }
-  control_.emplace(forces_, matter_);
+}
+
+double SimbodyBiped::dissipatedEnergy(const SimTK::State& state) const {
+  if (anchored_) return anchored_->dissipatedEnergy(state);
+  if (!contact_) throw std::logic_error("SimbodyBiped::dissipatedEnergy: the model has no contact");
+  return contact_->getDissipatedEnergy(state);
+}
+
+std::vector<SimTK::Vec3> SimbodyBiped::soleCorners(const SimTK::State& state, const std::string& foot) const {
+  const auto it = boxes_.find(foot);
+  if (it == boxes_.end() || !foot_bodies_.count(foot))
+    throw std::invalid_argument("Simbody model has no foot '" + foot + "'");
+  std::vector<Vec3> out;
+  for (const Vec3& station : boxCorners(it->second.first, it->second.second))
+    out.push_back(link(foot).findStationLocationInGround(state, station));
+  return out;
 }
 
 std::vector<std::string> SimbodyBiped::nonFootLinks() const {
@@ -140,6 +192,14 @@ std::vector<std::string> SimbodyBiped::nonFootLinks() const {
 
 GroundReaction SimbodyBiped::reaction(const SimTK::State& state, const std::string& foot) const {
   const SimTK::MobilizedBodyIndex body = foot_bodies_.at(foot);
+  if (anchored_) {
+    const SimTK::Vec3 load = anchored_->footLoad(state, anchored_foot_.at(foot));
+    GroundReaction r;
+    r.fx = load[0];
+    r.fz = load[1];
+    r.moment = -load[2];
+    return r;
+  }
   const SimTK::ContactSnapshot& active = tracker_->getActiveContacts(state);
   GroundReaction r;
   double moment_sim = 0.0;  // about the origin, Simbody z

@@ -99,6 +99,8 @@ Config parseConfig(const std::string& text, const std::string& base_dir,
 std::string rolloutToml(const sim::RolloutOptions& options);
 /// Parses a text of [rollout] tables (as rolloutToml() writes it) with the checks of
 /// parseConfig(); any other table is refused. Throws std::invalid_argument naming the key.
+/// A text from before a key existed keeps its stored meaning: no `model` in
+/// [rollout.contact] is `stribeck`, no `anchor` in [rollout.controller] is `plan`.
 sim::RolloutOptions parseRolloutToml(const std::string& text, const std::string& source_name);
 /// hashHex(rolloutToml(options)): recorded with every rollout (column settings_hash).
 std::string rolloutSettingsHash(const sim::RolloutOptions& options);

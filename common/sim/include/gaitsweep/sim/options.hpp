@@ -9,15 +9,35 @@
 
 namespace gaitsweep::sim {
 
+/// How the sole's friction is modelled.
+enum class ContactModel {
+  /// "anchored": each sole corner is held by a tangential spring and damper to an anchor on the
+  /// ground, limited to mu_s N while it sticks and mu_d N while it slides (the anchor then
+  /// follows the corner); the integrator sees k_t, not a steep friction curve (sole_contact).
+  kAnchored,
+  /// "stribeck": Simbody's compliant contact, friction mu(v) N regularized over v_t
+  /// (transition_velocity), stiff at rest: about mu N / v_t per corner.
+  kStribeck,
+};
+ContactModel parseContactModel(const std::string& name);
+const char* contactModelName(ContactModel model);
+
 /// Sole–ground contact: a penalty force f = k x (1 + c ẋ) at each penetrating sole corner,
-/// with Simbody's regularized Stribeck friction.
+/// with friction after `model`.
 struct ContactOptions {
+  ContactModel model = ContactModel::kAnchored;  //!< [anchored]
   double stiffness = 1e6;            //!< N/m per surface (in series: k / 2) [1e6]
-  double dissipation = 1.0;          //!< Hunt–Crossley c, s/m [1]
+  double dissipation = 2.0;          //!< Hunt–Crossley c, s/m [2]
   double mu_static = 0.8;            //!< [0.8]
   double mu_dynamic = 0.6;           //!< [0.6] (the planner's μ)
-  double mu_viscous = 0.0;           //!< [0]
-  double transition_velocity = 0.05; //!< m/s, friction regularization v_t [0.05]
+  double mu_viscous = 0.0;           //!< [0] (stribeck)
+  double transition_velocity = 0.05; //!< m/s, friction regularization v_t [0.05] (stribeck)
+  double friction_stiffness = 1e5;   //!< N/m per corner, the anchor spring k_t [1e5] (anchored)
+  double friction_damping = 500.0;   //!< N·s/m per corner, its damper c_t [500] (anchored)
+  double friction_update_s = 1e-3;   //!< s, the anchors' update period [1e-3] (anchored)
+  /// Track the energy the contact takes (an extra integrated state), for energy ledgers; not a
+  /// config key (the stribeck model always tracks it).
+  bool track_energy = false;
 };
 
 /// The time integrator of a rollout.

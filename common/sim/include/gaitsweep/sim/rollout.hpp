@@ -101,6 +101,9 @@ struct RolloutResult {
   RolloutMetrics metrics;
   std::vector<StepReport> step_reports;  //!< one per step
   std::vector<LogRow> log; //!< with RolloutRequest::log
+  /// The integrator's work, what the real-time factor is made of: accepted steps, attempted
+  /// steps (the rest were rejected by the error control) and evaluations of the dynamics.
+  long integrator_steps = 0, integrator_attempts = 0, dynamics_evaluations = 0;
 };
 
 struct RolloutRequest {

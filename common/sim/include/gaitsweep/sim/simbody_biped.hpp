@@ -9,10 +9,13 @@
 /// robot +y is a rotation −θ about Simbody +z. The root link is mobilized by
 /// MobilizedBody::Planar (q = rotZ, x, y) relative to Ground; every URDF joint is a Pin.
 ///
-/// With ContactOptions, the ground is a half-space (y < 0) and each foot's `<collision>` box
-/// is a Simbody Brick in its own contact clique: the brick–half-space penalty model puts a
-/// force at each penetrating corner (heel and toe), so the centre of pressure can reach the
-/// sole's edges. A Force::DiscreteForces holds the controller's joint torques.
+/// With ContactOptions, the ground is the half-space y < 0 and each foot's `<collision>` box
+/// touches it at its corners (heel and toe), so the centre of pressure can reach the sole's
+/// edges. Model `stribeck`: the box is a Simbody Brick in its own contact clique, and
+/// Simbody's brick–half-space penalty model with regularized friction acts at each
+/// penetrating corner. Model `anchored`: the same normal law, with friction from a spring to
+/// an anchor per corner (a custom force, sole_contact.hpp). A Force::DiscreteForces holds the
+/// controller's joint torques.
 
 #include <limits>
 #include <map>
@@ -30,6 +33,8 @@
 #include "gaitsweep/sim/options.hpp"
 
 namespace gaitsweep::sim {
+
+class AnchoredSoleContact;
 
 /// The ground's force on one foot, in the robot's sagittal plane.
 struct GroundReaction {
@@ -71,9 +76,13 @@ class SimbodyBiped {
 
   /// The feet (leaf links with a collision box), by link name; empty without contact.
   const std::vector<std::string>& feet() const { return feet_; }
+  /// The 8 corners of a foot's sole box, in Ground (a state realized to Position).
+  std::vector<SimTK::Vec3> soleCorners(const SimTK::State& state, const std::string& foot) const;
   /// Links that are not feet: their origins must stay above the ground.
   std::vector<std::string> nonFootLinks() const;
-  const SimTK::CompliantContactSubsystem& contact() const { return *contact_; }
+  /// Energy the contact has taken from the robot since the start, at a state realized to
+  /// Velocity (NaN for the anchored model without ContactOptions::track_energy).
+  double dissipatedEnergy(const SimTK::State& state) const;
   /// The control force (joint torques, held between control ticks); needs contact.
   const SimTK::Force::DiscreteForces& control() const { return *control_; }
   /// The ground's force on `foot` at a state realized to Dynamics; needs contact.
@@ -112,6 +121,8 @@ class SimbodyBiped {
   std::optional<SimTK::ContactTrackerSubsystem> tracker_;
   std::optional<SimTK::CompliantContactSubsystem> contact_;
   std::optional<SimTK::Force::DiscreteForces> control_;
+  const AnchoredSoleContact* anchored_ = nullptr;  //!< owned by its Force::Custom (anchored model)
+  std::map<std::string, int> anchored_foot_;      //!< foot → its index in anchored_
   SimTK::ContactSurfaceIndex ground_surface_;
   std::map<std::string, SimTK::MobilizedBodyIndex> foot_bodies_;
 

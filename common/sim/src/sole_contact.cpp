@@ -1,0 +1,169 @@
+#include "sole_contact.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+namespace gaitsweep::sim {
+namespace {
+
+constexpr int kPerCorner = 3;  // anchor x, anchor z (NaN: not in contact), sliding (0/1)
+
+const SimTK::Vector& anchorsOf(const SimTK::GeneralForceSubsystem& forces, const SimTK::State& state,
+                               SimTK::DiscreteVariableIndex index) {
+  return SimTK::Value<SimTK::Vector>::downcast(forces.getDiscreteVariable(state, index)).get();
+}
+
+}  // namespace
+
+AnchoredSoleContact::AnchoredSoleContact(const SimTK::SimbodyMatterSubsystem& matter,
+                                       const SimTK::GeneralForceSubsystem& forces, std::vector<ContactFoot> feet,
+                                       const AnchoredContactParameters& parameters)
+    : matter_(matter), forces_(forces), feet_(std::move(feet)), p_(parameters) {
+  for (const ContactFoot& f : feet_) corners_ += static_cast<int>(f.corners.size());
+}
+
+void AnchoredSoleContact::realizeTopology(SimTK::State& state) const {
+  SimTK::Vector initial(kPerCorner * corners_, 0.0);
+  for (int i = 0; i < corners_; ++i) initial[kPerCorner * i] = initial[kPerCorner * i + 1] = SimTK::NaN;
+  anchors_ = forces_.allocateDiscreteVariable(state, SimTK::Stage::Dynamics, new SimTK::Value<SimTK::Vector>(initial));
+  if (p_.track_energy) work_ = forces_.allocateZ(state, SimTK::Vector(1, 0.0));
+}
+
+AnchoredSoleContact::Corner AnchoredSoleContact::corner(const SimTK::State& state, const SimTK::MobilizedBody& body,
+                                                         const SimTK::Vec3& station, const double* anchor) const {
+  Corner c;
+  const SimTK::Vec3 p = body.findStationLocationInGround(state, station);
+  c.point = p;
+  const double depth = -p[1];
+  if (depth <= 0.0) {  // in the air: no force, and re-anchored where it is (it lands there)
+    c.anchor = {p[0], p[2], 0.0};
+    return c;
+  }
+  const SimTK::Vec3 v = body.findStationVelocityInGround(state, station);
+  const double normal = std::max(0.0, p_.stiffness * depth * (1.0 + p_.dissipation * -v[1]));
+  const bool fresh = std::isnan(anchor[0]);  // only before the first update: anchored where it is
+  const double ax = fresh ? p[0] : anchor[0], az = fresh ? p[2] : anchor[1];
+  const bool sliding = !fresh && anchor[2] > 0.5;
+  const double sx = p[0] - ax, sz = p[2] - az;
+  double fx = -p_.friction_stiffness * sx - p_.friction_damping * v[0];
+  double fz = -p_.friction_stiffness * sz - p_.friction_damping * v[2];
+  const double trial = std::hypot(fx, fz);
+  const double limit = (sliding ? p_.mu_dynamic : p_.mu_static) * normal;
+  const bool slides = trial > limit;
+  const double ux = trial > 0.0 ? fx / trial : 0.0, uz = trial > 0.0 ? fz / trial : 0.0;
+  if (slides) {
+    fx = limit * ux;
+    fz = limit * uz;
+  }
+  c.force = SimTK::Vec3(fx, normal, fz);
+  // Stored: the compressed corner, and the spring up to the force it can carry.
+  const double spring = std::min(p_.friction_stiffness * std::hypot(sx, sz), limit);
+  c.energy = 0.5 * p_.stiffness * depth * depth + 0.5 * spring * spring / p_.friction_stiffness;
+  // A sliding corner drags its anchor so that the spring alone carries mu_d N along the force.
+  const double reach = slides ? p_.mu_dynamic * normal / p_.friction_stiffness : 0.0;
+  c.anchor = {slides ? p[0] + reach * ux : ax, slides ? p[2] + reach * uz : az, slides ? 1.0 : 0.0};
+  return c;
+}
+
+void AnchoredSoleContact::calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>& body_forces,
+                                    SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector&) const {
+  const SimTK::Vector& anchors = anchorsOf(forces_, state, anchors_);
+  int i = 0;
+  for (const ContactFoot& foot : feet_) {
+    const SimTK::MobilizedBody& body = matter_.getMobilizedBody(foot.body);
+    for (const SimTK::Vec3& station : foot.corners) {
+      const Corner c = corner(state, body, station, &anchors[kPerCorner * i++]);
+      if (c.force != SimTK::Vec3(0.0)) body.applyForceToBodyPoint(state, station, c.force, body_forces);
+    }
+  }
+}
+
+void AnchoredSoleContact::updateAnchors(SimTK::State& state) const {
+  matter_.getSystem().realize(state, SimTK::Stage::Velocity);
+  SimTK::Vector anchors = anchorsOf(forces_, state, anchors_);
+  SimTK::Vector update(anchors.size());
+  int i = 0;
+  for (const ContactFoot& foot : feet_) {
+    const SimTK::MobilizedBody& body = matter_.getMobilizedBody(foot.body);
+    for (const SimTK::Vec3& station : foot.corners) {
+      const Corner c = corner(state, body, station, &anchors[kPerCorner * i]);
+      for (int k = 0; k < kPerCorner; ++k) update[kPerCorner * i + k] = c.anchor[static_cast<std::size_t>(k)];
+      ++i;
+    }
+  }
+  SimTK::Value<SimTK::Vector>::updDowncast(forces_.updDiscreteVariable(state, anchors_)).upd() = update;
+}
+
+namespace {
+
+/// Moves the anchors every `period`: between updates the forces are a smooth function of
+/// the continuous state, whatever steps the integrator takes.
+class AnchorUpdate : public SimTK::PeriodicEventHandler {
+ public:
+  AnchorUpdate(const AnchoredSoleContact& contact, double period)
+      : SimTK::PeriodicEventHandler(period), contact_(contact) {}
+  void handleEvent(SimTK::State& state, SimTK::Real, bool&) const override { contact_.updateAnchors(state); }
+
+ private:
+  const AnchoredSoleContact& contact_;
+};
+
+}  // namespace
+
+void AnchoredSoleContact::addAnchorUpdates(SimTK::MultibodySystem& system, double period) const {
+  system.addEventHandler(new AnchorUpdate(*this, period));  // the system owns it
+}
+
+SimTK::Real AnchoredSoleContact::calcPotentialEnergy(const SimTK::State& state) const {
+  const SimTK::Vector& anchors = anchorsOf(forces_, state, anchors_);
+  double energy = 0.0;
+  int i = 0;
+  for (const ContactFoot& foot : feet_) {
+    const SimTK::MobilizedBody& body = matter_.getMobilizedBody(foot.body);
+    for (const SimTK::Vec3& station : foot.corners) energy += corner(state, body, station, &anchors[kPerCorner * i++]).energy;
+  }
+  return energy;
+}
+
+double AnchoredSoleContact::contactPower(const SimTK::State& state) const {
+  const SimTK::Vector& anchors = anchorsOf(forces_, state, anchors_);
+  double power = 0.0;
+  int i = 0;
+  for (const ContactFoot& foot : feet_) {
+    const SimTK::MobilizedBody& body = matter_.getMobilizedBody(foot.body);
+    for (const SimTK::Vec3& station : foot.corners) {
+      const Corner c = corner(state, body, station, &anchors[kPerCorner * i++]);
+      if (c.force != SimTK::Vec3(0.0)) power += ~c.force * body.findStationVelocityInGround(state, station);
+    }
+  }
+  return power;
+}
+
+void AnchoredSoleContact::realizeAcceleration(const SimTK::State& state) const {
+  if (p_.track_energy) forces_.updZDot(state)[work_] = contactPower(state);
+}
+
+SimTK::Vec3 AnchoredSoleContact::footLoad(const SimTK::State& state, int f) const {
+  const SimTK::Vector& anchors = anchorsOf(forces_, state, anchors_);
+  int i = 0;
+  for (int g = 0; g < f; ++g) i += static_cast<int>(feet_[static_cast<std::size_t>(g)].corners.size());
+  const ContactFoot& foot = feet_[static_cast<std::size_t>(f)];
+  const SimTK::MobilizedBody& body = matter_.getMobilizedBody(foot.body);
+  SimTK::Vec3 load(0.0);
+  for (const SimTK::Vec3& station : foot.corners) {
+    const Corner c = corner(state, body, station, &anchors[kPerCorner * i++]);
+    load[0] += c.force[0];
+    load[1] += c.force[1];
+    load[2] += c.point[0] * c.force[1] - c.point[1] * c.force[0];
+  }
+  return load;
+}
+
+double AnchoredSoleContact::dissipatedEnergy(const SimTK::State& state) const {
+  if (!p_.track_energy) return std::numeric_limits<double>::quiet_NaN();
+  return -forces_.getZ(state)[work_] - calcPotentialEnergy(state);
+}
+
+}  // namespace gaitsweep::sim
