@@ -133,6 +133,22 @@ struct ServiceTest : ::testing::Test {
     sqlite3_close(db);
     return v;
   }
+  /// The same for a text column ("" when there is none).
+  static std::string scalarText(const std::string& db_path, const std::string& sql) {
+    sqlite3* db = nullptr;
+    if (sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+      sqlite3_close(db);
+      return "";
+    }
+    sqlite3_stmt* s = nullptr;
+    std::string v;
+    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &s, nullptr) == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW &&
+        sqlite3_column_text(s, 0))
+      v = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
+    sqlite3_finalize(s);
+    sqlite3_close(db);
+    return v;
+  }
 
   static void expectEveryTaskOnce(const std::string& db) {
     EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM task WHERE status != 'done'"), 0);

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <ostream>
 #include <random>
 #include <string>
 #include <vector>
@@ -19,6 +20,10 @@
 #include "test_helpers.hpp"
 
 namespace gaitsweep {
+namespace sim {
+// For the parameterized tests' names in CTest: the model's config name.
+void PrintTo(ContactModel model, std::ostream* out) { *out << contactModelName(model); }
+}  // namespace sim
 namespace {
 
 std::string fmt(double value) {

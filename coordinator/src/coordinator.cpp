@@ -297,6 +297,12 @@ struct Coordinator::Impl {
   }
 
   std::string validate(const wire::Result& r) const {
+    if (r.solver_status() == "exception") {  // the worker's own account, printable characters only
+      std::string why = r.error().substr(0, 300);
+      for (char& ch : why)
+        if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) ch = ' ';
+      return "the worker's task failed: " + (why.empty() ? std::string("no reason given") : why);
+    }
     if (r.has_rollout()) return validateRollout(r);
     if (!knownStatus(r.solver_status())) return "unknown solver status";
     if (!std::isfinite(r.cost()) || !std::isfinite(r.max_violation()) ||

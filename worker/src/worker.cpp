@@ -164,6 +164,7 @@ wire::Result solveTask(const Definition& p, const wire::Assignment& a) {
   } catch (const std::exception& ex) {
     r.Clear();
     r.set_solver_status(gait::statusName(gait::SolveStatus::kException));
+    r.set_error(std::string(ex.what()).substr(0, 500));
     std::fprintf(stderr, "worker: task %llu failed: %s\n", static_cast<unsigned long long>(a.task_id()), ex.what());
   }
   r.set_task_id(a.task_id());

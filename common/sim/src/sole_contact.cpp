@@ -8,7 +8,7 @@
 namespace gaitsweep::sim {
 namespace {
 
-constexpr int kPerCorner = 3;  // anchor x, anchor z (NaN: not in contact), sliding (0/1)
+constexpr int kPerCorner = 3;  // anchor x, anchor z (NaN before the first update), sliding (0/1)
 
 const SimTK::Vector& anchorsOf(const SimTK::GeneralForceSubsystem& forces, const SimTK::State& state,
                                SimTK::DiscreteVariableIndex index) {
@@ -18,8 +18,8 @@ const SimTK::Vector& anchorsOf(const SimTK::GeneralForceSubsystem& forces, const
 }  // namespace
 
 AnchoredSoleContact::AnchoredSoleContact(const SimTK::SimbodyMatterSubsystem& matter,
-                                       const SimTK::GeneralForceSubsystem& forces, std::vector<ContactFoot> feet,
-                                       const AnchoredContactParameters& parameters)
+                                         const SimTK::GeneralForceSubsystem& forces, std::vector<ContactFoot> feet,
+                                         const AnchoredContactParameters& parameters)
     : matter_(matter), forces_(forces), feet_(std::move(feet)), p_(parameters) {
   for (const ContactFoot& f : feet_) corners_ += static_cast<int>(f.corners.size());
 }

@@ -47,14 +47,16 @@ struct AnchoredContactParameters {
   bool track_energy = false;     //!< integrate the contact's work (a z state) for energy ledgers
 };
 
+/// The force of every foot's corners (Force::Custom takes ownership of it).
 class AnchoredSoleContact : public SimTK::Force::Custom::Implementation {
  public:
   AnchoredSoleContact(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::GeneralForceSubsystem& forces,
-                     std::vector<ContactFoot> feet, const AnchoredContactParameters& parameters);
+                      std::vector<ContactFoot> feet, const AnchoredContactParameters& parameters);
 
   void calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>& body_forces,
                  SimTK::Vector_<SimTK::Vec3>& particle_forces, SimTK::Vector& mobility_forces) const override;
-  /// The elastic energy stored in the compressed corners and the friction springs.
+  /// The elastic energy stored in the compressed corners and in the friction springs (up to
+  /// the force each can carry).
   SimTK::Real calcPotentialEnergy(const SimTK::State& state) const override;
   void realizeTopology(SimTK::State& state) const override;
   void realizeAcceleration(const SimTK::State& state) const override;
