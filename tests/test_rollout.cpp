@@ -210,6 +210,26 @@ TEST(Rollout, WithoutTheFeedForwardTorqueAFastGaitFalls) {
       << describe(slow_with) << "\n" << describe(slow_without);
 }
 
+TEST(Rollout, TheCentreOfPressureIsComparedWithAPlannedZmpThatCouldBeReal) {
+  // A plan whose feet carry (almost) nothing for a few ticks, as a blended transition can plan
+  // a near-flight, has a planned ZMP that is a ratio of small numbers: here 1 N at 100 m. Those
+  // ticks are left out of the CoP metrics; a loaded plan's ZMP off the soles (here 100 m for
+  // 10 ticks) is held to the planned support, where the real CoP could at best be. (Before,
+  // walks reported CoP errors of tens of metres.)
+  sim::PlannedGait g = plan(0.4, 0.8, gait::Cost::kVelocity);
+  const sim::RolloutResult before = sim::rollout(testing::defaultRobot(), g, {});
+  for (std::size_t i = 300; i < 310; ++i) {
+    g.samples[i].wrench_stance.force.y() = 1.0;
+    g.samples[i].zmp_stance = 100.0;
+  }
+  for (std::size_t i = 400; i < 410; ++i) g.samples[i].zmp_stance = 100.0;
+  const sim::RolloutResult r = sim::rollout(testing::defaultRobot(), g, {});
+  RecordProperty("metrics", describe(r));
+  EXPECT_TRUE(r.walked) << describe(r);
+  EXPECT_LT(r.metrics.cop_max, 0.3) << describe(r);  // at most the sole's length from its toe
+  EXPECT_LT(r.metrics.cop_rms, 2.0 * before.metrics.cop_rms) << describe(r);
+}
+
 TEST(Rollout, AFiveMillisecondHoldFalls) {
   sim::RolloutOptions o;
   o.controller.control_rate_hz = 200.0;

@@ -66,9 +66,11 @@ struct Reference {
   double share = 0.0;        //!< front foot's load share (0 in single support)
   bool double_support = false;
   double zmp = 0.0;          //!< x of the total centre of pressure
+  double load = 0.0;         //!< N, the planned normal force on the feet (the ZMP's weight)
+  double support_lo = 0.0, support_hi = 0.0;  //!< x range of the planned support (soles)
 };
 
-Reference referenceOf(const gait::TrajectorySample& s) {
+Reference referenceOf(const model::Model& model, const gait::TrajectorySample& s) {
   Reference r;
   r.q = s.q;
   r.qd = s.qd;
@@ -79,6 +81,10 @@ Reference referenceOf(const gait::TrajectorySample& s) {
   r.double_support = s.phase == model::Phase::kDoubleSupport;
   r.share = r.double_support ? s.load_share : 0.0;
   r.zmp = plan::plannedZmp(s);
+  r.load = std::max(0.0, s.wrench_stance.force.y()) +
+           (r.double_support ? std::max(0.0, s.wrench_swing.force.y()) : 0.0);
+  r.support_lo = model.sole.heel_x;
+  r.support_hi = r.double_support ? std::max(model.sole.toe_x, s.swing.x() + model.sole.toe_x) : model.sole.toe_x;
   return r;
 }
 
@@ -92,6 +98,9 @@ Reference lerp(const Reference& a, const Reference& b, double f) {
   r.swing = a.swing + f * (b.swing - a.swing);
   r.share = a.share + f * (b.share - a.share);
   r.zmp = a.zmp + f * (b.zmp - a.zmp);
+  r.load = a.load + f * (b.load - a.load);
+  r.support_lo = a.support_lo + f * (b.support_lo - a.support_lo);
+  r.support_hi = a.support_hi + f * (b.support_hi - a.support_hi);
   return r;
 }
 
@@ -103,7 +112,7 @@ class Walk {
        bool log)
       : model_(model), biped_(biped), walk_(walk), o_(o), keep_log_(log) {
     refs_.reserve(walk.samples.size());
-    for (const auto& s : walk.samples) refs_.push_back(referenceOf(s));
+    for (const auto& s : walk.samples) refs_.push_back(referenceOf(model, s));
     reports_.resize(walk.steps.size());
     for (std::size_t n = 0; n < walk.steps.size(); ++n) {
       reports_[n].task = walk.steps[n].task;
@@ -242,9 +251,15 @@ class Walk {
     const double fz = ra.fz + rb.fz;
     double cop = std::numeric_limits<double>::quiet_NaN();
     const double zmp_plan = r.zmp + x0;
-    if (fz > 0.05 * model_.total_mass * model_.gravity) {
-      cop = -(ra.moment + rb.moment) / fz;
-      const double e = std::abs(cop - zmp_plan);
+    // Compared where both the simulation and the plan put more than 5 % of the weight on the
+    // feet (with less, either centre of pressure is a ratio of small numbers), against the
+    // planned ZMP held to the planned support: an optimum's ZMP is inside it, but a blended
+    // transition can plan a near-flight whose ZMP runs metres off the soles (that excess is
+    // the plan's, reported as planned_zmp_excess, not the simulation's error).
+    const double loaded = 0.05 * model_.total_mass * model_.gravity;
+    if (fz > loaded) cop = -(ra.moment + rb.moment) / fz;
+    if (fz > loaded && r.load > loaded) {
+      const double e = std::abs(cop - std::clamp(zmp_plan, r.support_lo + x0, r.support_hi + x0));
       cop_sq_ += e * e;
       ++cop_n_;
       report_cop_sq_[static_cast<std::size_t>(n)] += e * e;
