@@ -37,7 +37,9 @@ nlohmann::json rolloutMetricsJson(const sim::RolloutResult& r) {
           {"cop_max", m.cop_max},
           {"max_torque_ratio", m.max_torque_ratio},
           {"saturated_fraction", m.saturated_fraction},
-          {"realtime_factor", m.realtime_factor}};
+          {"realtime_factor", m.realtime_factor},
+          {"integrator_steps", r.integrator_steps},
+          {"dynamics_evaluations", r.dynamics_evaluations}};
 }
 
 void printRolloutText(const sim::RolloutResult& r) {
@@ -53,7 +55,9 @@ void printRolloutText(const sim::RolloutResult& r) {
   std::printf("  stance slip %.4f m  touchdown error %.4f m\n", m.max_slip, m.max_touchdown_error);
   std::printf("  CoP vs planned ZMP  rms %.4f m  max %.4f m\n", m.cop_rms, m.cop_max);
   std::printf("  max |tau|/effort %.3f  saturated %.2f %%\n", m.max_torque_ratio, 100.0 * m.saturated_fraction);
-  std::printf("  %.2f s wall, %.2fx real time\n", r.seconds, m.realtime_factor);
+  std::printf("  %.2f s wall, %.2fx real time (%.2f integrator steps and %.1f dynamics evaluations per ms)\n", r.seconds,
+              m.realtime_factor, r.simulated_s > 0.0 ? r.integrator_steps / (1e3 * r.simulated_s) : 0.0,
+              r.simulated_s > 0.0 ? r.dynamics_evaluations / (1e3 * r.simulated_s) : 0.0);
 }
 
 namespace {

@@ -157,7 +157,7 @@ learn_test(cli_validation_stored
 learn_test(cli_status_rollouts "${GSB} status --db run_default.db --json"
   "\"rollouts_done\":34,\"rollouts_failed\":0,\"rollouts_leased\":0,\"rollouts_pending\":0,\"rollouts_total\":34")
 learn_test(cli_rollout_optimal_json "${GSB} rollout --db run_default.db --ks 0.4 --kt 0.79 --steps 4 --json --log rollout.csv && head -c 40 rollout.csv"
-  "\"cause\":null.*\"source\":\"optimal\",\"steps\":4.*\"walked\":true.*t_s,step,q_plan_")
+  "\"cause\":null.*\"dynamics_evaluations\":[1-9][0-9]+.*\"integrator_steps\":[1-9][0-9]+.*\"source\":\"optimal\",\"steps\":4.*\"walked\":true.*t_s,step,q_plan_")
 learn_test(cli_rollout_predicted_json "${GSB} rollout --model gaitsweep.model --ks 0.6 --kt 0.8 --steps 2 --json; echo exit=$?"
   "\"learner\":\"[a-z]+\".*\"source\":\"predicted\".*exit=[03]")
 learn_test(cli_rollout_off_grid_refused "${GSB} rollout --db run_default.db --ks 0.5 --kt 0.8 2>&1; echo exit=$?"
