@@ -7,7 +7,8 @@
 // For each: the fraction within the dense bound, median and p90 time, and the cost against
 // the full solve. Release:
 //   taskset -c 1 build/bench/gaitsweep-polish-bench --model FILE [--points 200] [--seed 1]
-//       [--starts 4] [--no-full] [--json]
+//       [--starts 4] [--no-full] [--tol T] [--mu-init M] [--bound-push B] [--json]
+// (--tol, --mu-init, --bound-push: the polish's PolishOptions, to study them side by side).
 
 #include <algorithm>
 #include <chrono>
@@ -57,7 +58,10 @@ struct Method {
 };
 
 int usage(const char* argv0) {
-  std::fprintf(stderr, "usage: %s --model FILE [--points N] [--seed S] [--starts N] [--no-full] [--json]\n", argv0);
+  std::fprintf(stderr,
+               "usage: %s --model FILE [--points N] [--seed S] [--starts N] [--no-full] [--tol T] [--mu-init M] "
+               "[--bound-push B] [--json]\n",
+               argv0);
   return 2;
 }
 
@@ -68,6 +72,7 @@ int main(int argc, char** argv) {
   int points = 200, starts = 4;
   std::uint64_t seed = 1;
   bool full = true, json = false;
+  polish::PolishOptions options;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has = i + 1 < argc;
@@ -76,6 +81,9 @@ int main(int argc, char** argv) {
     else if (a == "--seed" && has) seed = std::strtoull(argv[++i], nullptr, 10);
     else if (a == "--starts" && has) starts = std::atoi(argv[++i]);
     else if (a == "--no-full") full = false;
+    else if (a == "--tol" && has) options.tol = std::atof(argv[++i]);
+    else if (a == "--mu-init" && has) options.mu_init = std::atof(argv[++i]);
+    else if (a == "--bound-push" && has) options.bound_push = std::atof(argv[++i]);
     else if (a == "--json") json = true;
     else return usage(argv[0]);
   }
@@ -86,7 +94,7 @@ int main(int argc, char** argv) {
   const config::Setup& setup = *def.setup;
   const gait::ProblemOptions& po = def.config.problem;
   const gait::Cost cost = gait::parseCost(info.cost);
-  const polish::Polisher polisher(pred);
+  const polish::Polisher polisher(pred, options);
 
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> ks(info.ks_min, info.ks_max), kt(info.kt_min, info.kt_max);

@@ -428,6 +428,8 @@ TEST(RolloutConfig, TheCanonicalTomlRoundTripsAndItsHashFollowsTheSettings) {
   EXPECT_EQ(stribeck_back.contact.friction_damping, 123.5);
   EXPECT_NE(config::rolloutSettingsHash(stribeck), config::rolloutSettingsHash(sim::RolloutOptions{}));
   EXPECT_THROW(config::parseRolloutToml("[problem]\ntol = 1e-3\n", "x"), std::invalid_argument);
+  // An empty text (a settings row that is missing) is refused, not read as the oldest settings.
+  EXPECT_THROW(config::parseRolloutToml("", "x"), std::invalid_argument);
 }
 
 TEST(RolloutConfig, SettingsStoredBeforeAKeyExistedKeepTheirMeaning) {

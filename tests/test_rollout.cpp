@@ -168,8 +168,10 @@ TEST(Rollout, TheAnchoredContactConvergesAsTheIntegratorTightens) {
 TEST(Rollout, WithoutSoleDampingTheStanceAnkleChattersAtTheControlRate) {
   // Stepping in place on the torque cost: the foot rocks on its stiff soles at a few hundred
   // hertz, and the ankle's rate term, sampled at 1 kHz, drives that rocking instead of damping
-  // it. Undamped, torques flip sign every tick at the effort limit and the stance foot
-  // shuffles; the default damping (c = 2, 500 N s/m per corner) keeps the loop stable.
+  // it. With less damping (c = 1, 300 N s/m per corner: the first anchored soles), torques flip
+  // sign every tick at the effort limit and the stance foot shuffles; the default damping
+  // (c = 2, 500 N s/m per corner) keeps the loop stable. (An ablation, as τ* removed is: it
+  // shows why the default is what it is.)
   const sim::PlannedGait g = plan(0.0, 0.79, gait::Cost::kTorque);
   sim::RolloutOptions soft;
   soft.contact.dissipation = 1.0;

@@ -217,6 +217,33 @@ TEST_F(ServiceTest, NaNAndWrongSizeResultsAreRejectedAndRecorded) {
   EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM task WHERE status = 'done'"), 0);
   EXPECT_EQ(scalar(db, "SELECT attempts FROM task"), 2);
   EXPECT_EQ(c.coord.counters().results_rejected, 2);
+
+  // A worker whose task threw says why: the reason reaches the Ack and the task, as printable
+  // ASCII (control characters blanked, other bytes '?', so that no multi-byte character is
+  // split by a cut and JSON output never sees invalid UTF-8).
+  fake.ready(1);
+  const std::optional<wire::Envelope> third = fake.receive(wire::Envelope::kAssignment);
+  ASSERT_TRUE(third);
+  std::string why = "[rollout.contact] model = \"x\":\nallowed: anchored, stribeck ";
+  while (why.size() < 400) why += "\xce\xbc";  // μ across every cut
+  wire::Envelope failed;
+  failed.mutable_result()->set_task_id(third->assignment().task_id());
+  failed.mutable_result()->set_lease_id(third->assignment().lease_id());
+  failed.mutable_result()->set_solver_status("exception");
+  failed.mutable_result()->set_error(why);
+  fake.send(failed);
+  const std::optional<wire::Envelope> failed_ack = fake.receive(wire::Envelope::kAck);
+  ASSERT_TRUE(failed_ack) << "the Ack must still parse";
+  EXPECT_FALSE(failed_ack->ack().accepted());
+  const std::string reason = failed_ack->ack().reason();
+  EXPECT_EQ(reason.rfind("the worker's task failed: [rollout.contact] model = \"x\": allowed: anchored, stribeck ??", 0), 0u)
+      << reason;
+  std::this_thread::sleep_for(100ms);
+  const std::string stored = scalarText(db, "SELECT failure_reason FROM task");
+  EXPECT_EQ(stored.rfind("rejected result: the worker's task failed: [rollout.contact]", 0), 0u) << stored;
+  for (const char ch : reason + stored) EXPECT_LT(static_cast<unsigned char>(ch), 0x80) << reason << "\n" << stored;
+  EXPECT_EQ(c.coord.counters().results_rejected, 3);
+  EXPECT_EQ(scalarText(db, "SELECT status FROM task"), "failed") << "the third rejection was its last attempt";
 }
 
 TEST_F(ServiceTest, CurveAdmitsOnlyWorkersWithAnAllowedKey) {

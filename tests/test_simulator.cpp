@@ -488,7 +488,7 @@ TEST(Friction, AnchoredSolesHoldAPushBelowStaticFrictionWhereRegularizedOnesCree
   RecordProperty("anchored_travel_m", fmt(anchored.travel));
   RecordProperty("stribeck_travel_m", fmt(stribeck.travel));
   RecordProperty("stribeck_late_speed_m_per_s", fmt(stribeck.late_speed));
-  EXPECT_GT(anchored.travel, 0.0);
+  EXPECT_GT(anchored.travel, 1e-4);  // the springs deflect (0.17 mm expected, 0.26 mm measured)
   EXPECT_LT(anchored.travel, 5e-4);
   EXPECT_LT(std::abs(anchored.late_speed), 5e-4);  // measured 1.3e-4: the stiff body still rocks
   EXPECT_NEAR(anchored.friction_ratio, 0.3, 0.01);  // the ground holds the push

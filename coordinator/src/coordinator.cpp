@@ -297,10 +297,13 @@ struct Coordinator::Impl {
   }
 
   std::string validate(const wire::Result& r) const {
-    if (r.solver_status() == "exception") {  // the worker's own account, printable characters only
+    if (r.solver_status() == "exception") {  // the worker's own account, printable ASCII only
       std::string why = r.error().substr(0, 300);
-      for (char& ch : why)
-        if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) ch = ' ';
+      for (char& ch : why) {
+        const auto b = static_cast<unsigned char>(ch);
+        if (b < 0x20 || b == 0x7f) ch = ' ';
+        else if (b >= 0x80) ch = '?';  // no split characters, control or bidi codes from a peer
+      }
       return "the worker's task failed: " + (why.empty() ? std::string("no reason given") : why);
     }
     if (r.has_rollout()) return validateRollout(r);

@@ -164,7 +164,13 @@ wire::Result solveTask(const Definition& p, const wire::Assignment& a) {
   } catch (const std::exception& ex) {
     r.Clear();
     r.set_solver_status(gait::statusName(gait::SolveStatus::kException));
-    r.set_error(std::string(ex.what()).substr(0, 500));
+    std::string why = ex.what();
+    if (why.size() > 500) {  // at most 500 bytes, cut between UTF-8 characters (a string field must be UTF-8)
+      std::size_t n = 500;
+      while (n > 0 && (static_cast<unsigned char>(why[n]) & 0xC0) == 0x80) --n;
+      why.resize(n);
+    }
+    r.set_error(why);
     std::fprintf(stderr, "worker: task %llu failed: %s\n", static_cast<unsigned long long>(a.task_id()), ex.what());
   }
   r.set_task_id(a.task_id());

@@ -471,6 +471,8 @@ sim::RolloutOptions parseRolloutToml(const std::string& text, const std::string&
     s << source_name << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
     throw std::invalid_argument(s.str());
   }
+  if (!root.contains("rollout"))  // not a text of settings at all (an empty or missing row)
+    throw std::invalid_argument(source_name + ": no [rollout] table");
   Config c;
   Table top(&root, "", source_name);
   readRollout(top, source_name, c);

@@ -116,13 +116,14 @@ PolishResult Polisher::polish(const Eigen::Vector2d& k, const Eigen::VectorXd& x
   first.mu_init = m.options.mu_init;
   first.bound_push = m.options.bound_push;
   first.max_iter = m.options.max_iterations;
-  gait::SolveResult r = gait::solveFrom(problem, x0, po.tol, first);
+  const double tol = m.options.tol > 0.0 ? m.options.tol : po.tol;
+  gait::SolveResult r = gait::solveFrom(problem, x0, tol, first);
   int tries = 1;
   if (!r.converged() && m.options.second_try) {
     tries = 2;
     // Where the small barrier stalls (a prediction far from feasible), the solver's own start
     // from the prediction: on 200 measured points this rescued every polish that failed.
-    gait::SolveResult again = gait::solveFrom(problem, x0, po.tol);
+    gait::SolveResult again = gait::solveFrom(problem, x0, tol);
     again.iterations += r.iterations;
     r = std::move(again);
   }

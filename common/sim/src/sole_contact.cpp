@@ -52,18 +52,20 @@ AnchoredSoleContact::Corner AnchoredSoleContact::corner(const SimTK::State& stat
   const double trial = std::hypot(fx, fz);
   const double limit = (sliding ? p_.mu_dynamic : p_.mu_static) * normal;
   const bool slides = trial > limit;
-  const double ux = trial > 0.0 ? fx / trial : 0.0, uz = trial > 0.0 ? fz / trial : 0.0;
-  if (slides) {
-    fx = limit * ux;
-    fz = limit * uz;
+  if (slides && trial > 0.0) {
+    fx *= limit / trial;
+    fz *= limit / trial;
   }
   c.force = SimTK::Vec3(fx, normal, fz);
   // Stored: the compressed corner, and the spring up to the force it can carry.
   const double spring = std::min(p_.friction_stiffness * std::hypot(sx, sz), limit);
   c.energy = 0.5 * p_.stiffness * depth * depth + 0.5 * spring * spring / p_.friction_stiffness;
-  // A sliding corner drags its anchor so that the spring alone carries mu_d N along the force.
-  const double reach = slides ? p_.mu_dynamic * normal / p_.friction_stiffness : 0.0;
-  c.anchor = {slides ? p[0] + reach * ux : ax, slides ? p[2] + reach * uz : az, slides ? 1.0 : 0.0};
+  // A sliding corner drags its anchor until the spring alone carries mu_d N: the stretch is
+  // shortened along itself, never lengthened (a stretch still below that, when the damper is
+  // what exceeds the limit, is kept), so an update never stores energy that no work paid for.
+  const double stretch = std::hypot(sx, sz), reach = p_.mu_dynamic * normal / p_.friction_stiffness;
+  const double keep = slides && stretch > reach ? reach / stretch : 1.0;
+  c.anchor = {p[0] - keep * sx, p[2] - keep * sz, slides ? 1.0 : 0.0};
   return c;
 }
 

@@ -7,8 +7,8 @@
 ///     Simbody's compliant contact, with the two surfaces' stiffness in series), and
 ///   - a tangential force from a spring and a damper to an anchor point on the ground,
 ///     f = −k_t (p − a) − c_t v, limited to μ_s N while the corner sticks and μ_d N while it
-///     slides. A sliding corner drags its anchor along, so that its spring carries μ_d N; it
-///     sticks again when the trial force falls to μ_d N or below.
+///     slides. A sliding corner drags its anchor along, so that its spring carries at most
+///     μ_d N; it sticks again when the trial force falls to μ_d N or below.
 ///
 /// A sticking foot is held by a spring, not by a steep regularized friction curve μ N v / v_t
 /// (which can hold a load only by creeping): the stiffness the integrator sees is k_t and c_t
@@ -70,8 +70,11 @@ class AnchoredSoleContact : public SimTK::Force::Custom::Implementation {
   /// The ground's force on foot `f` (x, y) and its moment about the world origin (Simbody z),
   /// at a state realized to Velocity.
   SimTK::Vec3 footLoad(const SimTK::State& state, int f) const;
-  /// Energy the contact has taken from the bodies since the start (its negative work less
-  /// what it stores now); needs track_energy.
+  /// Energy the contact has taken from the bodies (its negative work since the start, less
+  /// what it stores now), up to a constant: what it stored at the start. Differences between
+  /// two states are the energy taken between them. Within an update period a clamped force is
+  /// not the gradient of the stored energy, so the split between stored and taken is exact
+  /// only at the updates (their sum, the work, always is). Needs track_energy.
   double dissipatedEnergy(const SimTK::State& state) const;
 
  private:

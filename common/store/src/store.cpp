@@ -419,7 +419,13 @@ void maybeQueueRefine(sqlite3* db, std::int64_t point_id) {
 }
 
 /// Text from the network, cut to a length that a row may hold.
-std::string bounded(const std::string& s, std::size_t n = 200) { return s.size() <= n ? s : s.substr(0, n) + "..."; }
+/// At most n bytes of s (and "..." when cut), cut where no UTF-8 character is split: the text
+/// may come from a peer, and a split character makes it invalid UTF-8 (JSON output refuses it).
+std::string bounded(const std::string& s, std::size_t n = 200) {
+  if (s.size() <= n) return s;
+  while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80) --n;  // s[n] continues a character
+  return s.substr(0, n) + "...";
+}
 
 /// The holder of a writer lock, as written into the lock file.
 std::string holderText() {

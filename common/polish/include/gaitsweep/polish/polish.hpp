@@ -27,6 +27,8 @@ struct PolishOptions {
   double mu_init = 1e-6;     //!< Ipopt barrier at the prediction (monotone strategy) [1e-6]
   double bound_push = 1e-2;  //!< how far Ipopt first moves the prediction off its bounds [1e-2]
   int max_iterations = 60;   //!< Ipopt iteration budget of each round of the first try [60]
+  /// Ipopt's optimality tolerance of the polish; 0: the model's [problem] tol [0]
+  double tol = 0.0;
   bool second_try = true;    //!< a failed first try is followed by Ipopt's own start from the prediction
   bool fallback = false;     //!< a polish that still fails falls back to the full multi-start solve
   /// Ipopt iteration budget of each round of a transition (transition()) [200]: a round that

@@ -80,8 +80,9 @@ class SimbodyBiped {
   std::vector<SimTK::Vec3> soleCorners(const SimTK::State& state, const std::string& foot) const;
   /// Links that are not feet: their origins must stay above the ground.
   std::vector<std::string> nonFootLinks() const;
-  /// Energy the contact has taken from the robot since the start, at a state realized to
-  /// Velocity (NaN for the anchored model without ContactOptions::track_energy).
+  /// Energy the contact has taken from the robot, at a state realized to Velocity: use the
+  /// difference between two states (the anchored model's figure has a constant offset, the
+  /// energy its corners stored at the start; NaN without ContactOptions::track_energy).
   double dissipatedEnergy(const SimTK::State& state) const;
   /// The control force (joint torques, held between control ticks); needs contact.
   const SimTK::Force::DiscreteForces& control() const { return *control_; }
