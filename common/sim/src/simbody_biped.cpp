@@ -134,15 +134,7 @@ void SimbodyBiped::addContact(const ContactOptions& o) {
       foot_bodies_[foot] = f.body;
       feet.push_back(std::move(f));
     }
-    AnchoredContactParameters p;
-    p.stiffness = o.stiffness / 2.0;  // two equal surfaces in series, as Simbody combines them
-    p.dissipation = o.dissipation;
-    p.mu_static = o.mu_static;
-    p.mu_dynamic = o.mu_dynamic;
-    p.friction_stiffness = o.friction_stiffness;
-    p.friction_damping = o.friction_damping;
-    p.track_energy = o.track_energy;
-    auto* contact = new AnchoredSoleContact(matter_, forces_, std::move(feet), p);
+    auto* contact = new AnchoredSoleContact(matter_, forces_, std::move(feet), o);
     anchored_ = contact;
     SimTK::Force::Custom(forces_, contact);  // the force owns the implementation
     contact->addAnchorUpdates(system_, o.friction_update_s);
@@ -191,7 +183,6 @@ std::vector<std::string> SimbodyBiped::nonFootLinks() const {
 }
 
 GroundReaction SimbodyBiped::reaction(const SimTK::State& state, const std::string& foot) const {
-  const SimTK::MobilizedBodyIndex body = foot_bodies_.at(foot);
   if (anchored_) {
     const SimTK::Vec3 load = anchored_->footLoad(state, anchored_foot_.at(foot));
     GroundReaction r;
@@ -200,6 +191,7 @@ GroundReaction SimbodyBiped::reaction(const SimTK::State& state, const std::stri
     r.moment = -load[2];
     return r;
   }
+  const SimTK::MobilizedBodyIndex body = foot_bodies_.at(foot);
   const SimTK::ContactSnapshot& active = tracker_->getActiveContacts(state);
   GroundReaction r;
   double moment_sim = 0.0;  // about the origin, Simbody z

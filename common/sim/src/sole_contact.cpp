@@ -19,16 +19,29 @@ const SimTK::Vector& anchorsOf(const SimTK::GeneralForceSubsystem& forces, const
 
 AnchoredSoleContact::AnchoredSoleContact(const SimTK::SimbodyMatterSubsystem& matter,
                                          const SimTK::GeneralForceSubsystem& forces, std::vector<ContactFoot> feet,
-                                         const AnchoredContactParameters& parameters)
-    : matter_(matter), forces_(forces), feet_(std::move(feet)), p_(parameters) {
+                                         const ContactOptions& options)
+    : matter_(matter), forces_(forces), feet_(std::move(feet)), o_(options), stiffness_(options.stiffness / 2.0) {
   for (const ContactFoot& f : feet_) corners_ += static_cast<int>(f.corners.size());
+}
+
+template <class Visit>
+void AnchoredSoleContact::forEachCorner(const SimTK::State& state, Visit&& visit) const {
+  const SimTK::Vector& anchors = anchorsOf(forces_, state, anchors_);
+  int i = 0;
+  for (std::size_t f = 0; f < feet_.size(); ++f) {
+    const SimTK::MobilizedBody& body = matter_.getMobilizedBody(feet_[f].body);
+    for (const SimTK::Vec3& station : feet_[f].corners) {
+      visit(static_cast<int>(f), i, body, station, corner(state, body, station, &anchors[kPerCorner * i]));
+      ++i;
+    }
+  }
 }
 
 void AnchoredSoleContact::realizeTopology(SimTK::State& state) const {
   SimTK::Vector initial(kPerCorner * corners_, 0.0);
   for (int i = 0; i < corners_; ++i) initial[kPerCorner * i] = initial[kPerCorner * i + 1] = SimTK::NaN;
   anchors_ = forces_.allocateDiscreteVariable(state, SimTK::Stage::Dynamics, new SimTK::Value<SimTK::Vector>(initial));
-  if (p_.track_energy) work_ = forces_.allocateZ(state, SimTK::Vector(1, 0.0));
+  if (o_.track_energy) work_ = forces_.allocateZ(state, SimTK::Vector(1, 0.0));
 }
 
 AnchoredSoleContact::Corner AnchoredSoleContact::corner(const SimTK::State& state, const SimTK::MobilizedBody& body,
@@ -42,15 +55,16 @@ AnchoredSoleContact::Corner AnchoredSoleContact::corner(const SimTK::State& stat
     return c;
   }
   const SimTK::Vec3 v = body.findStationVelocityInGround(state, station);
-  const double normal = std::max(0.0, p_.stiffness * depth * (1.0 + p_.dissipation * -v[1]));
+  c.velocity = v;
+  const double normal = std::max(0.0, stiffness_ * depth * (1.0 + o_.dissipation * -v[1]));
   const bool fresh = std::isnan(anchor[0]);  // only before the first update: anchored where it is
   const double ax = fresh ? p[0] : anchor[0], az = fresh ? p[2] : anchor[1];
   const bool sliding = !fresh && anchor[2] > 0.5;
   const double sx = p[0] - ax, sz = p[2] - az;
-  double fx = -p_.friction_stiffness * sx - p_.friction_damping * v[0];
-  double fz = -p_.friction_stiffness * sz - p_.friction_damping * v[2];
+  double fx = -o_.friction_stiffness * sx - o_.friction_damping * v[0];
+  double fz = -o_.friction_stiffness * sz - o_.friction_damping * v[2];
   const double trial = std::hypot(fx, fz);
-  const double limit = (sliding ? p_.mu_dynamic : p_.mu_static) * normal;
+  const double limit = (sliding ? o_.mu_dynamic : o_.mu_static) * normal;
   const bool slides = trial > limit;
   if (slides && trial > 0.0) {
     fx *= limit / trial;
@@ -58,12 +72,12 @@ AnchoredSoleContact::Corner AnchoredSoleContact::corner(const SimTK::State& stat
   }
   c.force = SimTK::Vec3(fx, normal, fz);
   // Stored: the compressed corner, and the spring up to the force it can carry.
-  const double spring = std::min(p_.friction_stiffness * std::hypot(sx, sz), limit);
-  c.energy = 0.5 * p_.stiffness * depth * depth + 0.5 * spring * spring / p_.friction_stiffness;
+  const double spring = std::min(o_.friction_stiffness * std::hypot(sx, sz), limit);
+  c.energy = 0.5 * stiffness_ * depth * depth + 0.5 * spring * spring / o_.friction_stiffness;
   // A sliding corner drags its anchor until the spring alone carries mu_d N: the stretch is
   // shortened along itself, never lengthened (a stretch still below that, when the damper is
   // what exceeds the limit, is kept), so an update never stores energy that no work paid for.
-  const double stretch = std::hypot(sx, sz), reach = p_.mu_dynamic * normal / p_.friction_stiffness;
+  const double stretch = std::hypot(sx, sz), reach = o_.mu_dynamic * normal / o_.friction_stiffness;
   const double keep = slides && stretch > reach ? reach / stretch : 1.0;
   c.anchor = {p[0] - keep * sx, p[2] - keep * sz, slides ? 1.0 : 0.0};
   return c;
@@ -71,30 +85,17 @@ AnchoredSoleContact::Corner AnchoredSoleContact::corner(const SimTK::State& stat
 
 void AnchoredSoleContact::calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>& body_forces,
                                     SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector&) const {
-  const SimTK::Vector& anchors = anchorsOf(forces_, state, anchors_);
-  int i = 0;
-  for (const ContactFoot& foot : feet_) {
-    const SimTK::MobilizedBody& body = matter_.getMobilizedBody(foot.body);
-    for (const SimTK::Vec3& station : foot.corners) {
-      const Corner c = corner(state, body, station, &anchors[kPerCorner * i++]);
-      if (c.force != SimTK::Vec3(0.0)) body.applyForceToBodyPoint(state, station, c.force, body_forces);
-    }
-  }
+  forEachCorner(state, [&](int, int, const SimTK::MobilizedBody& body, const SimTK::Vec3& station, const Corner& c) {
+    if (c.force != SimTK::Vec3(0.0)) body.applyForceToBodyPoint(state, station, c.force, body_forces);
+  });
 }
 
 void AnchoredSoleContact::updateAnchors(SimTK::State& state) const {
   matter_.getSystem().realize(state, SimTK::Stage::Velocity);
-  SimTK::Vector anchors = anchorsOf(forces_, state, anchors_);
-  SimTK::Vector update(anchors.size());
-  int i = 0;
-  for (const ContactFoot& foot : feet_) {
-    const SimTK::MobilizedBody& body = matter_.getMobilizedBody(foot.body);
-    for (const SimTK::Vec3& station : foot.corners) {
-      const Corner c = corner(state, body, station, &anchors[kPerCorner * i]);
-      for (int k = 0; k < kPerCorner; ++k) update[kPerCorner * i + k] = c.anchor[static_cast<std::size_t>(k)];
-      ++i;
-    }
-  }
+  SimTK::Vector update(kPerCorner * corners_);
+  forEachCorner(state, [&](int, int i, const SimTK::MobilizedBody&, const SimTK::Vec3&, const Corner& c) {
+    for (int k = 0; k < kPerCorner; ++k) update[kPerCorner * i + k] = c.anchor[static_cast<std::size_t>(k)];
+  });
   SimTK::Value<SimTK::Vector>::updDowncast(forces_.updDiscreteVariable(state, anchors_)).upd() = update;
 }
 
@@ -119,52 +120,35 @@ void AnchoredSoleContact::addAnchorUpdates(SimTK::MultibodySystem& system, doubl
 }
 
 SimTK::Real AnchoredSoleContact::calcPotentialEnergy(const SimTK::State& state) const {
-  const SimTK::Vector& anchors = anchorsOf(forces_, state, anchors_);
   double energy = 0.0;
-  int i = 0;
-  for (const ContactFoot& foot : feet_) {
-    const SimTK::MobilizedBody& body = matter_.getMobilizedBody(foot.body);
-    for (const SimTK::Vec3& station : foot.corners) energy += corner(state, body, station, &anchors[kPerCorner * i++]).energy;
-  }
+  forEachCorner(state, [&](int, int, const SimTK::MobilizedBody&, const SimTK::Vec3&, const Corner& c) { energy += c.energy; });
   return energy;
 }
 
 double AnchoredSoleContact::contactPower(const SimTK::State& state) const {
-  const SimTK::Vector& anchors = anchorsOf(forces_, state, anchors_);
   double power = 0.0;
-  int i = 0;
-  for (const ContactFoot& foot : feet_) {
-    const SimTK::MobilizedBody& body = matter_.getMobilizedBody(foot.body);
-    for (const SimTK::Vec3& station : foot.corners) {
-      const Corner c = corner(state, body, station, &anchors[kPerCorner * i++]);
-      if (c.force != SimTK::Vec3(0.0)) power += ~c.force * body.findStationVelocityInGround(state, station);
-    }
-  }
+  forEachCorner(state,
+                [&](int, int, const SimTK::MobilizedBody&, const SimTK::Vec3&, const Corner& c) { power += ~c.force * c.velocity; });
   return power;
 }
 
 void AnchoredSoleContact::realizeAcceleration(const SimTK::State& state) const {
-  if (p_.track_energy) forces_.updZDot(state)[work_] = contactPower(state);
+  if (o_.track_energy) forces_.updZDot(state)[work_] = contactPower(state);
 }
 
 SimTK::Vec3 AnchoredSoleContact::footLoad(const SimTK::State& state, int f) const {
-  const SimTK::Vector& anchors = anchorsOf(forces_, state, anchors_);
-  int i = 0;
-  for (int g = 0; g < f; ++g) i += static_cast<int>(feet_[static_cast<std::size_t>(g)].corners.size());
-  const ContactFoot& foot = feet_[static_cast<std::size_t>(f)];
-  const SimTK::MobilizedBody& body = matter_.getMobilizedBody(foot.body);
   SimTK::Vec3 load(0.0);
-  for (const SimTK::Vec3& station : foot.corners) {
-    const Corner c = corner(state, body, station, &anchors[kPerCorner * i++]);
+  forEachCorner(state, [&](int foot, int, const SimTK::MobilizedBody&, const SimTK::Vec3&, const Corner& c) {
+    if (foot != f) return;
     load[0] += c.force[0];
     load[1] += c.force[1];
     load[2] += c.point[0] * c.force[1] - c.point[1] * c.force[0];
-  }
+  });
   return load;
 }
 
 double AnchoredSoleContact::dissipatedEnergy(const SimTK::State& state) const {
-  if (!p_.track_energy) return std::numeric_limits<double>::quiet_NaN();
+  if (!o_.track_energy) return std::numeric_limits<double>::quiet_NaN();
   return -forces_.getZ(state)[work_] - calcPotentialEnergy(state);
 }
 

@@ -29,6 +29,8 @@
 
 #include <Simbody.h>
 
+#include "gaitsweep/sim/options.hpp"
+
 namespace gaitsweep::sim {
 
 /// One foot: its body and the corners of its sole box in the body frame.
@@ -37,21 +39,14 @@ struct ContactFoot {
   std::vector<SimTK::Vec3> corners;
 };
 
-struct AnchoredContactParameters {
-  double stiffness = 5e5;        //!< N/m per corner (the surfaces in series)
-  double dissipation = 2.0;      //!< s/m, Hunt–Crossley c
-  double mu_static = 0.8;
-  double mu_dynamic = 0.6;
-  double friction_stiffness = 1e5;  //!< N/m per corner
-  double friction_damping = 500.0;  //!< N·s/m per corner
-  bool track_energy = false;     //!< integrate the contact's work (a z state) for energy ledgers
-};
-
 /// The force of every foot's corners (Force::Custom takes ownership of it).
 class AnchoredSoleContact : public SimTK::Force::Custom::Implementation {
  public:
+  /// With the contact options' stiffness per surface (the two surfaces in series: k / 2 per
+  /// corner), damping, friction coefficients and anchor spring (friction_update_s is the
+  /// caller's: addAnchorUpdates), and track_energy.
   AnchoredSoleContact(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::GeneralForceSubsystem& forces,
-                      std::vector<ContactFoot> feet, const AnchoredContactParameters& parameters);
+                      std::vector<ContactFoot> feet, const ContactOptions& options);
 
   void calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>& body_forces,
                  SimTK::Vector_<SimTK::Vec3>& particle_forces, SimTK::Vector& mobility_forces) const override;
@@ -81,18 +76,22 @@ class AnchoredSoleContact : public SimTK::Force::Custom::Implementation {
   /// One corner at a state realized to Velocity: its ground force (world frame) and where it
   /// acts, the elastic energy it stores, and its anchor after an update (x, z, sliding).
   struct Corner {
-    SimTK::Vec3 force{0.0}, point{0.0};
+    SimTK::Vec3 force{0.0}, point{0.0}, velocity{0.0};  //!< velocity: zero in the air
     double energy = 0.0;
     std::array<double, 3> anchor{};
   };
   Corner corner(const SimTK::State& state, const SimTK::MobilizedBody& body, const SimTK::Vec3& station,
                 const double* anchor) const;
+  /// Calls visit(foot index, body, station, corner) for every corner, in order.
+  template <class Visit>
+  void forEachCorner(const SimTK::State& state, Visit&& visit) const;
   double contactPower(const SimTK::State& state) const;
 
   const SimTK::SimbodyMatterSubsystem& matter_;
   const SimTK::GeneralForceSubsystem& forces_;
   std::vector<ContactFoot> feet_;
-  AnchoredContactParameters p_;
+  ContactOptions o_;
+  double stiffness_;  //!< N/m per corner, the two surfaces in series
   int corners_ = 0;
   mutable SimTK::DiscreteVariableIndex anchors_;
   mutable SimTK::ZIndex work_;
