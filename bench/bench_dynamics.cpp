@@ -107,6 +107,22 @@ void BM_GaitEvaluate(benchmark::State& state) {
 }
 BENCHMARK(BM_GaitEvaluate)->ArgName("derivatives")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
+/// Building the problems of one task: its collocation, and the 1 ms grid of the dense check
+/// (built by every solve and every polish).
+void BM_GaitBuild(benchmark::State& state) {
+  const Nlp nlp;
+  const gait::ProblemOptions options;
+  const bool dense = state.range(0) != 0;
+  for (auto _ : state) {
+    const gait::GaitProblem p = dense ? gait::GaitProblem(robot(), nlp.traj, nlp.cyclic, options, {0.6, 0.8},
+                                                          gait::Cost::kVelocity, options.dense_dt)
+                                      : gait::GaitProblem(robot(), nlp.traj, nlp.cyclic, options, {0.6, 0.8},
+                                                          gait::Cost::kVelocity);
+    benchmark::DoNotOptimize(p.numConstraints());
+  }
+}
+BENCHMARK(BM_GaitBuild)->ArgName("dense")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
 void BM_GaitHessian(benchmark::State& state) {
   const Nlp nlp;
   Eigen::VectorXd values;

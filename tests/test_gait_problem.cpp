@@ -350,6 +350,55 @@ TEST(GaitProblem, HessianPartsAreTheMultipliersFreePartAndWeightToTheSameHessian
   EXPECT_THROW(p.hessian(parts, 1.0, y.data(), values), std::invalid_argument);
 }
 
+TEST(GaitProblem, HessianPartsOfARefinedProblemReuseTheSharedKnotsAndDifferenceTheAddedOnes) {
+  // A refinement round's problem has the last round's knots and some added ones: its parts
+  // taken from the last round's parts are the ones it takes itself at the same x, knot for
+  // knot, and at another x the added knots are differenced there, the shared ones kept.
+  Fixture s;
+  for (const Cost cost : {Cost::kVelocity, Cost::kTorque}) {
+    const GaitProblem base(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, cost);
+    const GaitProblem more(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, cost, std::vector<double>{0.1234, 0.9});
+    const Eigen::VectorXd x = drawStart(base, s.start, 3), y = drawStart(base, s.start, 4);
+    HessianParts from, reused, own, at_y;
+    base.hessianParts(x, from);
+    more.hessianParts(x, own);
+    more.hessianParts(x, reused, base, from);
+    ASSERT_EQ(reused.knots.size(), more.knots().size());
+    for (std::size_t i = 0; i < own.knots.size(); ++i) {
+      EXPECT_EQ(reused.knots[i].directions, own.knots[i].directions) << "knot " << i;
+      EXPECT_EQ(reused.knots[i].differences, own.knots[i].differences) << "knot " << i;
+    }
+    more.hessianParts(y, at_y);
+    more.hessianParts(y, reused, base, from);
+    int kept = 0, fresh = 0;
+    for (std::size_t i = 0; i < more.knots().size(); ++i) {
+      const bool added = more.knots()[i].weight == 0.0 && (more.knots()[i].s == 0.1234 || more.knots()[i].s == 0.9);
+      if (added) {
+        EXPECT_EQ(reused.knots[i].differences, at_y.knots[i].differences) << "added knot " << i;
+        ++fresh;
+      } else {
+        EXPECT_EQ(reused.knots[i].differences, own.knots[i].differences) << "shared knot " << i;
+        ++kept;
+      }
+    }
+    EXPECT_EQ(fresh, 2);
+    EXPECT_EQ(kept, static_cast<int>(base.knots().size()));
+    // The Hessian from the reused parts weights like any other.
+    const Eigen::VectorXd mult = Eigen::VectorXd::LinSpaced(more.numConstraints(), -1.0, 1.0);
+    Eigen::VectorXd a, b;
+    more.hessian(own, 0.7, mult.data(), a);
+    more.hessianParts(x, reused, base, from);
+    more.hessian(reused, 0.7, mult.data(), b);
+    EXPECT_EQ(a, b) << costName(cost);
+  }
+  Fixture t;
+  const GaitProblem base(t.m, t.traj, t.cyclic, t.options, {0.6, 0.8}, Cost::kVelocity);
+  const GaitProblem more(t.m, t.traj, t.cyclic, t.options, {0.6, 0.8}, Cost::kVelocity, std::vector<double>{0.5});
+  HessianParts wrong, out;
+  more.hessianParts(drawStart(more, t.start, 1), wrong);  // parts of `more`, given as `base`'s
+  EXPECT_THROW(more.hessianParts(drawStart(more, t.start, 1), out, base, wrong), std::invalid_argument);
+}
+
 TEST(SolveStatus, EveryIpoptReturnCodeMapsToANamedStatus) {
   const int codes[] = {0, 1, 2, 3, 4, 5, 6, -1, -2, -3, -4, -10, -11, -12, -13, -100, -101, -102, -199};
   std::set<std::string> names;

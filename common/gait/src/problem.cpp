@@ -5,6 +5,8 @@
 #include <fstream>
 #include <cmath>
 #include <map>
+#include <memory>
+#include <tuple>
 #include <unordered_map>
 #include <stdexcept>
 
@@ -60,7 +62,8 @@ struct GaitProblem::KnotLayout {
   std::array<double, 3> time_scale{};    //!< 1, 1/k_t, 1/k_t²
   std::vector<int> support;              //!< x indices the knot's rows depend on (sorted)
   /// For joint j and basis function b (index j·(d+1) + b): (position in support, P entry).
-  std::vector<std::vector<std::pair<int, double>>> pmap;
+  /// Shared by the knots of one spline interval and phase (built once, read only).
+  std::shared_ptr<const std::vector<std::vector<std::pair<int, double>>>> pmap;
   std::vector<std::pair<int, double>> lambda_map;  //!< (position in support, N_m(u))
   int row_begin = 0;
   int rows = 0;
@@ -72,7 +75,8 @@ struct GaitProblem::KnotLayout {
   std::array<std::vector<std::pair<int, double>>, kLocalInputs> B_rows;
   /// Per row: the positions in `support` of its Jacobian entries (shared per joint mask).
   std::vector<const std::vector<int>*> row_columns;
-  std::map<unsigned, std::vector<int>> columns_by_mask;
+  /// Shared like pmap; filled as the rows' masks appear (its nodes never move).
+  std::shared_ptr<std::map<unsigned, std::vector<int>>> columns_by_mask;
 };
 
 GaitProblem::GaitProblem(const model::Model& model, const spline::SplineTrajectory& traj,
@@ -151,49 +155,67 @@ void GaitProblem::makeBlocks() {
   blocks_.push_back(std::make_unique<PlantedBandBlock>(ctx));
 }
 
-void GaitProblem::layoutSupport(const Knot& k, KnotLayout& L, const Eigen::SparseMatrix<double, Eigen::RowMajor>& P) const {
+void GaitProblem::layoutSupport(const Knot& k, KnotLayout& L, const Eigen::SparseMatrix<double, Eigen::RowMajor>& P,
+                                const KnotLayout* like) const {
   const int n = traj_.spline().size();
   const double kt = task_.kt_s;
   const bool shares = options_.split == Split::kLoadShare;
   const int n_share = phases_.shareBasis().size();
   traj_.spline().basis(k.s, 2, L.basis);
   L.time_scale = {1.0, 1.0 / kt, 1.0 / (kt * kt)};
-  std::map<int, int> position;  // x index → position in support
-  std::vector<std::vector<std::pair<int, double>>> raw(6 * L.basis.count);
-  for (int j = 0; j < 6; ++j)
-    for (int b = 0; b < L.basis.count; ++b) {
-      const int pi = j * n + L.basis.first + b;
-      for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(P, pi); it; ++it) {
-        raw[j * L.basis.count + b].emplace_back(static_cast<int>(it.col()), it.value());
-        position[static_cast<int>(it.col())] = 0;
-      }
-    }
   const bool ds_shares = shares && k.phase == model::Phase::kDoubleSupport;
-  if (ds_shares)
-    for (int m = 0; m < n_share - 2; ++m) position[nz_ + m] = 0;
-  L.support.clear();
-  for (auto& [index, pos] : position) {
-    pos = static_cast<int>(L.support.size());
-    L.support.push_back(index);
+  std::vector<int> share_positions;  // position in support of each free load-share control point
+  if (like) {
+    // The same spline interval and phase: the same support and chain map (only the basis
+    // values differ).
+    L.support = like->support;
+    L.pmap = like->pmap;
+    L.columns_by_mask = like->columns_by_mask;
+    for (const auto& [pos, value] : like->lambda_map) share_positions.push_back(pos);
+  } else {
+    std::map<int, int> position;  // x index → position in support
+    std::vector<std::vector<std::pair<int, double>>> raw(6 * L.basis.count);
+    for (int j = 0; j < 6; ++j)
+      for (int b = 0; b < L.basis.count; ++b) {
+        const int pi = j * n + L.basis.first + b;
+        for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(P, pi); it; ++it) {
+          raw[j * L.basis.count + b].emplace_back(static_cast<int>(it.col()), it.value());
+          position[static_cast<int>(it.col())] = 0;
+        }
+      }
+    if (ds_shares)
+      for (int m = 0; m < n_share - 2; ++m) position[nz_ + m] = 0;
+    L.support.clear();
+    for (auto& [index, pos] : position) {
+      pos = static_cast<int>(L.support.size());
+      L.support.push_back(index);
+    }
+    auto pmap = std::make_shared<std::vector<std::vector<std::pair<int, double>>>>(raw.size());
+    for (std::size_t r = 0; r < raw.size(); ++r)
+      for (const auto& [col, value] : raw[r]) (*pmap)[r].emplace_back(position[col], value);
+    L.pmap = std::move(pmap);
+    L.columns_by_mask = std::make_shared<std::map<unsigned, std::vector<int>>>();
+    if (ds_shares)
+      for (int m = 0; m < n_share - 2; ++m) share_positions.push_back(position[nz_ + m]);
   }
-  L.pmap.resize(raw.size());
-  for (std::size_t r = 0; r < raw.size(); ++r)
-    for (const auto& [col, value] : raw[r]) L.pmap[r].emplace_back(position[col], value);
   if (ds_shares) {
     spline::BasisRow share;
     phases_.shareBasis().basis(k.u, 0, share);
     std::vector<double> value(n_share, 0.0);
     for (int b = 0; b < share.count; ++b) value[share.first + b] = share.value[0][b];
-    for (int m = 0; m < n_share - 2; ++m) L.lambda_map.emplace_back(position[nz_ + m], value[m + 1]);
+    for (int m = 0; m < n_share - 2; ++m) L.lambda_map.emplace_back(share_positions[m], value[m + 1]);
   }
   L.B.setZero(kLocalInputs, static_cast<int>(L.support.size()));
   for (int j = 0; j < 6; ++j)
     for (int b = 0; b < L.basis.count; ++b)
-      for (const auto& [pos, value] : L.pmap[j * L.basis.count + b])
+      for (const auto& [pos, value] : (*L.pmap)[j * L.basis.count + b])
         for (int o = 0; o < 3; ++o) L.B(6 * o + j, pos) += L.basis.value[o][b] * L.time_scale[o] * value;
   for (const auto& [pos, value] : L.lambda_map) L.B(18, pos) = value;
   for (int r = 0; r < kLocalInputs; ++r) {
     L.B_rows[r].clear();
+    int count = 0;
+    for (int c = 0; c < L.B.cols(); ++c) count += L.B(r, c) != 0.0;
+    L.B_rows[r].reserve(count);
     for (int c = 0; c < L.B.cols(); ++c)
       if (L.B(r, c) != 0.0) L.B_rows[r].emplace_back(c, L.B(r, c));
   }
@@ -211,13 +233,13 @@ void GaitProblem::layoutRows(const Knot& k, KnotLayout& L) {
     for (int r = 0; r < nr; ++r) {
       L.row_scale.push_back(block->scale(k, r));
       const unsigned mask = block->jointMask(k, r);
-      auto [it, fresh] = L.columns_by_mask.try_emplace(mask);
+      auto [it, fresh] = L.columns_by_mask->try_emplace(mask);
       if (fresh) {  // the support columns that the joints of `mask` (and λ with all six) touch
         std::vector<char> used(L.support.size(), 0);
         for (int j = 0; j < 6; ++j) {
           if (!(mask & (1u << j))) continue;
           for (int b = 0; b < L.basis.count; ++b)
-            for (const auto& [pos, value] : L.pmap[j * L.basis.count + b]) used[pos] = 1;
+            for (const auto& [pos, value] : (*L.pmap)[j * L.basis.count + b]) used[pos] = 1;
         }
         if (mask == 0x3fu)
           for (const auto& [pos, value] : L.lambda_map) used[pos] = 1;
@@ -252,8 +274,16 @@ void GaitProblem::build(std::vector<Knot> knots) {
   layouts_.assign(knots_.size(), KnotLayout{});
   num_rows_ = 0;
   jac_nnz_ = 0;
+  // Knots in the same spline interval and phase share their support (the dense grid has
+  // about 25 knots per interval): the first one's layout is the pattern of the others.
+  std::map<std::tuple<int, int, bool>, std::size_t> first_of;
+  const bool shares = options_.split == Split::kLoadShare;
   for (std::size_t i = 0; i < knots_.size(); ++i) {
-    layoutSupport(knots_[i], layouts_[i], P);
+    spline::BasisRow basis;
+    traj_.spline().basis(knots_[i].s, 0, basis);
+    const auto key = std::make_tuple(basis.first, basis.count, shares && knots_[i].phase == model::Phase::kDoubleSupport);
+    const auto [it, fresh] = first_of.try_emplace(key, i);
+    layoutSupport(knots_[i], layouts_[i], P, fresh ? nullptr : &layouts_[it->second]);
     layoutRows(knots_[i], layouts_[i]);
   }
   buildLinearRows();
@@ -528,7 +558,7 @@ void chain(const Layout& L, const Eigen::Matrix<double, kLocalInputs, 1>& d, dou
     if (dq == 0.0 && dv == 0.0 && da == 0.0) continue;
     for (int b = 0; b < count; ++b) {
       const double c = dq * L.basis.value[0][b] + dv * L.basis.value[1][b] + da * L.basis.value[2][b];
-      for (const auto& [pos, value] : L.pmap[j * count + b]) out[pos] += c * value;
+      for (const auto& [pos, value] : (*L.pmap)[j * count + b]) out[pos] += c * value;
     }
   }
   for (const auto& [pos, value] : L.lambda_map) out[pos] += d[18] * value;
@@ -631,44 +661,75 @@ void GaitProblem::hessianParts(const Eigen::VectorXd& x, HessianParts& parts, do
   const Eigen::VectorXd p = splineParameters(x);
   KnotEval<AD19> e(model_);
   std::vector<AD19> rows;
+  for (std::size_t i = 0; i < knots_.size(); ++i) knotHessianPart(i, p, x, e, rows, parts.knots[i], h);
+}
+
+void GaitProblem::hessianParts(const Eigen::VectorXd& x, HessianParts& parts, const GaitProblem& from,
+                               const HessianParts& from_parts, double h) const {
+  if (from_parts.knots.size() != from.knots_.size())
+    throw std::invalid_argument("Hessian parts of " + std::to_string(from_parts.knots.size()) + " knots; expected " +
+                                std::to_string(from.knots_.size()));
+  parts.x = x;
+  parts.knots.resize(knots_.size());
+  const Eigen::VectorXd p = splineParameters(x);
+  KnotEval<AD19> e(model_);
+  std::vector<AD19> rows;
+  std::size_t j = 0;  // both knot lists are sorted by time
   for (std::size_t i = 0; i < knots_.size(); ++i) {
-    const KnotLayout& L = layouts_[i];
     const Knot& k = knots_[i];
-    HessianParts::Knot& part = parts.knots[i];
-    e.knot = &k;
-    rows.resize(L.rows);
-    // Every row is affine in q̈ (inverse dynamics is linear in it, the foot acceleration
-    // too), so differences are taken along q, q̇ and λ only; the q̈ columns follow by
-    // symmetry, and the q̈–q̈ block is the cost's own: 0 for |q̇|², 2 Jᵀ J for |τ|² with
-    // J = ∂τ/∂q̈, exact from the AD derivatives.
-    part.directions.clear();
-    for (int d = 0; d < 12; ++d) part.directions.push_back(d);
-    if (!L.lambda_map.empty()) part.directions.push_back(18);
-    const int nd = static_cast<int>(part.directions.size());
-    // Column block d, row 0 the cost's gradient, then each row's: at u0 first, then the
-    // differences overwrite them.
-    auto& D = part.differences;
-    D.resize(1 + L.rows, kLocalInputs * nd);
-    Eigen::Matrix<double, Eigen::Dynamic, kLocalInputs, Eigen::RowMajor> g0(1 + L.rows, kLocalInputs);
-    const auto gradients = [&](const Local& u, auto&& out) {
-      setInputs(u, e);
-      out.row(0) = costIntegrand(cost_, e).derivatives().transpose();
-      knotRows(L, e, rows.data());
-      for (int r = 0; r < L.rows; ++r) out.row(1 + r) = rows[r].derivatives().transpose();
-    };
-    const Local u0 = localInputs(L, p, x, k);
-    gradients(u0, g0);
-    // ∂τ/∂q̈ at u0, read before the differences below overwrite the knot's state.
-    for (int j = 0; j < 6; ++j) part.dtau_da.row(j) = e.data.tau[j].derivatives().segment<6>(12).transpose();
-    for (int c = 0; c < nd; ++c) {
-      const int d = part.directions[c];
-      Local u = u0;
-      const double step = h * std::max(1.0, std::abs(u0[d]));
-      u[d] += step;
-      auto block = D.middleCols<kLocalInputs>(kLocalInputs * c);
-      gradients(u, block);
-      block = (block - g0) / step;
+    while (j < from.knots_.size() && from.knots_[j].s < k.s - 1e-12) ++j;
+    bool same = false;
+    for (std::size_t c = j; c < from.knots_.size() && from.knots_[c].s <= k.s + 1e-12; ++c) {
+      const Knot& o = from.knots_[c];
+      if (o.phase == k.phase && o.constrained == k.constrained && o.liftoff == k.liftoff && o.planted == k.planted &&
+          o.band == k.band && o.weight == k.weight && from.layouts_[c].rows == layouts_[i].rows) {
+        parts.knots[i] = from_parts.knots[c];
+        same = true;
+        break;
+      }
     }
+    if (!same) knotHessianPart(i, p, x, e, rows, parts.knots[i], h);
+  }
+}
+
+void GaitProblem::knotHessianPart(std::size_t i, const Eigen::VectorXd& p, const Eigen::VectorXd& x,
+                                  KnotEval<AD19>& e, std::vector<AD19>& rows, HessianParts::Knot& part,
+                                  double h) const {
+  const KnotLayout& L = layouts_[i];
+  const Knot& k = knots_[i];
+  e.knot = &k;
+  rows.resize(L.rows);
+  // Every row is affine in q̈ (inverse dynamics is linear in it, the foot acceleration
+  // too), so differences are taken along q, q̇ and λ only; the q̈ columns follow by
+  // symmetry, and the q̈–q̈ block is the cost's own: 0 for |q̇|², 2 Jᵀ J for |τ|² with
+  // J = ∂τ/∂q̈, exact from the AD derivatives.
+  part.directions.clear();
+  for (int d = 0; d < 12; ++d) part.directions.push_back(d);
+  if (!L.lambda_map.empty()) part.directions.push_back(18);
+  const int nd = static_cast<int>(part.directions.size());
+  // Column block d, row 0 the cost's gradient, then each row's: at u0 first, then the
+  // differences overwrite them.
+  auto& D = part.differences;
+  D.resize(1 + L.rows, kLocalInputs * nd);
+  Eigen::Matrix<double, Eigen::Dynamic, kLocalInputs, Eigen::RowMajor> g0(1 + L.rows, kLocalInputs);
+  const auto gradients = [&](const Local& u, auto&& out) {
+    setInputs(u, e);
+    out.row(0) = costIntegrand(cost_, e).derivatives().transpose();
+    knotRows(L, e, rows.data());
+    for (int r = 0; r < L.rows; ++r) out.row(1 + r) = rows[r].derivatives().transpose();
+  };
+  const Local u0 = localInputs(L, p, x, k);
+  gradients(u0, g0);
+  // ∂τ/∂q̈ at u0, read before the differences below overwrite the knot's state.
+  for (int j = 0; j < 6; ++j) part.dtau_da.row(j) = e.data.tau[j].derivatives().segment<6>(12).transpose();
+  for (int c = 0; c < nd; ++c) {
+    const int d = part.directions[c];
+    Local u = u0;
+    const double step = h * std::max(1.0, std::abs(u0[d]));
+    u[d] += step;
+    auto block = D.middleCols<kLocalInputs>(kLocalInputs * c);
+    gradients(u, block);
+    block = (block - g0) / step;
   }
 }
 

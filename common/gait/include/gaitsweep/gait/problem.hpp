@@ -158,6 +158,11 @@ class GaitProblem {
   /// part); hessian(parts, …) weights them with σ and the multipliers and maps them to x.
   /// A caller may weight one set of parts with the multipliers of several iterations.
   void hessianParts(const Eigen::VectorXd& x, HessianParts& parts, double h = 1e-7) const;
+  /// hessianParts() of a problem that shares knots with `from` (a refinement round's next
+  /// problem): the knots that `from` has too (same time, kind and rows) keep `from_parts`'
+  /// differences (taken at from_parts.x); the others are differenced at x.
+  void hessianParts(const Eigen::VectorXd& x, HessianParts& parts, const GaitProblem& from,
+                    const HessianParts& from_parts, double h = 1e-7) const;
   void hessian(const HessianParts& parts, double sigma, const double* multipliers, Eigen::VectorXd& values) const;
 
   /// Normalized constraint violation at x.
@@ -199,11 +204,16 @@ class GaitProblem {
   using Local = Eigen::Matrix<double, kLocalInputs, 1>;
   void build(std::vector<Knot> knots);
   void makeBlocks();
-  /// A knot's support (the x entries it touches) and its map from x to the local inputs.
-  void layoutSupport(const Knot& k, KnotLayout& L, const Eigen::SparseMatrix<double, Eigen::RowMajor>& P) const;
+  /// A knot's support (the x entries it touches) and its map from x to the local inputs;
+  /// `like`: the layout of a knot in the same spline interval and phase (the same support).
+  void layoutSupport(const Knot& k, KnotLayout& L, const Eigen::SparseMatrix<double, Eigen::RowMajor>& P,
+                     const KnotLayout* like) const;
   /// A knot's constraint rows, their scales and Jacobian columns (appended to the totals).
   void layoutRows(const Knot& k, KnotLayout& L);
   void buildHessianPattern() const;
+  /// The differences of knot i (hessianParts()) at x, with p = splineParameters(x).
+  void knotHessianPart(std::size_t i, const Eigen::VectorXd& p, const Eigen::VectorXd& x, KnotEval<AD19>& e,
+                       std::vector<AD19>& rows, HessianParts::Knot& part, double h) const;
   /// visit(knot, violation, block, row) for every row of every knot at x.
   template <typename Visit>
   void forEachKnotViolation(const Eigen::VectorXd& x, Visit visit) const;
