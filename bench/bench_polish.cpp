@@ -1,13 +1,15 @@
 // Polish benchmark: seeded off-grid task points inside a model's trained range, each
-// answered three ways side by side in one run, on one core:
+// answered these ways side by side in one run, on one core:
 //   predict  the plain prediction (scored on the dense grid; time of the prediction alone),
-//   polish   the prediction polished (gaitsweep::polish, the model's collocation, then rounds),
+//   polish   the prediction polished (gaitsweep::polish with --method, the model's
+//            collocation, then rounds),
+//   ipopt    the same polish by Ipopt alone (unless --method ipopt),
 //   nominal  one solve from the nominal start (noise 0), as a sweep's start would be,
 //   full     the multi-start solve of a sweep point (--starts seeds, the best refined).
 // For each: the fraction within the dense bound, median and p90 time, and the cost against
 // the full solve. Release:
 //   taskset -c 1 build/bench/gaitsweep-polish-bench --model FILE [--points 200] [--seed 1]
-//       [--starts 4] [--no-full] [--tol T] [--mu-init M] [--bound-push B] [--json]
+//       [--starts 4] [--no-full] [--no-nominal] [--method auto|sqp|ipopt] [--tol T] [--mu-init M] [--bound-push B] [--json]
 // (--tol, --mu-init, --bound-push: the polish's PolishOptions, to study them side by side).
 
 #include <algorithm>
@@ -59,7 +61,7 @@ struct Method {
 
 int usage(const char* argv0) {
   std::fprintf(stderr,
-               "usage: %s --model FILE [--points N] [--seed S] [--starts N] [--no-full] [--tol T] [--mu-init M] "
+               "usage: %s --model FILE [--points N] [--seed S] [--starts N] [--no-full] [--no-nominal] [--method auto|sqp|ipopt] [--tol T] [--mu-init M] "
                "[--bound-push B] [--json]\n",
                argv0);
   return 2;
@@ -71,7 +73,7 @@ int main(int argc, char** argv) {
   std::string model_path;
   int points = 200, starts = 4;
   std::uint64_t seed = 1;
-  bool full = true, json = false;
+  bool full = true, json = false, with_nominal = true;
   polish::PolishOptions options;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -81,9 +83,11 @@ int main(int argc, char** argv) {
     else if (a == "--seed" && has) seed = std::strtoull(argv[++i], nullptr, 10);
     else if (a == "--starts" && has) starts = std::atoi(argv[++i]);
     else if (a == "--no-full") full = false;
+    else if (a == "--no-nominal") with_nominal = false;
     else if (a == "--tol" && has) options.tol = std::atof(argv[++i]);
     else if (a == "--mu-init" && has) options.mu_init = std::atof(argv[++i]);
     else if (a == "--bound-push" && has) options.bound_push = std::atof(argv[++i]);
+    else if (a == "--method" && has) options.method = polish::parseMethod(argv[++i]);
     else if (a == "--json") json = true;
     else return usage(argv[0]);
   }
@@ -95,11 +99,17 @@ int main(int argc, char** argv) {
   const gait::ProblemOptions& po = def.config.problem;
   const gait::Cost cost = gait::parseCost(info.cost);
   const polish::Polisher polisher(pred, options);
+  // The same polish by Ipopt alone, side by side (unless that is the method measured).
+  polish::PolishOptions ipopt_options = options;
+  ipopt_options.method = polish::PolishMethod::kIpopt;
+  const polish::Polisher ipopt_polisher(pred, ipopt_options);
+  const bool compare = options.method != polish::PolishMethod::kIpopt;
 
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> ks(info.ks_min, info.ks_max), kt(info.kt_min, info.kt_max);
-  Method predict("predict"), polished("polish"), nominal("nominal"), multi("full");
+  Method predict("predict"), polished("polish"), by_ipopt("ipopt"), nominal("nominal"), multi("full");
   nlohmann::json runs = nlohmann::json::array();
+  int by_sqp = 0;  // polishes the SQP finished
   std::fprintf(stderr, "%s: %s (%s cost), %d points, seed %llu%s\n", model_path.c_str(), info.spec.c_str(),
                info.cost.c_str(), points, static_cast<unsigned long long>(seed), full ? "" : ", no full solves");
   for (int i = 0; i < points; ++i) {
@@ -115,13 +125,19 @@ int main(int argc, char** argv) {
     // The polish.
     const polish::PolishResult pr = polisher.polish(k, x);
     polished.add(pr.polish_seconds, pr.cost, pr.max_violation_dense, pr.polish_iterations, pr.success);
+    if (pr.method == "sqp") ++by_sqp;
+    if (compare) {
+      const polish::PolishResult ir = ipopt_polisher.polish(k, x);
+      by_ipopt.add(ir.polish_seconds, ir.cost, ir.max_violation_dense, ir.polish_iterations, ir.success);
+    }
     // One solve from the nominal start.
     gait::StartOptions start = def.config.start;
     start.noise = 0.0;
     const auto t1 = Clock::now();
-    const gait::SolveResult nr = gait::solve(uniform, start, 0);
-    nominal.add(std::chrono::duration<double>(Clock::now() - t1).count(), nr.score.cost, nr.score.max_violation_dense,
-                nr.iterations, nr.converged());
+    const gait::SolveResult nr = with_nominal ? gait::solve(uniform, start, 0) : gait::SolveResult{};
+    const double nominal_s = std::chrono::duration<double>(Clock::now() - t1).count();
+    if (with_nominal)
+      nominal.add(nominal_s, nr.score.cost, nr.score.max_violation_dense, nr.iterations, nr.converged());
     nlohmann::json run = {{"ks", k[0]},
                           {"kt", k[1]},
                           {"predict_cost", ps.cost},
@@ -131,9 +147,11 @@ int main(int argc, char** argv) {
                           {"polish_dense", pr.max_violation_dense},
                           {"polish_seconds", pr.polish_seconds},
                           {"polish_iterations", pr.polish_iterations},
+                          {"polish_method", pr.method},
+                          {"sqp_stop", pr.sqp_stop},
                           {"nominal_status", gait::statusName(nr.status)},
                           {"nominal_cost", nr.score.cost},
-                          {"nominal_seconds", nominal.seconds.back()}};
+                          {"nominal_seconds", nominal_s}};
     if (full) {
       const polish::PolishResult fr = polisher.solve(k, starts);
       multi.add(fr.polish_seconds, fr.cost, fr.max_violation_dense, fr.polish_iterations, fr.success);
@@ -142,14 +160,17 @@ int main(int argc, char** argv) {
       run["full_seconds"] = fr.polish_seconds;
     }
     runs.push_back(run);
-    std::fprintf(stderr, "%3d ks %.3f kt %.3f  predict dense %.3g  polish %s %.3f s %d it cost %.6g  nominal %.3f s%s\n", i,
-                 k[0], k[1], ps.max_violation_dense, pr.status.c_str(), pr.polish_seconds, pr.polish_iterations, pr.cost,
-                 nominal.seconds.back(),
+    std::fprintf(stderr, "%3d ks %.3f kt %.3f  predict dense %.3g  polish %s%s%s %s %.3f s %d it cost %.6g  nominal %.3f s%s\n", i,
+                 k[0], k[1], ps.max_violation_dense, pr.method.c_str(), pr.sqp_stop.empty() ? "" : " after sqp ",
+                 pr.sqp_stop.c_str(), pr.status.c_str(), pr.polish_seconds, pr.polish_iterations, pr.cost,
+                 nominal_s,
                  full ? (" full " + std::to_string(multi.seconds.back()) + " s cost " + std::to_string(multi.cost.back())).c_str()
                       : "");
   }
   nlohmann::json summary = nlohmann::json::array();
-  for (Method* m : {&predict, &polished, &nominal, &multi}) {
+  std::printf("polish method %s: the SQP finished %d of %d polishes\n", polish::methodName(options.method), by_sqp,
+              points);
+  for (Method* m : {&predict, &polished, &by_ipopt, &nominal, &multi}) {
     if (m->seconds.empty()) continue;
     const int ok = static_cast<int>(std::count(m->feasible.begin(), m->feasible.end(), true));
     std::vector<double> rel;  // cost against the full solve, where both are dense-feasible

@@ -255,6 +255,8 @@ nlohmann::json predictionJson(const learn::Predictor& pred, const pipeline::Pred
     }
     j["polished"] = q.success;
     j["polish_status"] = q.status;
+    j["polish_method"] = q.fell_back ? "full_solve" : q.method;
+    if (!q.sqp_stop.empty()) j["polish_sqp_stop"] = q.sqp_stop;
     j["polish_iterations"] = q.polish_iterations;
     j["polish_seconds"] = q.polish_seconds;
     j["refinements"] = q.refinements;
@@ -278,9 +280,10 @@ void printPrediction(const learn::Predictor& pred, const pipeline::Prediction& r
                 r.score->max_violation, r.score->max_violation_dense);
   if (r.polished) {
     const polish::PolishResult& q = *r.polished;
-    std::printf("polish: %s in %d iterations, %.3f s (%d refinements%s%s)\n", q.status.c_str(), q.polish_iterations,
-                q.polish_seconds, q.refinements, q.tries > 1 ? ", second try" : "",
-                q.fell_back ? ", full multi-start solve" : "");
+    const std::string by = q.fell_back ? "full multi-start solve"
+                                       : q.method + (q.sqp_stop.empty() ? "" : " after the SQP stopped: " + q.sqp_stop);
+    std::printf("polish: %s by %s in %d iterations, %.3f s (%d refinements%s)\n", q.status.c_str(), by.c_str(),
+                q.polish_iterations, q.polish_seconds, q.refinements, q.tries > 1 ? ", second try" : "");
     std::printf("polished: cost %.6g  max violation %.3e (dense %.3e, worst %s)\n", q.cost, q.max_violation,
                 q.max_violation_dense, q.worst_constraint.c_str());
   }
@@ -312,6 +315,7 @@ void addPredictCommand(CLI::App& app) {
     double ks = 0.6, kt = 0.8;
     pipeline::PredictOptions o;
     bool json = false, fallback = false, no_second_try = false;
+    std::string method = "auto";
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("predict", "Predict the optimal gait of a task point from a model file");
@@ -327,19 +331,25 @@ void addPredictCommand(CLI::App& app) {
   cmd->add_flag("--score", a->o.score, "Also evaluate the NLP's cost and constraints at the prediction");
   cmd->add_option("--urdf", a->urdf, "Check that the model was trained for this robot")->check(CLI::ExistingFile);
   cmd->add_flag("--polish", a->o.polish,
-                "Polish the prediction into a dense-feasible optimum (warm-started Ipopt); exit 3 if it fails");
+                "Polish the prediction into a dense-feasible optimum (SQP or warm-started Ipopt); exit 3 if it fails");
   cmd->add_flag("--fallback", a->fallback, "With --polish: a failed polish falls back to the full multi-start solve");
   cmd->add_flag("--no-second-try", a->no_second_try,
                 "With --polish: no second try (Ipopt's own start from the prediction) after a failed first");
   cmd->add_option("--polish-iterations", a->o.polish_options.max_iterations,
-                  "With --polish: Ipopt iterations per round of the first try")
+                  "With --polish: iterations per round of the first try (the SQP's, at most 12, and Ipopt's)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
+  cmd->add_option("--polish-method", a->method,
+                  "With --polish: sqp (a dense SQP, Ipopt where it stops short), ipopt, or auto (sqp for the velocity "
+                  "cost, ipopt for the torque cost)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "sqp", "ipopt"}));
   cmd->callback([a] {
     if (a->fallback && !a->o.polish) throw UsageError("--fallback needs --polish");
     if (a->no_second_try && !a->o.polish) throw UsageError("--no-second-try needs --polish");
     a->o.polish_options.second_try = !a->no_second_try;
     a->o.polish_options.fallback = a->fallback;
+    a->o.polish_options.method = polish::parseMethod(a->method);
     const learn::Predictor pred = loadPredictor(a->model);
     if (!a->urdf.empty()) checkModelRobot(pred, a->urdf);
     const Eigen::Vector2d k(a->ks, a->kt);

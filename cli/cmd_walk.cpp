@@ -23,6 +23,7 @@ constexpr std::size_t kMaxSteps = 1000;
 struct WalkArgs {
   std::string model, sequence, from_file, config, log, animate, plot;
   bool json = false, no_blend = false, fallback = false, no_second_try = false;
+  std::string polish_method = "auto";
   CLI::Option* sequence_option = nullptr;
   pipeline::WalkOptions o;
 };
@@ -50,6 +51,7 @@ nlohmann::json stepJson(int n, const sim::StepReport& s, const plan::WalkStep& p
   if (polished) {
     j["polished"] = polished->success;
     j["polish_status"] = polished->status;
+    j["polish_method"] = polished->fell_back ? "full_solve" : polished->method;
     j["polish_seconds"] = polished->polish_seconds;
   }
   if (transition) {
@@ -150,6 +152,7 @@ void runWalk(WalkArgs& a) {
   if (a.no_second_try && !a.o.polish) throw UsageError("--no-second-try needs --polish");
   a.o.polish_options.second_try = !a.no_second_try;
   a.o.polish_options.fallback = a.fallback;
+  a.o.polish_options.method = polish::parseMethod(a.polish_method);
   a.o.blend = !a.no_blend;
   if (a.o.optimize_transitions && a.no_blend)
     throw UsageError("--optimize-transitions and --no-blend exclude each other (a transition that fails is blended)");
@@ -201,8 +204,13 @@ void addWalkCommand(CLI::App& app) {
   cmd->add_flag("--no-second-try", a->no_second_try,
                 "With --polish: no second try (Ipopt's own start from the prediction) after a failed first");
   cmd->add_option("--polish-iterations", a->o.polish_options.max_iterations,
-                  "With --polish: Ipopt iterations per round of the first try")
+                  "With --polish: iterations per round of the first try (the SQP's, at most 12, and Ipopt's)")
       ->check(CLI::Range(1, 10000));
+  cmd->add_option("--polish-method", a->polish_method,
+                  "With --polish: sqp (a dense SQP, Ipopt where it stops short), ipopt, or auto (sqp for the velocity "
+                  "cost, ipopt for the torque cost)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "sqp", "ipopt"}));
   cmd->add_flag("--no-blend", a->no_blend, "Switch gaits at the step boundary without blending (q jumps there)");
   cmd->add_flag("--optimize-transitions", a->o.optimize_transitions,
                 "Solve every step that switches gaits as its own NLP (both ends the gaits', every constraint, the "

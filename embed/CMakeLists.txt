@@ -29,7 +29,10 @@ target_link_libraries(gaitsweep_predictor_shared
   PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,gaitsweep::learn>")
 
 # gaitsweep::polish: the polish over the predictor; the solver and the config stay inside.
-add_library(gaitsweep_polish_shared SHARED ${PROJECT_SOURCE_DIR}/common/polish/src/polish.cpp)
+# Its sources are the polish library's own (one list, in common/polish).
+get_target_property(polish_sources gaitsweep_polish SOURCES)
+list(TRANSFORM polish_sources PREPEND ${PROJECT_SOURCE_DIR}/common/polish/)
+add_library(gaitsweep_polish_shared SHARED ${polish_sources})
 add_library(gaitsweep::polish_shared ALIAS gaitsweep_polish_shared)
 gaitsweep_shared(gaitsweep_polish_shared polish)
 target_include_directories(gaitsweep_polish_shared PUBLIC

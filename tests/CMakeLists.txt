@@ -58,6 +58,9 @@ cli_expect(cli_bad_urdf 2 "URDF 'tests/CMakeLists.txt': parse error" robot --urd
 
 gaitsweep_add_test(test_gait_problem SOURCES test_gait_problem.cpp DEPS gaitsweep::gait)
 gaitsweep_add_test(test_gait_solve SOURCES test_gait_solve.cpp DEPS gaitsweep::gait)
+# The polish's QP and SQP are private to the library: the test reads their headers from its sources.
+gaitsweep_add_test(test_polish SOURCES test_polish.cpp DEPS gaitsweep::polish gaitsweep::gait)
+target_include_directories(test_polish PRIVATE ${PROJECT_SOURCE_DIR}/common/polish/src)
 gaitsweep_add_test(test_kkt SOURCES test_kkt.cpp DEPS gaitsweep::kkt gaitsweep::kkt_ma27 gaitsweep::gait)
 
 # gaitsweep solve: JSON interface, trajectory file, and clear errors with exit code 2.
@@ -198,7 +201,17 @@ learn_test(cli_predict_polish_json "${GSB} predict --model gaitsweep.model --ks 
   "\"cost\".*\"fell_back\":false.*\"max_violation_dense\".*\"polish_iterations\":[1-9].*\"polish_seconds\".*\"polished\":true")
 learn_test(cli_predict_polish_fails_with_exit_3
   "${GSB} predict --model gaitsweep.model --ks 0.5 --kt 0.7 --polish --polish-iterations 1 --no-second-try --json; echo exit=$?"
-  "\"polish_status\":\"max_iterations\".*\"polished\":false.*exit=3")
+  "\"polish_method\":\"ipopt\".*\"polish_sqp_stop\":\"max_iterations\",\"polish_status\":\"max_iterations\".*\"polished\":false.*exit=3")
+# The velocity model's polish is the SQP's (auto); Ipopt's on request; a method that is none of them is refused.
+learn_test(cli_predict_polish_sqp
+  "${GSB} predict --model gaitsweep.model --ks 0.5 --kt 0.7 --polish --json"
+  "\"polish_method\":\"sqp\",\"polish_seconds\".*\"polish_status\":\"success\".*\"polished\":true")
+learn_test(cli_predict_polish_ipopt
+  "${GSB} predict --model gaitsweep.model --ks 0.5 --kt 0.7 --polish --polish-method ipopt"
+  "polish: success by ipopt in [0-9]+ iterations")
+learn_test(cli_predict_polish_method_bad
+  "${GSB} predict --model gaitsweep.model --ks 0.5 --kt 0.7 --polish --polish-method newton 2>&1; echo exit=$?"
+  "--polish-method: newton not in \\\\{auto,sqp,ipopt\\\\}.*exit=2")
 learn_test(cli_predict_fallback_needs_polish
   "${GSB} predict --model gaitsweep.model --ks 0.5 --kt 0.7 --fallback 2>&1; echo exit=$?" "--fallback needs --polish.*exit=2")
 

@@ -51,13 +51,18 @@ class Model {
     return gait(x, p);
   }
 
-  py::dict polish(double ks, double kt, bool fallback, int max_iterations, bool second_try) {
+  py::dict polish(double ks, double kt, bool fallback, int max_iterations, bool second_try, const std::string& method) {
     checkTask(ks, kt);
     if (max_iterations < 1) throw py::value_error("max_iterations must be at least 1, got " + std::to_string(max_iterations));
+    PolishOptions o;
+    try {
+      o.method = gaitsweep::polish::parseMethod(method);
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error(e.what());
+    }
     PolishResult r;
     {
       py::gil_scoped_release release;
-      PolishOptions o;
       o.fallback = fallback;
       o.max_iterations = max_iterations;
       o.second_try = second_try;
@@ -66,6 +71,8 @@ class Model {
     py::dict d = gait(r.x, r.p);
     d["success"] = r.success;
     d["status"] = r.status;
+    d["method"] = r.fell_back ? "full_solve" : r.method;
+    d["sqp_stop"] = r.sqp_stop;
     d["polish_iterations"] = r.polish_iterations;
     d["polish_seconds"] = r.polish_seconds;
     d["refinements"] = r.refinements;
@@ -178,7 +185,8 @@ class Model {
   const Polisher& polisher(const PolishOptions& o) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!polisher_ || polisher_->options().fallback != o.fallback ||
-        polisher_->options().max_iterations != o.max_iterations || polisher_->options().second_try != o.second_try)
+        polisher_->options().max_iterations != o.max_iterations || polisher_->options().second_try != o.second_try ||
+        polisher_->options().method != o.method)
       polisher_ = std::make_unique<Polisher>(predictor_, o);
     return *polisher_;
   }
@@ -199,8 +207,11 @@ PYBIND11_MODULE(gaitsweep, m) {
            "The predicted gait at stride ks (m) and step time kt (s): a dict of numpy arrays p, z, w")
       .def("polish", &Model::polish, py::arg("ks"), py::arg("kt"), py::arg("fallback") = false,
            py::arg("max_iterations") = PolishOptions{}.max_iterations, py::arg("second_try") = true,
-           "The prediction polished into a dense-feasible optimum: p, z, w, success, status, cost, "
-           "max_violation, max_violation_dense, polish_iterations, polish_seconds, refinements, tries, fell_back")
+           py::arg("method") = "auto",
+           "The prediction polished into a dense-feasible optimum (method: sqp, ipopt, or auto: sqp for the velocity "
+           "cost, ipopt for the torque cost): p, z, w, success, status, method (what produced it: sqp, ipopt, "
+           "full_solve), sqp_stop (why the SQP handed over, or empty), cost, max_violation, max_violation_dense, "
+           "polish_iterations, polish_seconds, refinements, tries, fell_back")
       .def("walk", &Model::walk, py::arg("steps"), py::arg("blend") = true, py::arg("strict") = false,
            "The planned walk of a sequence of (ks, kt) steps, the switches blended (eq. 10): numpy arrays t, step, "
            "double_support (per sample, every 1 ms; each step's samples include both its ends), q, qd, qdd, tau "

@@ -74,6 +74,30 @@ class ModuleTest(unittest.TestCase):
         self.assertLessEqual(f["max_violation_dense"], 1e-3)
         self.assertGreater(f["polish_iterations"], s["polish_iterations"])
 
+    def test_the_sqp_and_ipopt_polish_reach_the_same_gait(self):
+        # The model's cost is the velocity cost, so auto is the SQP; ipopt alone lands on the
+        # same dense-feasible optimum, at more iterations.
+        self.assertEqual(self.model.info["cost"], "velocity")
+        a = self.model.polish(0.5, 0.7)
+        s = self.model.polish(0.5, 0.7, method="sqp")
+        i = self.model.polish(0.5, 0.7, method="ipopt")
+        self.assertEqual(a["method"], "sqp")
+        self.assertEqual(s["method"], "sqp")
+        self.assertEqual(s["sqp_stop"], "")
+        self.assertEqual(i["method"], "ipopt")
+        for r in (s, i):
+            self.assertTrue(r["success"], r["status"])
+            self.assertLessEqual(r["max_violation_dense"], 1e-3)
+        self.assertAlmostEqual(a["cost"], s["cost"], places=12)
+        self.assertLess(abs(s["cost"] / i["cost"] - 1.0), 5e-3)
+        self.assertLess(s["polish_iterations"], i["polish_iterations"])
+        c = cli_json("predict", "--model", MODEL, "--ks", "0.5", "--kt", "0.7", "--polish", "--polish-method", "ipopt")
+        self.assertEqual(c["polish_method"], "ipopt")
+        self.assertAlmostEqual(c["cost"], i["cost"], places=9)
+        with self.assertRaises(ValueError) as e:
+            self.model.polish(0.5, 0.7, method="newton")
+        self.assertIn("newton", str(e.exception))
+
     def test_bad_input_raises_named_errors(self):
         with self.assertRaises(gaitsweep.ModelFileError) as e:
             gaitsweep.load(CLI)  # an executable, not a model file

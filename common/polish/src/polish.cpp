@@ -2,7 +2,9 @@
 
 #include <chrono>
 #include <cstdint>
+#include <algorithm>
 #include <cstring>
+#include <memory>
 #include <limits>
 #include <optional>
 #include <stdexcept>
@@ -12,6 +14,7 @@
 #include "gaitsweep/gait/problem.hpp"
 #include "gaitsweep/gait/solver.hpp"
 #include "gaitsweep/gait/transition.hpp"
+#include "sqp.hpp"
 
 namespace gaitsweep::polish {
 
@@ -59,6 +62,32 @@ std::optional<gait::SolveResult> multiStart(const gait::GaitProblem& problem, co
 
 }  // namespace
 
+const char* methodName(PolishMethod method) {
+  switch (method) {
+    case PolishMethod::kAuto: return "auto";
+    case PolishMethod::kSqp: return "sqp";
+    case PolishMethod::kIpopt: return "ipopt";
+  }
+  return "auto";
+}
+
+PolishMethod parseMethod(const std::string& name) {
+  if (name == "auto") return PolishMethod::kAuto;
+  if (name == "sqp") return PolishMethod::kSqp;
+  if (name == "ipopt") return PolishMethod::kIpopt;
+  throw std::invalid_argument("polish method '" + name + "' is not one of auto, sqp, ipopt");
+}
+
+namespace {
+
+/// auto: the SQP for the velocity cost, Ipopt for the torque cost (measured: from torque
+/// predictions, whose cost lies 1-40 % above the optimum's, the SQP stalls on its way there).
+bool usesSqp(PolishMethod method, gait::Cost cost) {
+  return method == PolishMethod::kSqp || (method == PolishMethod::kAuto && cost == gait::Cost::kVelocity);
+}
+
+}  // namespace
+
 Polisher::Polisher(const learn::Predictor& predictor, PolishOptions options) {
   const learn::ModelInfo& info = predictor.info();
   auto impl = std::make_unique<Impl>(Impl{predictor, options,
@@ -98,6 +127,67 @@ PolishResult resultOf(const gait::SolveResult& r, const gait::GaitProblem& probl
   return out;
 }
 
+/// The SQP polish with the adaptive collocation rounds of every solve (each round from the
+/// last one's point, multipliers and Hessian differences); nothing when the SQP stops short
+/// in some round or the rounds end above the dense bound (the caller then runs Ipopt).
+/// `iterations` and `reason` say what it did either way.
+std::optional<PolishResult> sqpPolish(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, int max_iterations,
+                                      Clock::time_point t0, int& iterations, std::string& reason) {
+  const gait::ProblemOptions& po = problem.options();
+  const gait::GaitProblem dense(problem.model(), problem.trajectory(), problem.cyclic(), po, problem.task(),
+                                problem.cost(), po.dense_dt);
+  SqpOptions so;
+  so.feasibility_tol = po.constr_viol_tol;
+  so.stationarity_tol = po.tol;
+  so.max_iterations = std::min(so.max_iterations, max_iterations);
+  SqpResult r = sqp(problem, x0, so);
+  iterations = r.iterations;
+  reason = r.reason;
+  if (!r.converged) return std::nullopt;
+  std::vector<double> extra = problem.extraTimes();
+  std::unique_ptr<gait::GaitProblem> refined;
+  gait::Score score = gait::scoreWith(problem, dense, r.point.x);
+  int rounds = 0;
+  for (; score.max_violation_dense > po.dense_tol && rounds < po.max_refinements; ++rounds) {
+    const gait::GaitProblem& last = refined ? *refined : problem;
+    const std::vector<double> add = gait::violationPeaks(last, dense, r.point.x, po.dense_tol);
+    if (add.empty()) break;
+    extra.insert(extra.end(), add.begin(), add.end());
+    std::sort(extra.begin(), extra.end());
+    auto next = std::make_unique<gait::GaitProblem>(problem.model(), problem.trajectory(), problem.cyclic(), po,
+                                                    problem.task(), problem.cost(), extra);
+    SqpWarm warm{{r.point.x, Eigen::VectorXd::Zero(next->numConstraints()), r.point.nu}, &last, &r.parts};
+    const std::vector<int> map = next->rowsIn(last);
+    for (std::size_t i = 0; i < map.size(); ++i)
+      if (map[i] >= 0) warm.point.lambda[static_cast<Eigen::Index>(i)] = r.point.lambda[map[i]];
+    r = sqp(*next, warm.point.x, so, &warm);
+    iterations += r.iterations;
+    reason = r.reason;
+    if (!r.converged) return std::nullopt;
+    refined = std::move(next);
+    score = gait::scoreWith(*refined, dense, r.point.x);
+  }
+  if (!(score.max_violation_dense <= po.dense_tol)) {
+    reason = "dense_infeasible";
+    return std::nullopt;
+  }
+  PolishResult out;
+  out.success = true;
+  out.status = "success";
+  out.method = "sqp";
+  out.polish_iterations = iterations;
+  out.refinements = rounds;
+  out.x = r.point.x;
+  out.p = problem.splineParameters(r.point.x);
+  out.cost = score.cost;
+  out.max_violation = score.max_violation;
+  out.max_violation_dense = score.max_violation_dense;
+  out.worst_constraint = score.worst.worst_block;
+  out.worst_constraint_t = score.worst.worst_t;
+  out.polish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return out;
+}
+
 }  // namespace
 
 PolishResult Polisher::polish(const Eigen::Vector2d& k, const Eigen::VectorXd& x0) const {
@@ -111,6 +201,12 @@ PolishResult Polisher::polish(const Eigen::Vector2d& k, const Eigen::VectorXd& x
   // Knots where the nearest training sample needed them: most of a polish's refinement rounds.
   const gait::GaitProblem problem(setup.model, setup.trajectory, setup.cyclic, po, {k[0], k[1]}, m.cost,
                                   m.predictor.collocation(k));
+  int sqp_iterations = 0;
+  std::string sqp_reason;
+  if (usesSqp(m.options.method, m.cost)) {
+    std::optional<PolishResult> quick = sqpPolish(problem, x0, m.options.max_iterations, t0, sqp_iterations, sqp_reason);
+    if (quick) return *quick;
+  }
   gait::FirstRun first;
   first.monotone = true;
   first.mu_init = m.options.mu_init;
@@ -118,6 +214,7 @@ PolishResult Polisher::polish(const Eigen::Vector2d& k, const Eigen::VectorXd& x
   first.max_iter = m.options.max_iterations;
   const double tol = m.options.tol > 0.0 ? m.options.tol : po.tol;
   gait::SolveResult r = gait::solveFrom(problem, x0, tol, first);
+  r.iterations += sqp_iterations;
   int tries = 1;
   if (!r.converged() && m.options.second_try) {
     tries = 2;
@@ -130,6 +227,7 @@ PolishResult Polisher::polish(const Eigen::Vector2d& k, const Eigen::VectorXd& x
   if (r.converged() || !m.options.fallback) {
     PolishResult out = resultOf(r, problem, t0);
     out.tries = tries;
+    out.sqp_stop = sqp_reason;
     return out;
   }
   PolishResult full = solve(k);
@@ -137,6 +235,7 @@ PolishResult Polisher::polish(const Eigen::Vector2d& k, const Eigen::VectorXd& x
   full.polish_iterations += r.iterations;
   full.polish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   full.fell_back = true;
+  full.sqp_stop = sqp_reason;
   return full;
 }
 

@@ -23,10 +23,20 @@
 
 namespace gaitsweep::polish {
 
+/// How a prediction is polished. sqp: a dense SQP from the prediction (a few iterations that
+/// each cost a fraction of an Ipopt iteration), and Ipopt as below where it stops short;
+/// ipopt: Ipopt alone; auto: sqp for the velocity cost, ipopt for the torque cost.
+enum class PolishMethod { kAuto, kSqp, kIpopt };
+const char* methodName(PolishMethod method);  //!< "auto", "sqp", "ipopt"
+/// Throws std::invalid_argument naming the value and the choices.
+PolishMethod parseMethod(const std::string& name);
+
 struct PolishOptions {
+  PolishMethod method = PolishMethod::kAuto;  //!< [auto]
   double mu_init = 1e-6;     //!< Ipopt barrier at the prediction (monotone strategy) [1e-6]
   double bound_push = 1e-2;  //!< how far Ipopt first moves the prediction off its bounds [1e-2]
-  int max_iterations = 60;   //!< Ipopt iteration budget of each round of the first try [60]
+  /// Iteration budget of each round of the first try [60] (the SQP's own is at most 12)
+  int max_iterations = 60;
   /// Ipopt's optimality tolerance of the polish; 0: the model's [problem] tol [0]
   double tol = 0.0;
   bool second_try = true;    //!< a failed first try is followed by Ipopt's own start from the prediction
@@ -53,6 +63,8 @@ struct PolishResult {
   double worst_constraint_t = 0.0;      //!< and when, s into the step (−1: not tied to a time)
   int tries = 1;                        //!< 1, or 2 when the second try ran
   bool fell_back = false;               //!< the result is the fallback's full solve
+  std::string method = "ipopt";         //!< what produced x: "sqp" or "ipopt" (with fell_back: the full solve)
+  std::string sqp_stop;                 //!< where the SQP ran and Ipopt took over: why it stopped
 };
 
 /// Polishes a model's predictions with the model's own problem (robot, config, cost), which it

@@ -1,0 +1,42 @@
+#pragma once
+/// \file
+/// A dense strictly convex QP by Goldfarb and Idnani's dual active-set method:
+///
+///   min ½ dᵀ B d + gᵀ d   s.t.  lower_r ≤ a_rᵀ d ≤ upper_r  (rows of A),
+///                               xl_i ≤ d_i ≤ xu_i           (bounds),
+///
+/// with B = L Lᵀ given by its Cholesky factor. From the unconstrained minimum it adds the most
+/// violated constraint at a time and drops those whose multipliers would change sign, so every
+/// iterate is dual feasible and it ends at the optimum or proves the QP infeasible in finitely
+/// many steps; equalities (lower = upper) are added first. The working set is kept as
+/// J = L⁻ᵀ Q and the triangular R of Q R = L⁻¹ N, updated by Givens rotations (O(n²) a step).
+/// A hint of constraints to try first (the last QP's working set) saves the scans of the
+/// constraints for the most violated one.
+
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace gaitsweep::polish {
+
+struct DualQpResult {
+  bool solved = false;
+  bool infeasible = false;
+  int steps = 0;           //!< constraints added and dropped
+  Eigen::VectorXd d;
+  /// Signed multipliers: B d + g + Aᵀ λ + ν = 0, λ_r > 0 at the upper bound, < 0 at the lower.
+  Eigen::VectorXd lambda, nu;
+  /// The working set at the end: constraint c (rows, then bounds as m + i) and its side
+  /// (−1 lower, +1 upper, 0 equality).
+  std::vector<std::pair<int, int>> active;
+};
+
+/// Solves the QP above. `L` lower triangular (n × n); A dense (m × n); bounds may be infinite.
+/// `hint`: constraints (as in DualQpResult::active) tried before the scans. `tol`: how far a
+/// row may lie outside its bounds at the end, relative to the norm of its gradient.
+DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const Eigen::MatrixXd& A,
+                         const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, const Eigen::VectorXd& xl,
+                         const Eigen::VectorXd& xu, const std::vector<std::pair<int, int>>& hint, double tol,
+                         int max_steps);
+
+}  // namespace gaitsweep::polish

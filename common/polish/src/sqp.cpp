@@ -1,0 +1,349 @@
+#include "sqp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <cstdlib>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
+
+#include "dual_qp.hpp"
+
+namespace gaitsweep::polish {
+namespace {
+
+using Members = std::vector<std::pair<int, int>>;
+
+/// The same constraints held on the same sides, in any order.
+bool sameMembers(Members a, Members b) {
+  if (a.size() != b.size()) return false;
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  return a == b;
+}
+
+/// The rows and bounds of the problem (scaled as Ipopt sees them), and one linearization.
+class Linearization {
+ public:
+  explicit Linearization(const gait::GaitProblem& problem)
+      : problem_(problem), n_(problem.numVariables()), m_(problem.numConstraints()) {
+    problem.constraintBounds(gl_, gu_);
+    problem.variableBounds(xl_, xu_);
+    problem.jacobianPattern(jac_rows_, jac_cols_);
+    problem.hessianPattern(hess_rows_, hess_cols_);
+    sigma_ = problem.objectiveScale();
+    J_.setZero(m_, n_);
+  }
+
+  int n() const { return n_; }
+  int m() const { return m_; }
+  bool isEquality(int c) const { return c < m_ && gl_[c] == gu_[c]; }
+  double lower(int c) const { return c < m_ ? gl_[c] : xl_[c - m_]; }
+  double upper(int c) const { return c < m_ ? gu_[c] : xu_[c - m_]; }
+  /// Constraint c's value at the linearization (rows, then the variables for their bounds).
+  double value(int c) const { return c < m_ ? eval_.g[c] : x_[c - m_]; }
+  Eigen::VectorXd clip(const Eigen::VectorXd& x) const { return x.cwiseMax(xl_).cwiseMin(xu_); }
+
+  /// Values and first derivatives at x.
+  void linearize(const Eigen::VectorXd& x) {
+    x_ = x;
+    problem_.evaluate(x, true, eval_);
+    grad_ = sigma_ * eval_.gradient;
+    // Only the pattern's entries change (the others stay zero from the constructor).
+    for (std::size_t k = 0; k < jac_rows_.size(); ++k) J_(jac_rows_[k], jac_cols_[k]) = 0.0;
+    for (std::size_t k = 0; k < jac_rows_.size(); ++k) J_(jac_rows_[k], jac_cols_[k]) += eval_.jacobian[k];
+  }
+  double cost() const { return sigma_ * eval_.cost; }
+  const Eigen::VectorXd& g() const { return eval_.g; }
+  const Eigen::VectorXd& gradient() const { return grad_; }
+  const Eigen::MatrixXd& jacobian() const { return J_; }
+
+  /// The scaled cost and the ℓ1 and ∞ norms of the violation at a trial point (values only;
+  /// the linearization stays).
+  void trial(const Eigen::VectorXd& x, double& f, double& l1, double& linf) {
+    problem_.evaluate(x, false, trial_);
+    f = sigma_ * trial_.cost;
+    violations(trial_.g, x, l1, linf);
+  }
+  void violations(const Eigen::VectorXd& g, const Eigen::VectorXd& x, double& l1, double& linf) const {
+    l1 = linf = 0.0;
+    for (int r = 0; r < m_; ++r) {
+      const double v = std::max({gl_[r] - g[r], g[r] - gu_[r], 0.0});
+      l1 += v;
+      linf = std::max(linf, v);
+    }
+    for (int i = 0; i < n_; ++i) {
+      const double v = std::max({xl_[i] - x[i], x[i] - xu_[i], 0.0});
+      l1 += v;
+      linf = std::max(linf, v);
+    }
+  }
+
+  /// B = ∇²(σ f + λᵀ g) from the parts.
+  void hessian(const gait::HessianParts& parts, const Eigen::VectorXd& lambda) {
+    problem_.hessian(parts, sigma_, lambda.data(), hess_values_);
+    B_.setZero(n_, n_);
+    for (std::size_t k = 0; k < hess_rows_.size(); ++k) {
+      const int r = hess_rows_[k], c = hess_cols_[k];
+      B_(r, c) += hess_values_[k];
+      if (r != c) B_(c, r) += hess_values_[k];
+    }
+    scale_ = std::max(1.0, B_.diagonal().cwiseAbs().maxCoeff());
+  }
+
+  /// Factors B + `proximal` · scale · I, made positive definite for the QP. Where it is not,
+  /// first by curvature c Σ â âᵀ along the unit gradients of the working set `W`: that leaves
+  /// the step of W unchanged (its rows are held anyway) wherever the Hessian is positive
+  /// definite on their null space (the second-order condition of a minimum), with a small
+  /// shift δ I where it nearly is; then by δ I alone. False when nothing factors.
+  bool factor(const Members& W, double proximal) {
+    const double delta = std::max(1e-8, proximal) * scale_;
+    const auto factors = [&](const Eigen::MatrixXd& M, double d) {
+      shifted_ = M;
+      shifted_.diagonal().array() += d;
+      llt_.compute(shifted_);
+      return llt_.info() == Eigen::Success;
+    };
+    shift_ = 0.0;
+    augmented_ = false;
+    // Once the working set needed curvature along it, it needs it again: no plain attempt.
+    if (last_augment_ == 0.0 && factors(B_, delta)) return true;
+    if (!W.empty()) {
+      Eigen::MatrixXd At(n_, static_cast<Eigen::Index>(W.size()));
+      for (std::size_t j = 0; j < W.size(); ++j) {
+        const int c = W[j].first;
+        if (c < m_) At.col(j) = J_.row(c).transpose() / std::max(J_.row(c).norm(), 1e-300);
+        else At.col(j) = Eigen::VectorXd::Unit(n_, c - m_);
+      }
+      Eigen::MatrixXd AtA = Eigen::MatrixXd::Zero(n_, n_);
+      AtA.selfadjointView<Eigen::Lower>().rankUpdate(At);
+      AtA.triangularView<Eigen::StrictlyUpper>() = AtA.transpose();
+      // From the last augmentation that worked: it barely changes between iterations.
+      const double c0 = last_augment_ > 0.0 ? last_augment_ : 1e-2 * scale_;
+      for (double d = delta; d <= std::max(1e-1 * scale_, delta); d *= 100.0)
+        for (double c = c0; c <= 1e4 * scale_; c *= 10.0)
+          if (factors(B_ + c * AtA, d)) {
+            last_augment_ = c;
+            shift_ = d;
+            augmented_ = true;
+            return true;
+          }
+    }
+    for (double d = 10.0 * delta; d <= 1e12 * scale_; d *= 10.0)
+      if (factors(B_, d)) {
+        shift_ = d;
+        return true;
+      }
+    return false;
+  }
+  /// Whether the last factorization added curvature along its working set.
+  bool augmentedAlong() const { return augmented_; }
+  /// The last factorization's shift δ relative to the Hessian's scale.
+  double relativeShift() const { return shift_ / scale_; }
+
+  /// The QP of the step from the linearization, with working set `hint` tried first.
+  DualQpResult step(const Members& hint, int max_steps) const { return stepWith(eval_.g, hint, max_steps); }
+  /// The second-order correction of step d (after a trial() at x + d): the same QP with the
+  /// rows' values g(x + d) − J d in place of g(x), which bends the step along their curvature.
+  DualQpResult correction(const Eigen::VectorXd& d, const Members& hint, int max_steps) const {
+    return stepWith(trial_.g - J_ * d, hint, max_steps);
+  }
+
+ private:
+  /// Where the linearized rows contradict each other (far from feasible, or a narrow band
+  /// among them), the QP asks only half, then a tenth, of each violated row's way back
+  /// (Powell's relaxation); the rows that hold keep their bounds.
+  DualQpResult stepWith(const Eigen::VectorXd& g, const Members& hint, int max_steps) const {
+    const Eigen::MatrixXd L = llt_.matrixL();
+    DualQpResult r = solveDualQp(L, grad_, J_, gl_ - g, gu_ - g, xl_ - x_, xu_ - x_, hint, 1e-10, max_steps);
+    for (const double keep : {0.5, 0.9}) {
+      if (r.solved || !r.infeasible) break;
+      const Eigen::VectorXd lo = gl_ - g, hi = gu_ - g;
+      const Eigen::VectorXd relaxed_lo = lo - keep * lo.cwiseMax(0.0), relaxed_hi = hi - keep * hi.cwiseMin(0.0);
+      r = solveDualQp(L, grad_, J_, relaxed_lo, relaxed_hi, xl_ - x_, xu_ - x_, hint, 1e-10, max_steps);
+    }
+    return r;
+  }
+
+  const gait::GaitProblem& problem_;
+  int n_, m_;
+  double sigma_ = 1.0, shift_ = 0.0, last_augment_ = 0.0, scale_ = 1.0;
+  bool augmented_ = false;
+  Eigen::VectorXd gl_, gu_, xl_, xu_;
+  std::vector<int> jac_rows_, jac_cols_, hess_rows_, hess_cols_;
+  gait::Evaluation eval_, trial_;
+  Eigen::VectorXd x_, grad_, hess_values_;
+  Eigen::MatrixXd J_, B_, shifted_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+};
+
+}  // namespace
+
+SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const SqpOptions& options,
+              const SqpWarm* warm) {
+  Linearization lin(problem);
+  const int n = lin.n(), m = lin.m();
+  SqpResult out;
+  Eigen::VectorXd x = lin.clip(warm ? warm->point.x : x0);
+  Eigen::VectorXd lambda = Eigen::VectorXd::Zero(m), nu = Eigen::VectorXd::Zero(n);
+  lin.linearize(x);
+  // The first working set: the members of the warm start's, or the constraints that x0
+  // violates or nearly holds (within 1 % of their range).
+  Members hint;
+  if (warm) {
+    lambda = warm->point.lambda;
+    nu = warm->point.nu;
+    for (int c = 0; c < m + n; ++c) {
+      const double mult = c < m ? lambda[c] : nu[c - m];
+      if (mult != 0.0) hint.emplace_back(c, mult > 0 ? 1 : -1);
+    }
+  } else {
+    for (int c = 0; c < m + n; ++c) {
+      if (lin.isEquality(c)) continue;
+      const double v = lin.value(c), lo = lin.lower(c), hi = lin.upper(c);
+      const double width = std::isfinite(hi - lo) ? hi - lo : 1.0 + std::abs(std::isfinite(hi) ? hi : lo);
+      if (v > hi - 0.01 * width) hint.emplace_back(c, 1);
+      else if (v < lo + 0.01 * width) hint.emplace_back(c, -1);
+    }
+  }
+  // One set of Hessian differences, at the start: the multipliers of every iteration weight
+  // it (differences taken anew at every iterate were measured to save no iteration).
+  if (warm && warm->problem && warm->parts) problem.hessianParts(x, out.parts, *warm->problem, *warm->parts);
+  else problem.hessianParts(x, out.parts);
+  double rho = 1.0, f_last = 0.0;
+  int nonconvex = 0, short_steps = 0, far = 0;
+  for (int it = 0;; ++it) {
+    // Convergence at x with the multipliers of the last step (Ipopt's scaled dual residual).
+    double l1 = 0.0, linf = 0.0;
+    lin.violations(lin.g(), x, l1, linf);
+    const Eigen::VectorXd residual = lin.gradient() + lin.jacobian().transpose() * lambda + nu;
+    const double sd = std::max(100.0, (lambda.lpNorm<1>() + nu.lpNorm<1>()) / (m + n)) / 100.0;
+    out.violation = linf;
+    out.stationarity = residual.lpNorm<Eigen::Infinity>() / sd;
+    SqpIterate record{lin.cost(), linf, out.stationarity, 0, 0.0};
+    if ((it > 0 || warm) && linf <= options.feasibility_tol && out.stationarity <= options.stationarity_tol) {
+      out.history.push_back(record);
+      out.converged = true;
+      out.reason = "converged";
+      break;
+    }
+    const auto stop = [&](const char* reason) {
+      out.history.push_back(record);
+      out.reason = reason;
+    };
+    if (it >= options.max_iterations) {
+      stop("max_iterations");
+      break;
+    }
+    // Feasible, yet the cost still moves by more than far_change per iteration: x is far from
+    // a minimum (a prediction of another shape), where Ipopt's path does better.
+    far = linf <= 1e-5 && it > 0 && std::abs(lin.cost() - f_last) > options.far_change * std::abs(lin.cost()) ? far + 1
+                                                                                                          : 0;
+    f_last = lin.cost();
+    if (far >= 2) {
+      stop("far_from_minimum");
+      break;
+    }
+    out.iterations = it + 1;
+    lin.hessian(out.parts, lambda);
+    // The step taken: its direction, multipliers and length.
+    struct Taken {
+      Eigen::VectorXd d, lambda, nu;
+      double alpha = 0.0;
+    };
+    std::optional<Taken> taken;
+    const char* failed = nullptr;
+    for (int retry = 0; retry < 4 && !failed && !(taken && taken->alpha >= 0.1); ++retry) {
+      const double proximal = retry == 0 ? 0.0 : std::pow(10.0, retry - 5);
+      if (!lin.factor(hint, proximal)) {
+        failed = "hessian";
+        break;
+      }
+      // Where B needs a large shift the step is a short gradient step: Ipopt's inertia
+      // correction does better from there.
+      if (retry == 0) {
+        nonconvex = lin.relativeShift() > options.max_relative_shift ? nonconvex + 1 : 0;
+        if (nonconvex >= options.nonconvex_stops) {
+          failed = "nonconvex";
+          break;
+        }
+      }
+      DualQpResult step = lin.step(hint, options.max_qp_steps);
+      out.qp_steps += step.steps;
+      record.qp_steps += step.steps;
+      // The curvature along the working set belongs along the step's own working set: along a
+      // member that the step leaves it bends the step (and its multipliers).
+      for (int again = 0; again < options.realign && step.solved && lin.augmentedAlong() && !sameMembers(step.active, hint);
+           ++again) {
+        hint = step.active;
+        if (!lin.factor(hint, proximal)) break;
+        step = lin.step(hint, options.max_qp_steps);
+        out.qp_steps += step.steps;
+        record.qp_steps += step.steps;
+      }
+      if (!step.solved) {
+        if (!taken) failed = step.infeasible ? "qp_infeasible" : "qp_steps";
+        break;
+      }
+      hint = step.active;
+      // The ℓ1 merit function along the step, its penalty above every multiplier.
+      rho = std::max(rho, 1.1 * std::max(step.lambda.lpNorm<Eigen::Infinity>(), step.nu.lpNorm<Eigen::Infinity>()));
+      const double phi0 = lin.cost() + rho * l1, slope = std::min(lin.gradient().dot(step.d) - rho * l1, 0.0);
+      double alpha = 1.0;
+      for (int ls = 0; ls < 10; ++ls, alpha *= 0.5) {
+        double f = 0.0, v1 = 0.0, vinf = 0.0;
+        lin.trial(x + alpha * step.d, f, v1, vinf);
+        // Armijo on the merit function, or a full step that adds no violation.
+        if (std::isfinite(f) && std::isfinite(v1) &&
+            (f + rho * v1 <= phi0 + 1e-4 * alpha * slope || (ls == 0 && vinf <= std::max(linf, options.feasibility_tol)))) {
+          if (!taken || alpha > taken->alpha) taken = Taken{step.d, step.lambda, step.nu, alpha};
+          break;
+        }
+        if (ls == 0) {
+          // Near a solution the merit function rejects Newton steps that the rows' curvature
+          // makes slightly infeasible (the Maratos effect): the second-order correction first.
+          const DualQpResult soc = lin.correction(step.d, step.active, options.max_qp_steps);
+          out.qp_steps += soc.steps;
+          if (soc.solved) {
+            lin.trial(x + soc.d, f, v1, vinf);
+            if (std::isfinite(f) && std::isfinite(v1) && f + rho * v1 <= phi0 + 1e-4 * slope) {
+              taken = Taken{soc.d, soc.lambda, soc.nu, 1.0};
+              ++out.corrections;
+              break;
+            }
+          }
+        }
+      }
+      // A step cut below a tenth: once more with a proximal term (1e-4, 1e-3, 1e-2 of the
+      // Hessian's scale), which shortens it along the weak curvature instead of along itself.
+    }
+    if (failed) {
+      stop(failed);
+      break;
+    }
+    record.alpha = taken ? taken->alpha : 0.0;
+    out.history.push_back(record);
+    if (!taken) {
+      out.reason = "line_search";
+      break;
+    }
+    const double alpha = taken->alpha;
+    // Steps the merit function keeps cutting short make little progress.
+    short_steps = alpha < 0.1 ? short_steps + 1 : 0;
+    if (short_steps >= 3) {
+      out.reason = "short_steps";
+      break;
+    }
+    x = lin.clip(x + alpha * taken->d);
+    lambda += alpha * (taken->lambda - lambda);
+    nu += alpha * (taken->nu - nu);
+    lin.linearize(x);
+  }
+  out.point = {x, lambda, nu};
+  return out;
+}
+
+}  // namespace gaitsweep::polish

@@ -1,0 +1,85 @@
+#pragma once
+/// \file
+/// A dense SQP for the gait NLP near a solution (the polish's first method).
+///
+/// From a near-optimal guess (a learned prediction) Newton's method on the KKT conditions
+/// converges in a few steps once it knows which rows are active. Each iteration linearizes the
+/// rows at x, weights one set of Hessian differences (taken at the start) with the current
+/// multipliers, makes that Hessian positive definite (curvature along the working set's
+/// gradients, which leaves its step unchanged, then a shift) and solves the QP of the step
+/// (dual_qp.hpp) from the last working set. A step is taken in full when it adds no violation,
+/// else on the ℓ1 merit function, with a second-order correction before it is shortened. The
+/// unknowns are few (178), so everything is dense: an iteration whose working set holds costs an
+/// evaluation with derivatives, a Hessian weighting, a Cholesky factor and one Schur-complement
+/// solve, about a fifth of an Ipopt iteration on the same problem.
+///
+/// There is no globalization beyond the line search: where the guess is far from a minimum it
+/// stops (the reasons below) and the polish hands the guess to Ipopt.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "gaitsweep/gait/problem.hpp"
+
+namespace gaitsweep::polish {
+
+struct SqpOptions {
+  int max_iterations = 12;        //!< linearizations
+  int max_qp_steps = 2000;        //!< constraints added and dropped per QP
+  double feasibility_tol = 1e-6;  //!< max violation of the scaled rows and bounds
+  double stationarity_tol = 1e-6; //!< ∞-norm of the Lagrangian gradient, scaled as Ipopt's dual residual
+  /// A stop once `nonconvex_stops` iterations in a row needed a shift of the Hessian beyond
+  /// this fraction of its scale
+  double max_relative_shift = 1e-2;
+  int nonconvex_stops = 3;
+  /// Times a step is solved again when its working set differs from the one the Hessian was
+  /// made convex along
+  int realign = 2;
+  /// A stop once two feasible iterations in a row changed the cost by more than this fraction
+  double far_change = 1e-3;
+};
+
+/// Multipliers: ∇f + Jᵀ λ + ν = 0 with λ ≥ 0 at upper bounds, ≤ 0 at lower ones (ν alike).
+struct SqpPoint {
+  Eigen::VectorXd x, lambda, nu;
+};
+
+/// Where a refinement round starts: the last round's point with its multipliers mapped to
+/// this problem's rows, and its problem and Hessian differences (reused at the shared knots).
+struct SqpWarm {
+  SqpPoint point;
+  const gait::GaitProblem* problem = nullptr;
+  const gait::HessianParts* parts = nullptr;
+};
+
+/// One iteration: the state at its start and the step it took.
+struct SqpIterate {
+  double cost = 0.0;          //!< scaled, as Ipopt's objective
+  double violation = 0.0;
+  double stationarity = 0.0;
+  int qp_steps = 0;
+  double alpha = 0.0;         //!< step length taken (0: none)
+};
+
+struct SqpResult {
+  SqpPoint point;
+  gait::HessianParts parts;  //!< the Hessian differences it used
+  bool converged = false;
+  int iterations = 0;
+  int qp_steps = 0;          //!< QP steps (working-set solves, constraints added or dropped)
+  int corrections = 0;       //!< steps taken with their second-order correction
+  double violation = 0.0;    //!< of the scaled rows and bounds at point.x
+  double stationarity = 0.0;
+  /// "converged", or why it stopped: max_iterations, far_from_minimum, nonconvex, hessian,
+  /// qp_infeasible, qp_steps, line_search, short_steps
+  std::string reason;
+  std::vector<SqpIterate> history;
+};
+
+/// SQP from x0, or from `warm` (x0 is then ignored).
+SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const SqpOptions& options,
+              const SqpWarm* warm = nullptr);
+
+}  // namespace gaitsweep::polish

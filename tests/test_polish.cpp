@@ -1,0 +1,233 @@
+// The polish's own solvers: the dual active-set QP against the KKT conditions of random
+// convex QPs (equalities, two-sided and one-sided rows, bounds, dependent and contradictory
+// rows, a hint right or wrong), and the SQP on the gait NLP against Ipopt's solution.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <limits>
+#include <random>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <gtest/gtest.h>
+
+#include "dual_qp.hpp"
+#include "gaitsweep/gait/solver.hpp"
+#include "sqp.hpp"
+#include "test_helpers.hpp"
+
+namespace gaitsweep::polish {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// min ½ dᵀBd + gᵀd s.t. lower ≤ A d ≤ upper, xl ≤ d ≤ xu.
+struct RandomQp {
+  Eigen::MatrixXd B, L, A;
+  Eigen::VectorXd g, lower, upper, xl, xu;
+};
+
+/// A random strictly convex QP that is feasible (every row holds at a random point d0): rows of
+/// four kinds (equality, two-sided, only a lower bound, only an upper bound), most of them
+/// active at the optimum because the unconstrained minimum lies far from d0.
+RandomQp randomQp(std::mt19937_64& rng, int n, int m) {
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  RandomQp q;
+  const Eigen::MatrixXd M = Eigen::MatrixXd::NullaryExpr(n, n, [&] { return gauss(rng); });
+  q.B = M * M.transpose() + 0.1 * Eigen::MatrixXd::Identity(n, n);
+  q.L = Eigen::LLT<Eigen::MatrixXd>(q.B).matrixL();
+  q.g = 10.0 * Eigen::VectorXd::NullaryExpr(n, [&] { return gauss(rng); });
+  q.A = Eigen::MatrixXd::NullaryExpr(m, n, [&] { return gauss(rng); });
+  const Eigen::VectorXd d0 = Eigen::VectorXd::NullaryExpr(n, [&] { return 0.3 * gauss(rng); });
+  const Eigen::VectorXd v0 = q.A * d0;
+  q.lower.resize(m);
+  q.upper.resize(m);
+  for (int r = 0; r < m; ++r) {
+    const double below = unit(rng), above = unit(rng);
+    switch (r % 4 == 0 && r / 4 >= n / 2 ? 1 : r % 4) {  // at most n/2 equalities
+      case 0: q.lower[r] = q.upper[r] = v0[r]; break;
+      case 1: q.lower[r] = v0[r] - below, q.upper[r] = v0[r] + above; break;
+      case 2: q.lower[r] = v0[r] - below, q.upper[r] = kInf; break;
+      default: q.lower[r] = -kInf, q.upper[r] = v0[r] + above; break;
+    }
+  }
+  q.xl = d0.array() - 1.0;
+  q.xu = d0.array() + 1.0;
+  q.xl[0] = -kInf;  // one free variable
+  q.xu[0] = kInf;
+  return q;
+}
+
+/// The KKT conditions of the QP at the result: stationarity, feasibility, multipliers only on
+/// constraints at their bounds, with the sign of the bound (upper > 0, lower < 0).
+void expectKkt(const RandomQp& q, const DualQpResult& r, double tol) {
+  ASSERT_TRUE(r.solved);
+  const Eigen::VectorXd residual = q.B * r.d + q.g + q.A.transpose() * r.lambda + r.nu;
+  EXPECT_LT(residual.lpNorm<Eigen::Infinity>(), tol) << "stationarity";
+  const Eigen::VectorXd v = q.A * r.d;
+  for (int i = 0; i < q.A.rows(); ++i) {
+    EXPECT_GE(v[i], q.lower[i] - tol) << "row " << i;
+    EXPECT_LE(v[i], q.upper[i] + tol) << "row " << i;
+    if (q.lower[i] == q.upper[i]) continue;
+    if (r.lambda[i] > tol) {
+      EXPECT_NEAR(v[i], q.upper[i], tol) << "row " << i << " pushes without being at its upper bound";
+    }
+    if (r.lambda[i] < -tol) {
+      EXPECT_NEAR(v[i], q.lower[i], tol) << "row " << i << " pulls without being at its lower bound";
+    }
+  }
+  for (int i = 0; i < r.d.size(); ++i) {
+    EXPECT_GE(r.d[i], q.xl[i] - tol);
+    EXPECT_LE(r.d[i], q.xu[i] + tol);
+    if (r.nu[i] > tol) {
+      EXPECT_NEAR(r.d[i], q.xu[i], tol);
+    }
+    if (r.nu[i] < -tol) {
+      EXPECT_NEAR(r.d[i], q.xl[i], tol);
+    }
+  }
+}
+
+std::string historyOf(const SqpResult& r) {
+  std::string out;
+  char line[160];
+  for (const SqpIterate& h : r.history) {
+    std::snprintf(line, sizeof line, "cost %.9g violation %.3g stationarity %.3g qp steps %d alpha %.3g\n", h.cost,
+                  h.violation, h.stationarity, h.qp_steps, h.alpha);
+    out += line;
+  }
+  return out + r.reason;
+}
+
+double objective(const RandomQp& q, const Eigen::VectorXd& d) { return 0.5 * d.dot(q.B * d) + q.g.dot(d); }
+
+TEST(DualQp, SolvesRandomConvexQpsToTheirKktConditions) {
+  std::mt19937_64 rng(5);
+  int active_total = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int n = 6 + trial % 10, m = 4 + (trial * 7) % 24;
+    const RandomQp q = randomQp(rng, n, m);
+    const DualQpResult r = solveDualQp(q.L, q.g, q.A, q.lower, q.upper, q.xl, q.xu, {}, 1e-10, 10000);
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    expectKkt(q, r, 1e-7);
+    active_total += static_cast<int>(r.active.size());
+    // From its own working set as the hint: the same optimum in one working-set solve.
+    const DualQpResult warm = solveDualQp(q.L, q.g, q.A, q.lower, q.upper, q.xl, q.xu, r.active, 1e-10, 10000);
+    expectKkt(q, warm, 1e-7);
+    EXPECT_NEAR(objective(q, warm.d), objective(q, r.d), 1e-8 * (1.0 + std::abs(objective(q, r.d))));
+    EXPECT_EQ(warm.steps, 1);
+    // From a wrong hint (every inequality row at its upper bound): still the optimum.
+    std::vector<std::pair<int, int>> wrong;
+    for (int i = 0; i < m; ++i)
+      if (std::isfinite(q.upper[i]) && q.lower[i] != q.upper[i]) wrong.emplace_back(i, 1);
+    const DualQpResult other = solveDualQp(q.L, q.g, q.A, q.lower, q.upper, q.xl, q.xu, wrong, 1e-10, 10000);
+    expectKkt(q, other, 1e-7);
+    EXPECT_NEAR(objective(q, other.d), objective(q, r.d), 1e-8 * (1.0 + std::abs(objective(q, r.d))));
+  }
+  EXPECT_GT(active_total, 100);  // the QPs were constrained, not solved by their free minimum
+}
+
+TEST(DualQp, HoldsADependentButConsistentEqualityAndRefusesContradictoryRows) {
+  std::mt19937_64 rng(11);
+  RandomQp q = randomQp(rng, 8, 8);
+  // Row 8 = 2 × row 0 (an equality) with the matching bound: dependent, consistent.
+  q.A.conservativeResize(9, Eigen::NoChange);
+  q.lower.conservativeResize(9);
+  q.upper.conservativeResize(9);
+  q.A.row(8) = 2.0 * q.A.row(0);
+  q.lower[8] = q.upper[8] = 2.0 * q.lower[0];
+  const DualQpResult r = solveDualQp(q.L, q.g, q.A, q.lower, q.upper, q.xl, q.xu, {}, 1e-10, 10000);
+  expectKkt(q, r, 1e-7);
+  // The same row bounded away from it: no d meets both.
+  q.lower[8] = q.upper[8] = 2.0 * q.lower[0] + 1.0;
+  const DualQpResult bad = solveDualQp(q.L, q.g, q.A, q.lower, q.upper, q.xl, q.xu, {}, 1e-10, 10000);
+  EXPECT_FALSE(bad.solved);
+  EXPECT_TRUE(bad.infeasible);
+  // Two inequality rows on one direction whose ranges do not meet.
+  RandomQp p = randomQp(rng, 5, 2);
+  p.A.row(1) = p.A.row(0);
+  p.lower[1] = p.upper[0] + 1.0;
+  p.upper[1] = kInf;
+  p.lower[0] = -kInf;
+  const DualQpResult none = solveDualQp(p.L, p.g, p.A, p.lower, p.upper, p.xl, p.xu, {}, 1e-10, 10000);
+  EXPECT_FALSE(none.solved);
+  EXPECT_TRUE(none.infeasible);
+}
+
+TEST(DualQp, StopsAtItsStepBudget) {
+  std::mt19937_64 rng(3);
+  const RandomQp q = randomQp(rng, 12, 24);
+  const DualQpResult full = solveDualQp(q.L, q.g, q.A, q.lower, q.upper, q.xl, q.xu, {}, 1e-10, 10000);
+  ASSERT_TRUE(full.solved);
+  ASSERT_GT(full.steps, 3);
+  const DualQpResult cut = solveDualQp(q.L, q.g, q.A, q.lower, q.upper, q.xl, q.xu, {}, 1e-10, 2);
+  EXPECT_FALSE(cut.solved);
+  EXPECT_FALSE(cut.infeasible);
+}
+
+using Fixture = testing::GaitFixture;
+
+TEST(Sqp, ConvergesFromAPerturbedSolutionToIpoptsOptimumInAFewIterations) {
+  // Ipopt's solution at (0.6 m, 0.8 s), each coordinate moved by up to 2 mrad:
+  // infeasible, at another cost; the SQP finds the same KKT point again.
+  Fixture s;
+  const gait::GaitProblem uniform(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, gait::Cost::kVelocity);
+  const gait::SolveResult ipopt = gait::solve(uniform, s.start, 1);
+  ASSERT_TRUE(ipopt.converged()) << gait::statusName(ipopt.status);
+  // The collocation Ipopt ended with (its refinement rounds added knots).
+  const gait::GaitProblem problem(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, gait::Cost::kVelocity,
+                                  ipopt.collocation);
+  Eigen::VectorXd x0 = ipopt.x;
+  for (int i = 0; i < problem.numZ(); ++i) x0[i] += 2e-3 * std::sin(0.7 * i);
+  ASSERT_GT(problem.violation(x0).max, 1e-2);
+  SqpOptions options;
+  options.feasibility_tol = s.options.constr_viol_tol;
+  options.stationarity_tol = s.options.tol;
+  const SqpResult r = sqp(problem, x0, options);
+  ASSERT_TRUE(r.converged) << historyOf(r);
+  EXPECT_LE(r.iterations, options.max_iterations);
+  EXPECT_LE(r.violation, 1e-6);
+  EXPECT_LE(problem.violation(r.point.x).max, 1e-5);
+  gait::Evaluation e;
+  problem.evaluate(r.point.x, false, e);
+  EXPECT_NEAR(e.cost, ipopt.score.cost, 1e-5 * ipopt.score.cost);
+  EXPECT_EQ(static_cast<int>(r.history.size()), r.iterations + 1);
+  EXPECT_GT(r.history.front().violation, 1e-2);
+  EXPECT_LE(r.history.back().violation, 1e-6);
+  // A refinement round from that point, its multipliers and Hessian differences: the same
+  // point, at once (the added knots hold).
+  std::vector<double> added = ipopt.collocation;
+  added.insert(added.end(), {0.37, 0.93});
+  std::sort(added.begin(), added.end());
+  const gait::GaitProblem more(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, gait::Cost::kVelocity, added);
+  SqpWarm warm{{r.point.x, Eigen::VectorXd::Zero(more.numConstraints()), r.point.nu}, &problem, &r.parts};
+  const std::vector<int> map = more.rowsIn(problem);
+  for (std::size_t i = 0; i < map.size(); ++i)
+    if (map[i] >= 0) warm.point.lambda[static_cast<Eigen::Index>(i)] = r.point.lambda[map[i]];
+  const SqpResult again = sqp(more, Eigen::VectorXd(), options, &warm);
+  ASSERT_TRUE(again.converged) << historyOf(again);
+  EXPECT_LE(again.iterations, 3);
+  more.evaluate(again.point.x, false, e);
+  EXPECT_NEAR(e.cost, ipopt.score.cost, 1e-4 * ipopt.score.cost);
+}
+
+TEST(Sqp, StopsWithAReasonFromAStartFarFromAnyMinimum) {
+  // A seeded start (the nominal step perturbed) is far from feasible and from a minimum: the
+  // SQP may not get there, but it stops within its budget and says why.
+  Fixture s;
+  const gait::GaitProblem problem(s.m, s.traj, s.cyclic, s.options, {0.8, 0.6}, gait::Cost::kTorque);
+  SqpOptions options;
+  options.max_iterations = 4;
+  const SqpResult r = sqp(problem, gait::drawStart(problem, s.start, 2), options);
+  EXPECT_LE(r.iterations, 4);
+  EXPECT_EQ(r.converged, r.reason == "converged") << r.reason;
+  EXPECT_FALSE(r.reason.empty());
+  EXPECT_TRUE(r.point.x.allFinite());
+}
+
+}  // namespace
+}  // namespace gaitsweep::polish
