@@ -187,6 +187,7 @@ TEST(Sqp, ConvergesFromAPerturbedSolutionToIpoptsOptimumInAFewIterations) {
   SqpOptions options;
   options.feasibility_tol = s.options.constr_viol_tol;
   options.stationarity_tol = s.options.tol;
+  options.max_total_qp_steps = 100000;  // a harsher start than a prediction: no work budget
   const SqpResult r = sqp(problem, x0, options);
   ASSERT_TRUE(r.converged) << historyOf(r);
   EXPECT_LE(r.iterations, options.max_iterations);
@@ -213,6 +214,12 @@ TEST(Sqp, ConvergesFromAPerturbedSolutionToIpoptsOptimumInAFewIterations) {
   EXPECT_LE(again.iterations, 3);
   more.evaluate(again.point.x, false, e);
   EXPECT_NEAR(e.cost, ipopt.score.cost, 1e-4 * ipopt.score.cost);
+  // Its work budget: the first QP alone takes more steps than 100.
+  options.max_total_qp_steps = 100;
+  const SqpResult cut = sqp(problem, x0, options);
+  EXPECT_FALSE(cut.converged);
+  EXPECT_EQ(cut.reason, "qp_budget");
+  EXPECT_EQ(cut.iterations, 1);
 }
 
 TEST(Sqp, StopsWithAReasonFromAStartFarFromAnyMinimum) {

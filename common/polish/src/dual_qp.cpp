@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 #include <Eigen/Householder>
+#include <Eigen/QR>
 
 namespace gaitsweep::polish {
 namespace {
@@ -344,13 +345,34 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, con
   // adding its members one at a time, and the detours of adding and dropping on the way.
   bool warm = false;
   {
+    // Members that depend on others (a hint may hold more rows than a step can hold at
+    // once) are left out: a column-pivoted QR of L⁻¹ N keeps an independent set, the best
+    // conditioned first (a dependent row the answer needs is added back by the scans).
+    if (W.size() > 1) {
+      Eigen::MatrixXd N(n, static_cast<Eigen::Index>(W.size()));
+      for (std::size_t j = 0; j < W.size(); ++j) {
+        const int c = W[j].first;
+        N.col(static_cast<Eigen::Index>(j)) = c < m ? Eigen::VectorXd(A.row(c).transpose()) : Eigen::VectorXd::Unit(n, c - m);
+      }
+      const Eigen::MatrixXd M = L.triangularView<Eigen::Lower>().solve(N);
+      Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(M);
+      qr.setThreshold(1e-9);
+      const Eigen::Index rank = qr.rank();
+      if (rank < static_cast<Eigen::Index>(W.size())) {
+        std::vector<int> keep(qr.colsPermutation().indices().data(), qr.colsPermutation().indices().data() + rank);
+        std::sort(keep.begin(), keep.end());
+        std::vector<std::pair<int, int>> independent;
+        for (const int j : keep) independent.push_back(W[static_cast<std::size_t>(j)]);
+        W = std::move(independent);
+      }
+    }
     Eigen::VectorXd d, mu;
     for (int round = 0; round < 8 && !warm; ++round) {
       if (!solveEquality(L, g, A, lower, upper, xl, xu, W, tol, d, mu)) break;
       std::vector<std::pair<int, int>> kept;
       for (std::size_t j = 0; j < W.size(); ++j)
         if (!wrongSign(W[j].second, mu[static_cast<Eigen::Index>(j)])) kept.push_back(W[j]);
-      if (kept.size() == W.size()) warm = W.size() > equalities && qp.initialize(W, d, mu, L);
+      if (kept.size() == W.size()) warm = !W.empty() && qp.initialize(W, d, mu, L);
       else W = std::move(kept);
     }
   }

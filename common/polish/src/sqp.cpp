@@ -238,6 +238,11 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
       stop("max_iterations");
       break;
     }
+    // A working set that keeps changing (every QP solved from far) costs more than Ipopt.
+    if (out.qp_steps > options.max_total_qp_steps) {
+      stop("qp_budget");
+      break;
+    }
     // Feasible, yet the cost still moves by more than far_change per iteration: x is far from
     // a minimum (a prediction of another shape), where Ipopt's path does better.
     far = linf <= 1e-5 && it > 0 && std::abs(lin.cost() - f_last) > options.far_change * std::abs(lin.cost()) ? far + 1

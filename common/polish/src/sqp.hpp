@@ -28,6 +28,8 @@ namespace gaitsweep::polish {
 struct SqpOptions {
   int max_iterations = 12;        //!< linearizations
   int max_qp_steps = 2000;        //!< constraints added and dropped per QP
+  /// A stop before an iteration once the QPs have taken this many steps in all
+  int max_total_qp_steps = 1500;
   double feasibility_tol = 1e-6;  //!< max violation of the scaled rows and bounds
   double stationarity_tol = 1e-6; //!< ∞-norm of the Lagrangian gradient, scaled as Ipopt's dual residual
   /// A stop once `nonconvex_stops` iterations in a row needed a shift of the Hessian beyond
@@ -72,8 +74,8 @@ struct SqpResult {
   int corrections = 0;       //!< steps taken with their second-order correction
   double violation = 0.0;    //!< of the scaled rows and bounds at point.x
   double stationarity = 0.0;
-  /// "converged", or why it stopped: max_iterations, far_from_minimum, nonconvex, hessian,
-  /// qp_infeasible, qp_steps, line_search, short_steps
+  /// "converged", or why it stopped: max_iterations, qp_budget, far_from_minimum, nonconvex,
+  /// hessian, qp_infeasible, qp_steps, line_search, short_steps
   std::string reason;
   std::vector<SqpIterate> history;
 };
