@@ -126,8 +126,9 @@ int main(int argc, char** argv) {
     const polish::PolishResult pr = polisher.polish(k, x);
     polished.add(pr.polish_seconds, pr.cost, pr.max_violation_dense, pr.polish_iterations, pr.success);
     if (pr.method == "sqp") ++by_sqp;
+    polish::PolishResult ir;
     if (compare) {
-      const polish::PolishResult ir = ipopt_polisher.polish(k, x);
+      ir = ipopt_polisher.polish(k, x);
       by_ipopt.add(ir.polish_seconds, ir.cost, ir.max_violation_dense, ir.polish_iterations, ir.success);
     }
     // One solve from the nominal start.
@@ -149,6 +150,9 @@ int main(int argc, char** argv) {
                           {"polish_iterations", pr.polish_iterations},
                           {"polish_method", pr.method},
                           {"sqp_stop", pr.sqp_stop},
+                          {"ipopt_seconds", ir.polish_seconds},
+                          {"ipopt_cost", ir.cost},
+                          {"ipopt_iterations", ir.polish_iterations},
                           {"nominal_status", gait::statusName(nr.status)},
                           {"nominal_cost", nr.score.cost},
                           {"nominal_seconds", nominal_s}};

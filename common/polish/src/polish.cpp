@@ -132,13 +132,13 @@ PolishResult resultOf(const gait::SolveResult& r, const gait::GaitProblem& probl
 /// in some round or the rounds end above the dense bound (the caller then runs Ipopt).
 /// `iterations` and `reason` say what it did either way.
 std::optional<PolishResult> sqpPolish(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, int max_iterations,
-                                      Clock::time_point t0, int& iterations, std::string& reason) {
+                                      double stationarity, Clock::time_point t0, int& iterations, std::string& reason) {
   const gait::ProblemOptions& po = problem.options();
   const gait::GaitProblem dense(problem.model(), problem.trajectory(), problem.cyclic(), po, problem.task(),
                                 problem.cost(), po.dense_dt);
   SqpOptions so;
   so.feasibility_tol = po.constr_viol_tol;
-  so.stationarity_tol = po.tol;
+  so.stationarity_tol = stationarity;
   so.max_iterations = std::min(so.max_iterations, max_iterations);
   SqpResult r = sqp(problem, x0, so);
   iterations = r.iterations;
@@ -204,7 +204,8 @@ PolishResult Polisher::polish(const Eigen::Vector2d& k, const Eigen::VectorXd& x
   int sqp_iterations = 0;
   std::string sqp_reason;
   if (usesSqp(m.options.method, m.cost)) {
-    std::optional<PolishResult> quick = sqpPolish(problem, x0, m.options.max_iterations, t0, sqp_iterations, sqp_reason);
+    std::optional<PolishResult> quick =
+        sqpPolish(problem, x0, m.options.max_iterations, m.options.sqp_stationarity, t0, sqp_iterations, sqp_reason);
     if (quick) return *quick;
   }
   gait::FirstRun first;
