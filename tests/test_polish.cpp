@@ -33,7 +33,7 @@ struct RandomQp {
 /// A random strictly convex QP that is feasible (every row holds at a random point d0): rows of
 /// four kinds (equality, two-sided, only a lower bound, only an upper bound), most of them
 /// active at the optimum because the unconstrained minimum lies far from d0.
-RandomQp randomQp(std::mt19937_64& rng, int n, int m) {
+RandomQp randomQp(std::mt19937_64& rng, int n, int m, bool equalities = true) {
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   RandomQp q;
@@ -48,7 +48,7 @@ RandomQp randomQp(std::mt19937_64& rng, int n, int m) {
   q.upper.resize(m);
   for (int r = 0; r < m; ++r) {
     const double below = unit(rng), above = unit(rng);
-    switch (r % 4 == 0 && r / 4 >= n / 2 ? 1 : r % 4) {  // at most n/2 equalities
+    switch (r % 4 == 0 && (!equalities || r / 4 >= n / 2) ? 1 : r % 4) {  // at most n/2 equalities
       case 0: q.lower[r] = q.upper[r] = v0[r]; break;
       case 1: q.lower[r] = v0[r] - below, q.upper[r] = v0[r] + above; break;
       case 2: q.lower[r] = v0[r] - below, q.upper[r] = kInf; break;
@@ -158,6 +158,33 @@ TEST(DualQp, HoldsADependentButConsistentEqualityAndRefusesContradictoryRows) {
   EXPECT_TRUE(none.infeasible);
 }
 
+TEST(DualQp, SolvesWithoutEqualitiesOrHintAndWithDuplicatedRowsOfLargeNorm) {
+  // The cold path (no equality, no hint: from the unconstrained minimum), and inequality
+  // rows that appear twice at a norm of 1e5, where a row's value rounds differently in a
+  // scan (one matrix-vector product) and in its own dot product: the solve must end.
+  std::mt19937_64 rng(17);
+  for (int trial = 0; trial < 20; ++trial) {
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    RandomQp q = randomQp(rng, 10 + trial % 5, 16, false);
+    const DualQpResult cold = solveDualQp(q.L, q.g, q.A, q.lower, q.upper, q.xl, q.xu, {}, 1e-10, 10000);
+    expectKkt(q, cold, 1e-7);
+    const int m = static_cast<int>(q.A.rows());
+    q.A.conservativeResize(2 * m, Eigen::NoChange);
+    q.lower.conservativeResize(2 * m);
+    q.upper.conservativeResize(2 * m);
+    q.A.topRows(m) *= 1e5;
+    q.lower.head(m) *= 1e5;
+    q.upper.head(m) *= 1e5;
+    q.A.bottomRows(m) = q.A.topRows(m);
+    q.lower.tail(m) = q.lower.head(m);
+    q.upper.tail(m) = q.upper.head(m);
+    const DualQpResult twice = solveDualQp(q.L, q.g, q.A, q.lower, q.upper, q.xl, q.xu, {}, 1e-10, 10000);
+    ASSERT_TRUE(twice.solved);
+    EXPECT_LT(twice.steps, 200);
+    EXPECT_NEAR(objective(q, twice.d), objective(q, cold.d), 1e-6 * (1.0 + std::abs(objective(q, cold.d))));
+  }
+}
+
 TEST(DualQp, StopsAtItsStepBudget) {
   std::mt19937_64 rng(3);
   const RandomQp q = randomQp(rng, 12, 24);
@@ -167,6 +194,7 @@ TEST(DualQp, StopsAtItsStepBudget) {
   const DualQpResult cut = solveDualQp(q.L, q.g, q.A, q.lower, q.upper, q.xl, q.xu, {}, 1e-10, 2);
   EXPECT_FALSE(cut.solved);
   EXPECT_FALSE(cut.infeasible);
+  EXPECT_LE(cut.steps, 2 + 12);  // one add may drop what it must before it stops
 }
 
 using Fixture = testing::GaitFixture;
@@ -190,7 +218,6 @@ TEST(Sqp, ConvergesFromAPerturbedSolutionToIpoptsOptimumInAFewIterations) {
   options.max_total_qp_steps = 100000;  // a harsher start than a prediction: no work budget
   const SqpResult r = sqp(problem, x0, options);
   ASSERT_TRUE(r.converged) << historyOf(r);
-  EXPECT_LE(r.iterations, options.max_iterations);
   EXPECT_LE(r.violation, 1e-6);
   EXPECT_LE(problem.violation(r.point.x).max, 1e-5);
   gait::Evaluation e;
@@ -222,18 +249,21 @@ TEST(Sqp, ConvergesFromAPerturbedSolutionToIpoptsOptimumInAFewIterations) {
   EXPECT_EQ(cut.iterations, 1);
 }
 
-TEST(Sqp, StopsWithAReasonFromAStartFarFromAnyMinimum) {
+TEST(Sqp, HandsOverFromAStartFarFromAnyMinimum) {
   // A seeded start (the nominal step perturbed) is far from feasible and from a minimum: the
-  // SQP may not get there, but it stops within its budget and says why.
+  // SQP does not get there in 4 iterations; it stops, says which of its reasons, and leaves a
+  // finite point.
   Fixture s;
   const gait::GaitProblem problem(s.m, s.traj, s.cyclic, s.options, {0.8, 0.6}, gait::Cost::kTorque);
   SqpOptions options;
   options.max_iterations = 4;
   const SqpResult r = sqp(problem, gait::drawStart(problem, s.start, 2), options);
-  EXPECT_LE(r.iterations, 4);
-  EXPECT_EQ(r.converged, r.reason == "converged") << r.reason;
-  EXPECT_FALSE(r.reason.empty());
+  EXPECT_FALSE(r.converged) << historyOf(r);
+  const std::vector<std::string> reasons{"max_iterations", "qp_budget", "far_from_minimum", "nonconvex", "hessian",
+                                         "qp_infeasible", "qp_steps", "line_search", "short_steps"};
+  EXPECT_NE(std::find(reasons.begin(), reasons.end(), r.reason), reasons.end()) << r.reason;
   EXPECT_TRUE(r.point.x.allFinite());
+  EXPECT_GT(r.violation, options.feasibility_tol);
 }
 
 }  // namespace

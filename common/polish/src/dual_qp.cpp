@@ -50,6 +50,10 @@ class DualActiveSet {
   double upperOf(int c) const { return c < m_ ? upper_[c] : xu_[c - m_]; }
   double norm(int c) const { return norms_[c]; }
 
+  /// How far constraint c may lie outside its bound: `tol` relative to the size of its terms
+  /// (row norms here span 0.25 to 1e5, and an absolute tolerance would be a few ulps).
+  double tolOf(int c, double tol) const { return tol * (1.0 + norms_[c] * x_.lpNorm<Eigen::Infinity>()); }
+
   /// s = nᵀ d − b (< 0: violated).
   double slack(const Side& p) const {
     const double v = value(p.c);
@@ -69,14 +73,17 @@ class DualActiveSet {
       double t1 = kInf;
       int k = -1;
       for (int j = 0; j < q_; ++j)
-        if (!active_[j].equality && r_[j] > 0.0 && u_[j] / r_[j] < t1) {
+        if (!active_[j].equality && r_[j] > 1e-14 * r_.lpNorm<Eigen::Infinity>() && u_[j] / r_[j] < t1) {
           t1 = u_[j] / r_[j];
           k = j;
         }
+      t1 = std::max(t1, 0.0);  // a multiplier a rounding below zero: no step back
+      // Dependent on the working set where (almost) none of its normal lies outside their span.
       const double zn = z_.dot(np_);
-      const double t2 = zn > 1e-14 * np_.squaredNorm() ? -s / zn : kInf;
+      const double t2 = zn > 1e-14 * dv_.squaredNorm() ? -s / zn : kInf;
       const double t = std::min(t1, t2);
-      if (!(t < kInf)) return p.equality && std::abs(s) <= tol;  // dependent: skipped if consistent
+      // Dependent and nothing to drop: skipped if consistent (and nothing moved yet).
+      if (!(t < kInf)) return p.equality && up == 0.0 && std::abs(s) <= tolOf(p.c, tol);
       ++steps_;
       u_.head(q_) -= t * r_;
       up += t;
@@ -132,8 +139,9 @@ class DualActiveSet {
     scored_.clear();
     const auto consider = [&](int c, double v, double lo, double hi) {
       if (in_[static_cast<std::size_t>(c)]) return;
-      if (v < lo - tol) scored_.push_back({(lo - v) / norms_[c], {c, 1, lo == hi}});
-      else if (v > hi + tol) scored_.push_back({(v - hi) / norms_[c], {c, -1, lo == hi}});
+      const double t = tolOf(c, tol);
+      if (v < lo - t) scored_.push_back({(lo - v) / norms_[c], {c, 1, lo == hi}});
+      else if (v > hi + t) scored_.push_back({(v - hi) / norms_[c], {c, -1, lo == hi}});
     };
     for (int r = 0; r < m_; ++r) consider(r, v_[r], lower_[r], upper_[r]);
     for (int i = 0; i < n_; ++i) consider(m_ + i, x_[i], xl_[i], xu_[i]);
@@ -279,7 +287,9 @@ bool solveWorkingSet(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const E
   std::vector<char> in(static_cast<std::size_t>(m + n), 0);
   for (const auto& w : W) in[static_cast<std::size_t>(w.first)] = 1;
   Eigen::VectorXd d, mu;
+  int solves = 0;
   for (int correction = 0;; ++correction) {
+    ++solves;
     if (!solveEquality(L, g, A, lower, upper, xl, xu, W, tol, d, mu)) return false;
     std::vector<std::pair<int, int>> next;
     bool changed = false;
@@ -310,7 +320,7 @@ bool solveWorkingSet(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const E
   }
   out.active = W;
   out.solved = true;
-  out.steps = 1;
+  out.steps = solves;
   return true;
 }
 
@@ -386,15 +396,20 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, con
   }
   // One scan of all constraints per batch: its violated constraints are added in the order of
   // their violation, each as long as it is still violated (a dot product instead of a scan).
+  // A scan whose violated constraints all turn out held (their own dot product puts them
+  // within tolerance, where the scan's product rounded them out of it) ends it.
   std::vector<Side> batch;
-  for (;;) {
+  for (int scans = 0;; ++scans) {
+    if (qp.steps() + scans > max_steps) return fail(false);
     qp.violated(tol, batch);
-    if (batch.empty()) break;
+    int added = 0;
     for (const Side& p : batch) {
-      if (qp.steps() > max_steps) return fail(false);
-      if (qp.isActive(p.c) || qp.slack(p) >= -tol) continue;
+      if (qp.steps() + scans > max_steps) return fail(false);
+      if (qp.isActive(p.c) || qp.slack(p) >= -qp.tolOf(p.c, tol)) continue;
       if (!qp.add(p, tol)) return fail(true);
+      ++added;
     }
+    if (added == 0) break;
   }
   qp.result(out);
   out.solved = true;

@@ -129,6 +129,7 @@ class Linearization {
             last_augment_ = c;
             shift_ = d;
             augmented_ = true;
+            augment_members_ = W;
             return true;
           }
     }
@@ -141,6 +142,29 @@ class Linearization {
   }
   /// Whether the last factorization added curvature along its working set.
   bool augmentedAlong() const { return augmented_; }
+
+  /// The multipliers of a step for B itself: the QP held its rows with B + c Σ â âᵀ, whose
+  /// extra term c â (âᵀd) belongs to member a's multiplier (c (aᵀd) / |a|² more), or for a
+  /// bound to ν (c d_i more). The step is the same either way.
+  void unaugment(DualQpResult& r) const {
+    if (!augmented_ || !r.solved) return;
+    for (const auto& [c, side] : augment_members_) {
+      if (c < m_) {
+        const double norm2 = std::max(J_.row(c).squaredNorm(), 1e-300);
+        r.lambda[c] += last_augment_ * J_.row(c).dot(r.d) / norm2;
+      } else {
+        r.nu[c - m_] += last_augment_ * r.d[c - m_];
+      }
+    }
+  }
+
+  /// The ℓ1 violation the linearization predicts after step d.
+  double predictedViolation(const Eigen::VectorXd& d) const {
+    const Eigen::VectorXd g = eval_.g + J_ * d;
+    double l1 = 0.0, linf = 0.0;
+    violations(g, x_ + d, l1, linf);
+    return l1;
+  }
   /// The last factorization's shift δ relative to the Hessian's scale.
   double relativeShift() const { return shift_ / scale_; }
 
@@ -172,6 +196,7 @@ class Linearization {
   int n_, m_;
   double sigma_ = 1.0, shift_ = 0.0, last_augment_ = 0.0, scale_ = 1.0;
   bool augmented_ = false;
+  Members augment_members_;
   Eigen::VectorXd gl_, gu_, xl_, xu_;
   std::vector<int> jac_rows_, jac_cols_, hess_rows_, hess_cols_;
   gait::Evaluation eval_, trial_;
@@ -245,7 +270,7 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
     }
     // Feasible, yet the cost still moves by more than far_change per iteration: x is far from
     // a minimum (a prediction of another shape), where Ipopt's path does better.
-    far = linf <= 1e-5 && it > 0 && std::abs(lin.cost() - f_last) > options.far_change * std::abs(lin.cost()) ? far + 1
+    far = linf <= 10.0 * options.feasibility_tol && it > 0 && std::abs(lin.cost() - f_last) > options.far_change * std::abs(lin.cost()) ? far + 1
                                                                                                           : 0;
     f_last = lin.cost();
     if (far >= 2) {
@@ -276,7 +301,8 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
           break;
         }
       }
-      DualQpResult step = lin.step(hint, options.max_qp_steps);
+      const auto budget = [&] { return std::max(1, std::min(options.max_qp_steps, options.max_total_qp_steps - out.qp_steps)); };
+      DualQpResult step = lin.step(hint, budget());
       out.qp_steps += step.steps;
       record.qp_steps += step.steps;
       // The curvature along the working set belongs along the step's own working set: along a
@@ -284,19 +310,28 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
       for (int again = 0; again < options.realign && step.solved && lin.augmentedAlong() && !sameMembers(step.active, hint);
            ++again) {
         hint = step.active;
-        if (!lin.factor(hint, proximal)) break;
-        step = lin.step(hint, options.max_qp_steps);
+        if (!lin.factor(hint, proximal)) {
+          failed = "hessian";
+          break;
+        }
+        step = lin.step(hint, budget());
         out.qp_steps += step.steps;
         record.qp_steps += step.steps;
       }
+      if (failed) break;
+      lin.unaugment(step);
       if (!step.solved) {
-        if (!taken) failed = step.infeasible ? "qp_infeasible" : "qp_steps";
+        if (!taken)
+          failed = step.infeasible ? "qp_infeasible" : out.qp_steps >= options.max_total_qp_steps ? "qp_budget" : "qp_steps";
         break;
       }
       hint = step.active;
       // The ℓ1 merit function along the step, its penalty above every multiplier.
       rho = std::max(rho, 1.1 * std::max(step.lambda.lpNorm<Eigen::Infinity>(), step.nu.lpNorm<Eigen::Infinity>()));
-      const double phi0 = lin.cost() + rho * l1, slope = std::min(lin.gradient().dot(step.d) - rho * l1, 0.0);
+      // The decrease the step promises: of the cost, and of the violation down to what the
+      // linearization predicts (less than all of it after a relaxation).
+      const double phi0 = lin.cost() + rho * l1;
+      const double slope = std::min(lin.gradient().dot(step.d) - rho * (l1 - lin.predictedViolation(step.d)), 0.0);
       double alpha = 1.0;
       for (int ls = 0; ls < 10; ++ls, alpha *= 0.5) {
         double f = 0.0, v1 = 0.0, vinf = 0.0;
@@ -307,11 +342,13 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
           if (!taken || alpha > taken->alpha) taken = Taken{step.d, step.lambda, step.nu, alpha};
           break;
         }
-        if (ls == 0) {
+        if (ls == 0 && std::isfinite(f) && std::isfinite(v1)) {
           // Near a solution the merit function rejects Newton steps that the rows' curvature
           // makes slightly infeasible (the Maratos effect): the second-order correction first.
-          const DualQpResult soc = lin.correction(step.d, step.active, options.max_qp_steps);
+          DualQpResult soc = lin.correction(step.d, step.active, budget());
           out.qp_steps += soc.steps;
+          record.qp_steps += soc.steps;
+          lin.unaugment(soc);
           if (soc.solved) {
             lin.trial(x + soc.d, f, v1, vinf);
             if (std::isfinite(f) && std::isfinite(v1) && f + rho * v1 <= phi0 + 1e-4 * slope) {

@@ -58,7 +58,7 @@ struct PolishResult {
   Eigen::VectorXd p;  //!< spline parameters of x
   bool success = false;                 //!< converged and within the dense bound
   std::string status;                   //!< solver status name ("success", "dense_infeasible", ...)
-  int polish_iterations = 0;            //!< Ipopt iterations over all rounds (and the fallback)
+  int polish_iterations = 0;            //!< iterations over all rounds: the SQP's, Ipopt's (and the fallback's)
   double polish_seconds = 0.0;          //!< wall time of the whole polish (and the fallback)
   int refinements = 0;                  //!< adaptive collocation rounds used
   double cost = 0.0;                    //!< the NLP's cost of x
