@@ -115,7 +115,7 @@ class DualActiveSet {
     const Eigen::MatrixXd M = L.triangularView<Eigen::Lower>().solve(N);
     const Eigen::HouseholderQR<Eigen::MatrixXd> qr(M);
     const Eigen::MatrixXd R = qr.matrixQR().topLeftCorner(q, q).triangularView<Eigen::Upper>();
-    const double floor = 1e-10 * std::max(1.0, R.diagonal().cwiseAbs().maxCoeff());
+    const double floor = 1e-10 * R.diagonal().cwiseAbs().maxCoeff();
     if ((R.diagonal().array().abs() < floor).any()) return false;
     const Eigen::MatrixXd Q = qr.householderQ();
     J_ = L.transpose().triangularView<Eigen::Upper>().solve(Q);
@@ -382,8 +382,11 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, con
       std::vector<std::pair<int, int>> kept;
       for (std::size_t j = 0; j < W.size(); ++j)
         if (!wrongSign(W[j].second, mu[static_cast<Eigen::Index>(j)])) kept.push_back(W[j]);
-      if (kept.size() == W.size()) warm = !W.empty() && qp.initialize(W, d, mu, L);
-      else W = std::move(kept);
+      if (kept.size() == W.size()) {
+        warm = !W.empty() && qp.initialize(W, d, mu, L);
+        break;  // dual feasible: warm, or (rank deficient) the cold start
+      }
+      W = std::move(kept);
     }
   }
   if (!warm) {
