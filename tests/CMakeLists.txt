@@ -125,8 +125,11 @@ macro(fixture_test fixture name cmd regex)
   add_test(NAME ${name} COMMAND sh -c "${cmd}" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED ${fixture} PASS_REGULAR_EXPRESSION "${regex}")
 endmacro()
+# They share the default run's database, which takes one writer at a time (train, validate
+# and rollout write to it): they take turns, so that -j2 never runs two of them at once.
 function(learn_test name cmd regex)
   fixture_test(run_db ${name} "${cmd}" "${regex}")
+  set_tests_properties(${name} PROPERTIES RESOURCE_LOCK run_default_db)
 endfunction()
 learn_test(cli_learn_evaluation_stored
   "sqlite3 run_default.db \"SELECT COUNT(*) FROM evaluation WHERE study = 'grid_search' AND selected = 1; SELECT COUNT(*) FROM dataset WHERE kept = 1; SELECT COUNT(*) > 0 FROM model\" | tr '\\\\n' ' '"
