@@ -232,10 +232,7 @@ TEST(Sqp, ConvergesFromAPerturbedSolutionToIpoptsOptimumInAFewIterations) {
   added.insert(added.end(), {0.37, 0.93});
   std::sort(added.begin(), added.end());
   const gait::GaitProblem more(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, gait::Cost::kVelocity, added);
-  SqpWarm warm{{r.point.x, Eigen::VectorXd::Zero(more.numConstraints()), r.point.nu}, &problem, &r.parts};
-  const std::vector<int> map = more.rowsIn(problem);
-  for (std::size_t i = 0; i < map.size(); ++i)
-    if (map[i] >= 0) warm.point.lambda[static_cast<Eigen::Index>(i)] = r.point.lambda[map[i]];
+  const SqpWarm warm{{r.point.x, gait::carryRows(problem, more, r.point.lambda), r.point.nu}, &problem, &r.parts};
   const SqpResult again = sqp(more, Eigen::VectorXd(), options, &warm);
   ASSERT_TRUE(again.converged) << historyOf(again);
   EXPECT_LE(again.iterations, 3);

@@ -381,14 +381,29 @@ SolveResult ipoptRun(const GaitProblem& problem, const GaitProblem& dense, const
 
 /// The multipliers of `from` carried over to `to` (rows `to` adds start at zero).
 Duals carryOver(const Duals& d, const GaitProblem& from, const GaitProblem& to) {
-  Duals w{Eigen::VectorXd::Zero(to.numConstraints()), d.z_lower, d.z_upper};
-  const std::vector<int> map = to.rowsIn(from);
-  for (std::size_t r = 0; r < map.size(); ++r)
-    if (map[r] >= 0) w.lambda[static_cast<Eigen::Index>(r)] = d.lambda[map[r]];
-  return w;
+  return {carryRows(from, to, d.lambda), d.z_lower, d.z_upper};
 }
 
 }  // namespace
+
+Eigen::VectorXd carryRows(const GaitProblem& from, const GaitProblem& to, const Eigen::VectorXd& values) {
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(to.numConstraints());
+  const std::vector<int> map = to.rowsIn(from);
+  for (std::size_t r = 0; r < map.size(); ++r)
+    if (map[r] >= 0) out[static_cast<Eigen::Index>(r)] = values[map[r]];
+  return out;
+}
+
+std::unique_ptr<GaitProblem> refinedProblem(const GaitProblem& last, const GaitProblem& dense,
+                                            const Eigen::VectorXd& x, double tol) {
+  const std::vector<double> add = violationPeaks(last, dense, x, tol);
+  if (add.empty()) return nullptr;
+  std::vector<double> extra = last.extraTimes();
+  extra.insert(extra.end(), add.begin(), add.end());
+  std::sort(extra.begin(), extra.end());
+  return std::make_unique<GaitProblem>(last.model(), last.trajectory(), last.cyclic(), last.options(), last.task(),
+                                       last.cost(), extra);
+}
 
 std::vector<double> violationPeaks(const GaitProblem& problem, const GaitProblem& dense, const Eigen::VectorXd& x,
                                    double tol) {
@@ -430,17 +445,12 @@ SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, dou
                           o.dense_dt);
   Duals duals;
   SolveResult r = ipoptRun(problem, dense, x0, tol, first, nullptr, &duals);
-  std::vector<double> extra = problem.extraTimes();
   std::unique_ptr<GaitProblem> refined;  // the last round's problem
   for (int round = 1; round <= o.max_refinements && r.converged() && r.score.max_violation_dense > o.dense_tol;
        ++round) {
     const GaitProblem& last = refined ? *refined : problem;
-    const std::vector<double> add = violationPeaks(last, dense, r.x, o.dense_tol);
-    if (add.empty()) break;
-    extra.insert(extra.end(), add.begin(), add.end());
-    std::sort(extra.begin(), extra.end());
-    auto next_problem = std::make_unique<GaitProblem>(problem.model(), problem.trajectory(), problem.cyclic(), o,
-                                                      problem.task(), problem.cost(), extra);
+    std::unique_ptr<GaitProblem> next_problem = refinedProblem(last, dense, r.x, o.dense_tol);
+    if (!next_problem) break;
     const Duals warm = carryOver(duals, last, *next_problem);
     refined = std::move(next_problem);
     const SolveResult next = ipoptRun(*refined, dense, r.x, tol, first, &warm, &duals);

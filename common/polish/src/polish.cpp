@@ -1,11 +1,11 @@
 #include "gaitsweep/polish/polish.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
-#include <algorithm>
 #include <cstring>
-#include <memory>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 
@@ -134,8 +134,6 @@ PolishResult resultOf(const gait::SolveResult& r, const gait::GaitProblem& probl
 std::optional<PolishResult> sqpPolish(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, int max_iterations,
                                       double stationarity, Clock::time_point t0, int& iterations, std::string& reason) {
   const gait::ProblemOptions& po = problem.options();
-  const gait::GaitProblem dense(problem.model(), problem.trajectory(), problem.cyclic(), po, problem.task(),
-                                problem.cost(), po.dense_dt);
   SqpOptions so;
   so.feasibility_tol = po.constr_viol_tol;
   so.stationarity_tol = stationarity;
@@ -144,22 +142,17 @@ std::optional<PolishResult> sqpPolish(const gait::GaitProblem& problem, const Ei
   iterations = r.iterations;
   reason = r.reason;
   if (!r.converged) return std::nullopt;
-  std::vector<double> extra = problem.extraTimes();
+  // The dense grid only once there is a point to check (Ipopt, where the SQP stops, builds its own).
+  const gait::GaitProblem dense(problem.model(), problem.trajectory(), problem.cyclic(), po, problem.task(),
+                                problem.cost(), po.dense_dt);
   std::unique_ptr<gait::GaitProblem> refined;
   gait::Score score = gait::scoreWith(problem, dense, r.point.x);
   int rounds = 0;
   for (; score.max_violation_dense > po.dense_tol && rounds < po.max_refinements; ++rounds) {
     const gait::GaitProblem& last = refined ? *refined : problem;
-    const std::vector<double> add = gait::violationPeaks(last, dense, r.point.x, po.dense_tol);
-    if (add.empty()) break;
-    extra.insert(extra.end(), add.begin(), add.end());
-    std::sort(extra.begin(), extra.end());
-    auto next = std::make_unique<gait::GaitProblem>(problem.model(), problem.trajectory(), problem.cyclic(), po,
-                                                    problem.task(), problem.cost(), extra);
-    SqpWarm warm{{r.point.x, Eigen::VectorXd::Zero(next->numConstraints()), r.point.nu}, &last, &r.parts};
-    const std::vector<int> map = next->rowsIn(last);
-    for (std::size_t i = 0; i < map.size(); ++i)
-      if (map[i] >= 0) warm.point.lambda[static_cast<Eigen::Index>(i)] = r.point.lambda[map[i]];
+    std::unique_ptr<gait::GaitProblem> next = gait::refinedProblem(last, dense, r.point.x, po.dense_tol);
+    if (!next) break;
+    const SqpWarm warm{{r.point.x, gait::carryRows(last, *next, r.point.lambda), r.point.nu}, &last, &r.parts};
     r = sqp(*next, warm.point.x, so, &warm);
     iterations += r.iterations;
     reason = r.reason;

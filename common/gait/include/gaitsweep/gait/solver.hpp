@@ -5,6 +5,7 @@
 /// constraints (used later to score predicted trajectories).
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -119,6 +120,15 @@ SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, dou
 /// except where `problem` already has a knot (what one refinement round adds).
 std::vector<double> violationPeaks(const GaitProblem& problem, const GaitProblem& dense, const Eigen::VectorXd& x,
                                    double tol);
+
+/// The next refinement round's problem: `last`'s collocation and the times violationPeaks()
+/// adds for x (`dense`: the dense-grid problem of the same task); nullptr when it adds none.
+std::unique_ptr<GaitProblem> refinedProblem(const GaitProblem& last, const GaitProblem& dense,
+                                            const Eigen::VectorXd& x, double tol);
+
+/// Per-row values of `from` (multipliers) carried to the same rows of `to` (GaitProblem::rowsIn);
+/// the rows `to` adds get 0.
+Eigen::VectorXd carryRows(const GaitProblem& from, const GaitProblem& to, const Eigen::VectorXd& values);
 
 /// solveFrom(drawStart(seed), options().tol).
 SolveResult solve(const GaitProblem& problem, const StartOptions& start, std::uint64_t seed);
