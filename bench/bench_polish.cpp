@@ -3,13 +3,16 @@
 //   predict  the plain prediction (scored on the dense grid; time of the prediction alone),
 //   polish   the prediction polished (gaitsweep::polish with --method, the model's
 //            collocation, then rounds),
-//   ipopt    the same polish by Ipopt alone (unless --method ipopt),
+//   baseline the same polish another way (--baseline): by Ipopt alone (ipopt, the default,
+//            unless --method ipopt), or without the training sample's active set
+//            (no-active-set), or none,
 //   nominal  one solve from the nominal start (noise 0), as a sweep's start would be,
 //   full     the multi-start solve of a sweep point (--starts seeds, the best refined).
 // For each: the fraction within the dense bound, median and p90 time, and the cost against
 // the full solve. Release:
 //   taskset -c 1 build/bench/gaitsweep-polish-bench --model FILE [--points 200] [--seed 1]
-//       [--starts 4] [--no-full] [--no-nominal] [--method auto|sqp|ipopt] [--tol T] [--mu-init M] [--bound-push B] [--json]
+//       [--starts 4] [--no-full] [--no-nominal] [--method auto|sqp|ipopt] [--baseline ipopt|no-active-set|none]
+//       [--tol T] [--mu-init M] [--bound-push B] [--json]
 // (--tol, --mu-init, --bound-push: the polish's PolishOptions, to study them side by side).
 
 #include <algorithm>
@@ -19,6 +22,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <numeric>
 #include <random>
 #include <string>
 #include <utility>
@@ -61,8 +65,8 @@ struct Method {
 
 int usage(const char* argv0) {
   std::fprintf(stderr,
-               "usage: %s --model FILE [--points N] [--seed S] [--starts N] [--no-full] [--no-nominal] [--method auto|sqp|ipopt] [--tol T] [--mu-init M] "
-               "[--bound-push B] [--json]\n",
+               "usage: %s --model FILE [--points N] [--seed S] [--starts N] [--no-full] [--no-nominal] [--method auto|sqp|ipopt] "
+               "[--baseline ipopt|no-active-set|none] [--tol T] [--mu-init M] [--bound-push B] [--json]\n",
                argv0);
   return 2;
 }
@@ -75,6 +79,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   bool full = true, json = false, with_nominal = true;
   polish::PolishOptions options;
+  std::string baseline = "ipopt";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has = i + 1 < argc;
@@ -88,10 +93,13 @@ int main(int argc, char** argv) {
     else if (a == "--mu-init" && has) options.mu_init = std::atof(argv[++i]);
     else if (a == "--bound-push" && has) options.bound_push = std::atof(argv[++i]);
     else if (a == "--method" && has) options.method = polish::parseMethod(argv[++i]);
+    else if (a == "--baseline" && has) baseline = argv[++i];
     else if (a == "--json") json = true;
     else return usage(argv[0]);
   }
-  if (model_path.empty() || points < 1 || starts < 1) return usage(argv[0]);
+  if (model_path.empty() || points < 1 || starts < 1 ||
+      (baseline != "ipopt" && baseline != "no-active-set" && baseline != "none"))
+    return usage(argv[0]);
   const learn::Predictor pred = learn::Predictor::load(model_path);
   const learn::ModelInfo& info = pred.info();
   const config::Definition def = config::fromTexts(info.config_text, info.urdf_text, "the model's config");
@@ -99,15 +107,17 @@ int main(int argc, char** argv) {
   const gait::ProblemOptions& po = def.config.problem;
   const gait::Cost cost = gait::parseCost(info.cost);
   const polish::Polisher polisher(pred, options);
-  // The same polish by Ipopt alone, side by side (unless that is the method measured).
-  polish::PolishOptions ipopt_options = options;
-  ipopt_options.method = polish::PolishMethod::kIpopt;
-  const polish::Polisher ipopt_polisher(pred, ipopt_options);
-  const bool compare = options.method != polish::PolishMethod::kIpopt;
+  // The same polish another way, side by side: by Ipopt alone (unless that is the method
+  // measured), or without the training sample's active set.
+  polish::PolishOptions baseline_options = options;
+  if (baseline == "ipopt") baseline_options.method = polish::PolishMethod::kIpopt;
+  else baseline_options.sample_active_set = false;
+  const polish::Polisher baseline_polisher(pred, baseline_options);
+  const bool compare = baseline == "no-active-set" || (baseline == "ipopt" && options.method != polish::PolishMethod::kIpopt);
 
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> ks(info.ks_min, info.ks_max), kt(info.kt_min, info.kt_max);
-  Method predict("predict"), polished("polish"), by_ipopt("ipopt"), nominal("nominal"), multi("full");
+  Method predict("predict"), polished("polish"), by_baseline(baseline), nominal("nominal"), multi("full");
   nlohmann::json runs = nlohmann::json::array();
   int by_sqp = 0;  // polishes the SQP finished
   std::fprintf(stderr, "%s: %s (%s cost), %d points, seed %llu%s\n", model_path.c_str(), info.spec.c_str(),
@@ -128,8 +138,8 @@ int main(int argc, char** argv) {
     if (pr.method == "sqp") ++by_sqp;
     polish::PolishResult ir;
     if (compare) {
-      ir = ipopt_polisher.polish(k, x);
-      by_ipopt.add(ir.polish_seconds, ir.cost, ir.max_violation_dense, ir.polish_iterations, ir.success);
+      ir = baseline_polisher.polish(k, x);
+      by_baseline.add(ir.polish_seconds, ir.cost, ir.max_violation_dense, ir.polish_iterations, ir.success);
     }
     // One solve from the nominal start.
     gait::StartOptions start = def.config.start;
@@ -150,9 +160,9 @@ int main(int argc, char** argv) {
                           {"polish_iterations", pr.polish_iterations},
                           {"polish_method", pr.method},
                           {"sqp_stop", pr.sqp_stop},
-                          {"ipopt_seconds", ir.polish_seconds},
-                          {"ipopt_cost", ir.cost},
-                          {"ipopt_iterations", ir.polish_iterations},
+                          {"baseline_seconds", ir.polish_seconds},
+                          {"baseline_cost", ir.cost},
+                          {"baseline_iterations", ir.polish_iterations},
                           {"nominal_status", gait::statusName(nr.status)},
                           {"nominal_cost", nr.score.cost},
                           {"nominal_seconds", nominal_s}};
@@ -174,7 +184,7 @@ int main(int argc, char** argv) {
   nlohmann::json summary = nlohmann::json::array();
   std::printf("polish method %s: the SQP finished %d of %d polishes\n", polish::methodName(options.method), by_sqp,
               points);
-  for (Method* m : {&predict, &polished, &by_ipopt, &nominal, &multi}) {
+  for (Method* m : {&predict, &polished, &by_baseline, &nominal, &multi}) {
     if (m->seconds.empty()) continue;
     const int ok = static_cast<int>(std::count(m->feasible.begin(), m->feasible.end(), true));
     std::vector<double> rel;  // cost against the full solve, where both are dense-feasible
@@ -188,6 +198,7 @@ int main(int argc, char** argv) {
                        {"points", m->seconds.size()},
                        {"dense_feasible", ok},
                        {"seconds_median", percentile(m->seconds, 0.5)},
+                       {"seconds_mean", std::accumulate(m->seconds.begin(), m->seconds.end(), 0.0) / static_cast<double>(m->seconds.size())},
                        {"seconds_p90", percentile(m->seconds, 0.9)},
                        {"iterations_median", percentile(m->iterations, 0.5)},
                        {"dense_median", percentile(m->dense, 0.5)},
@@ -195,12 +206,15 @@ int main(int argc, char** argv) {
                        {"cost_vs_full_abs_p90", percentile(abs_rel, 0.9)},
                        {"cost_within_0.5pct_of_full", within},
                        {"cost_compared", rel.size()}});
-    std::printf("%-8s %d/%zu dense-feasible; time median %.4g s, p90 %.4g s; iterations median %.0f; "
+    std::printf("%-8s %d/%zu dense-feasible; time median %.4g s, p90 %.4g s, mean %.4g s; iterations median %.0f; "
                 "cost vs full median %+.3f %%, |.| p90 %.3f %%, within 0.5 %%: %d of %zu\n",
                 m->name.c_str(), ok, m->seconds.size(), percentile(m->seconds, 0.5), percentile(m->seconds, 0.9),
+                std::accumulate(m->seconds.begin(), m->seconds.end(), 0.0) / static_cast<double>(m->seconds.size()),
                 percentile(m->iterations, 0.5), 100 * percentile(rel, 0.5), 100 * percentile(abs_rel, 0.9), within,
                 rel.size());
   }
-  if (json) std::cout << nlohmann::json{{"model", model_path}, {"summary", summary}, {"runs", runs}}.dump() << "\n";
+  if (json)
+    std::cout << nlohmann::json{{"model", model_path}, {"baseline", compare ? baseline : "none"}, {"summary", summary}, {"runs", runs}}.dump()
+              << "\n";
   return 0;
 }

@@ -200,17 +200,26 @@ TEST(ModelFile, CollocationsOfTheTrainingSamplesRoundTripAndTheNearestIsGiven) {
   const std::unique_ptr<Learner> l = makeLearner(spec);
   l->fit(f.K, f.X);
   ModelInfo info = f.info;
-  info.collocations = {{0.0, 0.5, {0.25, 0.5}}, {1.0, 0.98, {0.125}}, {0.4, 0.74, {}}};
+  info.collocations = {{0.0, 0.5, {0.25, 0.5}, {3, -7, 1200}}, {1.0, 0.98, {0.125}, {}}, {0.4, 0.74, {}, {-1}}};
   const Predictor p = Predictor::fromBytes(serializeModel(*l, info));
   ASSERT_EQ(p.info().collocations.size(), 3u);
   EXPECT_EQ(p.collocation({0.1, 0.52}), (std::vector<double>{0.25, 0.5}));
   EXPECT_EQ(p.collocation({0.9, 0.9}), (std::vector<double>{0.125}));
   EXPECT_TRUE(p.collocation({0.45, 0.74}).empty());
+  // The nearest sample's record, with its active constraints (signs and all).
+  ASSERT_NE(p.nearestSample({0.1, 0.52}), nullptr);
+  EXPECT_EQ(p.nearestSample({0.1, 0.52})->active, (std::vector<int>{3, -7, 1200}));
+  EXPECT_EQ(p.nearestSample({0.45, 0.74})->active, (std::vector<int>{-1}));
+  EXPECT_TRUE(p.nearestSample({0.9, 0.9})->active.empty());
   // A file without them (older files) gives none.
-  EXPECT_TRUE(Predictor::fromBytes(bytesFor("knn")).collocation({0.1, 0.52}).empty());
-  // A time outside (0, 1) is refused by name.
-  info.collocations = {{0.0, 0.5, {1.5}}};
+  const Predictor old = Predictor::fromBytes(bytesFor("knn"));
+  EXPECT_TRUE(old.collocation({0.1, 0.52}).empty());
+  EXPECT_EQ(old.nearestSample({0.1, 0.52}), nullptr);
+  // A time outside (0, 1) and a constraint encoded as 0 are refused by name.
+  info.collocations = {{0.0, 0.5, {1.5}, {}}};
   expectRefused(serializeModel(*l, info), "collocation time");
+  info.collocations = {{0.0, 0.5, {0.5}, {4, 0}}};
+  expectRefused(serializeModel(*l, info), "active constraint is 0");
 }
 
 TEST(ModelFile, RobotAndProblemHashesAreChecked) {

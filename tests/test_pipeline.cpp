@@ -15,6 +15,8 @@
 #include "test_helpers.hpp"
 
 #include "gaitsweep/learn/model_file.hpp"
+#include "gaitsweep/gait/problem.hpp"
+#include "gaitsweep/gait/solver.hpp"
 #include "gaitsweep/pipeline/pipeline.hpp"
 #include "gaitsweep/pipeline/status.hpp"
 
@@ -205,6 +207,21 @@ TEST(Pipeline, EvaluationStoresEveryStudyAndSelectsOneSettingPerLearner) {
   const learn::Predictor p = learn::Predictor::fromBytes(learn::serializeModel(*t.learner, t.info));
   EXPECT_EQ(p.info().train_samples, 30);
   EXPECT_NO_THROW(p.checkProblem(s.problem->config.text));
+  // Each sample's record holds the constraints its solution holds at a bound, in the problem
+  // with its collocation: here at least the distribution parameters, all 0 (their lower bound).
+  ASSERT_EQ(p.info().collocations.size(), 30u);
+  const config::Setup& setup = *s.problem->setup;
+  const Dataset data = loadDataset(*s.db, *s.problem);
+  for (int i = 0; i < data.size(); ++i) {
+    const learn::SampleCollocation& c = p.info().collocations[static_cast<std::size_t>(i)];
+    const gait::GaitProblem nlp(setup.model, setup.trajectory, setup.cyclic, s.problem->config.problem, {c.ks, c.kt},
+                                gait::Cost::kVelocity, c.times);
+    EXPECT_EQ(c.active, gait::activeConstraints(nlp, data.X.row(i).transpose())) << "sample " << i;
+    for (int j = 0; j < 4; ++j) {
+      const int w_lower = -(nlp.numConstraints() + nlp.numZ() + j + 1);
+      EXPECT_NE(std::find(c.active.begin(), c.active.end(), w_lower), c.active.end()) << "sample " << i << ", w " << j;
+    }
+  }
 }
 
 }  // namespace

@@ -199,16 +199,33 @@ TEST(DualQp, StopsAtItsStepBudget) {
 
 using Fixture = testing::GaitFixture;
 
+/// Ipopt's solution at (0.6 m, 0.8 s) from seed 1, solved once for the tests below, and the
+/// problem with the collocation it ended with (its refinement rounds added knots).
+struct IpoptSolution {
+  Fixture s;
+  gait::SolveResult ipopt;
+  std::unique_ptr<gait::GaitProblem> problem;
+  IpoptSolution() {
+    const gait::GaitProblem uniform(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, gait::Cost::kVelocity);
+    ipopt = gait::solve(uniform, s.start, 1);
+    problem = std::make_unique<gait::GaitProblem>(s.m, s.traj, s.cyclic, s.options, gait::Task{0.6, 0.8},
+                                                  gait::Cost::kVelocity, ipopt.collocation);
+  }
+};
+
+const IpoptSolution& ipoptSolution() {
+  static const IpoptSolution solved;
+  return solved;
+}
+
 TEST(Sqp, ConvergesFromAPerturbedSolutionToIpoptsOptimumInAFewIterations) {
   // Ipopt's solution at (0.6 m, 0.8 s), each coordinate moved by up to 2 mrad:
   // infeasible, at another cost; the SQP finds the same KKT point again.
-  Fixture s;
-  const gait::GaitProblem uniform(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, gait::Cost::kVelocity);
-  const gait::SolveResult ipopt = gait::solve(uniform, s.start, 1);
+  const IpoptSolution& at = ipoptSolution();
+  const Fixture& s = at.s;
+  const gait::SolveResult& ipopt = at.ipopt;
   ASSERT_TRUE(ipopt.converged()) << gait::statusName(ipopt.status);
-  // The collocation Ipopt ended with (its refinement rounds added knots).
-  const gait::GaitProblem problem(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, gait::Cost::kVelocity,
-                                  ipopt.collocation);
+  const gait::GaitProblem& problem = *at.problem;
   Eigen::VectorXd x0 = ipopt.x;
   for (int i = 0; i < problem.numZ(); ++i) x0[i] += 2e-3 * std::sin(0.7 * i);
   ASSERT_GT(problem.violation(x0).max, 1e-2);
@@ -244,6 +261,65 @@ TEST(Sqp, ConvergesFromAPerturbedSolutionToIpoptsOptimumInAFewIterations) {
   EXPECT_FALSE(cut.converged);
   EXPECT_EQ(cut.reason, "qp_budget");
   EXPECT_EQ(cut.iterations, 1);
+}
+
+TEST(Sqp, StartsItsFirstQpFromASolutionsActiveSet) {
+  // What a model file records per training sample (gait::activeConstraints at its solution),
+  // and what the polish's first QP starts from.
+  const IpoptSolution& at = ipoptSolution();
+  const Fixture& s = at.s;
+  const gait::SolveResult& ipopt = at.ipopt;
+  ASSERT_TRUE(ipopt.converged()) << gait::statusName(ipopt.status);
+  const gait::GaitProblem& problem = *at.problem;
+  const double tol = 1e-6;
+  const std::vector<int> active = gait::activeConstraints(problem, ipopt.x, tol);
+  // Each listed constraint is an inequality at the bound its sign names; every other
+  // inequality is farther than tol from both of its bounds.
+  Eigen::VectorXd gl, gu, xl, xu;
+  problem.constraintBounds(gl, gu);
+  problem.variableBounds(xl, xu);
+  gait::Evaluation e;
+  problem.evaluate(ipopt.x, false, e);
+  const int m = problem.numConstraints(), n = problem.numVariables();
+  std::vector<int> listed(static_cast<std::size_t>(m + n), 0);
+  ASSERT_GT(active.size(), 10u);
+  for (const int a : active) {
+    ASSERT_NE(a, 0);
+    const int c = std::abs(a) - 1;
+    ASSERT_LT(c, m + n);
+    listed[static_cast<std::size_t>(c)] = a > 0 ? 1 : -1;
+    const double v = c < m ? e.g[c] : ipopt.x[c - m], lo = c < m ? gl[c] : xl[c - m], hi = c < m ? gu[c] : xu[c - m];
+    EXPECT_LT(lo, hi) << "constraint " << c << " is an equality";
+    const double bound = a > 0 ? hi : lo;
+    EXPECT_LE(std::abs(v - bound), tol * (1.0 + std::abs(bound))) << "constraint " << c;
+  }
+  int free_rows = 0;
+  for (int c = 0; c < m + n; ++c) {
+    const double v = c < m ? e.g[c] : ipopt.x[c - m], lo = c < m ? gl[c] : xl[c - m], hi = c < m ? gu[c] : xu[c - m];
+    if (lo == hi || listed[static_cast<std::size_t>(c)] != 0) continue;
+    ++free_rows;
+    EXPECT_GT(std::min(std::abs(v - lo), std::abs(v - hi)), tol * (1.0 + std::min(std::abs(lo), std::abs(hi))))
+        << "constraint " << c << " at a bound but not listed";
+  }
+  EXPECT_GT(free_rows, 100);
+  // From a perturbed solution, with that set as the first QP's working set: the same optimum,
+  // and a first QP that needs fewer working-set changes than from the rows x0 nearly holds.
+  Eigen::VectorXd x0 = ipopt.x;
+  for (int i = 0; i < problem.numZ(); ++i) x0[i] += 5e-4 * std::sin(0.7 * i);
+  std::vector<std::pair<int, int>> hint;
+  for (const int a : active) hint.emplace_back(std::abs(a) - 1, a > 0 ? 1 : -1);
+  SqpOptions options;
+  options.feasibility_tol = s.options.constr_viol_tol;
+  options.stationarity_tol = 1e-2;
+  options.max_total_qp_steps = 100000;
+  const SqpResult cold = sqp(problem, x0, options);
+  const SqpResult hinted = sqp(problem, x0, options, nullptr, hint);
+  ASSERT_TRUE(cold.converged) << historyOf(cold);
+  ASSERT_TRUE(hinted.converged) << historyOf(hinted);
+  problem.evaluate(hinted.point.x, false, e);
+  EXPECT_NEAR(e.cost, ipopt.score.cost, 1e-4 * ipopt.score.cost);
+  // (Measured: 28 steps against 547.)
+  EXPECT_LT(4 * hinted.history.front().qp_steps, cold.history.front().qp_steps) << historyOf(cold) << historyOf(hinted);
 }
 
 TEST(Sqp, HandsOverFromAStartFarFromAnyMinimum) {

@@ -386,6 +386,25 @@ Duals carryOver(const Duals& d, const GaitProblem& from, const GaitProblem& to) 
 
 }  // namespace
 
+std::vector<int> activeConstraints(const GaitProblem& problem, const Eigen::VectorXd& x, double tol) {
+  Eigen::VectorXd gl, gu, xl, xu;
+  problem.constraintBounds(gl, gu);
+  problem.variableBounds(xl, xu);
+  Evaluation e;
+  problem.evaluate(x, false, e);
+  const int m = problem.numConstraints();
+  std::vector<int> out;
+  const auto at = [tol](double v, double bound) { return std::isfinite(bound) && std::abs(v - bound) <= tol * (1.0 + std::abs(bound)); };
+  const auto consider = [&](int c, double v, double lo, double hi) {
+    if (lo == hi) return;
+    if (at(v, hi)) out.push_back(c + 1);
+    else if (at(v, lo)) out.push_back(-(c + 1));
+  };
+  for (int r = 0; r < m; ++r) consider(r, e.g[r], gl[r], gu[r]);
+  for (int i = 0; i < x.size(); ++i) consider(m + i, x[i], xl[i], xu[i]);
+  return out;
+}
+
 Eigen::VectorXd carryRows(const GaitProblem& from, const GaitProblem& to, const Eigen::VectorXd& values) {
   Eigen::VectorXd out = Eigen::VectorXd::Zero(to.numConstraints());
   const std::vector<int> map = to.rowsIn(from);

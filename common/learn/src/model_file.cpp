@@ -72,6 +72,7 @@ std::string serializeModel(const Learner& learner, const ModelInfo& info) {
     out->set_ks(c.ks);
     out->set_kt(c.kt);
     for (const double t : c.times) out->add_times(t);
+    for (const int a : c.active) out->add_active(a);
   }
   pb::StepLayout* step = body.mutable_step();
   step->set_single_support_ratio(info.step.single_support_ratio);
@@ -146,10 +147,13 @@ Predictor Predictor::fromBytes(const std::string& bytes, const std::string& sour
   info.config_text = body.config_text();
   info.created_by = body.created_by();
   for (const pb::SampleCollocation& c : body.collocations()) {
-    SampleCollocation sc{c.ks(), c.kt(), {c.times().begin(), c.times().end()}};
+    SampleCollocation sc{c.ks(), c.kt(), {c.times().begin(), c.times().end()}, {c.active().begin(), c.active().end()}};
     if (!std::isfinite(sc.ks) || !std::isfinite(sc.kt)) fail("a collocation's task point is not finite");
     for (const double t : sc.times)
       if (!(t > 0.0 && t < 1.0)) fail("a collocation time is outside (0, 1)");
+    // A constraint index beyond the problem is ignored where it is used; 0 encodes nothing.
+    for (const int a : sc.active)
+      if (a == 0) fail("a sample's active constraint is 0 (constraints are encoded from ±1)");
     info.collocations.push_back(std::move(sc));
   }
 
@@ -207,6 +211,11 @@ Predictor Predictor::fromBytes(const std::string& bytes, const std::string& sour
 
 const std::vector<double>& Predictor::collocation(const Eigen::Vector2d& k) const {
   static const std::vector<double> kNone;
+  const SampleCollocation* best = nearestSample(k);
+  return best ? best->times : kNone;
+}
+
+const SampleCollocation* Predictor::nearestSample(const Eigen::Vector2d& k) const {
   const double ds = std::max(info_.ks_max - info_.ks_min, 1e-9), dt = std::max(info_.kt_max - info_.kt_min, 1e-9);
   const SampleCollocation* best = nullptr;
   double best_d = 0.0;
@@ -217,7 +226,7 @@ const std::vector<double>& Predictor::collocation(const Eigen::Vector2d& k) cons
       best_d = d;
     }
   }
-  return best ? best->times : kNone;
+  return best;
 }
 
 bool Predictor::inRange(const Eigen::Vector2d& k, double slack) const {

@@ -1,6 +1,8 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "gaitsweep/gait/problem.hpp"
+#include "gaitsweep/gait/solver.hpp"
 #include "gaitsweep/pipeline/pipeline.hpp"
 
 namespace gaitsweep::pipeline {
@@ -127,8 +129,16 @@ TrainedModel train(const Dataset& data, const config::Definition& problem, const
   info.step.load_share_points = cfg.problem.load_share_points;
   info.step.gravity = cfg.robot.gravity;
   if (data.collocation.size() == static_cast<std::size_t>(data.size()))
-    for (int i = 0; i < data.size(); ++i)
-      info.collocations.push_back({data.K(i, 0), data.K(i, 1), data.collocation[static_cast<std::size_t>(i)]});
+    for (int i = 0; i < data.size(); ++i) {
+      const std::vector<double>& times = data.collocation[static_cast<std::size_t>(i)];
+      // Where a polish near the sample starts its first QP: the rows its solution holds at a
+      // bound, in the problem with its own collocation (about 1 ms a sample).
+      const config::Setup& setup = *problem.setup;
+      const gait::GaitProblem nlp(setup.model, setup.trajectory, setup.cyclic, cfg.problem, {data.K(i, 0), data.K(i, 1)},
+                                  cfg.sweep.cost, times);
+      info.collocations.push_back({data.K(i, 0), data.K(i, 1), times,
+                                   gait::activeConstraints(nlp, data.X.row(i).transpose())});
+    }
   return t;
 }
 

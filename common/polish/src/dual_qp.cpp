@@ -20,15 +20,87 @@ struct Side {
   bool equality = false;  //!< never dropped; its multiplier has either sign
 };
 
+/// The equality-constrained QP of a working set W (members (c, side), side 0 for equalities),
+/// factored once and read by every stage of a solve: with y = Lᵀd it is min ½|y|² + hᵀy
+/// s.t. Gᵀy = b, h = L⁻¹g, G = L⁻¹ A_Wᵀ = Q₁ R, so y = Q₁ R⁻ᵀ b − (I − Q₁Q₁ᵀ) h and the signed
+/// multipliers (B d + g + A_Wᵀ μ = 0) μ = −R⁻¹(R⁻ᵀ b + Q₁ᵀ h). The QR keeps G's condition,
+/// where the normal equations GᵀG μ = … square it.
+struct EqualityQp {
+  std::vector<std::pair<int, int>> W;
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr;
+  Eigen::VectorXd d, mu;
+};
+
+/// The columns a_c (rows of A) or e_i (bounds) of constraints c, as an n × |W| matrix.
+Eigen::MatrixXd normals(const RowMatrix& A, int n, const std::vector<std::pair<int, int>>& W) {
+  const int m = static_cast<int>(A.rows());
+  Eigen::MatrixXd N = Eigen::MatrixXd::Zero(n, static_cast<Eigen::Index>(W.size()));
+  for (std::size_t j = 0; j < W.size(); ++j) {
+    const int c = W[j].first;
+    if (c < m) N.col(static_cast<Eigen::Index>(j)) = A.row(c).transpose();
+    else N(c - m, static_cast<Eigen::Index>(j)) = 1.0;
+  }
+  return N;
+}
+
+/// Solves W's equality QP into e. False where W has more members than unknowns, its members
+/// are (nearly) dependent, or the solve misses a member's target beyond rounding.
+bool solveEquality(const Eigen::MatrixXd& L, const Eigen::VectorXd& h, const RowMatrix& A,
+                   const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, const Eigen::VectorXd& xl,
+                   const Eigen::VectorXd& xu, std::vector<std::pair<int, int>> W, double tol, EqualityQp& e) {
+  const int n = static_cast<int>(h.size()), m = static_cast<int>(A.rows()), a = static_cast<int>(W.size());
+  if (a > n) return false;
+  const Eigen::MatrixXd N = normals(A, n, W);
+  Eigen::VectorXd b(a);
+  for (int j = 0; j < a; ++j) {
+    const auto [c, side] = W[static_cast<std::size_t>(j)];
+    const double lo = c < m ? lower[c] : xl[c - m], hi = c < m ? upper[c] : xu[c - m];
+    b[j] = side < 0 ? lo : hi;
+  }
+  e.W = std::move(W);
+  e.qr.compute(L.triangularView<Eigen::Lower>().solve(N));
+  const Eigen::VectorXd diagonal = e.qr.matrixQR().diagonal().head(a).cwiseAbs();
+  if (a > 0 && !(diagonal.minCoeff() > 1e-13 * diagonal.maxCoeff())) return false;
+  const auto R = e.qr.matrixQR().topLeftCorner(a, a).triangularView<Eigen::Upper>();
+  Eigen::VectorXd qh = e.qr.householderQ().transpose() * h;
+  const Eigen::VectorXd rb = R.transpose().solve(b);
+  e.mu = -R.solve(rb + qh.head(a));
+  if (!e.mu.allFinite()) return false;
+  qh.head(a) = rb;  // Qᵀy = [R⁻ᵀ b; −(Qᵀh) below]
+  qh.tail(n - a) *= -1.0;
+  e.d = L.transpose().triangularView<Eigen::Upper>().solve(e.qr.householderQ() * qh);
+  // Held rows at their targets, to rounding.
+  const Eigen::VectorXd held = N.transpose() * e.d;
+  const double dmax = e.d.lpNorm<Eigen::Infinity>();
+  for (int j = 0; j < a; ++j)
+    if (std::abs(held[j] - b[j]) > tol + 1e-9 * (std::abs(b[j]) + N.col(j).lpNorm<1>() * dmax)) return false;
+  return true;
+}
+
+/// An independent part of W, the best conditioned first (column-pivoted QR of L⁻¹ N): a hint
+/// may hold more rows than a step can hold at once (a dependent row the answer needs is
+/// added back by the scans).
+std::vector<std::pair<int, int>> independentPart(const Eigen::MatrixXd& L, const RowMatrix& A, int n,
+                                                 const std::vector<std::pair<int, int>>& W) {
+  if (W.size() <= 1) return W;
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(L.triangularView<Eigen::Lower>().solve(normals(A, n, W)));
+  qr.setThreshold(1e-9);
+  const Eigen::Index rank = qr.rank();
+  if (rank == static_cast<Eigen::Index>(W.size())) return W;
+  std::vector<int> keep(qr.colsPermutation().indices().data(), qr.colsPermutation().indices().data() + rank);
+  std::sort(keep.begin(), keep.end());
+  std::vector<std::pair<int, int>> out;
+  for (const int j : keep) out.push_back(W[static_cast<std::size_t>(j)]);
+  return out;
+}
+
 class DualActiveSet {
  public:
-  DualActiveSet(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const Eigen::MatrixXd& A,
+  DualActiveSet(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const RowMatrix& A,
                 const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, const Eigen::VectorXd& xl,
                 const Eigen::VectorXd& xu)
-      : A_(A), lower_(lower), upper_(upper), xl_(xl), xu_(xu), n_(static_cast<int>(g.size())),
+      : L_(L), g_(g), A_(A), lower_(lower), upper_(upper), xl_(xl), xu_(xu), n_(static_cast<int>(g.size())),
         m_(static_cast<int>(A.rows())) {
-    x_ = -L.transpose().triangularView<Eigen::Upper>().solve(L.triangularView<Eigen::Lower>().solve(g));
-    J_ = L.transpose().triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(n_, n_));
     R_.setZero(n_, n_);
     u_.setZero(n_);
     norms_.resize(m_ + n_);
@@ -37,6 +109,12 @@ class DualActiveSet {
     in_.assign(static_cast<std::size_t>(m_ + n_), 0);
   }
   bool isActive(int c) const { return in_[static_cast<std::size_t>(c)] != 0; }
+
+  /// From the unconstrained minimum −B⁻¹g with an empty working set (J = L⁻ᵀ).
+  void coldStart() {
+    x_ = -L_.transpose().triangularView<Eigen::Upper>().solve(L_.triangularView<Eigen::Lower>().solve(g_));
+    J_ = L_.transpose().triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(n_, n_));
+  }
 
   int n() const { return n_; }
   int m() const { return m_; }
@@ -97,39 +175,28 @@ class DualActiveSet {
     }
   }
 
-  /// Starts from working set W instead of the unconstrained minimum: d and μ solve its
-  /// equality problem (solveEquality) with multipliers of the right signs. J = L⁻ᵀ Q and R
-  /// from the QR factors of L⁻¹ N. False where N is (nearly) rank deficient.
-  bool initialize(const std::vector<std::pair<int, int>>& W, const Eigen::VectorXd& d, const Eigen::VectorXd& mu,
-                  const Eigen::MatrixXd& L) {
-    const int q = static_cast<int>(W.size());
-    std::vector<Side> sides;
-    Eigen::MatrixXd N(n_, q);
-    for (int j = 0; j < q; ++j) {
-      const auto [c, side] = W[static_cast<std::size_t>(j)];
-      const Side p{c, side > 0 ? -1 : 1, side == 0};
-      normal(p, np_);
-      N.col(j) = np_;
-      sides.push_back(p);
-    }
-    const Eigen::MatrixXd M = L.triangularView<Eigen::Lower>().solve(N);
-    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(M);
-    const Eigen::MatrixXd R = qr.matrixQR().topLeftCorner(q, q).triangularView<Eigen::Upper>();
-    const double floor = 1e-10 * R.diagonal().cwiseAbs().maxCoeff();
-    if ((R.diagonal().array().abs() < floor).any()) return false;
-    const Eigen::MatrixXd Q = qr.householderQ();
-    J_ = L.transpose().triangularView<Eigen::Upper>().solve(Q);
-    R_.setZero();
-    R_.topLeftCorner(q, q) = R;
-    x_ = d;
+  /// Starts from a solved working set instead of the unconstrained minimum: its d and its
+  /// multipliers (of the right signs). Enough to read the result; factor() before a step.
+  void adopt(const EqualityQp& e) {
+    const int q = static_cast<int>(e.W.size());
+    active_.clear();
+    for (const auto& [c, side] : e.W) active_.push_back({c, side > 0 ? -1 : 1, side == 0});
+    x_ = e.d;
     u_.setZero();
     // Lagrangian −u nᵀd with n = sign · a: u = −sign · μ.
-    for (int j = 0; j < q; ++j) u_[j] = -sides[static_cast<std::size_t>(j)].sign * mu[j];
-    active_ = std::move(sides);
+    for (int j = 0; j < q; ++j) u_[j] = -active_[static_cast<std::size_t>(j)].sign * e.mu[j];
     std::fill(in_.begin(), in_.end(), 0);
     for (const Side& p : active_) in_[static_cast<std::size_t>(p.c)] = 1;
     q_ = q;
-    return true;
+  }
+  /// J = L⁻ᵀ Q and R from the adopted set's QR of L⁻¹ N (this method's normals n = sign · a
+  /// differ from its columns by their signs only).
+  void factor(const EqualityQp& e) {
+    const Eigen::MatrixXd Q = e.qr.householderQ();
+    J_ = L_.transpose().triangularView<Eigen::Upper>().solve(Q);
+    R_.setZero();
+    R_.topLeftCorner(q_, q_) = e.qr.matrixQR().topLeftCorner(q_, q_).triangularView<Eigen::Upper>();
+    for (int j = 0; j < q_; ++j) R_.col(j).head(q_) *= active_[static_cast<std::size_t>(j)].sign;
   }
 
   /// The violated constraints, the farthest from its bound (relative to its gradient's norm)
@@ -227,7 +294,9 @@ class DualActiveSet {
     ci = tmp_;
   }
 
-  const Eigen::MatrixXd& A_;
+  const Eigen::MatrixXd& L_;
+  const Eigen::VectorXd& g_;
+  const RowMatrix& A_;
   const Eigen::VectorXd &lower_, &upper_, &xl_, &xu_;
   int n_, m_, q_ = 0, steps_ = 0;
   Eigen::VectorXd x_, u_, norms_, np_, dv_, z_, r_, v_, tmp_, essential_, work_;
@@ -238,95 +307,11 @@ class DualActiveSet {
 };
 
 
-/// The equality-constrained QP of working set W (members (c, side), side 0 for equalities):
-/// d and the signed multipliers μ (B d + g + A_Wᵀ μ = 0), by the Schur complement of B = L Lᵀ.
-/// False where the members are dependent (their rows are then not all held).
-bool solveEquality(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const Eigen::MatrixXd& A,
-                   const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, const Eigen::VectorXd& xl,
-                   const Eigen::VectorXd& xu, const std::vector<std::pair<int, int>>& W, double tol, Eigen::VectorXd& d,
-                   Eigen::VectorXd& mu) {
-  const int n = static_cast<int>(g.size()), m = static_cast<int>(A.rows()), a = static_cast<int>(W.size());
-  if (a > n) return false;
-  Eigen::MatrixXd At(n, a);
-  Eigen::VectorXd b(a);
-  for (int j = 0; j < a; ++j) {
-    const auto [c, side] = W[static_cast<std::size_t>(j)];
-    if (c < m) At.col(j) = A.row(c).transpose();
-    else At.col(j) = Eigen::VectorXd::Unit(n, c - m);
-    const double lo = c < m ? lower[c] : xl[c - m], hi = c < m ? upper[c] : xu[c - m];
-    b[j] = side < 0 ? lo : hi;
-  }
-  const auto Lt = L.triangularView<Eigen::Lower>();
-  const Eigen::VectorXd h = Lt.solve(g);
-  const Eigen::MatrixXd G = Lt.solve(At);
-  const Eigen::MatrixXd S = G.transpose() * G;
-  const Eigen::LDLT<Eigen::MatrixXd> ldlt(S);
-  if (ldlt.info() != Eigen::Success) return false;
-  mu = ldlt.solve(-b - G.transpose() * h);
-  if (!mu.allFinite()) return false;
-  d = -L.transpose().triangularView<Eigen::Upper>().solve(h + G * mu);
-  // Held rows at their targets (a singular S would miss them), to rounding.
-  const Eigen::VectorXd held = At.transpose() * d;
-  const double dmax = d.lpNorm<Eigen::Infinity>();
-  for (int j = 0; j < a; ++j)
-    if (std::abs(held[j] - b[j]) > tol + 1e-9 * (std::abs(b[j]) + At.col(j).lpNorm<1>() * dmax)) return false;
-  return true;
-}
-
 bool wrongSign(int side, double mu) { return (side > 0 && mu < 0.0) || (side < 0 && mu > 0.0); }
-
-/// The hint's working set held as equalities: the QP's solution when its multipliers have the
-/// right signs and no other constraint is violated, after at most `corrections` primal–dual
-/// active-set corrections (members of the wrong sign leave, violated constraints join). On
-/// failure W is the last working set tried.
-bool solveWorkingSet(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const Eigen::MatrixXd& A,
-                     const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, const Eigen::VectorXd& xl,
-                     const Eigen::VectorXd& xu, std::vector<std::pair<int, int>>& W, double tol, int corrections,
-                     DualQpResult& out) {
-  const int n = static_cast<int>(g.size()), m = static_cast<int>(A.rows());
-  std::vector<char> in(static_cast<std::size_t>(m + n), 0);
-  for (const auto& w : W) in[static_cast<std::size_t>(w.first)] = 1;
-  Eigen::VectorXd d, mu;
-  int solves = 0;
-  for (int correction = 0;; ++correction) {
-    ++solves;
-    if (!solveEquality(L, g, A, lower, upper, xl, xu, W, tol, d, mu)) return false;
-    std::vector<std::pair<int, int>> next;
-    bool changed = false;
-    for (std::size_t j = 0; j < W.size(); ++j) {
-      if (wrongSign(W[j].second, mu[static_cast<Eigen::Index>(j)])) changed = true;
-      else next.push_back(W[j]);
-    }
-    const Eigen::VectorXd v = A * d;
-    for (int r = 0; r < m; ++r)
-      if (!in[static_cast<std::size_t>(r)] && (v[r] < lower[r] - tol || v[r] > upper[r] + tol))
-        next.emplace_back(r, v[r] < lower[r] ? -1 : 1), changed = true;
-    for (int i = 0; i < n; ++i)
-      if (!in[static_cast<std::size_t>(m + i)] && (d[i] < xl[i] - tol || d[i] > xu[i] + tol))
-        next.emplace_back(m + i, d[i] < xl[i] ? -1 : 1), changed = true;
-    if (!changed) break;
-    if (correction >= corrections) return false;
-    W = std::move(next);
-    std::fill(in.begin(), in.end(), 0);
-    for (const auto& w : W) in[static_cast<std::size_t>(w.first)] = 1;
-  }
-  out.d = d;
-  out.lambda = Eigen::VectorXd::Zero(m);
-  out.nu = Eigen::VectorXd::Zero(n);
-  for (std::size_t j = 0; j < W.size(); ++j) {
-    const int c = W[j].first;
-    if (c < m) out.lambda[c] = mu[static_cast<Eigen::Index>(j)];
-    else out.nu[c - m] = mu[static_cast<Eigen::Index>(j)];
-  }
-  out.active = W;
-  out.solved = true;
-  out.steps = solves;
-  return true;
-}
 
 }  // namespace
 
-DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const Eigen::MatrixXd& A,
+DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const RowMatrix& A,
                          const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, const Eigen::VectorXd& xl,
                          const Eigen::VectorXd& xu, const std::vector<std::pair<int, int>>& hint, double tol,
                          int max_steps) {
@@ -337,59 +322,55 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, con
   std::vector<char> in(static_cast<std::size_t>(m + n), 0);
   for (int r = 0; r < m; ++r)
     if (lower[r] == upper[r]) W.emplace_back(r, 0), in[static_cast<std::size_t>(r)] = 1;
-  const std::size_t equalities = W.size();
   for (const auto& [c, side] : hint)
     if (c >= 0 && c < m + n && side != 0 && !in[static_cast<std::size_t>(c)])
       W.emplace_back(c, side), in[static_cast<std::size_t>(c)] = 1;
-  const std::vector<std::pair<int, int>> hinted = W;
-  if (W.size() > equalities && solveWorkingSet(L, g, A, lower, upper, xl, xu, W, tol, 3, out)) return out;
-  W = hinted;
   DualActiveSet qp(L, g, A, lower, upper, xl, xu);
+  int solves = 0;  // working-set factorizations, counted as steps
   const auto fail = [&](bool infeasible) {
     qp.result(out);
+    out.steps += solves;
     out.infeasible = infeasible;
     return out;
   };
-  // The dual method from a dual-feasible part of the last working set (its members of the
-  // wrong sign dropped until none is left): where that set is most of the answer, it saves
-  // adding its members one at a time, and the detours of adding and dropping on the way.
+  // The dual method from a dual-feasible part of the hint's working set: the set held as
+  // equalities, its members of the wrong sign dropped until none is left. Where the hint is
+  // the answer this ends at once (one factorization and one scan); where it is most of it, it
+  // saves adding its members one at a time, and the detours of adding and dropping on the way.
   bool warm = false;
-  {
-    // Members that depend on others (a hint may hold more rows than a step can hold at
-    // once) are left out: a column-pivoted QR of L⁻¹ N keeps an independent set, the best
-    // conditioned first (a dependent row the answer needs is added back by the scans).
-    if (W.size() > 1) {
-      Eigen::MatrixXd N(n, static_cast<Eigen::Index>(W.size()));
-      for (std::size_t j = 0; j < W.size(); ++j) {
-        const int c = W[j].first;
-        N.col(static_cast<Eigen::Index>(j)) = c < m ? Eigen::VectorXd(A.row(c).transpose()) : Eigen::VectorXd::Unit(n, c - m);
-      }
-      const Eigen::MatrixXd M = L.triangularView<Eigen::Lower>().solve(N);
-      Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(M);
-      qr.setThreshold(1e-9);
-      const Eigen::Index rank = qr.rank();
-      if (rank < static_cast<Eigen::Index>(W.size())) {
-        std::vector<int> keep(qr.colsPermutation().indices().data(), qr.colsPermutation().indices().data() + rank);
-        std::sort(keep.begin(), keep.end());
-        std::vector<std::pair<int, int>> independent;
-        for (const int j : keep) independent.push_back(W[static_cast<std::size_t>(j)]);
-        W = std::move(independent);
-      }
-    }
-    Eigen::VectorXd d, mu;
-    for (int round = 0; round < 8 && !warm; ++round) {
-      if (!solveEquality(L, g, A, lower, upper, xl, xu, W, tol, d, mu)) break;
+  std::vector<Side> batch;
+  EqualityQp e;
+  if (!W.empty()) {
+    const Eigen::VectorXd h = L.triangularView<Eigen::Lower>().solve(g);
+    const auto solve = [&](std::vector<std::pair<int, int>> set) {
+      ++solves;
+      return solveEquality(L, h, A, lower, upper, xl, xu, std::move(set), tol, e);
+    };
+    bool factored = solve(W) || solve(independentPart(L, A, n, W));
+    for (int round = 0; factored && round < 8; ++round) {
       std::vector<std::pair<int, int>> kept;
-      for (std::size_t j = 0; j < W.size(); ++j)
-        if (!wrongSign(W[j].second, mu[static_cast<Eigen::Index>(j)])) kept.push_back(W[j]);
-      if (kept.size() == W.size()) {
-        warm = !W.empty() && qp.initialize(W, d, mu, L);
-        break;  // dual feasible: warm, or (rank deficient) the cold start
+      for (std::size_t j = 0; j < e.W.size(); ++j)
+        if (!wrongSign(e.W[j].second, e.mu[static_cast<Eigen::Index>(j)])) kept.push_back(e.W[j]);
+      if (kept.size() == e.W.size()) {
+        warm = true;
+        break;
       }
-      W = std::move(kept);
+      factored = !kept.empty() && solve(std::move(kept));
     }
   }
-  if (!warm) {
+  if (warm) {
+    // Where the set holds every other constraint it is the answer (no factors needed).
+    qp.adopt(e);
+    qp.violated(tol, batch);
+    if (batch.empty()) {
+      qp.result(out);
+      out.steps += solves;
+      out.solved = true;
+      return out;
+    }
+    qp.factor(e);
+  } else {
+    qp.coldStart();
     // Equalities first, each held from the side it is violated on.
     for (int r = 0; r < qp.m(); ++r) {
       if (!qp.isEquality(r)) continue;
@@ -401,10 +382,9 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, con
   // their violation, each as long as it is still violated (a dot product instead of a scan).
   // A scan whose violated constraints all turn out held (their own dot product puts them
   // within tolerance, where the scan's product rounded them out of it) ends it.
-  std::vector<Side> batch;
   for (int scans = 0;; ++scans) {
     if (qp.steps() + scans > max_steps) return fail(false);
-    qp.violated(tol, batch);
+    if (scans > 0 || !warm) qp.violated(tol, batch);
     int added = 0;
     for (const Side& p : batch) {
       if (qp.steps() + scans > max_steps) return fail(false);
@@ -415,6 +395,7 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, con
     if (added == 0) break;
   }
   qp.result(out);
+  out.steps += solves;
   out.solved = true;
   return out;
 }

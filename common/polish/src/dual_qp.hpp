@@ -19,6 +19,9 @@
 
 namespace gaitsweep::polish {
 
+/// The rows of A are read one at a time (a row's value, its normal): stored row by row.
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
 struct DualQpResult {
   bool solved = false;
   bool infeasible = false;
@@ -34,7 +37,7 @@ struct DualQpResult {
 /// Solves the QP above. `L` lower triangular (n × n); A dense (m × n); bounds may be infinite.
 /// `hint`: constraints (as in DualQpResult::active) tried before the scans. `tol`: how far a
 /// row may lie outside its bounds at the end, relative to the norm of its gradient.
-DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const Eigen::MatrixXd& A,
+DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const RowMatrix& A,
                          const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, const Eigen::VectorXd& xl,
                          const Eigen::VectorXd& xu, const std::vector<std::pair<int, int>>& hint, double tol,
                          int max_steps);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <memory>
@@ -131,14 +132,15 @@ PolishResult resultOf(const gait::SolveResult& r, const gait::GaitProblem& probl
 /// last one's point, multipliers and Hessian differences); nothing when the SQP stops short
 /// in some round or the rounds end above the dense bound (the caller then runs Ipopt).
 /// `iterations` and `reason` say what it did either way.
-std::optional<PolishResult> sqpPolish(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, int max_iterations,
+std::optional<PolishResult> sqpPolish(const gait::GaitProblem& problem, const Eigen::VectorXd& x0,
+                                      const std::vector<std::pair<int, int>>& hint, int max_iterations,
                                       double stationarity, Clock::time_point t0, int& iterations, std::string& reason) {
   const gait::ProblemOptions& po = problem.options();
   SqpOptions so;
   so.feasibility_tol = po.constr_viol_tol;
   so.stationarity_tol = stationarity;
   so.max_iterations = std::min(so.max_iterations, max_iterations);
-  SqpResult r = sqp(problem, x0, so);
+  SqpResult r = sqp(problem, x0, so, nullptr, hint);
   iterations = r.iterations;
   reason = r.reason;
   if (!r.converged) return std::nullopt;
@@ -192,13 +194,22 @@ PolishResult Polisher::polish(const Eigen::Vector2d& k, const Eigen::VectorXd& x
   const config::Setup& setup = *m.definition.setup;
   const gait::ProblemOptions& po = m.definition.config.problem;
   // Knots where the nearest training sample needed them: most of a polish's refinement rounds.
+  const learn::SampleCollocation* sample = m.predictor.nearestSample(k);
+  static const std::vector<double> kNoTimes;
   const gait::GaitProblem problem(setup.model, setup.trajectory, setup.cyclic, po, {k[0], k[1]}, m.cost,
-                                  m.predictor.collocation(k));
+                                  sample ? sample->times : kNoTimes);
   int sqp_iterations = 0;
   std::string sqp_reason;
   if (usesSqp(m.options.method, m.cost)) {
-    std::optional<PolishResult> quick =
-        sqpPolish(problem, x0, m.options.max_iterations, m.options.sqp_stationarity, t0, sqp_iterations, sqp_reason);
+    // The first QP starts from the rows that sample's solution holds at a bound (the same rows
+    // here: the same collocation); without them, from the rows the prediction nearly holds.
+    std::vector<std::pair<int, int>> hint;
+    const int constraints = problem.numConstraints() + problem.numVariables();
+    if (sample && m.options.sample_active_set)
+      for (const int a : sample->active)
+        if (std::abs(a) <= constraints) hint.emplace_back(std::abs(a) - 1, a > 0 ? 1 : -1);
+    std::optional<PolishResult> quick = sqpPolish(problem, x0, hint, m.options.max_iterations,
+                                                  m.options.sqp_stationarity, t0, sqp_iterations, sqp_reason);
     if (quick) return *quick;
   }
   gait::FirstRun first;

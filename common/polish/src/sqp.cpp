@@ -59,7 +59,7 @@ class Linearization {
   double cost() const { return sigma_ * eval_.cost; }
   const Eigen::VectorXd& g() const { return eval_.g; }
   const Eigen::VectorXd& gradient() const { return grad_; }
-  const Eigen::MatrixXd& jacobian() const { return J_; }
+  const RowMatrix& jacobian() const { return J_; }
 
   /// The scaled cost and the ℓ1 and ∞ norms of the violation at a trial point (values only;
   /// the linearization stays).
@@ -201,24 +201,28 @@ class Linearization {
   std::vector<int> jac_rows_, jac_cols_, hess_rows_, hess_cols_;
   gait::Evaluation eval_, trial_;
   Eigen::VectorXd x_, grad_, hess_values_;
-  Eigen::MatrixXd J_, B_, shifted_;
+  RowMatrix J_;
+  Eigen::MatrixXd B_, shifted_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
 };
 
 }  // namespace
 
 SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const SqpOptions& options,
-              const SqpWarm* warm) {
+              const SqpWarm* warm, const Members& first) {
   Linearization lin(problem);
   const int n = lin.n(), m = lin.m();
   SqpResult out;
   Eigen::VectorXd x = lin.clip(warm ? warm->point.x : x0);
   Eigen::VectorXd lambda = Eigen::VectorXd::Zero(m), nu = Eigen::VectorXd::Zero(n);
   lin.linearize(x);
-  // The first working set: the members of the warm start's, or the constraints that x0
-  // violates or nearly holds (within 1 % of their range).
+  // The first working set: the members of the warm start's, the hint, or the constraints
+  // that x0 violates or nearly holds (within 1 % of their range).
   Members hint;
-  if (warm) {
+  if (!warm && !first.empty()) {
+    for (const auto& [c, side] : first)
+      if (c >= 0 && c < m + n && side != 0) hint.emplace_back(c, side);
+  } else if (warm) {
     lambda = warm->point.lambda;
     nu = warm->point.nu;
     for (int c = 0; c < m + n; ++c) {

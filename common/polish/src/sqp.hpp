@@ -80,8 +80,10 @@ struct SqpResult {
   std::vector<SqpIterate> history;
 };
 
-/// SQP from x0, or from `warm` (x0 is then ignored).
+/// SQP from x0, or from `warm` (x0 is then ignored). `hint`: the first QP's working set when
+/// not warm, as (constraint, side) with constraints counted as in DualQpResult::active (a
+/// nearby solution's active set); empty: the constraints x0 violates or nearly holds.
 SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const SqpOptions& options,
-              const SqpWarm* warm = nullptr);
+              const SqpWarm* warm = nullptr, const std::vector<std::pair<int, int>>& hint = {});
 
 }  // namespace gaitsweep::polish

@@ -126,6 +126,13 @@ std::vector<double> violationPeaks(const GaitProblem& problem, const GaitProblem
 std::unique_ptr<GaitProblem> refinedProblem(const GaitProblem& last, const GaitProblem& dense,
                                             const Eigen::VectorXd& x, double tol);
 
+/// The inequality constraints that x holds at a bound, in the scaled units the solver sees:
+/// rows, then the variables' bounds (as numConstraints() + i), each within `tol` · (1 + |bound|)
+/// of it; encoded +(c + 1) at its upper bound and −(c + 1) at its lower one. Equality rows are
+/// left out (they are always held). At a solution: the working set a QP of its neighbourhood
+/// starts from.
+std::vector<int> activeConstraints(const GaitProblem& problem, const Eigen::VectorXd& x, double tol = 1e-6);
+
 /// Per-row values of `from` (multipliers) carried to the same rows of `to` (GaitProblem::rowsIn);
 /// the rows `to` adds get 0.
 Eigen::VectorXd carryRows(const GaitProblem& from, const GaitProblem& to, const Eigen::VectorXd& values);

@@ -35,10 +35,14 @@ struct SplineLayout {
 };
 
 /// The collocation a training sample was solved on: its task point and the normalized times
-/// adaptive collocation added (empty: the problem's own knots were enough).
+/// adaptive collocation added (empty: the problem's own knots were enough), and the
+/// inequality constraints its solution holds at a bound in the problem with those times
+/// (gait::activeConstraints: +(c + 1) at the upper bound, −(c + 1) at the lower; empty in
+/// files written before they were recorded). A polish near it starts from both.
 struct SampleCollocation {
   double ks = 0.0, kt = 0.0;
   std::vector<double> times;
+  std::vector<int> active;
 };
 
 /// The phases and the double-support split of the trained gaits, and gravity: what a walk
@@ -90,6 +94,8 @@ class Predictor {
   /// The added collocation times of the training sample nearest to k (distance in units of
   /// the trained range); empty when the file records none.
   const std::vector<double>& collocation(const Eigen::Vector2d& k) const;
+  /// That sample's collocation record; nullptr when the file records none.
+  const SampleCollocation* nearestSample(const Eigen::Vector2d& k) const;
   const spline::CyclicSubspace& cyclic() const { return *cyclic_; }
   const spline::SplineTrajectory& trajectory() const { return *trajectory_; }
   const Learner& learner() const { return *learner_; }

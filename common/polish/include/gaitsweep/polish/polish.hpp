@@ -44,6 +44,10 @@ struct PolishOptions {
   /// on 40 velocity points: 30 SQP polishes finish at 1e-2, 28 at 1e-4, and their costs are
   /// the same (within 3e-4 of Ipopt's polish at p90 either way).
   double sqp_stationarity = 1e-2;
+  /// The SQP's first QP starts from the constraints the nearest training sample's solution
+  /// holds at a bound (recorded in the model file; files without them start from the rows the
+  /// prediction nearly holds) [true]
+  bool sample_active_set = true;
   bool second_try = true;    //!< a failed first try is followed by Ipopt's own start from the prediction
   bool fallback = false;     //!< a polish that still fails falls back to the full multi-start solve
   /// Ipopt iteration budget of each round of a transition (transition()) [200]: a round that
