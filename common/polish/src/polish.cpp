@@ -140,6 +140,11 @@ std::optional<PolishResult> sqpPolish(const gait::GaitProblem& problem, const Ei
   so.feasibility_tol = po.constr_viol_tol;
   so.stationarity_tol = stationarity;
   so.max_iterations = std::min(so.max_iterations, max_iterations);
+  // No second solve of a step along its own working set: from a prediction (unlike from a
+  // harsher start, tests/test_polish.cpp) it was measured to cost 15 % of the median polish,
+  // and to change the polished cost by 1e-10 at the median and 0.24 % at most (60 velocity
+  // points, one core, one run after the other).
+  so.realign = 0;
   SqpResult r = sqp(problem, x0, so, nullptr, hint);
   iterations = r.iterations;
   reason = r.reason;
