@@ -16,6 +16,13 @@ include(GNUInstallDirs)
 option(GAITSWEEP_BUILD_TESTS "Build the test suite" ON)
 option(GAITSWEEP_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(GAITSWEEP_BUILD_PYTHON "Build the Python module (pybind11)" ON)
+# The instruction set the code is compiled for (-march=...). Empty: the compiler's default,
+# portable to any x86-64. deploy/setup.sh sets x86-64-v3 (AVX2, FMA) where the machine it
+# builds on runs it: the dense linear algebra of the polish is a third faster with it.
+set(GAITSWEEP_ARCH "" CACHE STRING "Instruction set to compile for (-march=VALUE, e.g. x86-64-v3); empty: portable")
+if(GAITSWEEP_ARCH)
+  add_compile_options(-march=${GAITSWEEP_ARCH})
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GaitsweepHelpers)

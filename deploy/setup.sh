@@ -5,6 +5,9 @@
 #   deploy/setup.sh              install what is missing, then configure and build
 #   deploy/setup.sh --no-build   install only
 #   BUILD_DIR=out deploy/setup.sh  build elsewhere
+#   GAITSWEEP_ARCH=portable deploy/setup.sh  build for any x86-64 (the container image does;
+#                                 by default the build uses x86-64-v3, AVX2 and FMA, where this
+#                                 machine runs it)
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -46,6 +49,20 @@ fi
 
 [[ "${1:-}" == "--no-build" ]] && exit 0
 
-cmake -S "$here" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release >/dev/null
+# The instruction set: x86-64-v3 where this machine runs it (glibc's loader says which levels
+# it supports), else the compiler's portable default.
+arch="${GAITSWEEP_ARCH:-auto}"
+if [[ "$arch" == auto ]]; then
+  arch=""
+  for loader in /lib64/ld-linux-x86-64.so.2 /lib/x86_64-linux-gnu/ld-linux-x86-64.so.2; do
+    if [[ -x "$loader" ]] && "$loader" --help 2>/dev/null | grep -q "x86-64-v3 (supported"; then
+      arch="x86-64-v3"
+      break
+    fi
+  done
+fi
+[[ "$arch" == portable ]] && arch=""
+echo "setup: compiling for ${arch:-the portable x86-64 default}"
+cmake -S "$here" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release -DGAITSWEEP_ARCH="$arch" >/dev/null
 cmake --build "$build_dir" -j"$jobs"
 echo "setup: built $build_dir/cli/gaitsweep"

@@ -10,6 +10,11 @@ function(gaitsweep_shared target name)
     OUTPUT_NAME gaitsweep_${name} EXPORT_NAME ${name}
     VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
   target_compile_options(${target} PRIVATE ${GAITSWEEP_WARNINGS})
+  # Code that includes these headers is compiled for the same instruction set: the library
+  # needs it anyway, and Eigen's alignment of the vectors that cross the interface follows it.
+  if(GAITSWEEP_ARCH)
+    target_compile_options(${target} INTERFACE -march=${GAITSWEEP_ARCH})
+  endif()
 endfunction()
 
 # gaitsweep::predictor: the model file and the learners (no Ipopt, no ZeroMQ, no SQLite).

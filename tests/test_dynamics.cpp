@@ -69,7 +69,8 @@ TEST_P(ADAgainstFiniteDifferences, AllOutputsAllDirections) {
       const std::vector<double> plus = evaluate(m, x.q + dq, x.v + dv, x.a + da, c);
       const std::vector<double> minus = evaluate(m, x.q - dq, x.v - dv, x.a - da, c);
       for (std::size_t o = 0; o < ad.size(); ++o) {
-        ASSERT_DOUBLE_EQ(ad[o].value(), value[o]) << "output " << o;
+        // The same arithmetic, to rounding (the compiler may fuse its multiply-adds differently).
+        ASSERT_NEAR(ad[o].value(), value[o], 1e-13 * (1.0 + std::abs(value[o]))) << "output " << o;
         const double fd = (plus[o] - minus[o]) / (2 * h);
         ASSERT_NEAR(ad[o].derivatives()[i], fd, 1e-6 * (1.0 + std::abs(fd)))
             << "output " << o << " direction " << i << " trial " << trial;

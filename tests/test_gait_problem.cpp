@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -123,8 +124,12 @@ TEST(TransitionProblem, JacobianAndGradientEqualCentralDifferencesWithFixedEnds)
   const Eigen::MatrixXd J = denseJacobian(p, e);
   const Differences d = centralDifferences(p, x);
   const double worst = ((J - d.F).cwiseAbs().array() / (1.0 + d.F.cwiseAbs().array())).maxCoeff();
+  // The cost of two seeded starts is large (4e5 here), and its differences carry its rounding,
+  // about ε|Γ|/h = 1.6e-5 absolute (measured: 1e-6 to 4e-6 at an entry of 0.44, depending on
+  // how the compiler fuses multiply-adds), beside gradient entries up to 1e7.
+  const double rounding = std::numeric_limits<double>::epsilon() * std::abs(e.cost) / 6e-6;
   const double worst_grad =
-      ((e.gradient - d.grad).cwiseAbs().array() / (1.0 + e.gradient.cwiseAbs().array())).maxCoeff();
+      (((e.gradient - d.grad).cwiseAbs().array() - rounding).max(0.0) / (1.0 + e.gradient.cwiseAbs().array())).maxCoeff();
   EXPECT_LT(worst, 1e-6);
   EXPECT_LT(worst_grad, 1e-6);
 }

@@ -1,7 +1,8 @@
 #!/bin/bash
 # A sweep as one Slurm job: the coordinator runs in the batch step (on the job's first node,
 # with the CPUs that node gives the job), the workers are the job's tasks (srun). Submit from
-# the project folder after deploy/setup.sh:
+# the project folder after deploy/setup.sh (GAITSWEEP_ARCH=portable deploy/setup.sh where the
+# nodes' CPUs differ from the host that builds):
 #
 #   sbatch --ntasks=33 deploy/slurm/sweep.sbatch configs/paper.toml /scratch/$USER/paper.db
 #
