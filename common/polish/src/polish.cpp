@@ -81,8 +81,9 @@ PolishMethod parseMethod(const std::string& name) {
 
 namespace {
 
-/// auto: the SQP for the velocity cost, Ipopt for the torque cost (measured: from torque
-/// predictions, whose cost lies 1-40 % above the optimum's, the SQP stalls on its way there).
+/// auto: the SQP for the velocity cost, Ipopt for the torque cost (measured on 200 points: from
+/// torque predictions, whose cost lies 1-40 % above the optimum's, the SQP is 5.7× faster but
+/// ends within 0.5 % of the full solve at 129 of them, Ipopt at 162).
 bool usesSqp(PolishMethod method, gait::Cost cost) {
   return method == PolishMethod::kSqp || (method == PolishMethod::kAuto && cost == gait::Cost::kVelocity);
 }
