@@ -159,10 +159,12 @@ int main(int argc, char** argv) {
                           {"polish_seconds", pr.polish_seconds},
                           {"polish_iterations", pr.polish_iterations},
                           {"polish_method", pr.method},
+                          {"polish_refinements", pr.refinements},
                           {"sqp_stop", pr.sqp_stop},
                           {"baseline_seconds", ir.polish_seconds},
                           {"baseline_cost", ir.cost},
                           {"baseline_iterations", ir.polish_iterations},
+                          {"baseline_refinements", ir.refinements},
                           {"nominal_status", gait::statusName(nr.status)},
                           {"nominal_cost", nr.score.cost},
                           {"nominal_seconds", nominal_s}};
