@@ -21,7 +21,18 @@ option(GAITSWEEP_BUILD_PYTHON "Build the Python module (pybind11)" ON)
 # builds on runs it: the dense linear algebra of the polish is a third faster with it.
 set(GAITSWEEP_ARCH "" CACHE STRING "Instruction set to compile for (-march=VALUE, e.g. x86-64-v3); empty: portable")
 if(GAITSWEEP_ARCH)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=${GAITSWEEP_ARCH} GAITSWEEP_ARCH_SUPPORTED_${GAITSWEEP_ARCH})
+  if(NOT GAITSWEEP_ARCH_SUPPORTED_${GAITSWEEP_ARCH})
+    message(FATAL_ERROR "GAITSWEEP_ARCH='${GAITSWEEP_ARCH}': the compiler refuses -march=${GAITSWEEP_ARCH}; "
+                        "use an instruction set it knows (x86-64-v3, native, ...) or leave it empty (portable)")
+  endif()
   add_compile_options(-march=${GAITSWEEP_ARCH})
+  # With AVX-512 (x86-64-v4, native on such a CPU) GCC 12 warns of uninitialized lanes inside
+  # its own intrinsics headers as Eigen uses them: not our code's, so not an error there.
+  if(NOT GAITSWEEP_ARCH MATCHES "^x86-64(-v[23])?$")
+    add_compile_options(-Wno-error=maybe-uninitialized)
+  endif()
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
