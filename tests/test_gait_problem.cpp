@@ -344,6 +344,17 @@ TEST(GaitProblem, HessianPartsAreTheMultipliersFreePartAndWeightToTheSameHessian
     p.hessian(parts, 0.7, y2.data(), weighted);
     p.hessian(x, 0.7, y1.data(), direct);
     EXPECT_GT((direct - weighted).cwiseAbs().maxCoeff(), 1e-6) << costName(cost);
+    // The cost's share and the constraints' add up, also with multipliers at a few rows only
+    // (an active-set method's).
+    Eigen::VectorXd few = Eigen::VectorXd::Zero(p.numConstraints()), cost_part, rows_part;
+    for (const int r : {3, p.numConstraints() / 2, p.numConstraints() - 5}) few[r] = 0.5 + 0.01 * r;
+    const Eigen::VectorXd none = Eigen::VectorXd::Zero(p.numConstraints());
+    p.hessian(parts, 0.7, few.data(), weighted);
+    p.hessian(parts, 0.7, none.data(), cost_part);
+    p.hessian(parts, 0.0, few.data(), rows_part);
+    EXPECT_LE((weighted - cost_part - rows_part).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + weighted.cwiseAbs().maxCoeff()))
+        << costName(cost);
+    EXPECT_GT(rows_part.cwiseAbs().maxCoeff(), 0.0) << costName(cost);
   }
   // Parts of another problem (other knots) are refused.
   const GaitProblem other(s.m, s.traj, s.cyclic, s.options, {0.5, 0.9}, Cost::kVelocity, std::vector<double>{0.3});
