@@ -9,9 +9,13 @@
 /// violated constraint at a time and drops those whose multipliers would change sign, so every
 /// iterate is dual feasible and it ends at the optimum or proves the QP infeasible in finitely
 /// many steps; equalities (lower = upper) are added first. The working set is kept as
-/// J = L⁻ᵀ Q and the triangular R of Q R = L⁻¹ N, updated by Givens rotations (O(n²) a step).
-/// A hint of constraints to try first (the last QP's working set) saves the scans of the
-/// constraints for the most violated one.
+/// J = L⁻ᵀ Q and the triangular R of Q R = L⁻¹ N, updated by a Householder reflection on adding
+/// and Givens rotations on dropping (O(n²) a step).
+/// A hint (a working set: the last QP's, or a nearby solution's active set) is solved first as
+/// equalities, by one QR of L⁻¹ N: where its multipliers have the right signs and it holds
+/// every other constraint, that is the answer; otherwise its members of the wrong sign leave
+/// (an independent part of it first, where it is dependent) and the dual method starts from
+/// what is left instead of from the unconstrained minimum.
 
 #include <vector>
 
