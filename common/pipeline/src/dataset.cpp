@@ -128,12 +128,12 @@ TrainedModel train(const Dataset& data, const config::Definition& problem, const
   info.step.least_squares = cfg.problem.split == gait::Split::kLeastSquares;
   info.step.load_share_points = cfg.problem.load_share_points;
   info.step.gravity = cfg.robot.gravity;
+  const config::Setup& setup = *problem.setup;
   if (data.collocation.size() == static_cast<std::size_t>(data.size()))
     for (int i = 0; i < data.size(); ++i) {
       const std::vector<double>& times = data.collocation[static_cast<std::size_t>(i)];
       // Where a polish near the sample starts its first QP: the rows its solution holds at a
       // bound, in the problem with its own collocation (about 1 ms a sample).
-      const config::Setup& setup = *problem.setup;
       const gait::GaitProblem nlp(setup.model, setup.trajectory, setup.cyclic, cfg.problem, {data.K(i, 0), data.K(i, 1)},
                                   cfg.sweep.cost, times);
       info.collocations.push_back({data.K(i, 0), data.K(i, 1), times,

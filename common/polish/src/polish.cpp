@@ -113,20 +113,27 @@ PolishResult Polisher::polish(const Eigen::Vector2d& k) const {
 
 namespace {
 
-PolishResult resultOf(const gait::SolveResult& r, const gait::GaitProblem& problem, Clock::time_point t0) {
+/// A result at x with its score (the solver's fields left to the caller).
+PolishResult resultAt(const Eigen::VectorXd& x, const gait::Score& score, const gait::GaitProblem& problem,
+                      Clock::time_point t0) {
   PolishResult out;
+  out.x = x;
+  out.p = problem.splineParameters(x);
+  out.cost = score.cost;
+  out.max_violation = score.max_violation;
+  out.max_violation_dense = score.max_violation_dense;
+  out.worst_constraint = score.worst.worst_block;
+  out.worst_constraint_t = score.worst.worst_t;
+  out.polish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return out;
+}
+
+PolishResult resultOf(const gait::SolveResult& r, const gait::GaitProblem& problem, Clock::time_point t0) {
+  PolishResult out = resultAt(r.x, r.score, problem, t0);
   out.success = r.converged();
   out.status = gait::statusName(r.status);
   out.polish_iterations = r.iterations;
   out.refinements = r.refinements;
-  out.x = r.x;
-  out.p = problem.splineParameters(r.x);
-  out.cost = r.score.cost;
-  out.max_violation = r.score.max_violation;
-  out.max_violation_dense = r.score.max_violation_dense;
-  out.worst_constraint = r.score.worst.worst_block;
-  out.worst_constraint_t = r.score.worst.worst_t;
-  out.polish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return out;
 }
 
@@ -173,20 +180,12 @@ std::optional<PolishResult> sqpPolish(const gait::GaitProblem& problem, const Ei
     reason = "dense_infeasible";
     return std::nullopt;
   }
-  PolishResult out;
+  PolishResult out = resultAt(r.point.x, score, problem, t0);
   out.success = true;
   out.status = "success";
   out.method = "sqp";
   out.polish_iterations = iterations;
   out.refinements = rounds;
-  out.x = r.point.x;
-  out.p = problem.splineParameters(r.point.x);
-  out.cost = score.cost;
-  out.max_violation = score.max_violation;
-  out.max_violation_dense = score.max_violation_dense;
-  out.worst_constraint = score.worst.worst_block;
-  out.worst_constraint_t = score.worst.worst_t;
-  out.polish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return out;
 }
 
