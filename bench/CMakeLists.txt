@@ -49,3 +49,9 @@ target_compile_options(gaitsweep-kkt-bench PRIVATE ${GAITSWEEP_WARNINGS})
 target_compile_definitions(gaitsweep-kkt-bench PRIVATE GAITSWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(gaitsweep-kkt-bench PRIVATE gaitsweep::gait gaitsweep::kkt gaitsweep::model gaitsweep::spline
                       benchmark::benchmark)
+
+# The polish's SQP at one task point, iteration by iteration (its header is private to the library).
+add_executable(gaitsweep-sqp-trace sqp_trace.cpp)
+target_compile_options(gaitsweep-sqp-trace PRIVATE ${GAITSWEEP_WARNINGS})
+target_include_directories(gaitsweep-sqp-trace PRIVATE ${PROJECT_SOURCE_DIR}/common/polish/src)
+target_link_libraries(gaitsweep-sqp-trace PRIVATE gaitsweep::polish gaitsweep::config gaitsweep::gait)

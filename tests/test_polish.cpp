@@ -243,6 +243,16 @@ TEST(Sqp, ConvergesFromAPerturbedSolutionToIpoptsOptimumInAFewIterations) {
   EXPECT_EQ(static_cast<int>(r.history.size()), r.iterations + 1);
   EXPECT_GT(r.history.front().violation, 1e-2);
   EXPECT_LE(r.history.back().violation, 1e-6);
+  // What the history records of each step (what bench/sqp_trace.cpp prints): near the
+  // solution a full Newton step changes the cost by what the QP's model predicts.
+  for (std::size_t i = 1; i + 1 < r.history.size(); ++i) {
+    const SqpIterate& h = r.history[i];
+    EXPECT_GT(h.step, 0.0) << i;
+    EXPECT_FALSE(h.active.empty()) << i;
+    if (h.alpha != 1.0) continue;
+    const double actual = h.cost - r.history[i + 1].cost;
+    EXPECT_NEAR(h.predicted, actual, 0.2 * std::abs(actual) + 1e-9 * std::abs(h.cost)) << i << historyOf(r);
+  }
   // A refinement round from that point, its multipliers and Hessian differences: the same
   // point, at once (the added knots hold).
   std::vector<double> added = ipopt.collocation;

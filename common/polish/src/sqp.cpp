@@ -165,6 +165,12 @@ class Linearization {
     violations(g, x_ + d, l1, linf);
     return l1;
   }
+  /// −(∇fᵀd + ½ dᵀ B d): the decrease of the cost that the QP's model predicts for step d.
+  double modelDecrease(const Eigen::VectorXd& d) const {
+    return -(grad_.dot(d) + 0.5 * d.dot(B_.selfadjointView<Eigen::Lower>() * d));
+  }
+  /// The last augmentation's curvature c relative to the Hessian's scale (0: none).
+  double relativeAugment() const { return augmented_ ? last_augment_ / scale_ : 0.0; }
   /// The last factorization's shift δ relative to the Hessian's scale.
   double relativeShift() const { return shift_ / scale_; }
 
@@ -252,7 +258,10 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
     const double sd = std::max(100.0, (lambda.lpNorm<1>() + nu.lpNorm<1>()) / (m + n)) / 100.0;
     out.violation = linf;
     out.stationarity = residual.lpNorm<Eigen::Infinity>() / sd;
-    SqpIterate record{lin.cost(), linf, out.stationarity, 0, 0.0};
+    SqpIterate record;
+    record.cost = lin.cost();
+    record.violation = linf;
+    record.stationarity = out.stationarity;
     if ((it > 0 || warm) && linf <= options.feasibility_tol && out.stationarity <= options.stationarity_tol) {
       out.history.push_back(record);
       out.converged = true;
@@ -299,6 +308,9 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
       // Where B needs a large shift the step is a short gradient step: Ipopt's inertia
       // correction does better from there.
       if (retry == 0) {
+        record.shift = lin.relativeShift();
+        record.augmented = lin.augmentedAlong();
+        record.augment = lin.relativeAugment();
         nonconvex = lin.relativeShift() > options.max_relative_shift ? nonconvex + 1 : 0;
         if (nonconvex >= options.nonconvex_stops) {
           failed = "nonconvex";
@@ -371,6 +383,11 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
       break;
     }
     record.alpha = taken ? taken->alpha : 0.0;
+    if (taken) {
+      record.step = taken->d.lpNorm<Eigen::Infinity>();
+      record.predicted = lin.modelDecrease(taken->d);
+      record.active = hint;
+    }
     out.history.push_back(record);
     if (!taken) {
       out.reason = "line_search";
