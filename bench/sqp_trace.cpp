@@ -84,13 +84,13 @@ int main(int argc, char** argv) {
   const polish::SqpResult r = polish::sqp(problem, x0, so, nullptr, hint);
   std::printf("k = (%.4f, %.4f), %s cost, %d hinted members\n", ks, kt, predictor.info().cost.c_str(),
               static_cast<int>(hint.size()));
-  std::printf("%4s %14s %10s %10s %6s %10s %5s %6s %10s %10s %10s\n", "it", "cost", "violation", "stationary", "qp",
-              "shift", "aug", "alpha", "|d|", "predicted", "actual");
+  std::printf("%4s %14s %10s %10s %6s %10s %5s %6s %10s %10s %10s %10s\n", "it", "cost", "violation", "stationary", "qp",
+              "shift", "aug", "alpha", "|d|", "slope", "predicted", "actual");
   for (std::size_t i = 0; i < r.history.size(); ++i) {
     const polish::SqpIterate& h = r.history[i];
     const double actual = i + 1 < r.history.size() ? h.cost - r.history[i + 1].cost : 0.0;
-    std::printf("%4zu %14.8g %10.3g %10.3g %6d %10.3g %3.0e %6.3f %10.3g %10.3g %10.3g\n", i, h.cost, h.violation,
-                h.stationarity, h.qp_steps, h.shift, h.augment, h.alpha, h.step, h.predicted, actual);
+    std::printf("%4zu %14.8g %10.3g %10.3g %6d %10.3g %3.0e %6.3f %10.3g %10.3g %10.3g %10.3g\n", i, h.cost, h.violation,
+                h.stationarity, h.qp_steps, h.shift, h.augment, h.alpha, h.step, h.slope, h.predicted, actual);
     const auto name = [&](int c) {
       if (c >= problem.numConstraints()) return "x" + std::to_string(c - problem.numConstraints());
       const gait::GaitProblem::RowInfo ri = problem.rowInfo(c);

@@ -386,6 +386,7 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
     if (taken) {
       record.step = taken->d.lpNorm<Eigen::Infinity>();
       record.predicted = lin.modelDecrease(taken->d);
+      record.slope = -lin.gradient().dot(taken->d);
       record.active = hint;
     }
     out.history.push_back(record);

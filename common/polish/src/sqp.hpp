@@ -69,6 +69,7 @@ struct SqpIterate {
   double step = 0.0;          //!< ∞-norm of the step taken (before its length)
   /// The cost's decrease that the QP's model (the unshifted Hessian) predicts for the full step
   double predicted = 0.0;
+  double slope = 0.0;  //!< −∇fᵀd of the step: the decrease along it to first order
   /// The step's working set: (constraint, side) counted as in DualQpResult::active
   std::vector<std::pair<int, int>> active;
 };
