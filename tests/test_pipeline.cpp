@@ -25,16 +25,20 @@ namespace {
 
 using gaitsweep::testing::readFile;
 
-/// A 6 x 5 grid with 2 starts per point. Start 0 lies on the main branch z_A(k) (cubic in k),
+/// A grid (6 x 5 unless given) with 2 starts per point. Start 0 lies on the main branch z_A(k) (cubic in k),
 /// start 1 on a second branch z_A + offset. In a corner (`trap`, 6 points) the second branch
 /// is 3 % cheaper, so the refine starts from it and "best result" picks it; elsewhere it is
 /// 10 % dearer. With `stripes`, every other k_s line (all its starts) is shifted by 0.2: steep
 /// slopes between all lines, no second population of points.
+struct Grid {
+  int ks_points = 6, kt_points = 5;
+  double ks_step = 0.2, kt_step = 0.145;
+};
 struct SyntheticSweep {
   std::string path;
   std::unique_ptr<store::Store> db;
   std::unique_ptr<config::Definition> problem;
-  explicit SyntheticSweep(const std::string& name, bool branches, bool stripes = false)
+  explicit SyntheticSweep(const std::string& name, bool branches, bool stripes = false, Grid grid = Grid())
       : path((std::filesystem::temp_directory_path() / (std::to_string(getpid()) + "-" + name)).string()) {
     for (const char* suffix : {"", "-wal", "-shm", ".lock"}) std::remove((path + suffix).c_str());
     db = std::make_unique<store::Store>(path);
@@ -43,8 +47,8 @@ struct SyntheticSweep {
     const auto sweep = db->openSweep({cfg, learn::hashHex(cfg), urdf, learn::hashHex(urdf), "velocity", "ipopt"}, 0.0);
     problem = std::make_unique<config::Definition>(sweepDefinition(*db));
     std::vector<store::PlannedPoint> points;
-    for (int i = 0; i < 6; ++i)
-      for (int j = 0; j < 5; ++j) points.push_back({0.2 * i, 0.5 + 0.145 * j, {1, 2}});
+    for (int i = 0; i < grid.ks_points; ++i)
+      for (int j = 0; j < grid.kt_points; ++j) points.push_back({grid.ks_step * i, 0.5 + grid.kt_step * j, {1, 2}});
     db->planTasks(sweep, points);
     const spline::CyclicSubspace& cyclic = problem->setup->cyclic;
     std::uint64_t lease_id = 0;
@@ -171,6 +175,18 @@ TEST(Pipeline, CurationThatWouldShatterTheGridKeepsOneBranch) {
   EXPECT_EQ(rep.components, 1) << rep.summary;
   EXPECT_EQ(rep.dropped, 0) << rep.summary;
   EXPECT_EQ(loadDataset(*s.db, *s.problem, true).size(), 30);
+}
+
+TEST(Pipeline, CurationOfAGridFinerInKsThanInKtKeepsEveryLine) {
+  // 22 x 3 points, as the paper's range with every fifth k_t line: each point's nearest
+  // neighbours all lie on its own k_t line, yet the lines belong to one smooth branch (and
+  // were once taken as three, two of them dropped).
+  SyntheticSweep s("pipeline_lines.db", false, false, {22, 3, 1.2 / 21, 0.29});
+  const CurationReport rep = curate(*s.db, *s.problem, CurateOptions{});
+  EXPECT_EQ(rep.points, 66);
+  EXPECT_EQ(rep.components, 1) << rep.summary;
+  EXPECT_EQ(rep.dropped, 0) << rep.summary;
+  EXPECT_EQ(loadDataset(*s.db, *s.problem, true).size(), 66);
 }
 
 TEST(Pipeline, EvaluationStoresEveryStudyAndSelectsOneSettingPerLearner) {

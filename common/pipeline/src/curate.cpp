@@ -66,10 +66,16 @@ Candidates gatherCandidates(const store::Store& db, const spline::CyclicSubspace
 }
 
 /// Every point's nearest neighbours in standardized k (continuity and branches share them).
+/// On a grid much finer along one axis than the other (22 × 3 on the paper's range), a
+/// point's nearest neighbours all lie on its own line and the lines are islands, which the
+/// branches must not take for branches: `linked` adds the shortest edges that join the
+/// islands (Kruskal's minimum spanning tree from the nearest-neighbour edges), and the
+/// branches and the main branch's growth use it.
 struct Neighbours {
   learn::InputScaler scaler;
   Eigen::MatrixXd K;
   std::vector<std::vector<int>> of;
+  std::vector<std::vector<int>> linked;  //!< `of`, and the joining edges at both ends
   int count = 0;
   double distance(int i, int j) const {
     return std::max(1e-12, (scaler.apply(K.row(i).transpose()) - scaler.apply(K.row(j).transpose())).norm());
@@ -90,6 +96,38 @@ Neighbours nearestNeighbours(const Eigen::MatrixXd& K, int wanted) {
         d.push_back({(nb.scaler.apply(K.row(j).transpose()) - nb.scaler.apply(K.row(i).transpose())).squaredNorm(), j});
     std::partial_sort(d.begin(), d.begin() + nb.count, d.end());
     for (int k = 0; k < nb.count; ++k) nb.of[i].push_back(d[k].second);
+  }
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  const std::function<int(int)> root = [&](int x) { return parent[x] == x ? x : parent[x] = root(parent[x]); };
+  int islands = n;
+  for (int i = 0; i < n; ++i)
+    for (const int j : nb.of[i])
+      if (root(i) != root(j)) parent[root(i)] = root(j), --islands;
+  nb.linked = nb.of;
+  if (islands > 1) {
+    // Prim's algorithm over the islands: the tree grows by the island of the point nearest
+    // to it, joined by that shortest edge (O(n²) time, O(n) memory).
+    std::vector<double> gap(n, std::numeric_limits<double>::infinity());
+    std::vector<int> from(n, -1);
+    std::vector<bool> in(n, false);
+    const auto grow = [&](int island) {
+      for (int i = 0; i < n; ++i) {
+        if (root(i) != island) continue;
+        in[i] = true;
+        for (int j = 0; j < n; ++j)
+          if (!in[j] && root(j) != island && nb.distance(i, j) < gap[j]) gap[j] = nb.distance(i, j), from[j] = i;
+      }
+    };
+    grow(root(0));
+    for (--islands; islands > 0; --islands) {
+      int next = -1;
+      for (int j = 0; j < n; ++j)
+        if (!in[j] && (next < 0 || gap[j] < gap[next])) next = j;
+      nb.linked[next].push_back(from[next]);
+      nb.linked[from[next]].push_back(next);
+      grow(root(next));
+    }
   }
   return nb;
 }
@@ -136,7 +174,7 @@ Branches findBranches(const Eigen::MatrixXd& Z, const Neighbours& nb, std::uint6
   const int n = static_cast<int>(Z.rows());
   std::vector<std::pair<int, int>> edges;
   for (int i = 0; i < n; ++i)
-    for (const int j : nb.of[i]) edges.push_back({std::min(i, j), std::max(i, j)});
+    for (const int j : nb.linked[i]) edges.push_back({std::min(i, j), std::max(i, j)});
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   Eigen::MatrixXd logslope(static_cast<Eigen::Index>(edges.size()), 1);
@@ -225,7 +263,7 @@ int joinMainBranch(const Candidates& c, const Neighbours& nb, const Branches& b,
       Eigen::VectorXd target = Eigen::VectorXd::Zero(Z.cols());
       double spacing = 0.0;
       int on_main = 0;
-      for (const int j : nb.of[i])
+      for (const int j : nb.linked[i])
         if (branch[j] == b.main) target += Z.row(j).transpose(), spacing += nb.distance(i, j), ++on_main;
       if (on_main == 0) continue;
       target /= on_main;
