@@ -70,8 +70,8 @@ struct GaitProblem::KnotLayout {
   int jac_begin = 0;
   std::vector<int> block_rows;
   std::vector<double> row_scale;  //!< factor applied to each row for Ipopt
-  Eigen::MatrixXd B;              //!< local inputs = B · x[support] (constant)
-  /// The non-zeros of each row of B: (position in support, value).
+  /// Local inputs = B · x[support] (constant): the non-zeros of each row of B, (position in
+  /// support, value).
   std::array<std::vector<std::pair<int, double>>, kLocalInputs> B_rows;
   /// Per row: the positions in `support` of its Jacobian entries (shared per joint mask).
   std::vector<const std::vector<int>*> row_columns;
@@ -205,20 +205,39 @@ void GaitProblem::layoutSupport(const Knot& k, KnotLayout& L, const Eigen::Spars
     for (int b = 0; b < share.count; ++b) value[share.first + b] = share.value[0][b];
     for (int m = 0; m < n_share - 2; ++m) L.lambda_map.emplace_back(share_positions[m], value[m + 1]);
   }
-  L.B.setZero(kLocalInputs, static_cast<int>(L.support.size()));
-  for (int j = 0; j < 6; ++j)
+  // The rows of B from the chain map alone: joint j's q, q̇, q̈ (rows j, 6 + j, 12 + j) touch
+  // the same support positions, summed over the basis functions in the same order as a dense
+  // B would be; each row's non-zeros in increasing position. (A dense B, 19 × the support, was
+  // most of the dense grid's layout time.)
+  const int S = static_cast<int>(L.support.size());
+  std::vector<double> sum(3 * static_cast<std::size_t>(S), 0.0);
+  std::vector<char> seen(static_cast<std::size_t>(S), 0);
+  std::vector<int> touched;
+  for (int j = 0; j < 6; ++j) {
+    touched.clear();
     for (int b = 0; b < L.basis.count; ++b)
-      for (const auto& [pos, value] : (*L.pmap)[j * L.basis.count + b])
-        for (int o = 0; o < 3; ++o) L.B(6 * o + j, pos) += L.basis.value[o][b] * L.time_scale[o] * value;
-  for (const auto& [pos, value] : L.lambda_map) L.B(18, pos) = value;
-  for (int r = 0; r < kLocalInputs; ++r) {
-    L.B_rows[r].clear();
-    int count = 0;
-    for (int c = 0; c < L.B.cols(); ++c) count += L.B(r, c) != 0.0;
-    L.B_rows[r].reserve(count);
-    for (int c = 0; c < L.B.cols(); ++c)
-      if (L.B(r, c) != 0.0) L.B_rows[r].emplace_back(c, L.B(r, c));
+      for (const auto& [pos, value] : (*L.pmap)[j * L.basis.count + b]) {
+        if (!seen[pos]) seen[pos] = 1, touched.push_back(pos);
+        for (int o = 0; o < 3; ++o) sum[o * S + pos] += L.basis.value[o][b] * L.time_scale[o] * value;
+      }
+    std::sort(touched.begin(), touched.end());
+    for (int o = 0; o < 3; ++o) {
+      std::vector<std::pair<int, double>>& row = L.B_rows[6 * o + j];
+      row.clear();
+      row.reserve(touched.size());
+      for (const int pos : touched)
+        if (sum[o * S + pos] != 0.0) row.emplace_back(pos, sum[o * S + pos]);
+    }
+    for (const int pos : touched) {
+      seen[pos] = 0;
+      for (int o = 0; o < 3; ++o) sum[o * S + pos] = 0.0;
+    }
   }
+  std::vector<std::pair<int, double>>& share_row = L.B_rows[18];
+  share_row.clear();
+  for (const auto& [pos, value] : L.lambda_map)
+    if (value != 0.0) share_row.emplace_back(pos, value);
+  std::sort(share_row.begin(), share_row.end());
 }
 
 void GaitProblem::layoutRows(const Knot& k, KnotLayout& L) {
