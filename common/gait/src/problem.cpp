@@ -70,9 +70,17 @@ struct GaitProblem::KnotLayout {
   int jac_begin = 0;
   std::vector<int> block_rows;
   std::vector<double> row_scale;  //!< factor applied to each row for Ipopt
-  /// Local inputs = B · x[support] (constant): the non-zeros of each row of B, (position in
-  /// support, value).
-  std::array<std::vector<std::pair<int, double>>, kLocalInputs> B_rows;
+  /// Local inputs = B · x[support] (constant): the non-zeros of B, (position in support,
+  /// value), row r in [B_begin[r], B_begin[r + 1]).
+  std::vector<std::pair<int, double>> B_entries;
+  std::array<int, kLocalInputs + 1> B_begin{};
+  struct Row {
+    const std::pair<int, double>* first;
+    const std::pair<int, double>* last;
+    const std::pair<int, double>* begin() const { return first; }
+    const std::pair<int, double>* end() const { return last; }
+  };
+  Row bRow(int r) const { return {B_entries.data() + B_begin[r], B_entries.data() + B_begin[r + 1]}; }
   /// Per row: the positions in `support` of its Jacobian entries (shared per joint mask).
   std::vector<const std::vector<int>*> row_columns;
   /// Shared like pmap; filled as the rows' masks appear (its nodes never move).
@@ -210,9 +218,13 @@ void GaitProblem::layoutSupport(const Knot& k, KnotLayout& L, const Eigen::Spars
   // B would be; each row's non-zeros in increasing position. (A dense B, 19 × the support, was
   // most of the dense grid's layout time.)
   const int S = static_cast<int>(L.support.size());
-  std::vector<double> sum(3 * static_cast<std::size_t>(S), 0.0);
-  std::vector<char> seen(static_cast<std::size_t>(S), 0);
-  std::vector<int> touched;
+  // Scratch, reused across knots and problems (this runs for every knot of a dense grid).
+  thread_local std::vector<double> sum;
+  thread_local std::vector<char> seen;
+  thread_local std::vector<int> touched;
+  thread_local std::array<std::vector<std::pair<int, double>>, kLocalInputs> rows;
+  sum.assign(3 * static_cast<std::size_t>(S), 0.0);
+  seen.assign(static_cast<std::size_t>(S), 0);
   for (int j = 0; j < 6; ++j) {
     touched.clear();
     for (int b = 0; b < L.basis.count; ++b)
@@ -222,22 +234,27 @@ void GaitProblem::layoutSupport(const Knot& k, KnotLayout& L, const Eigen::Spars
       }
     std::sort(touched.begin(), touched.end());
     for (int o = 0; o < 3; ++o) {
-      std::vector<std::pair<int, double>>& row = L.B_rows[6 * o + j];
+      std::vector<std::pair<int, double>>& row = rows[6 * o + j];
       row.clear();
-      row.reserve(touched.size());
       for (const int pos : touched)
         if (sum[o * S + pos] != 0.0) row.emplace_back(pos, sum[o * S + pos]);
     }
-    for (const int pos : touched) {
-      seen[pos] = 0;
-      for (int o = 0; o < 3; ++o) sum[o * S + pos] = 0.0;
-    }
+    for (const int pos : touched) seen[pos] = 0;
   }
-  std::vector<std::pair<int, double>>& share_row = L.B_rows[18];
+  std::vector<std::pair<int, double>>& share_row = rows[18];
   share_row.clear();
   for (const auto& [pos, value] : L.lambda_map)
     if (value != 0.0) share_row.emplace_back(pos, value);
   std::sort(share_row.begin(), share_row.end());
+  std::size_t total = 0;
+  for (const auto& row : rows) total += row.size();
+  L.B_entries.clear();
+  L.B_entries.reserve(total);
+  for (int r = 0; r < kLocalInputs; ++r) {
+    L.B_begin[r] = static_cast<int>(L.B_entries.size());
+    L.B_entries.insert(L.B_entries.end(), rows[r].begin(), rows[r].end());
+  }
+  L.B_begin[kLocalInputs] = static_cast<int>(L.B_entries.size());
 }
 
 void GaitProblem::layoutRows(const Knot& k, KnotLayout& L) {
@@ -788,10 +805,10 @@ void GaitProblem::hessian(const HessianParts& parts, double sigma, const double*
     const int ns = static_cast<int>(L.support.size());
     T.setZero(kLocalInputs, ns);
     for (int l = 0; l < kLocalInputs; ++l)
-      for (const auto& [b, coef] : L.B_rows[l]) T.col(b) += coef * Hs.col(l);
+      for (const auto& [b, coef] : L.bRow(l)) T.col(b) += coef * Hs.col(l);
     Hx.setZero(ns, ns);
     for (int r = 0; r < kLocalInputs; ++r)
-      for (const auto& [a, coef] : L.B_rows[r]) Hx.row(a) += coef * T.row(r);
+      for (const auto& [a, coef] : L.bRow(r)) Hx.row(a) += coef * T.row(r);
     const std::vector<int>& S = L.support;
     int idx = 0;
     for (std::size_t a = 0; a < S.size(); ++a)
