@@ -59,7 +59,7 @@ TEST(AdaptiveConfig, KeysDefaultsAndErrorsNameTheKey) {
     }
     return std::string("accepted");
   };
-  EXPECT_NE(error("criterion = \"luck\"").find("[sweep.adaptive] criterion = \"luck\": allowed: variance, cv_error, violation"),
+  EXPECT_NE(error("criterion = \"luck\"").find("[sweep.adaptive] criterion = \"luck\": allowed: variance, cv_error, violation, violation_distance"),
             std::string::npos);
   EXPECT_NE(error("criterion = \"variance\"\nlearner = \"tree\"").find("needs learner = \"gpr\""), std::string::npos);
   EXPECT_NE(error("rounds = 2\nbudget_points = 12").find("budget_points = 12: must exceed the initial grid's 12 points"),
@@ -154,6 +154,21 @@ TEST(Adaptive, VarianceIsLargestFarFromTheTrainingPoints) {
   EXPECT_LT(v[0], v[2]);
   EXPECT_EQ(criterionScores("violation", "gpr", K, X, cands, {1, 7, 2}, box, 1), (std::vector<double>{1, 7, 2}));
   EXPECT_THROW(criterionScores("luck", "gpr", K, X, cands, {0, 0, 0}, box, 1), std::invalid_argument);
+}
+
+TEST(Adaptive, ViolationTimesDistanceRanksAHoleAboveAPointThatDidNotMendIt) {
+  Eigen::MatrixXd K, X;
+  roughGrid(K, X);
+  const Box box{0.0, 1.2, 0.5, 1.08};
+  // On a training point, between four of them, and between four others.
+  const std::vector<Eigen::Vector2d> cands{{0.4, 0.79}, {0.6, 0.645}, {0.2, 0.935}};
+  const std::vector<double> s = criterionScores("violation_distance", "knn", K, X, cands, {7, 1, 2}, box, 1);
+  const double gap = std::hypot(0.2 / 1.2, 0.145 / 0.58);  // to the nearest corner, in the unit box
+  EXPECT_EQ(s[0], 0.0) << "a violation where a point already is ranks last";
+  EXPECT_NEAR(s[1], 1.0 * gap, 1e-12);
+  EXPECT_NEAR(s[2], 2.0 * gap, 1e-12);
+  const std::vector<double> nan = criterionScores("violation_distance", "knn", K, X, cands, {NAN, 1, 2}, box, 1);
+  EXPECT_TRUE(std::isnan(nan[0])) << "an unscored prediction stays unscored (it ranks first)";
 }
 
 TEST(Adaptive, CrossValidationErrorPointsToTheRoughCorner) {

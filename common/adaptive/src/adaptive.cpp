@@ -130,6 +130,20 @@ std::vector<double> criterionScores(const std::string& criterion, const std::str
                                     const Box& box, int threads, const learn::Learner* fitted) {
   std::vector<double> s(cands.size(), 0.0);
   if (criterion == "violation") return violation;
+  if (criterion == "violation_distance") {
+    // The violation times the distance to the nearest point: a new point mends a model that
+    // answers with its neighbours' optima (kNN, a tree) about as far around it as that
+    // distance, so a moderate violation in a hole outranks a high one beside a point that has
+    // not mended it (where the rows bind, the violation stays high however fine the points).
+    const int n = static_cast<int>(K.rows());
+    for (std::size_t i = 0; i < cands.size(); ++i) {
+      double nearest = INFINITY;
+      for (int j = 0; j < n; ++j)
+        nearest = std::min(nearest, unitDistance(box, cands[i], Eigen::Vector2d(K(j, 0), K(j, 1))));
+      s[i] = std::isnan(violation[i]) ? violation[i] : violation[i] * nearest;
+    }
+    return s;
+  }
   if (criterion == "variance") {
     // The round's own GPR when it is one (variance needs learner = "gpr"), else one fitted here.
     std::unique_ptr<learn::GprLearner> own;
@@ -163,7 +177,7 @@ std::vector<double> criterionScores(const std::string& criterion, const std::str
     }
     return s;
   }
-  throw std::invalid_argument("[sweep.adaptive] criterion = \"" + criterion + "\": allowed: variance, cv_error, violation");
+  throw std::invalid_argument("[sweep.adaptive] criterion = \"" + criterion + "\": allowed: variance, cv_error, violation, violation_distance");
 }
 
 RoundOutcome planNextRound(store::Store& db, const config::Config& config, const RoundOptions& o) {

@@ -282,8 +282,9 @@ void readAdaptive(Table& sweep, const std::string& source_name, Config& c) {
   a.target_violation = t.number("target_violation", d.target_violation, 0.0, 1e3,
                                 "must be in [0, 1000] (0: no target)");
   a.criterion = t.string("criterion", d.criterion);
-  if (a.criterion != "variance" && a.criterion != "cv_error" && a.criterion != "violation")
-    t.fail("criterion", "\"" + a.criterion + "\"", "allowed: variance, cv_error, violation");
+  if (a.criterion != "variance" && a.criterion != "cv_error" && a.criterion != "violation" &&
+      a.criterion != "violation_distance")
+    t.fail("criterion", "\"" + a.criterion + "\"", "allowed: variance, cv_error, violation, violation_distance");
   a.learner = t.string("learner", d.learner);
   if (a.learner != "knn" && a.learner != "tree" && a.learner != "poly" && a.learner != "epssvr" &&
       a.learner != "nusvr" && a.learner != "gpr")
