@@ -10,16 +10,17 @@
 # on every library and gives the best of them per statistic.
 #
 #   bench/adaptive_study.sh CONFIG [--uniform 11x6] [--initial 6x3] [--per-round 8]
-#       [--budgets 66,121] [--criterion violation] [--learner gpr] [--reference DB] [--held-out 200] [--seed 7]
+#       [--budgets 66,121] [--criterion violation] [--learner knn] [--neighbors 5] [--candidates 400]
+#       [--reference DB] [--held-out 200] [--seed 7] [--extra-seeds 1,2,3,4,5]
 #       [--workers 2] [--out DIR]
 #
 # CONFIG is a sweep config (its cost, starts and problem; its grid is replaced). The sweeps run
 # with `gaitsweep run --no-validate --no-report`.
 set -euo pipefail
 gs="${GAITSWEEP:-$(cd "$(dirname "$0")/.." && pwd)/build/cli/gaitsweep}"
-config="${1:?usage: $0 CONFIG [--uniform NxM] [--initial NxM] [--per-round K] [--budgets B1,B2] [--criterion C] [--learner L] [--reference DB] [--held-out N] [--seed S] [--workers W] [--out DIR]}"
+config="${1:?usage: $0 CONFIG [--uniform NxM] [--initial NxM] [--per-round K] [--budgets B1,B2] [--criterion C] [--learner L] [--neighbors N] [--candidates N] [--reference DB] [--held-out N] [--seed S] [--extra-seeds S1,S2] [--workers W] [--out DIR]}"
 shift
-uniform=11x6 initial=6x3 per_round=8 budgets=66,121 criterion=violation learner=gpr reference="" held=200 seed=7 workers=2 out=adaptive_study
+uniform=11x6 initial=6x3 per_round=8 budgets=66,121 criterion=violation learner=knn neighbors=5 candidates=400 reference="" held=200 seed=7 extra_seeds="" workers=2 out=adaptive_study
 while (($#)); do
   case "$1" in
     --uniform) uniform="$2"; shift 2 ;;
@@ -28,9 +29,12 @@ while (($#)); do
     --budgets) budgets="$2"; shift 2 ;;
     --criterion) criterion="$2"; shift 2 ;;
     --learner) learner="$2"; shift 2 ;;  # the rounds' model ([sweep.adaptive] learner)
+    --neighbors) neighbors="$2"; shift 2 ;;  # its n when it is kNN ([sweep.adaptive] neighbors)
+    --candidates) candidates="$2"; shift 2 ;;
     --reference) reference="$2"; shift 2 ;;
     --held-out) held="$2"; shift 2 ;;
     --seed) seed="$2"; shift 2 ;;
+    --extra-seeds) extra_seeds="$2"; shift 2 ;;  # more held-out sets for the panel: its max is their mean
     --workers) workers="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
     *) echo "adaptive_study: unknown option '$1'" >&2; exit 2 ;;
@@ -94,7 +98,7 @@ n=0
 for b in "${budget_list[@]}"; do
   n=$((n + 1))
   rounds=$(( (b + per_round - 1) / per_round ))
-  make_config "$initial" "rounds = $rounds;points_per_round = $per_round;budget_points = $b;criterion = \"$criterion\";learner = \"$learner\"" "$out/adaptive$b.toml"
+  make_config "$initial" "rounds = $rounds;points_per_round = $per_round;budget_points = $b;criterion = \"$criterion\";learner = \"$learner\";neighbors = $neighbors;candidates = $candidates" "$out/adaptive$b.toml"
   sweep "adaptive$b" "$out/adaptive$b.toml" "$out/adaptive.db" "$out/adaptive$b.model"
   [[ -f "$out/adaptive$b.db" ]] || cp "$out/adaptive.db" "$out/adaptive$b.db"
   assess "adaptive from $initial, budget $b" "$out/adaptive$b.model" "$out/adaptive$b.db"
@@ -124,14 +128,24 @@ panel() {  # name db
       "$gs" assess --model "$tag.$i.model" --points "$held" --seed "$seed" --json > "$tag.$i.json.part"
       mv "$tag.$i.json.part" "$tag.$i.json"
     fi
+    local s
+    for s in ${extra_seeds//,/ }; do
+      if [[ ! -f "$tag.$i.s$s.json" ]]; then
+        "$gs" assess --model "$tag.$i.model" --points "$held" --seed "$s" --json > "$tag.$i.s$s.json.part"
+        mv "$tag.$i.s$s.json.part" "$tag.$i.s$s.json"
+      fi
+    done
   done
-  python3 - "$1" "$tag" "$2" "${panel_specs[@]}" <<'PY'
+  python3 - "$1" "$tag" "$2" "$extra_seeds" "${panel_specs[@]}" <<'PY'
 import json, sqlite3, sys
-name, tag, db, specs = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4:]
+name, tag, db, extra, specs = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4], sys.argv[5:]
+seeds = [s for s in extra.split(",") if s]
 rows = []
 for i, spec in enumerate(specs):
     a = json.load(open("%s.%d.json" % (tag, i)))
-    rows.append((spec.split(":")[0], a["max_violation_dense"], a["p90_violation_dense"], a["median_violation_dense"]))
+    # With --extra-seeds, the max is the mean of the held-out maxima over every seed.
+    maxima = [a["max_violation_dense"]] + [json.load(open("%s.%d.s%s.json" % (tag, i, s)))["max_violation_dense"] for s in seeds]
+    rows.append((spec.split(":")[0], sum(maxima) / len(maxima), a["p90_violation_dense"], a["median_violation_dense"]))
 c = sqlite3.connect("file:%s?mode=ro" % db, uri=True)
 points = c.execute("SELECT COUNT(*) FROM point").fetchone()[0]
 tasks = c.execute("SELECT COUNT(*) FROM task WHERE kind != 'rollout'").fetchone()[0]

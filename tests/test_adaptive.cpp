@@ -40,7 +40,7 @@ TEST(AdaptiveConfig, KeysDefaultsAndErrorsNameTheKey) {
   EXPECT_FALSE(off.sweep.adaptive.enabled());
   const config::Config on = parse(withAdaptive(
       "rounds = 4\npoints_per_round = 3\nbudget_points = 30\ntarget_violation = 0.01\ncriterion = \"cv_error\"\n"
-      "learner = \"knn\"\ncandidates = 50\nmin_spacing = 0.05"));
+      "learner = \"knn\"\nneighbors = 1\ncandidates = 50\nmin_spacing = 0.05"));
   const config::AdaptiveOptions& a = on.sweep.adaptive;
   EXPECT_TRUE(a.enabled());
   EXPECT_EQ(a.rounds, 4);
@@ -49,6 +49,8 @@ TEST(AdaptiveConfig, KeysDefaultsAndErrorsNameTheKey) {
   EXPECT_EQ(a.target_violation, 0.01);
   EXPECT_EQ(a.criterion, "cv_error");
   EXPECT_EQ(a.learner, "knn");
+  EXPECT_EQ(a.neighbors, 1);
+  EXPECT_EQ(off.sweep.adaptive.neighbors, 5);
   EXPECT_EQ(a.candidates, 50);
   EXPECT_EQ(a.min_spacing, 0.05);
   const auto error = [](const std::string& keys) {
@@ -66,6 +68,7 @@ TEST(AdaptiveConfig, KeysDefaultsAndErrorsNameTheKey) {
             std::string::npos);
   EXPECT_NE(error("rounds = -1").find("[sweep.adaptive] rounds = -1"), std::string::npos);
   EXPECT_NE(error("min_spacing = 0.7").find("min_spacing = 0.7"), std::string::npos);
+  EXPECT_NE(error("neighbors = 0").find("[sweep.adaptive] neighbors = 0"), std::string::npos);
   EXPECT_NE(error("learner = \"oracle\"").find("allowed: knn, tree, poly, epssvr, nusvr, gpr"), std::string::npos);
   EXPECT_NE(error("round = 3").find("round"), std::string::npos) << "unknown keys are refused";
 }
@@ -123,8 +126,9 @@ TEST(Adaptive, ABatchTakesTheWorstCandidatesKeptApart) {
 
 TEST(Adaptive, TheSpacingShrinksAsPointsAccumulate) {
   config::Config c = parse(defaultConfig());  // 4 x 3: steps 1/3 and 1/2
-  EXPECT_DOUBLE_EQ(spacing(c, 8), 1.0 / 6.0) << "at most half the grid's finer step";
-  EXPECT_DOUBLE_EQ(spacing(c, 100), 0.05) << "half the step of a uniform design of 100 points";
+  EXPECT_DOUBLE_EQ(spacing(c, 2), 1.0 / 6.0) << "at most half the grid's finer step";
+  EXPECT_DOUBLE_EQ(spacing(c, 8), 0.25 / std::sqrt(8.0));
+  EXPECT_DOUBLE_EQ(spacing(c, 100), 0.025) << "a quarter of the step of a uniform design of 100 points";
   c.sweep.adaptive.min_spacing = 0.02;
   EXPECT_DOUBLE_EQ(spacing(c, 100), 0.02);
 }
@@ -238,6 +242,7 @@ TEST(AdaptiveRound, PlansSpacedSeededPointsAndStoresTheRound) {
   const RoundOutcome r = planNextRound(*g.db, g.config);
   ASSERT_EQ(r.points.size(), 3u);
   EXPECT_EQ(r.row.round, 1);
+  EXPECT_EQ(r.row.learner, "knn") << "the default rounds' model";
   EXPECT_EQ(r.row.training_points, 12);
   EXPECT_EQ(r.row.held_out_points, 16);
   ASSERT_TRUE(r.row.held_out_max_violation.has_value());
@@ -275,6 +280,18 @@ TEST(AdaptiveRound, PlansSpacedSeededPointsAndStoresTheRound) {
   EXPECT_EQ(s.points_adaptive, 3);
   EXPECT_FALSE(s.adaptive_ended);
   EXPECT_FALSE(s.finished);
+}
+
+TEST(AdaptiveRound, TheRoundsFitKnnWithTheirOwnNeighbourCount) {
+  // neighbors = 1: the rounds' kNN answers with the nearest optimum (another model than the
+  // default n = 5, scored differently), and the round's row names it.
+  SweptGrid g("adaptive_knn1.db", "rounds = 1\npoints_per_round = 2\ncandidates = 16\nneighbors = 1");
+  const RoundOutcome one = planNextRound(*g.db, g.config);
+  EXPECT_EQ(one.row.learner, "knn n=1");
+  ASSERT_EQ(one.points.size(), 2u);
+  SweptGrid h("adaptive_knn5.db", "rounds = 1\npoints_per_round = 2\ncandidates = 16");
+  const RoundOutcome five = planNextRound(*h.db, h.config);
+  EXPECT_NE(*one.row.held_out_max_violation, *five.row.held_out_max_violation) << "another model scored";
 }
 
 TEST(AdaptiveRound, TheSameDatabaseGivesTheSameRound) {

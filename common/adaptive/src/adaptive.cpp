@@ -31,9 +31,10 @@ double unitDistance(const Box& box, const Eigen::Vector2d& a, const Eigen::Vecto
   return (box.unit(a) - box.unit(b)).norm();
 }
 
-learn::LearnerSpec specOf(const std::string& learner) {
+learn::LearnerSpec specOf(const std::string& learner, int neighbors = 5) {
   learn::LearnerSpec s;
   s.kind = learner;
+  s.neighbors = neighbors;
   s.threads = 1;  // the rounds parallelize over candidates and folds instead
   return s;
 }
@@ -98,9 +99,11 @@ double spacing(const config::Config& config, int points_after) {
   if (config.sweep.adaptive.min_spacing > 0.0) return config.sweep.adaptive.min_spacing;
   const int ns = config.grid.ks.points, nt = config.grid.kt.points;
   const double hs = ns > 1 ? 1.0 / (ns - 1) : 1.0, ht = nt > 1 ? 1.0 / (nt - 1) : 1.0;
-  // Half the spacing of a uniform design of that many points in the unit square, so that the
-  // rounds may go as fine as a denser grid would; never wider than half the grid's finer step.
-  return std::min(0.5 * std::min(hs, ht), 0.5 / std::sqrt(std::max(1, points_after)));
+  // A quarter of the spacing of a uniform design of that many points in the unit square, at
+  // which the rounds may sample a hard region; never wider than half the grid's finer step. (Half the spacing kept the velocity
+  // cost's rounds away from its hardest region, quick steps, where the held-out maxima lay
+  // within 0.03 of a point: 0.364 at 121 points against 0.240 with 0.025.)
+  return std::min(0.5 * std::min(hs, ht), 0.25 / std::sqrt(std::max(1, points_after)));
 }
 
 std::vector<int> pickSpaced(const std::vector<double>& score, const std::vector<Eigen::Vector2d>& cands,
@@ -127,7 +130,7 @@ std::vector<int> pickSpaced(const std::vector<double>& score, const std::vector<
 
 std::vector<double> criterionScores(const std::string& criterion, const std::string& learner, const Eigen::MatrixXd& K,
                                     const Eigen::MatrixXd& X, const std::vector<Eigen::Vector2d>& cands, const std::vector<double>& violation,
-                                    const Box& box, int threads, const learn::Learner* fitted) {
+                                    const Box& box, int threads, const learn::Learner* fitted, int neighbors) {
   std::vector<double> s(cands.size(), 0.0);
   if (criterion == "violation") return violation;
   if (criterion == "violation_distance") {
@@ -160,7 +163,7 @@ std::vector<double> criterionScores(const std::string& criterion, const std::str
     // The cross-validation error of the nearest training points, weighted by inverse squared
     // distance, times the distance to the nearest one: large where the model errs and no
     // point is near yet.
-    const std::vector<double> err = cvErrors(specOf(learner), K, X, threads);
+    const std::vector<double> err = cvErrors(specOf(learner, neighbors), K, X, threads);
     const int n = static_cast<int>(K.rows());
     for (std::size_t i = 0; i < cands.size(); ++i) {
       std::vector<std::pair<double, int>> d;
@@ -196,7 +199,10 @@ RoundOutcome planNextRound(store::Store& db, const config::Config& config, const
   store::AdaptiveRoundRow& row = out.row;
   row.round = round;
   row.criterion = a.criterion;
-  row.learner = a.learner;
+  // The learner as the rounds fit it (kNN's n when it is not its default).
+  row.learner = a.learner == "knn" && a.neighbors != learn::LearnerSpec().neighbors
+                    ? "knn n=" + std::to_string(a.neighbors)
+                    : a.learner;
   const char* ended = rounds_done >= a.rounds ? "rounds" : room <= 0 ? "budget" : nullptr;
   // An ended sweep that still ends for the same reason keeps its row (no fit on every resume).
   if (ended && !rows.empty() && rows.back().round == round && rows.back().points == 0 &&
@@ -216,7 +222,7 @@ RoundOutcome planNextRound(store::Store& db, const config::Config& config, const
   const config::Definition def = pipeline::sweepDefinition(db);
   const Box box = gridBox(config.grid);
   pipeline::Dataset data;
-  const std::unique_ptr<learn::Learner> model = learn::makeLearner(specOf(a.learner));
+  const std::unique_ptr<learn::Learner> model = learn::makeLearner(specOf(a.learner, a.neighbors));
   try {
     data = pipeline::loadDataset(db, def, false);
     row.training_points = data.size();
@@ -240,14 +246,14 @@ RoundOutcome planNextRound(store::Store& db, const config::Config& config, const
   char line[200];
   std::snprintf(line, sizeof line,
                 "adaptive: %s fitted on %d points after round %d: held-out dense violation max %.3g, median %.3g",
-                a.learner.c_str(), data.size(), rounds_done, held.max, held.median);
+                row.learner.c_str(), data.size(), rounds_done, held.max, held.median);
   if (o.log) o.log(line);
   if (!ended && a.target_violation > 0.0 && held.max <= a.target_violation) ended = "target";
   if (ended) return end(ended);
   std::vector<double> violation;
   for (const PointScore& p : held.points) violation.push_back(p.max_violation_dense);
   const std::vector<double> score =
-      criterionScores(a.criterion, a.learner, data.K, data.X, cands, violation, box, o.threads, model.get());
+      criterionScores(a.criterion, a.learner, data.K, data.X, cands, violation, box, o.threads, model.get(), a.neighbors);
   std::vector<Eigen::Vector2d> existing;
   for (const store::PointRow& p : planned) existing.emplace_back(p.ks, p.kt);
   const int take = std::min(a.points_per_round, room);

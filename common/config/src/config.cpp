@@ -289,6 +289,7 @@ void readAdaptive(Table& sweep, const std::string& source_name, Config& c) {
   if (a.learner != "knn" && a.learner != "tree" && a.learner != "poly" && a.learner != "epssvr" &&
       a.learner != "nusvr" && a.learner != "gpr")
     t.fail("learner", "\"" + a.learner + "\"", "allowed: knn, tree, poly, epssvr, nusvr, gpr");
+  a.neighbors = t.integer("neighbors", d.neighbors, 1, 100);
   if (a.criterion == "variance" && a.learner != "gpr")
     t.fail("criterion", "\"variance\"", "needs learner = \"gpr\" (the only learner with a predictive variance)");
   a.candidates = t.integer("candidates", d.candidates, 1, 100000);

@@ -64,11 +64,12 @@ RoundOutcome planNextRound(store::Store& db, const config::Config& config, const
 
 /// The scores by which a round ranks candidates (larger: less trustworthy), from the training
 /// data (K, X) and the predictions' dense violations `violation` at the candidates `cands`.
-/// `fitted`: the round's model on (K, X), reused when it is the GPR that `variance` needs.
+/// `fitted`: the round's model on (K, X), reused when it is the GPR that `variance` needs;
+/// `neighbors`: kNN's n where `learner` is knn ([sweep.adaptive] neighbors).
 /// Exposed for tests.
 std::vector<double> criterionScores(const std::string& criterion, const std::string& learner, const Eigen::MatrixXd& K,
                                     const Eigen::MatrixXd& X, const std::vector<Eigen::Vector2d>& cands, const std::vector<double>& violation,
-                                    const Box& box, int threads, const learn::Learner* fitted = nullptr);
+                                    const Box& box, int threads, const learn::Learner* fitted = nullptr, int neighbors = 5);
 
 /// Greedy batch: the highest-scoring candidates, each at least `spacing` (unit-square distance)
 /// from every `existing` point and from those picked before it; at most `n`. Ties go to the

@@ -48,10 +48,11 @@ struct AdaptiveOptions {
   int points_per_round = 8;     //!< task points added per round
   int budget_points = 0;        //!< most points the sweep may hold, the grid's included (0: no cap)
   double target_violation = 0.0;  //!< stop once the held-out max dense violation is at most this (0: no target)
-  std::string criterion = "violation";  //!< variance (GPR), cv_error or violation
-  std::string learner = "gpr";  //!< the model the rounds fit (default settings)
-  int candidates = 200;         //!< seeded candidate points per round (also the held-out set of the target)
-  double min_spacing = 0.0;     //!< normalized distance kept to other points (0: half the grid's finer spacing)
+  std::string criterion = "violation";  //!< variance (GPR), cv_error, violation or violation_distance
+  std::string learner = "knn";  //!< the model the rounds fit (default settings)
+  int neighbors = 5;            //!< kNN's n, where the rounds fit kNN
+  int candidates = 400;         //!< seeded candidate points per round (also the held-out set of the target)
+  double min_spacing = 0.0;     //!< normalized distance kept to other points (0: 0.25 / √n, at most half the grid's finer spacing)
   bool enabled() const { return rounds > 0; }
 };
 
