@@ -20,6 +20,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
@@ -74,7 +75,7 @@ int usage(const char* argv0) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   std::string model_path;
   int points = 200, starts = 4;
   std::uint64_t seed = 1;
@@ -221,4 +222,13 @@ int main(int argc, char** argv) {
     std::cout << nlohmann::json{{"model", model_path}, {"baseline", compare ? baseline : "none"}, {"summary", summary}, {"runs", runs}}.dump()
               << "\n";
   return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {  // a model file, config or point it cannot use
+    std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
+    return 2;
+  }
 }

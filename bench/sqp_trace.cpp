@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <exception>
 #include <cstdlib>
 #include <cstring>
 #include <string>
@@ -34,7 +35,7 @@ int usage(const char* argv0) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   std::string model_path;
   double ks = -1.0, kt = -1.0, stationarity = 1e-2, far_change = polish::SqpOptions().far_change;
   int max_iterations = 12, realign = 0, probe = -1;
@@ -136,4 +137,13 @@ int main(int argc, char** argv) {
   std::printf("ipopt from the sqp's point: %s after %d iterations, cost %.8g\n", gait::statusName(from_sqp.status),
               from_sqp.iterations, from_sqp.score.cost);
   return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {  // a model file, config or point it cannot use
+    std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
+    return 2;
+  }
 }
