@@ -101,9 +101,14 @@ nlohmann::json learningJson(const pipeline::LearningReport& r, const std::string
   nlohmann::json j = {{"curation", curationJson(r.curation)},
                       {"best", nlohmann::json::array()},
                       {"selected", learn::describe(e.overall.spec)},
-                      {"selected_cv_mse", e.overall.cv_mse}};
+                      {"selected_cv_mse", e.overall.cv_mse},
+                      {"selected_by", e.selected_by},
+                      {"selected_cv_max_violation_dense", number(e.overall.cv_max_violation_dense)}};
   for (const pipeline::LearnerResult& b : e.best)
-    j["best"].push_back({{"learner", b.spec.kind}, {"spec", learn::describe(b.spec)}, {"cv_mse", b.cv_mse}});
+    j["best"].push_back({{"learner", b.spec.kind},
+                         {"spec", learn::describe(b.spec)},
+                         {"cv_mse", b.cv_mse},
+                         {"cv_max_violation_dense", number(b.cv_max_violation_dense)}});
   j["rows"] = nlohmann::json::array();
   for (const store::EvaluationRow& row : e.rows) j["rows"].push_back(rowJson(row));
   if (!out.empty()) j["model"] = out;
@@ -112,11 +117,13 @@ nlohmann::json learningJson(const pipeline::LearningReport& r, const std::string
 
 void printLearningText(const pipeline::LearningReport& r, const std::string& out) {
   const pipeline::EvaluationReport& e = r.evaluation;
-  std::printf("\nbest setting per learner (cross-validated MSE in p):\n");
+  std::printf("\nbest setting per learner (cross-validated MSE in p; max dense violation of its predictions):\n");
   for (const pipeline::LearnerResult& b : e.best)
-    std::printf("  %-8s %-60s %.3e\n", b.spec.kind.c_str(), learn::describe(b.spec).c_str(), b.cv_mse);
-  std::printf("selected: %s (MSE %.3e), stored in the database%s%s\n", learn::describe(e.overall.spec).c_str(),
-              e.overall.cv_mse, out.empty() ? "" : " and written to ", out.c_str());
+    std::printf("  %-8s %-60s %.3e  %.3g\n", b.spec.kind.c_str(), learn::describe(b.spec).c_str(), b.cv_mse,
+                b.cv_max_violation_dense);
+  std::printf("selected by %s: %s (MSE %.3e, violation %.3g), stored in the database%s%s\n", e.selected_by.c_str(),
+              learn::describe(e.overall.spec).c_str(), e.overall.cv_mse, e.overall.cv_max_violation_dense,
+              out.empty() ? "" : " and written to ", out.c_str());
 }
 
 void addEvaluateCommand(CLI::App& app) {
@@ -139,6 +146,11 @@ void addEvaluateCommand(CLI::App& app) {
   cmd->add_option("--threads", a->o.threads, "Threads for the independent cells (0: all cores)")
       ->capture_default_str()
       ->check(CLI::Range(0, 256));
+  cmd->add_option("--select", a->o.select,
+                  "How the stored learner is chosen: mse (lowest cross-validated MSE in p, the paper's) or violation "
+                  "(lowest max dense violation of its cross-validated predictions)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"mse", "violation"}));
   cmd->add_flag("--json", a->json, "Print one JSON object");
   cmd->add_flag("--verbose", a->verbose, "Print every measured line (they are also in the evaluation table)");
   cmd->callback([a] {

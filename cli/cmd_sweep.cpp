@@ -149,7 +149,7 @@ void printBestTable(const std::vector<store::BestRow>& rows) {
 void addCoordinatorCommand(CLI::App& app) {
   struct Args {
     std::string config = dataFile("configs/default.toml"), db = "gaitsweep.db", bind = "tcp://0.0.0.0:5555";
-    std::string curve_dir, model = "gaitsweep.model";
+    std::string curve_dir, model = "gaitsweep.model", select = "mse";
     bool no_learn = false, no_validate = false, no_report = false;
     int threads = 0;
   };
@@ -165,6 +165,11 @@ void addCoordinatorCommand(CLI::App& app) {
       ->check(CLI::Range(0, 1024));
   cmd->add_option("--model", a->model, "Where the best learner's model file goes")->capture_default_str();
   cmd->add_flag("--no-learn", a->no_learn, "Stop after the sweep (no curation, evaluation or training)");
+  cmd->add_option("--select", a->select,
+                  "How the stored learner is chosen: mse (lowest cross-validated MSE in p) or violation (lowest max "
+                  "dense violation of its cross-validated predictions)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"mse", "violation"}));
   cmd->add_option("--config", a->config, "Config file")->capture_default_str()->check(CLI::ExistingFile);
   cmd->add_option("--db", a->db, "Sweep database (created or resumed; one coordinator per database)")
       ->capture_default_str();
@@ -187,6 +192,7 @@ void addCoordinatorCommand(CLI::App& app) {
     stages.report = !a->no_report;
     stages.learning.threads = a->threads;
     stages.learning.model_path = a->model;
+    stages.learning.select = a->select;
     stages.log = [](const std::string& line) { std::fprintf(stderr, "coordinator: %s\n", line.c_str()); };
     const coordinator::StageReport r = coordinator::serveStages(coord, db, cfg, stages, stop, [](const store::Progress&) {});
     std::fprintf(stderr, "coordinator: sweep %s\n", coordinator::outcomeName(r.sweep));

@@ -54,6 +54,8 @@ add_test(NAME cli_robot_json COMMAND ${GS} robot --urdf models/biped6.urdf --jso
 set_tests_properties(cli_robot_json PROPERTIES PASS_REGULAR_EXPRESSION "\"n_cyclic\": 174")
 cli_expect(cli_bad_flag 2 "--workers: Value 0 not in range 1 to 256" run --workers 0)
 cli_expect(cli_unknown_flag 2 "The following arguments were not expected: 0.1 --dt" run --dt 0.1)
+cli_expect(cli_evaluate_bad_select 2 "--select: luck not in [{]mse,violation[}]" evaluate --select luck)
+cli_expect(cli_run_bad_select 2 "--select: luck not in [{]mse,violation[}]" run --select luck)
 cli_expect(cli_bad_urdf 2 "URDF 'tests/CMakeLists.txt': parse error" robot --urdf tests/CMakeLists.txt)
 
 gaitsweep_add_test(test_gait_problem SOURCES test_gait_problem.cpp DEPS gaitsweep::gait)

@@ -200,6 +200,25 @@ TEST(Pipeline, EvaluationStoresEveryStudyAndSelectsOneSettingPerLearner) {
   const EvaluationReport rep = evaluate(*s.db, *s.problem, o);
   ASSERT_EQ(rep.best.size(), 2u);
   EXPECT_EQ(rep.overall.spec.kind, "poly");  // the data are a cubic polynomial in k
+  EXPECT_EQ(rep.selected_by, "mse");
+  for (const LearnerResult& b : rep.best) {
+    EXPECT_LE(rep.overall.cv_mse, b.cv_mse);
+    EXPECT_TRUE(std::isfinite(b.cv_max_violation_dense)) << b.spec.kind << ": its predictions are scored";
+  }
+  // By violation: the learner whose cross-validated predictions violate least.
+  EvaluateOptions by_violation = o;
+  by_violation.select = "violation";
+  const EvaluationReport v = evaluate(*s.db, *s.problem, by_violation);
+  EXPECT_EQ(v.selected_by, "violation");
+  ASSERT_EQ(v.best.size(), 2u);
+  const LearnerResult& least = v.best[0].cv_max_violation_dense <= v.best[1].cv_max_violation_dense ? v.best[0] : v.best[1];
+  EXPECT_EQ(v.overall.spec.kind, least.spec.kind);
+  EXPECT_EQ(v.overall.cv_max_violation_dense, least.cv_max_violation_dense);
+  EXPECT_NE(v.best[0].cv_max_violation_dense, v.best[1].cv_max_violation_dense) << "a test that can tell them apart";
+  by_violation.select = "luck";
+  EXPECT_THROW(evaluate(*s.db, *s.problem, by_violation), std::invalid_argument);
+  // The rows stored last are the MSE run's again (later checks read them).
+  evaluate(*s.db, *s.problem, o);
   std::map<std::string, int> studies, selected;
   for (const store::EvaluationRow& r : s.db->evaluations()) {
     ++studies[r.study];

@@ -454,9 +454,19 @@ struct Evaluation {
       say("no setting of %s could be evaluated on %d points", kind.c_str(), data.size());
       return;
     }
-    report.best.push_back({best->spec, best->cv.mse});
-    if (best->cv.mse < report.overall.cv_mse) report.overall = report.best.back();
     const CvResult cv = scoreSelected(*best);
+    report.best.push_back({best->spec, best->cv.mse, cv.max_violation_dense});
+    const LearnerResult& b = report.best.back();
+    // By violation, an unscored learner (NaN) ranks last; equal violations go to the lower MSE.
+    const auto violation = [](const LearnerResult& r) {
+      return std::isfinite(r.cv_max_violation_dense) ? r.cv_max_violation_dense : INFINITY;
+    };
+    const LearnerResult& o_best = report.overall;
+    const bool better = o.select == "violation"
+                            ? violation(b) < violation(o_best) ||
+                                  (violation(b) == violation(o_best) && b.cv_mse < o_best.cv_mse)
+                            : b.cv_mse < o_best.cv_mse;
+    if (better) report.overall = b;
     runtimeStudy(best->spec);
     densityStudy(best->spec, cv);
     say("evaluated    %-8s in %.1f s", kind.c_str(), seconds() - t0);
@@ -465,7 +475,11 @@ struct Evaluation {
 
 }  // namespace
 
+bool isSelection(const std::string& select) { return select == "mse" || select == "violation"; }
+
 EvaluationReport evaluate(store::Store& db, const config::Definition& problem, const EvaluateOptions& o, const Log& log) {
+  if (!isSelection(o.select))
+    throw std::invalid_argument("evaluate: selection '" + o.select + "' is unknown; allowed: mse, violation");
   const Dataset data = loadDataset(db, problem);
   const CvPlan plan = planFolds(data, o.folds, o.edge, o.seed);
   const int threads = threadCount(o.threads);
@@ -477,6 +491,8 @@ EvaluationReport evaluate(store::Store& db, const config::Definition& problem, c
     if (r.study == "curation" || std::find(o.learners.begin(), o.learners.end(), r.learner) == o.learners.end())
       report.rows.push_back(r);
   report.overall.cv_mse = std::numeric_limits<double>::infinity();
+  report.overall.cv_max_violation_dense = std::numeric_limits<double>::infinity();
+  report.selected_by = o.select;
   int total = 0;
   for (const std::string& kind : o.learners)
     total += static_cast<int>(learn::hyperparameterGrid(kind, o.quick).size()) + 1 + 2 * static_cast<int>(o.density_strides.size());

@@ -20,6 +20,7 @@ LearningReport runLearningStages(store::Store& db, const LearningOptions& option
   eo.quick = options.quick;
   eo.threads = options.threads;
   eo.progress = options.progress;
+  eo.select = options.select;
   if (!options.learners.empty()) {
     for (const std::string& l : options.learners) {
       learn::LearnerSpec s;

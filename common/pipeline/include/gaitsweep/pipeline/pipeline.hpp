@@ -82,17 +82,28 @@ struct EvaluateOptions {
   std::vector<int> density_strides{1, 2, 3, 4};
   int threads = 0;  //!< threads for the evaluation's independent cells (settings, folds, scores); 0: all cores
   ProgressFn progress;  //!< steps: each learner's settings, its scored run and its density runs
+  /// How the learner that is trained and stored is chosen among each learner's best setting:
+  /// "mse", the lowest cross-validated MSE in p (the paper's); "violation", the lowest max dense
+  /// violation of its cross-validated predictions (the NLP's score of Table II), so that a
+  /// learner whose small errors in p break the dynamics (ε-SVR off a scattered library) is not
+  /// the one a planner gets.
+  std::string select = "mse";
 };
+
+/// The kinds of EvaluateOptions::select.
+bool isSelection(const std::string& select);
 
 struct LearnerResult {
   learn::LearnerSpec spec;
   double cv_mse = 0.0;
+  double cv_max_violation_dense = 0.0;  //!< of its cross-validated predictions (NaN: not scored)
 };
 
 struct EvaluationReport {
   std::vector<store::EvaluationRow> rows;
   std::vector<LearnerResult> best;  //!< per learner, in options order
-  LearnerResult overall;            //!< lowest CV MSE
+  LearnerResult overall;            //!< the selected one (EvaluateOptions::select)
+  std::string selected_by = "mse";
 };
 
 

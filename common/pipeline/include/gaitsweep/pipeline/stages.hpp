@@ -19,6 +19,7 @@ struct LearningOptions {
   std::vector<std::string> learners;  //!< only these kinds (empty: all); the others' rows are kept
   int threads = 0;                    //!< evaluation threads; 0: all cores
   ProgressFn progress;                //!< the evaluation's steps (see EvaluateOptions::progress)
+  std::string select = "mse";         //!< how the stored learner is chosen (EvaluateOptions::select)
 };
 
 struct LearningReport {
