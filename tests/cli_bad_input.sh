@@ -62,7 +62,7 @@ expect 2 "database 'foreign.db' is not a gaitsweep database" "$GS" retry --db fo
 cp "$GAITSWEEP_SOURCE_DIR/configs/default.toml" adaptive_bad.toml
 sed -i "s|^urdf = .*|urdf = \"$GAITSWEEP_SOURCE_DIR/models/biped6.urdf\"|" adaptive_bad.toml
 printf '\n[sweep.adaptive]\nrounds = 2\ncriterion = "luck"\n' >> adaptive_bad.toml
-expect 2 '[sweep.adaptive] criterion = "luck": allowed: variance, cv_error, violation' "$GS" run --config adaptive_bad.toml --db adaptive_bad.db
+expect 2 '[sweep.adaptive] criterion = "luck": allowed: variance, cv_error, violation, violation_distance' "$GS" run --config adaptive_bad.toml --db adaptive_bad.db
 sed -i 's/^criterion = "luck"/budget_points = 5/' adaptive_bad.toml
 expect 2 "[sweep.adaptive] budget_points = 5: must exceed the initial grid's 12 points" "$GS" coordinator --config adaptive_bad.toml --db adaptive_bad.db --bind 'tcp://127.0.0.1:*'
 [ -e adaptive_bad.db ] && { echo "FAIL: a bad config created its database"; failures=$((failures + 1)); }
