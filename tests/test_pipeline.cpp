@@ -215,6 +215,16 @@ TEST(Pipeline, EvaluationStoresEveryStudyAndSelectsOneSettingPerLearner) {
   EXPECT_EQ(v.overall.spec.kind, least.spec.kind);
   EXPECT_EQ(v.overall.cv_max_violation_dense, least.cv_max_violation_dense);
   EXPECT_NE(v.best[0].cv_max_violation_dense, v.best[1].cv_max_violation_dense) << "a test that can tell them apart";
+  // Each learner's own setting by violation too: every setting scored, the least violating selected.
+  std::map<std::string, double> least_of, selected_of;
+  for (const store::EvaluationRow& r : s.db->evaluations()) {
+    if (r.study != "grid_search") continue;
+    ASSERT_TRUE(std::isfinite(r.max_violation_dense)) << r.spec;
+    least_of[r.learner] = least_of.count(r.learner) ? std::min(least_of[r.learner], r.max_violation_dense) : r.max_violation_dense;
+    if (r.selected) selected_of[r.learner] = r.max_violation_dense;
+  }
+  ASSERT_EQ(selected_of.size(), 2u);
+  for (const auto& [learner, least] : least_of) EXPECT_EQ(selected_of[learner], least) << learner;
   by_violation.select = "luck";
   EXPECT_THROW(evaluate(*s.db, *s.problem, by_violation), std::invalid_argument);
   // The rows stored last are the MSE run's again (later checks read them).

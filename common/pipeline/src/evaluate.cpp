@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <functional>
 #include <cmath>
+#include <optional>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -277,6 +278,7 @@ struct SettingRun {
   learn::LearnerSpec spec;
   FoldPredictions predictions;
   CvResult cv;
+  std::optional<CvResult> scored;  //!< its predictions scored with the NLP (select = violation)
   std::string skipped;  //!< why it could not be evaluated ("" when it was)
   double seconds = 0.0;
 };
@@ -373,22 +375,38 @@ struct Evaluation {
     step(static_cast<int>(grid.size()));
     const SettingRun* best = nullptr;
     std::size_t best_row = 0;
-    for (const SettingRun& run : runs) {
+    const bool by_violation = o.select == "violation";
+    for (SettingRun& run : runs) {
       if (!run.skipped.empty()) {
         say("grid search  %s skipped: %s", learn::describe(run.spec).c_str(), run.skipped.c_str());
         continue;
       }
-      report.rows.push_back(row("grid_search", run.spec, run.cv));
-      say("grid search  %-60s MSE %.3e  (%.1f s)", learn::describe(run.spec).c_str(), run.cv.mse, run.seconds);
-      if (!best || run.cv.mse < best->cv.mse) best = &run, best_row = report.rows.size() - 1;
+      // By violation every setting is scored with the NLP, and its row holds the scores.
+      if (by_violation) run.scored = summarize(data, problem, run.predictions, &scorers, threads);
+      store::EvaluationRow r = row("grid_search", run.spec, run.scored ? *run.scored : run.cv);
+      r.mse = run.cv.mse;
+      report.rows.push_back(r);
+      say("grid search  %-60s MSE %.3e  (%.1f s)%s", learn::describe(run.spec).c_str(), run.cv.mse, run.seconds,
+          run.scored ? ("  violation " + std::to_string(run.scored->max_violation_dense)).c_str() : "");
+      if (!best || (by_violation ? violationFirst(run, *best) : run.cv.mse < best->cv.mse))
+        best = &run, best_row = report.rows.size() - 1;
     }
     if (best) report.rows[best_row].selected = true;
     return best;
   }
 
+  /// By violation: the lower max dense violation of the scored predictions (an unscored or
+  /// non-finite one last), then the lower MSE.
+  static bool violationFirst(const SettingRun& a, const SettingRun& b) {
+    const auto v = [](const SettingRun& r) {
+      return r.scored && std::isfinite(r.scored->max_violation_dense) ? r.scored->max_violation_dense : INFINITY;
+    };
+    return v(a) < v(b) || (v(a) == v(b) && a.cv.mse < b.cv.mse);
+  }
+
   /// The selected setting, scored with the NLP (its grid-search fold models' predictions).
   CvResult scoreSelected(const SettingRun& best) const {
-    const CvResult cv = summarize(data, problem, best.predictions, &scorers, threads);
+    const CvResult cv = best.scored ? *best.scored : summarize(data, problem, best.predictions, &scorers, threads);
     report.rows.push_back(row("cross_validation", best.spec, cv));
     step();
     say("cross-validation %-56s MSE %.3e  loss %+.2f %%  violation %.2e (dense %.2e, median %.2e, %.0f %% within "

@@ -82,11 +82,11 @@ struct EvaluateOptions {
   std::vector<int> density_strides{1, 2, 3, 4};
   int threads = 0;  //!< threads for the evaluation's independent cells (settings, folds, scores); 0: all cores
   ProgressFn progress;  //!< steps: each learner's settings, its scored run and its density runs
-  /// How the learner that is trained and stored is chosen among each learner's best setting:
+  /// How each learner's setting, and then the learner that is trained and stored, are chosen:
   /// "mse", the lowest cross-validated MSE in p (the paper's); "violation", the lowest max dense
-  /// violation of its cross-validated predictions (the NLP's score of Table II), so that a
-  /// learner whose small errors in p break the dynamics (ε-SVR off a scattered library) is not
-  /// the one a planner gets.
+  /// violation of the cross-validated predictions (every setting scored with the NLP, as Table
+  /// II scores the selected ones), so that a learner whose small errors in p break the dynamics
+  /// (ε-SVR off a scattered library) is not the one a planner gets.
   std::string select = "mse";
 };
 
