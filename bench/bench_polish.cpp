@@ -20,7 +20,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <exception>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
@@ -37,6 +36,7 @@
 #include "gaitsweep/gait/solver.hpp"
 #include "gaitsweep/learn/model_file.hpp"
 #include "gaitsweep/polish/polish.hpp"
+#include "guarded_main.hpp"
 
 using namespace gaitsweep;
 using Clock = std::chrono::steady_clock;
@@ -224,11 +224,4 @@ int run(int argc, char** argv) {
   return 0;
 }
 
-int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {  // a model file, config or point it cannot use
-    std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
-    return 2;
-  }
-}
+int main(int argc, char** argv) { return gaitsweep::bench::guardedMain(argc, argv, run); }

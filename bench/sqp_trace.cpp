@@ -2,13 +2,15 @@
 // Ipopt's polish from the same prediction. A diagnostic for convergence questions (why the
 // SQP stops where it does, how far its cost lies from Ipopt's):
 //   build/bench/gaitsweep-sqp-trace --model FILE --ks KS --kt KT [--stationarity S]
-//       [--max-iterations N] [--no-active-set] [--realign N] [--far-change F]
+//       [--max-iterations N] [--no-active-set] [--realign N] [--far-change F] [--working-set]
+//       [--probe N]
 // Per iteration: the scaled cost, the max violation, the stationarity (scaled as Ipopt's dual
-// residual), the QP steps, the Hessian's shift relative to its scale and the step length.
+// residual), the QP steps, the Hessian's shift and augmentation relative to its scale, the step
+// length and size, its first-order, predicted and actual decrease; with --working-set the
+// working set's changes; with --probe N the cost and violation along step N beyond its length.
 
 #include <algorithm>
 #include <cstdio>
-#include <exception>
 #include <cstdlib>
 #include <cstring>
 #include <string>
@@ -20,6 +22,7 @@
 #include "gaitsweep/gait/solver.hpp"
 #include "gaitsweep/learn/model_file.hpp"
 #include "gaitsweep/polish/polish.hpp"
+#include "guarded_main.hpp"
 #include "sqp.hpp"
 
 using namespace gaitsweep;
@@ -28,7 +31,8 @@ namespace {
 
 int usage(const char* argv0) {
   std::fprintf(stderr,
-               "usage: %s --model FILE --ks KS --kt KT [--stationarity S] [--max-iterations N] [--no-active-set] [--realign N] [--far-change F]\n",
+               "usage: %s --model FILE --ks KS --kt KT [--stationarity S] [--max-iterations N] [--no-active-set] "
+               "[--realign N] [--far-change F] [--working-set] [--probe N]\n",
                argv0);
   return 2;
 }
@@ -37,7 +41,9 @@ int usage(const char* argv0) {
 
 int run(int argc, char** argv) {
   std::string model_path;
-  double ks = -1.0, kt = -1.0, stationarity = 1e-2, far_change = polish::SqpOptions().far_change;
+  // The polish's own settings unless told otherwise (its SQP solves each step once: realign 0).
+  const polish::PolishOptions polish_defaults;
+  double ks = -1.0, kt = -1.0, stationarity = polish_defaults.sqp_stationarity, far_change = polish::SqpOptions().far_change;
   int max_iterations = 12, realign = 0, probe = -1;
   bool active_set = true, trace_set = false;
   for (int i = 1; i < argc; ++i) {
@@ -70,11 +76,8 @@ int run(int argc, char** argv) {
                                   gait::parseCost(predictor.info().cost), sample ? sample->times : none);
   Eigen::VectorXd x0(predictor.outputs());
   predictor.predict(k, x0);
-  std::vector<std::pair<int, int>> hint;
-  const int constraints = problem.numConstraints() + problem.numVariables();
-  if (sample && active_set)
-    for (const int a : sample->active)
-      if (std::abs(a) <= constraints) hint.emplace_back(std::abs(a) - 1, a > 0 ? 1 : -1);
+  const std::vector<std::pair<int, int>> hint =
+      sample && active_set ? gait::workingSetOf(sample->active, problem) : std::vector<std::pair<int, int>>{};
 
   polish::SqpOptions so;
   so.feasibility_tol = po.constr_viol_tol;
@@ -87,24 +90,33 @@ int run(int argc, char** argv) {
               static_cast<int>(hint.size()));
   std::printf("%4s %14s %10s %10s %6s %10s %5s %6s %10s %10s %10s %10s\n", "it", "cost", "violation", "stationary", "qp",
               "shift", "aug", "alpha", "|d|", "slope", "predicted", "actual");
+  // A member as block@knot.row (or x<i> for a bound) and its side.
+  const auto member = [&](const std::pair<int, int>& a) {
+    std::string name;
+    if (a.first >= problem.numConstraints()) {
+      name = "x" + std::to_string(a.first - problem.numConstraints());
+    } else {
+      const gait::GaitProblem::RowInfo ri = problem.rowInfo(a.first);
+      name = ri.block + "@" + std::to_string(ri.knot) + "." + std::to_string(ri.row_in_block);
+    }
+    return " " + name + (a.second > 0 ? "+" : a.second < 0 ? "-" : "=");
+  };
+  // The members of `of` that `other` lacks.
+  const auto missing = [&](const std::vector<std::pair<int, int>>& of, const std::vector<std::pair<int, int>>& other) {
+    std::string out;
+    for (const auto& a : of)
+      if (std::find(other.begin(), other.end(), a) == other.end()) out += member(a);
+    return out;
+  };
   for (std::size_t i = 0; i < r.history.size(); ++i) {
     const polish::SqpIterate& h = r.history[i];
     const double actual = i + 1 < r.history.size() ? h.cost - r.history[i + 1].cost : 0.0;
     std::printf("%4zu %14.8g %10.3g %10.3g %6d %10.3g %3.0e %6.3f %10.3g %10.3g %10.3g %10.3g\n", i, h.cost, h.violation,
                 h.stationarity, h.qp_steps, h.shift, h.augment, h.alpha, h.step, h.slope, h.predicted, actual);
-    const auto name = [&](int c) {
-      if (c >= problem.numConstraints()) return "x" + std::to_string(c - problem.numConstraints());
-      const gait::GaitProblem::RowInfo ri = problem.rowInfo(c);
-      return ri.block + "@" + std::to_string(ri.knot) + "." + std::to_string(ri.row_in_block);
-    };
     if (trace_set) {
       const auto& before = i > 0 ? r.history[i - 1].active : hint;
-      std::string added, dropped;
-      for (const auto& a : h.active)
-        if (std::find(before.begin(), before.end(), a) == before.end()) added += " " + name(a.first) + (a.second > 0 ? "+" : a.second < 0 ? "-" : "=");
-      for (const auto& a : before)
-        if (std::find(h.active.begin(), h.active.end(), a) == h.active.end()) dropped += " " + name(a.first) + (a.second > 0 ? "+" : a.second < 0 ? "-" : "=");
-      std::printf("       %zu members; added%s; dropped%s\n", h.active.size(), added.c_str(), dropped.c_str());
+      std::printf("       %zu members; added%s; dropped%s\n", h.active.size(), missing(h.active, before).c_str(),
+                  missing(before, h.active).c_str());
     }
   }
   const gait::Score sqp_score = gait::score(problem, r.point.x);
@@ -124,11 +136,11 @@ int run(int argc, char** argv) {
       std::printf("  t %4.1f cost %.8g violation %.3g (%s)\n", t, sc.cost, sc.max_violation, sc.worst.worst_block.c_str());
     }
   }
-  gait::FirstRun first;
+  gait::FirstRun first;  // as the polish runs Ipopt from a prediction
   first.monotone = true;
-  first.mu_init = 1e-6;
-  first.bound_push = 1e-2;
-  first.max_iter = 60;
+  first.mu_init = polish_defaults.mu_init;
+  first.bound_push = polish_defaults.bound_push;
+  first.max_iter = polish_defaults.max_iterations;
   const gait::SolveResult ip = gait::solveFrom(problem, x0, po.tol, first);
   std::printf("ipopt from the prediction: %s after %d iterations, cost %.8g (sqp %+.3f %%)\n",
               gait::statusName(ip.status), ip.iterations, ip.score.cost,
@@ -139,11 +151,4 @@ int run(int argc, char** argv) {
   return 0;
 }
 
-int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {  // a model file, config or point it cannot use
-    std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
-    return 2;
-  }
-}
+int main(int argc, char** argv) { return gaitsweep::bench::guardedMain(argc, argv, run); }

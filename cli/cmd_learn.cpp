@@ -126,6 +126,18 @@ void printLearningText(const pipeline::LearningReport& r, const std::string& out
               out.empty() ? "" : " and written to ", out.c_str());
 }
 
+}  // namespace
+
+void addSelectOption(CLI::App& cmd, std::string& select) {
+  cmd.add_option("--select", select,
+                 "How each learner's setting and the stored learner are chosen: mse (lowest cross-validated MSE in p, "
+                 "the paper's) or violation (lowest max dense violation of the cross-validated predictions)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"mse", "violation"}));
+}
+
+namespace {
+
 void addEvaluateCommand(CLI::App& app) {
   struct Args {
     std::string db = "gaitsweep.db";
@@ -146,11 +158,7 @@ void addEvaluateCommand(CLI::App& app) {
   cmd->add_option("--threads", a->o.threads, "Threads for the independent cells (0: all cores)")
       ->capture_default_str()
       ->check(CLI::Range(0, 256));
-  cmd->add_option("--select", a->o.select,
-                  "How the stored learner is chosen: mse (lowest cross-validated MSE in p, the paper's) or violation "
-                  "(lowest max dense violation of its cross-validated predictions)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"mse", "violation"}));
+  addSelectOption(*cmd, a->o.select);
   cmd->add_flag("--json", a->json, "Print one JSON object");
   cmd->add_flag("--verbose", a->verbose, "Print every measured line (they are also in the evaluation table)");
   cmd->callback([a] {

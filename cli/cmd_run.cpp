@@ -142,11 +142,7 @@ void addRunCommand(CLI::App& app) {
   rcmd->add_option("--model", run->stages.learning.model_path, "Where the best learner's model file goes")
       ->capture_default_str();
   rcmd->add_flag("--no-learn", run->no_learn, "Stop after the sweep (no curation, evaluation or training)");
-  rcmd->add_option("--select", run->stages.learning.select,
-                   "How the stored learner is chosen: mse (lowest cross-validated MSE in p) or violation (lowest max "
-                   "dense violation of its cross-validated predictions)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"mse", "violation"}));
+  addSelectOption(*rcmd, run->stages.learning.select);
   rcmd->add_flag("--no-validate", run->no_validate, "Skip the validation (Simbody rollouts of the gaits)");
   rcmd->add_flag("--no-report", run->no_report, "Do not write the report (<db>.report/) at the end");
   rcmd->add_flag("--verbose", run->verbose,

@@ -165,11 +165,7 @@ void addCoordinatorCommand(CLI::App& app) {
       ->check(CLI::Range(0, 1024));
   cmd->add_option("--model", a->model, "Where the best learner's model file goes")->capture_default_str();
   cmd->add_flag("--no-learn", a->no_learn, "Stop after the sweep (no curation, evaluation or training)");
-  cmd->add_option("--select", a->select,
-                  "How the stored learner is chosen: mse (lowest cross-validated MSE in p) or violation (lowest max "
-                  "dense violation of its cross-validated predictions)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"mse", "violation"}));
+  addSelectOption(*cmd, a->select);
   cmd->add_option("--config", a->config, "Config file")->capture_default_str()->check(CLI::ExistingFile);
   cmd->add_option("--db", a->db, "Sweep database (created or resumed; one coordinator per database)")
       ->capture_default_str();

@@ -51,6 +51,9 @@ void addRobotCommand(CLI::App& app);
 void addLearnCommands(CLI::App& app);
 /// Prints the learning stages' report: a summary, or (json) one object.
 void printLearning(const pipeline::LearningReport& report, const std::string& model_path, bool json);
+/// `--select mse|violation` (pipeline::EvaluateOptions::select) on a command that runs the
+/// learning stages.
+void addSelectOption(CLI::App& cmd, std::string& select);
 /// The exit code of a sweep's outcome (0, kExitIncomplete or 130), saying what to do on stderr
 /// when it finished with failed tasks.
 int outcomeCode(coordinator::Outcome outcome, const std::string& db);

@@ -148,11 +148,21 @@ void roughGrid(Eigen::MatrixXd& K, Eigen::MatrixXd& X) {
     }
 }
 
-TEST(Adaptive, VarianceIsLargestFarFromTheTrainingPoints) {
+/// The rough grid in the paper's box and three candidates: on a training point, between four
+/// of them, and between four others.
+struct ThreeCandidates {
   Eigen::MatrixXd K, X;
-  roughGrid(K, X);
   const Box box{0.0, 1.2, 0.5, 1.08};
   const std::vector<Eigen::Vector2d> cands{{0.4, 0.79}, {0.6, 0.645}, {0.2, 0.935}};
+  ThreeCandidates() { roughGrid(K, X); }
+};
+
+TEST(Adaptive, VarianceIsLargestFarFromTheTrainingPoints) {
+  const ThreeCandidates t;
+  const Eigen::MatrixXd& K = t.K;
+  const Eigen::MatrixXd& X = t.X;
+  const Box& box = t.box;
+  const std::vector<Eigen::Vector2d>& cands = t.cands;
   const std::vector<double> v = criterionScores("variance", "gpr", K, X, cands, {0, 0, 0}, box, 1);
   EXPECT_LT(v[0], v[1]) << "on a training point the variance is the nugget's";
   EXPECT_LT(v[0], v[2]);
@@ -161,17 +171,13 @@ TEST(Adaptive, VarianceIsLargestFarFromTheTrainingPoints) {
 }
 
 TEST(Adaptive, ViolationTimesDistanceRanksAHoleAboveAPointThatDidNotMendIt) {
-  Eigen::MatrixXd K, X;
-  roughGrid(K, X);
-  const Box box{0.0, 1.2, 0.5, 1.08};
-  // On a training point, between four of them, and between four others.
-  const std::vector<Eigen::Vector2d> cands{{0.4, 0.79}, {0.6, 0.645}, {0.2, 0.935}};
-  const std::vector<double> s = criterionScores("violation_distance", "knn", K, X, cands, {7, 1, 2}, box, 1);
+  const ThreeCandidates t;
+  const std::vector<double> s = criterionScores("violation_distance", "knn", t.K, t.X, t.cands, {7, 1, 2}, t.box, 1);
   const double gap = std::hypot(0.2 / 1.2, 0.145 / 0.58);  // to the nearest corner, in the unit box
   EXPECT_EQ(s[0], 0.0) << "a violation where a point already is ranks last";
   EXPECT_NEAR(s[1], 1.0 * gap, 1e-12);
   EXPECT_NEAR(s[2], 2.0 * gap, 1e-12);
-  const std::vector<double> nan = criterionScores("violation_distance", "knn", K, X, cands, {NAN, 1, 2}, box, 1);
+  const std::vector<double> nan = criterionScores("violation_distance", "knn", t.K, t.X, t.cands, {NAN, 1, 2}, t.box, 1);
   EXPECT_TRUE(std::isnan(nan[0])) << "an unscored prediction stays unscored (it ranks first)";
 }
 

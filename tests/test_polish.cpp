@@ -316,8 +316,17 @@ TEST(Sqp, StartsItsFirstQpFromASolutionsActiveSet) {
   // and a first QP that needs fewer working-set changes than from the rows x0 nearly holds.
   Eigen::VectorXd x0 = ipopt.x;
   for (int i = 0; i < problem.numZ(); ++i) x0[i] += 5e-4 * std::sin(0.7 * i);
-  std::vector<std::pair<int, int>> hint;
-  for (const int a : active) hint.emplace_back(std::abs(a) - 1, a > 0 ? 1 : -1);
+  // The polish's decoding of those codes (gait::workingSetOf): every one, in order; a code
+  // beyond the problem's rows and bounds (another problem's) left out.
+  std::vector<int> codes = active;
+  codes.push_back(m + n + 1);
+  codes.push_back(-(m + n + 7));
+  const std::vector<std::pair<int, int>> hint = gait::workingSetOf(codes, problem);
+  ASSERT_EQ(hint.size(), active.size());
+  for (std::size_t j = 0; j < active.size(); ++j) {
+    EXPECT_EQ(hint[j].first, std::abs(active[j]) - 1);
+    EXPECT_EQ(hint[j].second, active[j] > 0 ? 1 : -1);
+  }
   SqpOptions options;
   options.feasibility_tol = s.options.constr_viol_tol;
   options.stationarity_tol = 1e-2;

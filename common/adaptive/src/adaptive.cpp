@@ -100,9 +100,10 @@ double spacing(const config::Config& config, int points_after) {
   const int ns = config.grid.ks.points, nt = config.grid.kt.points;
   const double hs = ns > 1 ? 1.0 / (ns - 1) : 1.0, ht = nt > 1 ? 1.0 / (nt - 1) : 1.0;
   // A quarter of the spacing of a uniform design of that many points in the unit square, at
-  // which the rounds may sample a hard region; never wider than half the grid's finer step. (Half the spacing kept the velocity
-  // cost's rounds away from its hardest region, quick steps, where the held-out maxima lay
-  // within 0.03 of a point: 0.364 at 121 points against 0.240 with 0.025.)
+  // which the rounds may sample a hard region; never wider than half the grid's finer step.
+  // (Half the spacing kept the velocity cost's rounds away from its hardest region, quick
+  // steps, where the held-out maxima lay within 0.03 of a point: 0.333-0.364 at 121 points
+  // against 0.235.)
   return std::min(0.5 * std::min(hs, ht), 0.25 / std::sqrt(std::max(1, points_after)));
 }
 

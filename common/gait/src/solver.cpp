@@ -405,6 +405,14 @@ std::vector<int> activeConstraints(const GaitProblem& problem, const Eigen::Vect
   return out;
 }
 
+std::vector<std::pair<int, int>> workingSetOf(const std::vector<int>& active, const GaitProblem& problem) {
+  const int constraints = problem.numConstraints() + problem.numVariables();
+  std::vector<std::pair<int, int>> out;
+  for (const int a : active)
+    if (a != 0 && std::abs(a) <= constraints) out.emplace_back(std::abs(a) - 1, a > 0 ? 1 : -1);
+  return out;
+}
+
 Eigen::VectorXd carryRows(const GaitProblem& from, const GaitProblem& to, const Eigen::VectorXd& values) {
   Eigen::VectorXd out = Eigen::VectorXd::Zero(to.numConstraints());
   const std::vector<int> map = to.rowsIn(from);

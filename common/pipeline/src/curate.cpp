@@ -8,7 +8,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-#include <functional>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -65,12 +64,30 @@ Candidates gatherCandidates(const store::Store& db, const spline::CyclicSubspace
   return out;
 }
 
+/// Disjoint sets of points (union–find with path halving): the connected components of a
+/// neighbour graph.
+struct DisjointSets {
+  std::vector<int> parent;
+  explicit DisjointSets(int n) : parent(static_cast<std::size_t>(n)) { std::iota(parent.begin(), parent.end(), 0); }
+  int root(int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  }
+  /// Joins the sets of a and b; false when they were one already.
+  bool join(int a, int b) {
+    a = root(a), b = root(b);
+    if (a == b) return false;
+    parent[a] = b;
+    return true;
+  }
+};
+
 /// Every point's nearest neighbours in standardized k (continuity and branches share them).
 /// On a grid much finer along one axis than the other (22 × 3 on the paper's range), a
 /// point's nearest neighbours all lie on its own line and the lines are islands, which the
 /// branches must not take for branches: `linked` adds the shortest edges that join the
-/// islands (Kruskal's minimum spanning tree from the nearest-neighbour edges), and the
-/// branches and the main branch's growth use it.
+/// islands (a minimum spanning tree over them, by Prim's algorithm), and the branches and the
+/// main branch's growth use it.
 struct Neighbours {
   learn::InputScaler scaler;
   Eigen::MatrixXd K;
@@ -97,13 +114,10 @@ Neighbours nearestNeighbours(const Eigen::MatrixXd& K, int wanted) {
     std::partial_sort(d.begin(), d.begin() + nb.count, d.end());
     for (int k = 0; k < nb.count; ++k) nb.of[i].push_back(d[k].second);
   }
-  std::vector<int> parent(n);
-  std::iota(parent.begin(), parent.end(), 0);
-  const std::function<int(int)> root = [&](int x) { return parent[x] == x ? x : parent[x] = root(parent[x]); };
+  DisjointSets sets(n);
   int islands = n;
   for (int i = 0; i < n; ++i)
-    for (const int j : nb.of[i])
-      if (root(i) != root(j)) parent[root(i)] = root(j), --islands;
+    for (const int j : nb.of[i]) islands -= sets.join(i, j) ? 1 : 0;
   nb.linked = nb.of;
   if (islands > 1) {
     // Prim's algorithm over the islands: the tree grows by the island of the point nearest
@@ -113,20 +127,23 @@ Neighbours nearestNeighbours(const Eigen::MatrixXd& K, int wanted) {
     std::vector<bool> in(n, false);
     const auto grow = [&](int island) {
       for (int i = 0; i < n; ++i) {
-        if (root(i) != island) continue;
+        if (sets.root(i) != island) continue;
         in[i] = true;
-        for (int j = 0; j < n; ++j)
-          if (!in[j] && root(j) != island && nb.distance(i, j) < gap[j]) gap[j] = nb.distance(i, j), from[j] = i;
+        for (int j = 0; j < n; ++j) {
+          if (in[j] || sets.root(j) == island) continue;
+          const double d = nb.distance(i, j);
+          if (d < gap[j]) gap[j] = d, from[j] = i;
+        }
       }
     };
-    grow(root(0));
+    grow(sets.root(0));
     for (--islands; islands > 0; --islands) {
       int next = -1;
       for (int j = 0; j < n; ++j)
         if (!in[j] && (next < 0 || gap[j] < gap[next])) next = j;
       nb.linked[next].push_back(from[next]);
       nb.linked[from[next]].push_back(next);
-      grow(root(next));
+      grow(sets.root(next));
     }
   }
   return nb;
@@ -206,14 +223,13 @@ Branches findBranches(const Eigen::MatrixXd& Z, const Neighbours& nb, std::uint6
   }
   // Labels the connected components of the uncut edges; returns the main one's size.
   const auto labelComponents = [&] {
-    std::vector<int> parent(n);
-    std::iota(parent.begin(), parent.end(), 0);
-    const std::function<int(int)> root = [&](int x) { return parent[x] == x ? x : parent[x] = root(parent[x]); };
+    DisjointSets sets(n);
     for (std::size_t e = 0; e < edges.size(); ++e)
-      if (!cut[e]) parent[root(edges[e].first)] = root(edges[e].second);
+      if (!cut[e]) sets.join(edges[e].first, edges[e].second);
     std::map<int, int> component;
     b.label.resize(n);
-    for (int i = 0; i < n; ++i) b.label[i] = component.emplace(root(i), static_cast<int>(component.size())).first->second;
+    for (int i = 0; i < n; ++i)
+      b.label[i] = component.emplace(sets.root(i), static_cast<int>(component.size())).first->second;
     b.components = static_cast<int>(component.size());
     std::vector<int> count(b.components, 0);
     for (int i = 0; i < n; ++i) ++count[b.label[i]];

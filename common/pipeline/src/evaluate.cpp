@@ -274,6 +274,13 @@ namespace {
 
 /// One grid-search cell: a setting's cross-validation (its fold predictions kept for the
 /// scored run of the selected setting).
+/// Whether (violation a, MSE a) ranks before (violation b, MSE b) when selecting by violation:
+/// the lower violation (an unscored, NaN, or non-finite one last), equal ones by the lower MSE.
+bool lessViolating(double violation_a, double mse_a, double violation_b, double mse_b) {
+  const auto rank = [](double v) { return std::isfinite(v) ? v : INFINITY; };
+  return rank(violation_a) < rank(violation_b) || (rank(violation_a) == rank(violation_b) && mse_a < mse_b);
+}
+
 struct SettingRun {
   learn::LearnerSpec spec;
   FoldPredictions predictions;
@@ -395,13 +402,10 @@ struct Evaluation {
     return best;
   }
 
-  /// By violation: the lower max dense violation of the scored predictions (an unscored or
-  /// non-finite one last), then the lower MSE.
+  /// By violation: the lower max dense violation of the scored predictions, then the lower MSE.
   static bool violationFirst(const SettingRun& a, const SettingRun& b) {
-    const auto v = [](const SettingRun& r) {
-      return r.scored && std::isfinite(r.scored->max_violation_dense) ? r.scored->max_violation_dense : INFINITY;
-    };
-    return v(a) < v(b) || (v(a) == v(b) && a.cv.mse < b.cv.mse);
+    return lessViolating(a.scored ? a.scored->max_violation_dense : NAN, a.cv.mse,
+                         b.scored ? b.scored->max_violation_dense : NAN, b.cv.mse);
   }
 
   /// The selected setting, scored with the NLP (its grid-search fold models' predictions).
@@ -475,14 +479,9 @@ struct Evaluation {
     const CvResult cv = scoreSelected(*best);
     report.best.push_back({best->spec, best->cv.mse, cv.max_violation_dense});
     const LearnerResult& b = report.best.back();
-    // By violation, an unscored learner (NaN) ranks last; equal violations go to the lower MSE.
-    const auto violation = [](const LearnerResult& r) {
-      return std::isfinite(r.cv_max_violation_dense) ? r.cv_max_violation_dense : INFINITY;
-    };
     const LearnerResult& o_best = report.overall;
     const bool better = o.select == "violation"
-                            ? violation(b) < violation(o_best) ||
-                                  (violation(b) == violation(o_best) && b.cv_mse < o_best.cv_mse)
+                            ? lessViolating(b.cv_max_violation_dense, b.cv_mse, o_best.cv_max_violation_dense, o_best.cv_mse)
                             : b.cv_mse < o_best.cv_mse;
     if (better) report.overall = b;
     runtimeStudy(best->spec);

@@ -209,11 +209,9 @@ PolishResult Polisher::polish(const Eigen::Vector2d& k, const Eigen::VectorXd& x
   if (usesSqp(m.options.method, m.cost)) {
     // The first QP starts from the rows that sample's solution holds at a bound (the same rows
     // here: the same collocation); without them, from the rows the prediction nearly holds.
-    std::vector<std::pair<int, int>> hint;
-    const int constraints = problem.numConstraints() + problem.numVariables();
-    if (sample && m.options.sample_active_set)
-      for (const int a : sample->active)
-        if (std::abs(a) <= constraints) hint.emplace_back(std::abs(a) - 1, a > 0 ? 1 : -1);
+    const std::vector<std::pair<int, int>> hint =
+        sample && m.options.sample_active_set ? gait::workingSetOf(sample->active, problem)
+                                              : std::vector<std::pair<int, int>>{};
     std::optional<PolishResult> quick = sqpPolish(problem, x0, hint, m.options.max_iterations,
                                                   m.options.sqp_stationarity, t0, sqp_iterations, sqp_reason);
     if (quick) return *quick;

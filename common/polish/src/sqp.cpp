@@ -309,7 +309,6 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
       // correction does better from there.
       if (retry == 0) {
         record.shift = lin.relativeShift();
-        record.augmented = lin.augmentedAlong();
         record.augment = lin.relativeAugment();
         nonconvex = lin.relativeShift() > options.max_relative_shift ? nonconvex + 1 : 0;
         if (nonconvex >= options.nonconvex_stops) {

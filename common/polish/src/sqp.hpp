@@ -64,8 +64,9 @@ struct SqpIterate {
   int qp_steps = 0;
   double alpha = 0.0;         //!< step length taken (0: none)
   double shift = 0.0;         //!< the Hessian's shift δ for its first factorization, relative to its scale
-  bool augmented = false;     //!< that factorization added curvature along the working set
-  double augment = 0.0;       //!< that curvature c, relative to the Hessian's scale
+  /// The curvature c that factorization added along the working set, relative to the
+  /// Hessian's scale (0: none)
+  double augment = 0.0;
   double step = 0.0;          //!< ∞-norm of the step taken (before its length)
   /// The cost's decrease that the QP's model (the unshifted Hessian) predicts for the full step
   double predicted = 0.0;

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -132,6 +133,9 @@ std::unique_ptr<GaitProblem> refinedProblem(const GaitProblem& last, const GaitP
 /// left out (they are always held). At a solution: the working set a QP of its neighbourhood
 /// starts from.
 std::vector<int> activeConstraints(const GaitProblem& problem, const Eigen::VectorXd& x, double tol = 1e-6);
+/// activeConstraints' codes as (constraint, side +1 upper / −1 lower), those beyond `problem`'s
+/// rows and bounds left out: the working set a QP of that problem starts from.
+std::vector<std::pair<int, int>> workingSetOf(const std::vector<int>& active, const GaitProblem& problem);
 
 /// Per-row values of `from` (multipliers) carried to the same rows of `to` (GaitProblem::rowsIn);
 /// the rows `to` adds get 0.
