@@ -655,20 +655,23 @@ void GaitProblem::evaluate(const Eigen::VectorXd& x, bool derivatives, Evaluatio
 
 void GaitProblem::buildHessianPattern() const {
   if (!hess_index_.empty()) return;
-  std::unordered_map<long long, int> index;
-  const long long n = numVariables();
+  // The lower triangle's entries numbered as they first appear (a table: n is a few hundred).
+  const std::size_t n = static_cast<std::size_t>(numVariables());
+  std::vector<int> index(n * (n + 1) / 2, -1);
   hess_index_.resize(knots_.size());
   for (std::size_t i = 0; i < knots_.size(); ++i) {
     const std::vector<int>& S = layouts_[i].support;
+    hess_index_[i].reserve(S.size() * (S.size() + 1) / 2);
     for (std::size_t a = 0; a < S.size(); ++a)
       for (std::size_t b = 0; b <= a; ++b) {
         const int r = std::max(S[a], S[b]), c = std::min(S[a], S[b]);
-        const auto [it, fresh] = index.try_emplace(r * n + c, static_cast<int>(hess_rows_.size()));
-        if (fresh) {
+        int& slot = index[static_cast<std::size_t>(r) * (static_cast<std::size_t>(r) + 1) / 2 + static_cast<std::size_t>(c)];
+        if (slot < 0) {
+          slot = static_cast<int>(hess_rows_.size());
           hess_rows_.push_back(r);
           hess_cols_.push_back(c);
         }
-        hess_index_[i].push_back(it->second);
+        hess_index_[i].push_back(slot);
       }
   }
 }
@@ -791,8 +794,19 @@ void GaitProblem::hessian(const HessianParts& parts, double sigma, const double*
     // and by each row's scaled multiplier.
     weights.resize(1 + L.rows);
     weights[0] = sigma * k.weight;
-    for (int r = 0; r < L.rows; ++r) weights[1 + r] = multipliers[L.row_begin + r] * L.row_scale[r];
-    columns.noalias() = part.differences.transpose() * weights;
+    int weighted = 0;
+    for (int r = 0; r < L.rows; ++r) {
+      weights[1 + r] = multipliers[L.row_begin + r] * L.row_scale[r];
+      weighted += weights[1 + r] != 0.0;
+    }
+    // Near a solution most rows are inactive (no multiplier): only the others' differences.
+    if (2 * weighted < L.rows) {
+      columns.noalias() = weights[0] * part.differences.row(0).transpose();
+      for (int r = 0; r < L.rows; ++r)
+        if (weights[1 + r] != 0.0) columns.noalias() += weights[1 + r] * part.differences.row(1 + r).transpose();
+    } else {
+      columns.noalias() = part.differences.transpose() * weights;
+    }
     Matrix H = Matrix::Zero();
     for (std::size_t c = 0; c < part.directions.size(); ++c)
       H.col(part.directions[c]) = columns.segment<kLocalInputs>(kLocalInputs * static_cast<Eigen::Index>(c));

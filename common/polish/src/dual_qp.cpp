@@ -32,20 +32,23 @@ struct EqualityQp {
 };
 
 /// The columns a_c (rows of A) or e_i (bounds) of constraints c, as an n × |W| matrix.
-Eigen::MatrixXd normals(const RowMatrix& A, int n, const std::vector<std::pair<int, int>>& W) {
+Eigen::MatrixXd normals(const SparseRows& A, int n, const std::vector<std::pair<int, int>>& W) {
   const int m = static_cast<int>(A.rows());
   Eigen::MatrixXd N = Eigen::MatrixXd::Zero(n, static_cast<Eigen::Index>(W.size()));
   for (std::size_t j = 0; j < W.size(); ++j) {
     const int c = W[j].first;
-    if (c < m) N.col(static_cast<Eigen::Index>(j)) = A.row(c).transpose();
-    else N(c - m, static_cast<Eigen::Index>(j)) = 1.0;
+    if (c < m) {
+      for (SparseRows::InnerIterator it(A, c); it; ++it) N(it.index(), static_cast<Eigen::Index>(j)) = it.value();
+    } else {
+      N(c - m, static_cast<Eigen::Index>(j)) = 1.0;
+    }
   }
   return N;
 }
 
 /// Solves W's equality QP into e. False where W has more members than unknowns, its members
 /// are (nearly) dependent, or the solve misses a member's target beyond rounding.
-bool solveEquality(const Eigen::MatrixXd& L, const Eigen::VectorXd& h, const RowMatrix& A,
+bool solveEquality(const Eigen::MatrixXd& L, const Eigen::VectorXd& h, const SparseRows& A,
                    const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, const Eigen::VectorXd& xl,
                    const Eigen::VectorXd& xu, std::vector<std::pair<int, int>> W, double tol, EqualityQp& e) {
   const int n = static_cast<int>(h.size()), m = static_cast<int>(A.rows()), a = static_cast<int>(W.size());
@@ -80,7 +83,7 @@ bool solveEquality(const Eigen::MatrixXd& L, const Eigen::VectorXd& h, const Row
 /// An independent part of W, the best conditioned first (column-pivoted QR of L⁻¹ N): a hint
 /// may hold more rows than a step can hold at once (a dependent row the answer needs is
 /// added back by the scans).
-std::vector<std::pair<int, int>> independentPart(const Eigen::MatrixXd& L, const RowMatrix& A, int n,
+std::vector<std::pair<int, int>> independentPart(const Eigen::MatrixXd& L, const SparseRows& A, int n,
                                                  const std::vector<std::pair<int, int>>& W) {
   if (W.size() <= 1) return W;
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(L.triangularView<Eigen::Lower>().solve(normals(A, n, W)));
@@ -96,7 +99,7 @@ std::vector<std::pair<int, int>> independentPart(const Eigen::MatrixXd& L, const
 
 class DualActiveSet {
  public:
-  DualActiveSet(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const RowMatrix& A,
+  DualActiveSet(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const SparseRows& A,
                 const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, const Eigen::VectorXd& xl,
                 const Eigen::VectorXd& xu)
       : L_(L), g_(g), A_(A), lower_(lower), upper_(upper), xl_(xl), xu_(xu), n_(static_cast<int>(g.size())),
@@ -104,7 +107,11 @@ class DualActiveSet {
     R_.setZero(n_, n_);
     u_.setZero(n_);
     norms_.resize(m_ + n_);
-    for (int r = 0; r < m_; ++r) norms_[r] = std::max(A_.row(r).norm(), 1e-300);
+    for (int r = 0; r < m_; ++r) {
+      double sq = 0.0;
+      for (SparseRows::InnerIterator it(A_, r); it; ++it) sq += it.value() * it.value();
+      norms_[r] = std::max(std::sqrt(sq), 1e-300);
+    }
     for (int i = 0; i < n_; ++i) norms_[m_ + i] = 1.0;
     in_.assign(static_cast<std::size_t>(m_ + n_), 0);
   }
@@ -123,14 +130,20 @@ class DualActiveSet {
   const Eigen::VectorXd& x() const { return x_; }
   bool isEquality(int c) const { return c < m_ && lower_[c] == upper_[c]; }
 
-  double value(int c) const { return c < m_ ? A_.row(c).dot(x_) : x_[c - m_]; }
+  double value(int c) const { return c < m_ ? rowDot(c, x_) : x_[c - m_]; }
+  double rowDot(int r, const Eigen::VectorXd& v) const {
+    double sum = 0.0;
+    for (SparseRows::InnerIterator it(A_, r); it; ++it) sum += it.value() * v[it.index()];
+    return sum;
+  }
   double lowerOf(int c) const { return c < m_ ? lower_[c] : xl_[c - m_]; }
   double upperOf(int c) const { return c < m_ ? upper_[c] : xu_[c - m_]; }
   double norm(int c) const { return norms_[c]; }
 
   /// How far constraint c may lie outside its bound: `tol` relative to the size of its terms
   /// (row norms here span 0.25 to 1e5, and an absolute tolerance would be a few ulps).
-  double tolOf(int c, double tol) const { return tol * (1.0 + norms_[c] * x_.lpNorm<Eigen::Infinity>()); }
+  double tolOf(int c, double tol) const { return tolOf(c, tol, x_.lpNorm<Eigen::Infinity>()); }
+  double tolOf(int c, double tol, double xmax) const { return tol * (1.0 + norms_[c] * xmax); }
 
   /// s = nᵀ d − b (< 0: violated).
   double slack(const Side& p) const {
@@ -145,13 +158,20 @@ class DualActiveSet {
     double up = 0.0;  // p's multiplier along the way
     for (;;) {
       normal(p, np_);
-      dv_.noalias() = J_.transpose() * np_;
+      if (p.c < m_) {
+        // Jᵀ n over n's few non-zeros.
+        dv_.setZero(n_);
+        for (SparseRows::InnerIterator it(A_, p.c); it; ++it) dv_.noalias() += (p.sign * it.value()) * J_.row(it.index()).transpose();
+      } else {
+        dv_ = p.sign * J_.row(p.c - m_).transpose();
+      }
       z_.noalias() = J_.rightCols(n_ - q_) * dv_.tail(n_ - q_);
       r_ = R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solve(dv_.head(q_));
       double t1 = kInf;
       int k = -1;
+      const double rmin = 1e-14 * r_.lpNorm<Eigen::Infinity>();
       for (int j = 0; j < q_; ++j)
-        if (!active_[j].equality && r_[j] > 1e-14 * r_.lpNorm<Eigen::Infinity>() && u_[j] / r_[j] < t1) {
+        if (!active_[j].equality && r_[j] > rmin && u_[j] / r_[j] < t1) {
           t1 = u_[j] / r_[j];
           k = j;
         }
@@ -199,14 +219,36 @@ class DualActiveSet {
     for (int j = 0; j < q_; ++j) R_.col(j).head(q_) *= active_[static_cast<std::size_t>(j)].sign;
   }
 
+  /// Drops the inequality members whose multipliers have the wrong sign, the most wrong
+  /// (relative to its normal's norm) first and one at a time, each drop followed by the
+  /// working set's equality QP solved anew from the factors (O(n²)): what is left is dual
+  /// feasible, where dropping all of them at once cascades (each drop turns more signs).
+  void dropWrongSigns() {
+    for (;;) {
+      int k = -1;
+      double worst = 0.0;
+      for (int j = 0; j < q_; ++j) {
+        const double v = u_[j] * norms_[active_[static_cast<std::size_t>(j)].c];
+        if (!active_[static_cast<std::size_t>(j)].equality && v < worst) worst = v, k = j;
+      }
+      if (k < 0) break;
+      drop(k);
+      ++steps_;
+      solveHeld();
+    }
+    for (int j = 0; j < q_; ++j)
+      if (!active_[static_cast<std::size_t>(j)].equality) u_[j] = std::max(u_[j], 0.0);
+  }
+
   /// The violated constraints, the farthest from its bound (relative to its gradient's norm)
   /// first.
   void violated(double tol, std::vector<Side>& out) {
     v_.noalias() = A_ * x_;
+    const double xmax = x_.lpNorm<Eigen::Infinity>();
     scored_.clear();
     const auto consider = [&](int c, double v, double lo, double hi) {
       if (in_[static_cast<std::size_t>(c)]) return;
-      const double t = tolOf(c, tol);
+      const double t = tolOf(c, tol, xmax);
       if (v < lo - t) scored_.push_back({(lo - v) / norms_[c], {c, 1, lo == hi}});
       else if (v > hi + t) scored_.push_back({(v - hi) / norms_[c], {c, -1, lo == hi}});
     };
@@ -235,11 +277,30 @@ class DualActiveSet {
 
  private:
   void normal(const Side& p, Eigen::VectorXd& out) const {
-    if (p.c < m_) out = p.sign * A_.row(p.c).transpose();
-    else {
+    if (p.c < m_) {
+      out.setZero(n_);
+      for (SparseRows::InnerIterator it(A_, p.c); it; ++it) out[it.index()] = p.sign * it.value();
+    } else {
       out.setZero(n_);
       out[p.c - m_] = p.sign;
     }
+  }
+
+  /// The equality QP of the working set from J = L⁻ᵀ Q and R: with b the members' targets
+  /// (nᵀd = b), d = J₁ R⁻ᵀ b − J₂ J₂ᵀ g and u = R⁻¹ (R⁻ᵀ b + J₁ᵀ g).
+  void solveHeld() {
+    Eigen::VectorXd b(q_);
+    for (int j = 0; j < q_; ++j) {
+      const Side& p = active_[static_cast<std::size_t>(j)];
+      b[j] = p.sign > 0 ? lowerOf(p.c) : -upperOf(p.c);
+    }
+    const auto R = R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>();
+    const Eigen::VectorXd rb = R.transpose().solve(b);
+    const Eigen::VectorXd tail = J_.rightCols(n_ - q_).transpose() * g_;
+    x_.noalias() = J_.leftCols(q_) * rb;
+    x_.noalias() -= J_.rightCols(n_ - q_) * tail;
+    const Eigen::VectorXd head = J_.leftCols(q_).transpose() * g_;
+    u_.head(q_) = R.solve(rb + head);
   }
 
   /// Appends p to the working set: rotations zero dv below q, and dv's head is R's new column.
@@ -296,7 +357,7 @@ class DualActiveSet {
 
   const Eigen::MatrixXd& L_;
   const Eigen::VectorXd& g_;
-  const RowMatrix& A_;
+  const SparseRows& A_;
   const Eigen::VectorXd &lower_, &upper_, &xl_, &xu_;
   int n_, m_, q_ = 0, steps_ = 0;
   Eigen::VectorXd x_, u_, norms_, np_, dv_, z_, r_, v_, tmp_, essential_, work_;
@@ -311,7 +372,7 @@ bool wrongSign(int side, double mu) { return (side > 0 && mu < 0.0) || (side < 0
 
 }  // namespace
 
-DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const RowMatrix& A,
+DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const SparseRows& A,
                          const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, const Eigen::VectorXd& xl,
                          const Eigen::VectorXd& xu, const std::vector<std::pair<int, int>>& hint, double tol,
                          int max_steps) {
@@ -334,10 +395,12 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, con
     return out;
   };
   // The dual method from a dual-feasible part of the hint's working set: the set held as
-  // equalities, its members of the wrong sign dropped until none is left. Where the hint is
+  // equalities, its members of the wrong sign dropped one at a time until none is left
+  // (dropping them all at once was measured to cascade: 95 members down to 36, where one at a
+  // time keeps 61, and the first QP took 875 steps instead of 548). Where the hint is
   // the answer this ends at once (one factorization and one scan); where it is most of it, it
   // saves adding its members one at a time, and the detours of adding and dropping on the way.
-  bool warm = false;
+  bool warm = false, wrong = false;
   std::vector<Side> batch;
   EqualityQp e;
   if (!W.empty()) {
@@ -347,18 +410,18 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, con
       return solveEquality(L, h, A, lower, upper, xl, xu, std::move(set), tol, e);
     };
     bool factored = solve(W) || solve(independentPart(L, A, n, W));
-    for (int round = 0; factored && round < 8; ++round) {
-      std::vector<std::pair<int, int>> kept;
+    if (factored) {
+      warm = true;
       for (std::size_t j = 0; j < e.W.size(); ++j)
-        if (!wrongSign(e.W[j].second, e.mu[static_cast<Eigen::Index>(j)])) kept.push_back(e.W[j]);
-      if (kept.size() == e.W.size()) {
-        warm = true;
-        break;
-      }
-      factored = !kept.empty() && solve(std::move(kept));
+        if (wrongSign(e.W[j].second, e.mu[static_cast<Eigen::Index>(j)])) wrong = true;
     }
   }
-  if (warm) {
+  if (warm && wrong) {
+    qp.adopt(e);
+    qp.factor(e);
+    qp.dropWrongSigns();
+    qp.violated(tol, batch);
+  } else if (warm) {
     // Where the set holds every other constraint it is the answer (no factors needed).
     qp.adopt(e);
     qp.violated(tol, batch);
@@ -398,6 +461,14 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, con
   out.steps += solves;
   out.solved = true;
   return out;
+}
+
+DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const RowMatrix& A,
+                         const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, const Eigen::VectorXd& xl,
+                         const Eigen::VectorXd& xu, const std::vector<std::pair<int, int>>& hint, double tol,
+                         int max_steps) {
+  const SparseRows sparse = A.sparseView(0.0, 0.0);
+  return solveDualQp(L, g, sparse, lower, upper, xl, xu, hint, tol, max_steps);
 }
 
 }  // namespace gaitsweep::polish

@@ -14,17 +14,22 @@
 /// A hint (a working set: the last QP's, or a nearby solution's active set) is solved first as
 /// equalities, by one QR of L⁻¹ N: where its multipliers have the right signs and it holds
 /// every other constraint, that is the answer; otherwise its members of the wrong sign leave
-/// (an independent part of it first, where it is dependent) and the dual method starts from
-/// what is left instead of from the unconstrained minimum.
+/// one at a time, the most wrong first, each drop an update of the factors (an independent
+/// part of it first, where it is dependent), and the dual method starts from what is left
+/// instead of from the unconstrained minimum.
 
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 
 namespace gaitsweep::polish {
 
-/// The rows of A are read one at a time (a row's value, its normal): stored row by row.
+/// The rows of A are read one at a time (a row's value, its normal): stored row by row. A
+/// gait problem's rows each touch a few dozen of its unknowns, so the solver reads them sparse
+/// (the scans of all rows are a few percent of the dense products).
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using SparseRows = Eigen::SparseMatrix<double, Eigen::RowMajor>;
 
 struct DualQpResult {
   bool solved = false;
@@ -38,9 +43,14 @@ struct DualQpResult {
   std::vector<std::pair<int, int>> active;
 };
 
-/// Solves the QP above. `L` lower triangular (n × n); A dense (m × n); bounds may be infinite.
-/// `hint`: constraints (as in DualQpResult::active) tried before the scans. `tol`: how far a
-/// row may lie outside its bounds at the end, relative to the norm of its gradient.
+/// Solves the QP above. `L` lower triangular (n × n); A (m × n, compressed rows); bounds may be
+/// infinite. `hint`: constraints (as in DualQpResult::active) tried before the scans. `tol`:
+/// how far a row may lie outside its bounds at the end, relative to the norm of its gradient.
+DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const SparseRows& A,
+                         const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, const Eigen::VectorXd& xl,
+                         const Eigen::VectorXd& xu, const std::vector<std::pair<int, int>>& hint, double tol,
+                         int max_steps);
+/// The same with A dense.
 DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const RowMatrix& A,
                          const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, const Eigen::VectorXd& xl,
                          const Eigen::VectorXd& xu, const std::vector<std::pair<int, int>>& hint, double tol,

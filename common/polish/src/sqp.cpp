@@ -9,6 +9,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Dense>
+#include <Eigen/SparseCore>
 
 #include "dual_qp.hpp"
 
@@ -35,7 +36,26 @@ class Linearization {
     problem.jacobianPattern(jac_rows_, jac_cols_);
     problem.hessianPattern(hess_rows_, hess_cols_);
     sigma_ = problem.objectiveScale();
-    J_.setZero(m_, n_);
+    // The Jacobian's compressed rows, and where each pattern entry adds into them (the
+    // pattern may name an entry twice).
+    std::vector<std::vector<int>> columns(static_cast<std::size_t>(m_));
+    for (std::size_t k = 0; k < jac_rows_.size(); ++k) columns[static_cast<std::size_t>(jac_rows_[k])].push_back(jac_cols_[k]);
+    J_.resize(m_, n_);
+    J_.reserve(static_cast<Eigen::Index>(jac_rows_.size()));
+    for (int r = 0; r < m_; ++r) {
+      std::vector<int>& row = columns[static_cast<std::size_t>(r)];
+      std::sort(row.begin(), row.end());
+      row.erase(std::unique(row.begin(), row.end()), row.end());
+      J_.startVec(r);
+      for (const int c : row) J_.insertBack(r, c) = 0.0;
+    }
+    J_.finalize();
+    slot_.resize(jac_rows_.size());
+    for (std::size_t k = 0; k < jac_rows_.size(); ++k) {
+      const int* begin = J_.innerIndexPtr() + J_.outerIndexPtr()[jac_rows_[k]];
+      const int* end = J_.innerIndexPtr() + J_.outerIndexPtr()[jac_rows_[k] + 1];
+      slot_[k] = static_cast<int>(std::lower_bound(begin, end, jac_cols_[k]) - J_.innerIndexPtr());
+    }
   }
 
   int n() const { return n_; }
@@ -52,14 +72,14 @@ class Linearization {
     x_ = x;
     problem_.evaluate(x, true, eval_);
     grad_ = sigma_ * eval_.gradient;
-    // Only the pattern's entries change (the others stay zero from the constructor).
-    for (std::size_t k = 0; k < jac_rows_.size(); ++k) J_(jac_rows_[k], jac_cols_[k]) = 0.0;
-    for (std::size_t k = 0; k < jac_rows_.size(); ++k) J_(jac_rows_[k], jac_cols_[k]) += eval_.jacobian[k];
+    double* values = J_.valuePtr();
+    std::fill(values, values + J_.nonZeros(), 0.0);
+    for (std::size_t k = 0; k < slot_.size(); ++k) values[slot_[k]] += eval_.jacobian[k];
   }
   double cost() const { return sigma_ * eval_.cost; }
   const Eigen::VectorXd& g() const { return eval_.g; }
   const Eigen::VectorXd& gradient() const { return grad_; }
-  const RowMatrix& jacobian() const { return J_; }
+  const SparseRows& jacobian() const { return J_; }
 
   /// The scaled cost and the ℓ1 and ∞ norms of the violation at a trial point (values only;
   /// the linearization stays).
@@ -112,15 +132,17 @@ class Linearization {
     // Once the working set needed curvature along it, it needs it again: no plain attempt.
     if (last_augment_ == 0.0 && factors(B_, delta)) return true;
     if (!W.empty()) {
-      Eigen::MatrixXd At(n_, static_cast<Eigen::Index>(W.size()));
-      for (std::size_t j = 0; j < W.size(); ++j) {
-        const int c = W[j].first;
-        if (c < m_) At.col(j) = J_.row(c).transpose() / std::max(J_.row(c).norm(), 1e-300);
-        else At.col(j) = Eigen::VectorXd::Unit(n_, c - m_);
-      }
+      // Σ â âᵀ over the members' few non-zeros.
       Eigen::MatrixXd AtA = Eigen::MatrixXd::Zero(n_, n_);
-      AtA.selfadjointView<Eigen::Lower>().rankUpdate(At);
-      AtA.triangularView<Eigen::StrictlyUpper>() = AtA.transpose();
+      for (const auto& [c, side] : W) {
+        if (c >= m_) {
+          AtA(c - m_, c - m_) += 1.0;
+          continue;
+        }
+        const double norm2 = std::max(J_.row(c).squaredNorm(), 1e-300);
+        for (SparseRows::InnerIterator a(J_, c); a; ++a)
+          for (SparseRows::InnerIterator b(J_, c); b; ++b) AtA(b.index(), a.index()) += a.value() * b.value() / norm2;
+      }
       // From the last augmentation that worked: it barely changes between iterations.
       const double c0 = last_augment_ > 0.0 ? last_augment_ : 1e-2 * scale_;
       for (double d = delta; d <= std::max(1e-1 * scale_, delta); d *= 100.0)
@@ -151,7 +173,9 @@ class Linearization {
     for (const auto& [c, side] : augment_members_) {
       if (c < m_) {
         const double norm2 = std::max(J_.row(c).squaredNorm(), 1e-300);
-        r.lambda[c] += last_augment_ * J_.row(c).dot(r.d) / norm2;
+        double ad = 0.0;
+        for (SparseRows::InnerIterator a(J_, c); a; ++a) ad += a.value() * r.d[a.index()];
+        r.lambda[c] += last_augment_ * ad / norm2;
       } else {
         r.nu[c - m_] += last_augment_ * r.d[c - m_];
       }
@@ -193,7 +217,17 @@ class Linearization {
       if (r.solved || !r.infeasible) break;
       const Eigen::VectorXd lo = gl_ - g, hi = gu_ - g;
       const Eigen::VectorXd relaxed_lo = lo - keep * lo.cwiseMax(0.0), relaxed_hi = hi - keep * hi.cwiseMin(0.0);
-      r = solveDualQp(L, grad_, J_, relaxed_lo, relaxed_hi, xl_ - x_, xu_ - x_, hint, 1e-10, max_steps);
+      // From where the failed QP stopped: its working set, each violated equality held at the
+      // relaxed side it now has (the hint's members again would rebuild most of it one by one).
+      Members from;
+      for (const auto& [c, side] : r.active) {
+        if (side != 0 || c >= m_) from.emplace_back(c, side);
+        else if (lo[c] > 0.0) from.emplace_back(c, -1);
+        else if (hi[c] < 0.0) from.emplace_back(c, 1);
+      }
+      const int spent = r.steps;
+      r = solveDualQp(L, grad_, J_, relaxed_lo, relaxed_hi, xl_ - x_, xu_ - x_, from, 1e-10, max_steps);
+      r.steps += spent;
     }
     return r;
   }
@@ -207,7 +241,8 @@ class Linearization {
   std::vector<int> jac_rows_, jac_cols_, hess_rows_, hess_cols_;
   gait::Evaluation eval_, trial_;
   Eigen::VectorXd x_, grad_, hess_values_;
-  RowMatrix J_;
+  SparseRows J_;
+  std::vector<int> slot_;  //!< per Jacobian pattern entry: its place among J_'s values
   Eigen::MatrixXd B_, shifted_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
 };
