@@ -36,26 +36,41 @@ class Linearization {
     problem.jacobianPattern(jac_rows_, jac_cols_);
     problem.hessianPattern(hess_rows_, hess_cols_);
     sigma_ = problem.objectiveScale();
-    // The Jacobian's compressed rows, and where each pattern entry adds into them (the
-    // pattern may name an entry twice).
-    std::vector<std::vector<int>> columns(static_cast<std::size_t>(m_));
-    for (std::size_t k = 0; k < jac_rows_.size(); ++k) columns[static_cast<std::size_t>(jac_rows_[k])].push_back(jac_cols_[k]);
     J_.resize(m_, n_);
-    J_.reserve(static_cast<Eigen::Index>(jac_rows_.size()));
+    slot_.resize(jac_rows_.size());
+    // The Jacobian's compressed rows, and where each pattern entry adds into them. A gait
+    // problem lists its pattern row by row, most rows' columns ascending; the others (a few
+    // list theirs descending, or an entry twice) are sorted here.
+    const std::size_t nnz = jac_rows_.size();
+    bool grouped = true;
+    for (std::size_t k = 1; k < nnz && grouped; ++k) grouped = jac_rows_[k] >= jac_rows_[k - 1];
+    std::vector<int> order(nnz);
+    for (std::size_t k = 0; k < nnz; ++k) order[k] = static_cast<int>(k);
+    if (!grouped)
+      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return jac_rows_[a] < jac_rows_[b]; });
+    J_.reserve(static_cast<Eigen::Index>(nnz));
+    int stored = 0;
+    std::size_t k = 0;
     for (int r = 0; r < m_; ++r) {
-      std::vector<int>& row = columns[static_cast<std::size_t>(r)];
-      std::sort(row.begin(), row.end());
-      row.erase(std::unique(row.begin(), row.end()), row.end());
       J_.startVec(r);
-      for (const int c : row) J_.insertBack(r, c) = 0.0;
+      const std::size_t begin = k;
+      while (k < nnz && jac_rows_[order[k]] == r) ++k;
+      bool ascending = true;
+      for (std::size_t e = begin + 1; e < k && ascending; ++e) ascending = jac_cols_[order[e]] > jac_cols_[order[e - 1]];
+      if (!ascending)
+        std::stable_sort(order.begin() + static_cast<std::ptrdiff_t>(begin), order.begin() + static_cast<std::ptrdiff_t>(k),
+                         [&](int a, int b) { return jac_cols_[a] < jac_cols_[b]; });
+      for (std::size_t e = begin; e < k; ++e) {
+        const int entry = order[e];
+        if (e > begin && jac_cols_[entry] == jac_cols_[order[e - 1]]) {
+          slot_[entry] = stored - 1;  // the same entry again: its values add up
+          continue;
+        }
+        J_.insertBack(r, jac_cols_[entry]) = 0.0;
+        slot_[entry] = stored++;
+      }
     }
     J_.finalize();
-    slot_.resize(jac_rows_.size());
-    for (std::size_t k = 0; k < jac_rows_.size(); ++k) {
-      const int* begin = J_.innerIndexPtr() + J_.outerIndexPtr()[jac_rows_[k]];
-      const int* end = J_.innerIndexPtr() + J_.outerIndexPtr()[jac_rows_[k] + 1];
-      slot_[k] = static_cast<int>(std::lower_bound(begin, end, jac_cols_[k]) - J_.innerIndexPtr());
-    }
   }
 
   int n() const { return n_; }
@@ -130,7 +145,7 @@ class Linearization {
     shift_ = 0.0;
     augmented_ = false;
     // Once the working set needed curvature along it, it needs it again: no plain attempt.
-    if (last_augment_ == 0.0 && factors(B_, delta)) return true;
+    if (last_augment_ == 0.0 && seed_augment_ == 0.0 && factors(B_, delta)) return true;
     if (!W.empty()) {
       // Σ â âᵀ over the members' few non-zeros.
       Eigen::MatrixXd AtA = Eigen::MatrixXd::Zero(n_, n_);
@@ -144,7 +159,7 @@ class Linearization {
           for (SparseRows::InnerIterator b(J_, c); b; ++b) AtA(b.index(), a.index()) += a.value() * b.value() / norm2;
       }
       // From the last augmentation that worked: it barely changes between iterations.
-      const double c0 = last_augment_ > 0.0 ? last_augment_ : 1e-2 * scale_;
+      const double c0 = last_augment_ > 0.0 ? last_augment_ : seed_augment_ > 0.0 ? seed_augment_ * scale_ : 1e-2 * scale_;
       for (double d = delta; d <= std::max(1e-1 * scale_, delta); d *= 100.0)
         for (double c = c0; c <= 1e4 * scale_; c *= 10.0)
           if (factors(B_ + c * AtA, d)) {
@@ -162,6 +177,9 @@ class Linearization {
       }
     return false;
   }
+  /// Where the search for the curvature along the working set starts (relative to the
+  /// Hessian's scale; 0: a plain factorization first, then 1e-2).
+  void seedAugment(double relative) { seed_augment_ = relative; }
   /// Whether the last factorization added curvature along its working set.
   bool augmentedAlong() const { return augmented_; }
 
@@ -195,6 +213,8 @@ class Linearization {
   }
   /// The last augmentation's curvature c relative to the Hessian's scale (0: none).
   double relativeAugment() const { return augmented_ ? last_augment_ / scale_ : 0.0; }
+  /// The last curvature that made a factorization work, relative to the Hessian's scale (0: none).
+  double lastAugment() const { return last_augment_ / scale_; }
   /// The last factorization's shift δ relative to the Hessian's scale.
   double relativeShift() const { return shift_ / scale_; }
 
@@ -234,7 +254,7 @@ class Linearization {
 
   const gait::GaitProblem& problem_;
   int n_, m_;
-  double sigma_ = 1.0, shift_ = 0.0, last_augment_ = 0.0, scale_ = 1.0;
+  double sigma_ = 1.0, shift_ = 0.0, last_augment_ = 0.0, seed_augment_ = 0.0, scale_ = 1.0;
   bool augmented_ = false;
   Members augment_members_;
   Eigen::VectorXd gl_, gu_, xl_, xu_;
@@ -252,6 +272,7 @@ class Linearization {
 SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const SqpOptions& options,
               const SqpWarm* warm, const Members& first) {
   Linearization lin(problem);
+  if (warm) lin.seedAugment(warm->augment);
   const int n = lin.n(), m = lin.m();
   SqpResult out;
   Eigen::VectorXd x = lin.clip(warm ? warm->point.x : x0);
@@ -441,6 +462,7 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
     lin.linearize(x);
   }
   out.point = {x, lambda, nu};
+  out.augment = lin.lastAugment();
   return out;
 }
 

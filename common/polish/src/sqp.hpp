@@ -54,6 +54,9 @@ struct SqpWarm {
   SqpPoint point;
   const gait::GaitProblem* problem = nullptr;
   const gait::HessianParts* parts = nullptr;
+  /// The last round's curvature along its working set (SqpResult::augment): where the search
+  /// for this round's starts
+  double augment = 0.0;
 };
 
 /// One iteration: the state at its start and the step it took.
@@ -78,6 +81,9 @@ struct SqpIterate {
 struct SqpResult {
   SqpPoint point;
   gait::HessianParts parts;  //!< the Hessian differences it used
+  /// The curvature the last factorization added along its working set, relative to the
+  /// Hessian's scale (0: none)
+  double augment = 0.0;
   bool converged = false;
   int iterations = 0;
   int qp_steps = 0;          //!< QP steps (working-set solves, constraints added or dropped)
