@@ -366,6 +366,53 @@ TEST(GaitProblem, HessianPartsAreTheMultipliersFreePartAndWeightToTheSameHessian
   EXPECT_THROW(p.hessian(parts, 1.0, y.data(), values), std::invalid_argument);
 }
 
+TEST(GaitProblem, NeededHessianPartsGiveTheSameHessianWithDifferencesOnlyWhereMultipliersAre) {
+  // An active-set method weights few rows: the velocity cost's knots without a multiplier need
+  // no differences (their cost's Hessian is exact), the others get theirs once a multiplier
+  // reaches them, and the Hessian is the one of all parts. The torque cost needs every knot's.
+  Fixture s;
+  for (const Cost cost : {Cost::kVelocity, Cost::kTorque}) {
+    const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.5, 0.9}, cost, std::vector<double>{0.37});
+    const Eigen::VectorXd x = drawStart(p, s.start, 9);
+    const Eigen::VectorXd none = Eigen::VectorXd::Zero(p.numConstraints());
+    Eigen::VectorXd few = none;
+    for (const int r : {3, p.numConstraints() / 2, p.numConstraints() - 5}) few[r] = 0.5 + 0.01 * r;
+    HessianParts all, needed;
+    p.hessianParts(x, all);
+    p.neededHessianParts(x, needed, none.data());
+    ASSERT_EQ(needed.knots.size(), all.knots.size());
+    const auto taken = [&] {
+      int n = 0;
+      for (const HessianParts::Knot& k : needed.knots) n += k.differences.size() > 0;
+      return n;
+    };
+    const int weighted_knots = [&] {
+      int n = 0;
+      for (std::size_t i = 0; i < p.knots().size(); ++i) n += p.knots()[i].weight != 0.0;
+      return n;
+    }();
+    EXPECT_EQ(taken(), cost == Cost::kVelocity ? 0 : weighted_knots) << costName(cost);
+    Eigen::VectorXd from_all, from_needed;
+    p.hessian(all, 0.7, none.data(), from_all);
+    p.hessian(needed, 0.7, none.data(), from_needed);
+    EXPECT_LE((from_all - from_needed).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + from_all.cwiseAbs().maxCoeff()))
+        << costName(cost);
+    // Multipliers at rows of knots without differences: refused until they are completed.
+    if (cost == Cost::kVelocity) {
+      EXPECT_THROW(p.hessian(needed, 0.7, few.data(), from_needed), std::invalid_argument);
+    }
+    p.completeHessianParts(needed, few.data());
+    EXPECT_GT(taken(), cost == Cost::kVelocity ? 0 : weighted_knots - 1) << costName(cost);
+    if (cost == Cost::kVelocity) {
+      EXPECT_LE(taken(), 3);
+    }
+    p.hessian(all, 0.7, few.data(), from_all);
+    p.hessian(needed, 0.7, few.data(), from_needed);
+    EXPECT_LE((from_all - from_needed).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + from_all.cwiseAbs().maxCoeff()))
+        << costName(cost);
+  }
+}
+
 TEST(GaitProblem, HessianPartsOfARefinedProblemReuseTheSharedKnotsAndDifferenceTheAddedOnes) {
   // A refinement round's problem has the last round's knots and some added ones: its parts
   // taken from the last round's parts are the ones it takes itself at the same x, knot for

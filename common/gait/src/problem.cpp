@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <tuple>
+#include <optional>
 #include <unordered_map>
 #include <stdexcept>
 
@@ -694,8 +695,47 @@ void GaitProblem::hessian(const Eigen::VectorXd& x, double sigma, const double* 
   hessian(parts, sigma, multipliers, values);
 }
 
+namespace {
+
+/// Whether knot rows [begin, begin + rows) carry a multiplier.
+bool weighted(const double* multipliers, int begin, int rows) {
+  for (int r = 0; r < rows; ++r)
+    if (multipliers[begin + r] != 0.0) return true;
+  return false;
+}
+
+}  // namespace
+
+void GaitProblem::neededHessianParts(const Eigen::VectorXd& x, HessianParts& parts, const double* multipliers,
+                                     double h) const {
+  parts.x = x;
+  parts.h = h;
+  parts.knots.assign(knots_.size(), HessianParts::Knot{});
+  completeHessianParts(parts, multipliers);
+}
+
+void GaitProblem::completeHessianParts(HessianParts& parts, const double* multipliers) const {
+  if (parts.knots.size() != knots_.size())
+    throw std::invalid_argument("Hessian parts of " + std::to_string(parts.knots.size()) + " knots; expected " +
+                                std::to_string(knots_.size()));
+  std::optional<Eigen::VectorXd> p;
+  std::optional<KnotEval<AD19>> e;
+  std::vector<AD19> rows;
+  for (std::size_t i = 0; i < knots_.size(); ++i) {
+    HessianParts::Knot& part = parts.knots[i];
+    if (part.differences.size() > 0) continue;
+    const KnotLayout& L = layouts_[i];
+    const bool cost = cost_ == Cost::kTorque && knots_[i].weight != 0.0;
+    if (!cost && !weighted(multipliers, L.row_begin, L.rows)) continue;
+    if (!p) p = splineParameters(parts.x);
+    if (!e) e.emplace(model_);
+    knotHessianPart(i, *p, parts.x, *e, rows, part, parts.h);
+  }
+}
+
 void GaitProblem::hessianParts(const Eigen::VectorXd& x, HessianParts& parts, double h) const {
   parts.x = x;
+  parts.h = h;
   parts.knots.resize(knots_.size());
   const Eigen::VectorXd p = splineParameters(x);
   KnotEval<AD19> e(model_);
@@ -709,6 +749,7 @@ void GaitProblem::hessianParts(const Eigen::VectorXd& x, HessianParts& parts, co
     throw std::invalid_argument("Hessian parts of " + std::to_string(from_parts.knots.size()) + " knots; expected " +
                                 std::to_string(from.knots_.size()));
   parts.x = x;
+  parts.h = h;
   parts.knots.resize(knots_.size());
   const Eigen::VectorXd p = splineParameters(x);
   KnotEval<AD19> e(model_);
@@ -786,6 +827,17 @@ void GaitProblem::hessian(const HessianParts& parts, double sigma, const double*
     const KnotLayout& L = layouts_[i];
     const Knot& k = knots_[i];
     const HessianParts::Knot& part = parts.knots[i];
+    if (part.differences.size() == 0) {
+      // Without differences (neededHessianParts()): the velocity cost's exact Hessian alone.
+      if (weighted(multipliers, L.row_begin, L.rows) || (cost_ == Cost::kTorque && k.weight != 0.0))
+        throw std::invalid_argument("Hessian parts of knot " + std::to_string(i) +
+                                    " are missing, and its rows carry multipliers or its cost needs them");
+      if (k.weight == 0.0 || sigma == 0.0) continue;
+      Matrix Hs = Matrix::Zero();
+      Hs.diagonal().segment<6>(6).setConstant(2.0 * sigma * k.weight);
+      addKnotHessian(i, Hs, T, Hx, values);
+      continue;
+    }
     if (part.differences.rows() != 1 + L.rows ||
         part.differences.cols() != kLocalInputs * static_cast<Eigen::Index>(part.directions.size()))
       throw std::invalid_argument("Hessian parts of knot " + std::to_string(i) + " do not fit its " +
@@ -815,19 +867,25 @@ void GaitProblem::hessian(const HessianParts& parts, double sigma, const double*
     if (cost_ == Cost::kTorque)
       H.block<6, 6>(12, 12) = 2.0 * sigma * k.weight * part.dtau_da.transpose() * part.dtau_da;
     const Matrix Hs = 0.5 * (H + H.transpose());
-    // Hx = Bᵀ Hs B with B's sparsity: T = Hs B, then Hx = Bᵀ T.
-    const int ns = static_cast<int>(L.support.size());
-    T.setZero(kLocalInputs, ns);
-    for (int l = 0; l < kLocalInputs; ++l)
-      for (const auto& [b, coef] : L.bRow(l)) T.col(b) += coef * Hs.col(l);
-    Hx.setZero(ns, ns);
-    for (int r = 0; r < kLocalInputs; ++r)
-      for (const auto& [a, coef] : L.bRow(r)) Hx.row(a) += coef * T.row(r);
-    const std::vector<int>& S = L.support;
-    int idx = 0;
-    for (std::size_t a = 0; a < S.size(); ++a)
-      for (std::size_t b = 0; b <= a; ++b) values[hess_index_[i][idx++]] += Hx(a, b);
+    addKnotHessian(i, Hs, T, Hx, values);
   }
+}
+
+void GaitProblem::addKnotHessian(std::size_t i, const Eigen::Matrix<double, kLocalInputs, kLocalInputs>& Hs,
+                                 Eigen::MatrixXd& T, Eigen::MatrixXd& Hx, Eigen::VectorXd& values) const {
+  const KnotLayout& L = layouts_[i];
+  // Hx = Bᵀ Hs B with B's sparsity: T = Hs B, then Hx = Bᵀ T.
+  const int ns = static_cast<int>(L.support.size());
+  T.setZero(kLocalInputs, ns);
+  for (int l = 0; l < kLocalInputs; ++l)
+    for (const auto& [b, coef] : L.bRow(l)) T.col(b) += coef * Hs.col(l);
+  Hx.setZero(ns, ns);
+  for (int r = 0; r < kLocalInputs; ++r)
+    for (const auto& [a, coef] : L.bRow(r)) Hx.row(a) += coef * T.row(r);
+  const std::vector<int>& S = L.support;
+  int idx = 0;
+  for (std::size_t a = 0; a < S.size(); ++a)
+    for (std::size_t b = 0; b <= a; ++b) values[hess_index_[i][idx++]] += Hx(a, b);
 }
 
 void GaitProblem::linearRows(const Eigen::VectorXd& x, Evaluation& out, bool derivatives) const {

@@ -301,9 +301,10 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
     }
   }
   // One set of Hessian differences, at the start: the multipliers of every iteration weight
-  // it (differences taken anew at every iterate were measured to save no iteration).
+  // it (differences taken anew at every iterate were measured to save no iteration). A knot's
+  // are taken once a multiplier reaches its rows (the velocity cost's own Hessian needs none).
   if (warm && warm->problem && warm->parts) problem.hessianParts(x, out.parts, *warm->problem, *warm->parts);
-  else problem.hessianParts(x, out.parts);
+  else problem.neededHessianParts(x, out.parts, lambda.data());
   double rho = 1.0, f_last = 0.0;
   int nonconvex = 0, short_steps = 0, far = 0;
   for (int it = 0;; ++it) {
@@ -347,6 +348,7 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
       break;
     }
     out.iterations = it + 1;
+    problem.completeHessianParts(out.parts, lambda.data());
     lin.hessian(out.parts, lambda);
     // The step taken: its direction, multipliers and length.
     struct Taken {

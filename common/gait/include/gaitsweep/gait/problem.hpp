@@ -68,6 +68,7 @@ class Block;
 /// row along the differenced inputs, and ∂τ/∂q̈ for the torque cost's q̈–q̈ block.
 struct HessianParts {
   Eigen::VectorXd x;  //!< where they were taken
+  double h = 1e-7;    //!< the differences' relative step
   struct Knot {
     std::vector<int> directions;  //!< the local inputs differenced (q, q̇, and λ where it acts)
     /// (1 + rows) × (19 · directions): row 0 the cost, then each row; block d holds the
@@ -163,6 +164,17 @@ class GaitProblem {
   /// differences (taken at from_parts.x); the others are differenced at x.
   void hessianParts(const Eigen::VectorXd& x, HessianParts& parts, const GaitProblem& from,
                     const HessianParts& from_parts, double h = 1e-7) const;
+  /// hessianParts() where they are needed: at the knots whose rows `multipliers` weights, and
+  /// for the torque cost at every knot with a cost weight. The velocity cost's own Hessian (2 w
+  /// on the q̇ block) is exact without differences, so a knot of the velocity cost whose rows
+  /// carry no multiplier is left without them (its Knot::differences empty) until
+  /// completeHessianParts() takes them, at parts.x, once a multiplier reaches its rows.
+  void neededHessianParts(const Eigen::VectorXd& x, HessianParts& parts, const double* multipliers,
+                          double h = 1e-7) const;
+  /// The missing differences of the knots that `multipliers` weights, taken at parts.x.
+  void completeHessianParts(HessianParts& parts, const double* multipliers) const;
+  /// Weights the parts (a knot without differences: its cost's exact Hessian; it must carry no
+  /// multiplier).
   void hessian(const HessianParts& parts, double sigma, const double* multipliers, Eigen::VectorXd& values) const;
 
   /// Normalized constraint violation at x.
@@ -211,6 +223,9 @@ class GaitProblem {
   /// A knot's constraint rows, their scales and Jacobian columns (appended to the totals).
   void layoutRows(const Knot& k, KnotLayout& L);
   void buildHessianPattern() const;
+  /// Adds knot i's local Hessian Hs (19 × 19, symmetric), mapped to x, to `values` (T, Hx: scratch).
+  void addKnotHessian(std::size_t i, const Eigen::Matrix<double, kLocalInputs, kLocalInputs>& Hs, Eigen::MatrixXd& T,
+                      Eigen::MatrixXd& Hx, Eigen::VectorXd& values) const;
   /// The differences of knot i (hessianParts()) at x, with p = splineParameters(x).
   void knotHessianPart(std::size_t i, const Eigen::VectorXd& p, const Eigen::VectorXd& x, KnotEval<AD19>& e,
                        std::vector<AD19>& rows, HessianParts::Knot& part, double h) const;
