@@ -82,7 +82,7 @@ PolishMethod parseMethod(const std::string& name) {
 namespace {
 
 /// auto: the SQP for the velocity cost, Ipopt for the torque cost (measured on 200 points: from
-/// torque predictions, whose cost lies 1-40 % above the optimum's, the SQP is 5.7× faster but
+/// torque predictions, whose cost lies 1-40 % above the optimum's, the SQP is 7.7× faster but
 /// ends within 0.5 % of the full solve at 129 of them, Ipopt at 162: in the torque cost's flat
 /// valleys it stops early, and a tighter stationarity hands most polishes to Ipopt).
 bool usesSqp(PolishMethod method, gait::Cost cost) {
