@@ -160,15 +160,23 @@ class Linearization {
       }
       // From the last augmentation that worked: it barely changes between iterations.
       const double c0 = last_augment_ > 0.0 ? last_augment_ : seed_augment_ > 0.0 ? seed_augment_ * scale_ : 1e-2 * scale_;
-      for (double d = delta; d <= std::max(1e-1 * scale_, delta); d *= 100.0)
-        for (double c = c0; c <= 1e4 * scale_; c *= 10.0)
-          if (factors(B_ + c * AtA, d)) {
-            last_augment_ = c;
-            shift_ = d;
-            augmented_ = true;
-            augment_members_ = W;
-            return true;
+      // The ladder's least rung c that factors at d. B + c Σ â âᵀ + d I grows with c: where its
+      // top does not factor, no rung does (then the next d at once, instead of every rung).
+      const double top = 1e4 * scale_;
+      for (double d = delta; c0 <= top && d <= std::max(1e-1 * scale_, delta); d *= 100.0) {
+        double c = c0;
+        bool factored = factors(B_ + c * AtA, d);
+        if (!factored && 10.0 * c0 <= top && factors(B_ + top * AtA, d))
+          for (c = 10.0 * c0; c <= top && !(factored = factors(B_ + c * AtA, d)); c *= 10.0) {
           }
+        if (factored) {
+          last_augment_ = c;
+          shift_ = d;
+          augmented_ = true;
+          augment_members_ = W;
+          return true;
+        }
+      }
     }
     for (double d = 10.0 * delta; d <= 1e12 * scale_; d *= 10.0)
       if (factors(B_, d)) {
