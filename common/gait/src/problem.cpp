@@ -828,7 +828,8 @@ void GaitProblem::hessian(const HessianParts& parts, double sigma, const double*
     const Knot& k = knots_[i];
     const HessianParts::Knot& part = parts.knots[i];
     if (part.differences.size() == 0) {
-      // Without differences (neededHessianParts()): the velocity cost's exact Hessian alone.
+      // Without differences (neededHessianParts()): the velocity cost's exact Hessian alone
+      // (its integrand is |q̇|², and q̇ is local inputs 6..11).
       if (weighted(multipliers, L.row_begin, L.rows) || (cost_ == Cost::kTorque && k.weight != 0.0))
         throw std::invalid_argument("Hessian parts of knot " + std::to_string(i) +
                                     " are missing, and its rows carry multipliers or its cost needs them");
@@ -846,13 +847,13 @@ void GaitProblem::hessian(const HessianParts& parts, double sigma, const double*
     // and by each row's scaled multiplier.
     weights.resize(1 + L.rows);
     weights[0] = sigma * k.weight;
-    int weighted = 0;
+    int active_rows = 0;
     for (int r = 0; r < L.rows; ++r) {
       weights[1 + r] = multipliers[L.row_begin + r] * L.row_scale[r];
-      weighted += weights[1 + r] != 0.0;
+      active_rows += weights[1 + r] != 0.0;
     }
     // Near a solution most rows are inactive (no multiplier): only the others' differences.
-    if (2 * weighted < L.rows) {
+    if (2 * active_rows < L.rows) {
       columns.noalias() = weights[0] * part.differences.row(0).transpose();
       for (int r = 0; r < L.rows; ++r)
         if (weights[1 + r] != 0.0) columns.noalias() += weights[1 + r] * part.differences.row(1 + r).transpose();
