@@ -8,7 +8,6 @@
 #include <memory>
 #include <tuple>
 #include <optional>
-#include <unordered_map>
 #include <stdexcept>
 
 #include <Eigen/SparseCore>

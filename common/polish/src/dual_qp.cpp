@@ -130,10 +130,12 @@ class DualActiveSet {
   const Eigen::VectorXd& x() const { return x_; }
   bool isEquality(int c) const { return c < m_ && lower_[c] == upper_[c]; }
 
-  double value(int c) const { return c < m_ ? rowDot(c, x_) : x_[c - m_]; }
-  double rowDot(int r, const Eigen::VectorXd& v) const {
+  /// Constraint c's value at the QP's point, or at v (aᵀv over a's non-zeros, or v_i).
+  double value(int c) const { return value(c, x_); }
+  double value(int c, const Eigen::VectorXd& v) const {
+    if (c >= m_) return v[c - m_];
     double sum = 0.0;
-    for (SparseRows::InnerIterator it(A_, r); it; ++it) sum += it.value() * v[it.index()];
+    for (SparseRows::InnerIterator it(A_, c); it; ++it) sum += it.value() * v[it.index()];
     return sum;
   }
   double lowerOf(int c) const { return c < m_ ? lower_[c] : xl_[c - m_]; }
@@ -157,7 +159,6 @@ class DualActiveSet {
     double s = slack(p);
     double up = 0.0;  // p's multiplier along the way
     for (;;) {
-      normal(p, np_);
       if (p.c < m_) {
         // Jᵀ n over n's few non-zeros.
         dv_.setZero(n_);
@@ -177,7 +178,7 @@ class DualActiveSet {
         }
       t1 = std::max(t1, 0.0);  // a multiplier a rounding below zero: no step back
       // Dependent on the working set where (almost) none of its normal lies outside their span.
-      const double zn = z_.dot(np_);
+      const double zn = p.sign * value(p.c, z_);
       const double t2 = zn > 1e-14 * dv_.squaredNorm() ? -s / zn : kInf;
       const double t = std::min(t1, t2);
       // Dependent and nothing to drop: skipped if consistent (and nothing moved yet).
@@ -276,16 +277,6 @@ class DualActiveSet {
   }
 
  private:
-  void normal(const Side& p, Eigen::VectorXd& out) const {
-    if (p.c < m_) {
-      out.setZero(n_);
-      for (SparseRows::InnerIterator it(A_, p.c); it; ++it) out[it.index()] = p.sign * it.value();
-    } else {
-      out.setZero(n_);
-      out[p.c - m_] = p.sign;
-    }
-  }
-
   /// The equality QP of the working set from J = L⁻ᵀ Q and R: with b the members' targets
   /// (nᵀd = b), d = J₁ R⁻ᵀ b − J₂ J₂ᵀ g and u = R⁻¹ (R⁻ᵀ b + J₁ᵀ g).
   void solveHeld() {
@@ -360,7 +351,7 @@ class DualActiveSet {
   const SparseRows& A_;
   const Eigen::VectorXd &lower_, &upper_, &xl_, &xu_;
   int n_, m_, q_ = 0, steps_ = 0;
-  Eigen::VectorXd x_, u_, norms_, np_, dv_, z_, r_, v_, tmp_, essential_, work_;
+  Eigen::VectorXd x_, u_, norms_, dv_, z_, r_, v_, tmp_, essential_, work_;
   Eigen::MatrixXd J_, R_;
   std::vector<Side> active_;
   std::vector<char> in_;  //!< per constraint: in the working set
