@@ -1,7 +1,7 @@
 // SQP trace: the polish's first method at one task point, iteration by iteration, next to
 // Ipopt's polish from the same prediction. A diagnostic for convergence questions (why the
 // SQP stops where it does, how far its cost lies from Ipopt's):
-//   build/bench/gaitsweep-sqp-trace --model FILE --ks KS --kt KT [--stationarity S]
+//   build/bench/gaitsweep-sqp-trace --model FILE --ks KS --kt KT [--stationarity S] [--cost-change C]
 //       [--max-iterations N] [--no-active-set] [--realign N] [--far-change F] [--working-set]
 //       [--probe N]
 // Per iteration: the scaled cost, the max violation, the stationarity (scaled as Ipopt's dual
@@ -31,7 +31,7 @@ namespace {
 
 int usage(const char* argv0) {
   std::fprintf(stderr,
-               "usage: %s --model FILE --ks KS --kt KT [--stationarity S] [--max-iterations N] [--no-active-set] "
+               "usage: %s --model FILE --ks KS --kt KT [--stationarity S] [--cost-change C] [--max-iterations N] [--no-active-set] "
                "[--realign N] [--far-change F] [--working-set] [--probe N]\n",
                argv0);
   return 2;
@@ -43,7 +43,8 @@ int run(int argc, char** argv) {
   std::string model_path;
   // The polish's own settings unless told otherwise (its SQP solves each step once: realign 0).
   const polish::PolishOptions polish_defaults;
-  double ks = -1.0, kt = -1.0, stationarity = polish_defaults.sqp_stationarity, far_change = polish::SqpOptions().far_change;
+  double ks = -1.0, kt = -1.0, stationarity = polish_defaults.sqp_stationarity,
+         cost_change = polish_defaults.sqp_cost_change, far_change = polish::SqpOptions().far_change;
   int max_iterations = 12, realign = 0, probe = -1;
   bool active_set = true, trace_set = false;
   for (int i = 1; i < argc; ++i) {
@@ -57,6 +58,7 @@ int run(int argc, char** argv) {
     else if (a == "--ks") ks = std::atof(v);
     else if (a == "--kt") kt = std::atof(v);
     else if (a == "--stationarity") stationarity = std::atof(v);
+    else if (a == "--cost-change") cost_change = std::atof(v);
     else if (a == "--max-iterations") max_iterations = std::atoi(v);
     else if (a == "--realign") realign = std::atoi(v);
     else if (a == "--far-change") far_change = std::atof(v);
@@ -79,9 +81,7 @@ int run(int argc, char** argv) {
   const std::vector<std::pair<int, int>> hint =
       sample && active_set ? gait::workingSetOf(sample->active, problem) : std::vector<std::pair<int, int>>{};
 
-  polish::SqpOptions so;
-  so.feasibility_tol = po.constr_viol_tol;
-  so.stationarity_tol = stationarity;
+  polish::SqpOptions so = polish::polishSqpOptions(problem, stationarity, cost_change, max_iterations);
   so.max_iterations = max_iterations;
   so.realign = realign;
   so.far_change = far_change;

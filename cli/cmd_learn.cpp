@@ -360,8 +360,8 @@ void addPredictCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
   cmd->add_option("--polish-method", a->method,
-                  "With --polish: sqp (a dense SQP, Ipopt where it stops short), ipopt, or auto (sqp for the velocity "
-                  "cost, ipopt for the torque cost)")
+                  "With --polish: sqp (a dense SQP, Ipopt where it stops short), ipopt, or auto (the method "
+                  "measured best for the model's cost: today sqp for both)")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "sqp", "ipopt"}));
   cmd->callback([a] {

@@ -207,8 +207,8 @@ void addWalkCommand(CLI::App& app) {
                   "With --polish: iterations per round of the first try (the SQP's, at most 12, and Ipopt's)")
       ->check(CLI::Range(1, 10000));
   cmd->add_option("--polish-method", a->polish_method,
-                  "With --polish: sqp (a dense SQP, Ipopt where it stops short), ipopt, or auto (sqp for the velocity "
-                  "cost, ipopt for the torque cost)")
+                  "With --polish: sqp (a dense SQP, Ipopt where it stops short), ipopt, or auto (the method "
+                  "measured best for the model's cost: today sqp for both)")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "sqp", "ipopt"}));
   cmd->add_flag("--no-blend", a->no_blend, "Switch gaits at the step boundary without blending (q jumps there)");

@@ -273,6 +273,54 @@ TEST(Sqp, ConvergesFromAPerturbedSolutionToIpoptsOptimumInAFewIterations) {
   EXPECT_EQ(cut.iterations, 1);
 }
 
+TEST(Sqp, ConvergesOnlyOnceItsLastStepChangedTheCostByLittle) {
+  // The same perturbed solution at a loose stationarity: the SQP stops while its last step
+  // still moved the cost; asked that the last step change it by a tenth of that at most, it
+  // takes more iterations and ends where its last step barely moved it.
+  const IpoptSolution& at = ipoptSolution();
+  const Fixture& s = at.s;
+  ASSERT_TRUE(at.ipopt.converged()) << gait::statusName(at.ipopt.status);
+  const gait::GaitProblem& problem = *at.problem;
+  Eigen::VectorXd x0 = at.ipopt.x;
+  for (int i = 0; i < problem.numZ(); ++i) x0[i] += 2e-3 * std::sin(0.7 * i);
+  SqpOptions options;
+  options.feasibility_tol = s.options.constr_viol_tol;
+  options.stationarity_tol = 1e-1;
+  options.max_total_qp_steps = 100000;
+  const auto lastChange = [](const SqpResult& r) {
+    const std::size_t n = r.history.size();
+    return n < 2 ? 0.0 : std::abs(r.history[n - 1].cost - r.history[n - 2].cost) / std::abs(r.history[n - 1].cost);
+  };
+  const SqpResult loose = sqp(problem, x0, options);
+  ASSERT_TRUE(loose.converged) << historyOf(loose);
+  const double moved = lastChange(loose);
+  ASSERT_GT(moved, 1e-12) << historyOf(loose);
+  options.converged_change = 0.1 * moved;
+  const SqpResult settled = sqp(problem, x0, options);
+  ASSERT_TRUE(settled.converged) << historyOf(settled);
+  EXPECT_GT(settled.iterations, loose.iterations);
+  EXPECT_LE(lastChange(settled), options.converged_change) << historyOf(settled);
+}
+
+TEST(Sqp, ThePolishsSettingsAreEachCostsOwnUnlessGiven) {
+  Fixture s;
+  const gait::GaitProblem velocity(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, gait::Cost::kVelocity);
+  const gait::GaitProblem torque(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, gait::Cost::kTorque);
+  const SqpOptions v = polishSqpOptions(velocity, 0.0, 0.0, 60);
+  EXPECT_EQ(v.stationarity_tol, 1e-2);
+  EXPECT_EQ(v.converged_change, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(v.feasibility_tol, s.options.constr_viol_tol);
+  EXPECT_EQ(v.max_iterations, SqpOptions().max_iterations);  // its own cap, below 60
+  EXPECT_EQ(v.realign, 0);
+  const SqpOptions t = polishSqpOptions(torque, 0.0, 0.0, 5);
+  EXPECT_EQ(t.stationarity_tol, 3e-3);
+  EXPECT_EQ(t.converged_change, 1e-4);
+  EXPECT_EQ(t.max_iterations, 5);
+  const SqpOptions given = polishSqpOptions(torque, 1e-5, 1e-7, 60);
+  EXPECT_EQ(given.stationarity_tol, 1e-5);
+  EXPECT_EQ(given.converged_change, 1e-7);
+}
+
 TEST(Sqp, StartsItsFirstQpFromASolutionsActiveSet) {
   // What a model file records per training sample (gait::activeConstraints at its solution),
   // and what the polish's first QP starts from.

@@ -208,8 +208,8 @@ PYBIND11_MODULE(gaitsweep, m) {
       .def("polish", &Model::polish, py::arg("ks"), py::arg("kt"), py::arg("fallback") = false,
            py::arg("max_iterations") = PolishOptions{}.max_iterations, py::arg("second_try") = true,
            py::arg("method") = "auto",
-           "The prediction polished into a dense-feasible optimum (method: sqp, ipopt, or auto: sqp for the velocity "
-           "cost, ipopt for the torque cost): p, z, w, success, status, method (what produced it: sqp, ipopt, "
+           "The prediction polished into a dense-feasible optimum (method: sqp, ipopt, or auto: the method measured "
+           "best for the model's cost, today sqp for both): p, z, w, success, status, method (what produced it: sqp, ipopt, "
            "full_solve), sqp_stop (why the SQP handed over, or empty), cost, max_violation, max_violation_dense, "
            "polish_iterations, polish_seconds, refinements, tries, fell_back")
       .def("walk", &Model::walk, py::arg("steps"), py::arg("blend") = true, py::arg("strict") = false,

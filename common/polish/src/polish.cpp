@@ -81,13 +81,12 @@ PolishMethod parseMethod(const std::string& name) {
 
 namespace {
 
-/// auto: the SQP for the velocity cost, Ipopt for the torque cost (measured on 200 points: from
-/// torque predictions, whose cost lies 1-40 % above the optimum's, the SQP is 7.7× faster but
-/// ends within 0.5 % of the full solve at 129 of them, Ipopt at 162: in the torque cost's flat
-/// valleys it stops early, and a tighter stationarity hands most polishes to Ipopt).
-bool usesSqp(PolishMethod method, gait::Cost cost) {
-  return method == PolishMethod::kSqp || (method == PolishMethod::kAuto && cost == gait::Cost::kVelocity);
-}
+/// auto: the SQP for both costs (measured on 200 points per cost, README "The polish"). For
+/// the torque cost that trades cost for time: Ipopt alone ends within 0.5 % of the full solve
+/// at 162 of them, the SQP (with Ipopt where it stops) at 147, but 6× sooner, 12× sooner than
+/// the nominal solve; without its test of the cost's change it stopped early in the torque
+/// cost's flat valleys (129 of 200).
+bool usesSqp(PolishMethod method) { return method != PolishMethod::kIpopt; }
 
 }  // namespace
 
@@ -142,18 +141,12 @@ PolishResult resultOf(const gait::SolveResult& r, const gait::GaitProblem& probl
 /// in some round or the rounds end above the dense bound (the caller then runs Ipopt).
 /// `iterations` and `reason` say what it did either way.
 std::optional<PolishResult> sqpPolish(const gait::GaitProblem& problem, const Eigen::VectorXd& x0,
-                                      const std::vector<std::pair<int, int>>& hint, int max_iterations,
-                                      double stationarity, Clock::time_point t0, int& iterations, std::string& reason) {
+                                      const std::vector<std::pair<int, int>>& hint,
+                                      const PolishOptions& options, Clock::time_point t0, int& iterations,
+                                      std::string& reason) {
   const gait::ProblemOptions& po = problem.options();
-  SqpOptions so;
-  so.feasibility_tol = po.constr_viol_tol;
-  so.stationarity_tol = stationarity;
-  so.max_iterations = std::min(so.max_iterations, max_iterations);
-  // No second solve of a step along its own working set: from a prediction (unlike from a
-  // harsher start, tests/test_polish.cpp) it was measured to cost 15 % of the median polish,
-  // and to change the polished cost by 1e-10 at the median and 0.24 % at most (60 velocity
-  // points, one core, one run after the other).
-  so.realign = 0;
+  const SqpOptions so =
+      polishSqpOptions(problem, options.sqp_stationarity, options.sqp_cost_change, options.max_iterations);
   SqpResult r = sqp(problem, x0, so, nullptr, hint);
   iterations = r.iterations;
   reason = r.reason;
@@ -206,14 +199,13 @@ PolishResult Polisher::polish(const Eigen::Vector2d& k, const Eigen::VectorXd& x
                                   sample ? sample->times : kNoTimes);
   int sqp_iterations = 0;
   std::string sqp_reason;
-  if (usesSqp(m.options.method, m.cost)) {
+  if (usesSqp(m.options.method)) {
     // The first QP starts from the rows that sample's solution holds at a bound (the same rows
     // here: the same collocation); without them, from the rows the prediction nearly holds.
     const std::vector<std::pair<int, int>> hint =
         sample && m.options.sample_active_set ? gait::workingSetOf(sample->active, problem)
                                               : std::vector<std::pair<int, int>>{};
-    std::optional<PolishResult> quick = sqpPolish(problem, x0, hint, m.options.max_iterations,
-                                                  m.options.sqp_stationarity, t0, sqp_iterations, sqp_reason);
+    std::optional<PolishResult> quick = sqpPolish(problem, x0, hint, m.options, t0, sqp_iterations, sqp_reason);
     if (quick) return *quick;
   }
   gait::FirstRun first;

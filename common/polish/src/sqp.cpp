@@ -278,6 +278,26 @@ class Linearization {
 
 }  // namespace
 
+SqpOptions polishSqpOptions(const gait::GaitProblem& problem, double stationarity, double cost_change,
+                            int max_iterations) {
+  const bool torque = problem.cost() == gait::Cost::kTorque;
+  SqpOptions so;
+  so.feasibility_tol = problem.options().constr_viol_tol;
+  // Measured on 200 points per cost (README, "The polish"): the velocity cost's polishes end
+  // as well at 1e-2 without a test of the cost's change, which would cost them iterations
+  // (median 23 -> 29 ms); the torque cost's crawl (SqpOptions::converged_change) needs both.
+  so.stationarity_tol = stationarity > 0.0 ? stationarity : torque ? 3e-3 : 1e-2;
+  if (cost_change > 0.0) so.converged_change = cost_change;
+  else if (torque) so.converged_change = 1e-4;
+  so.max_iterations = std::min(so.max_iterations, max_iterations);
+  // No second solve of a step along its own working set: from a prediction (unlike from a
+  // harsher start, tests/test_polish.cpp) it was measured to cost 15 % of the median polish,
+  // and to change the polished cost by 1e-10 at the median and 0.24 % at most (60 velocity
+  // points, one core, one run after the other).
+  so.realign = 0;
+  return so;
+}
+
 SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const SqpOptions& options,
               const SqpWarm* warm, const Members& first) {
   Linearization lin(problem);
@@ -328,7 +348,8 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
     record.cost = lin.cost();
     record.violation = linf;
     record.stationarity = out.stationarity;
-    if ((it > 0 || warm) && linf <= options.feasibility_tol && out.stationarity <= options.stationarity_tol) {
+    const bool settled = it == 0 || std::abs(lin.cost() - f_last) <= options.converged_change * std::abs(lin.cost());
+    if ((it > 0 || warm) && linf <= options.feasibility_tol && out.stationarity <= options.stationarity_tol && settled) {
       out.history.push_back(record);
       out.converged = true;
       out.reason = "converged";

@@ -16,6 +16,7 @@
 /// There is no globalization beyond the line search: where the guess is far from a minimum it
 /// stops (the reasons below) and the polish hands the guess to Ipopt.
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,12 @@ struct SqpOptions {
   int max_total_qp_steps = 1500;
   double feasibility_tol = 1e-6;  //!< max violation of the scaled rows and bounds
   double stationarity_tol = 1e-6; //!< ∞-norm of the Lagrangian gradient, scaled as Ipopt's dual residual
+  /// Converged also asks that the last step changed the cost by at most this fraction of it
+  /// (off by default). Where a convexified Hessian makes the steps crawl along a flat valley
+  /// (the torque cost's double-support load share, whose curvature lies orders of magnitude
+  /// below the shift that makes the whole Hessian positive definite), the multipliers can meet
+  /// a loose stationarity long before the cost stops falling.
+  double converged_change = std::numeric_limits<double>::infinity();
   /// A stop once `nonconvex_stops` iterations in a row needed a shift of the Hessian beyond
   /// this fraction of its scale
   double max_relative_shift = 1e-2;
@@ -95,6 +102,13 @@ struct SqpResult {
   std::string reason;
   std::vector<SqpIterate> history;
 };
+
+/// The polish's SQP settings for `problem`: its feasibility test the problem's constr_viol_tol,
+/// at most `max_iterations` (and the default's), no second solve of a step along its own
+/// working set; `stationarity` and `cost_change` (SqpOptions::converged_change) where
+/// positive, else the problem's cost's own (PolishOptions::sqp_stationarity, sqp_cost_change).
+SqpOptions polishSqpOptions(const gait::GaitProblem& problem, double stationarity, double cost_change,
+                            int max_iterations);
 
 /// SQP from x0, or from `warm` (x0 is then ignored). `hint`: the first QP's working set when
 /// not warm, as (constraint, side) with constraints counted as in DualQpResult::active (a

@@ -25,7 +25,8 @@ namespace gaitsweep::polish {
 
 /// How a prediction is polished. sqp: a dense SQP from the prediction (a few iterations that
 /// each cost a fraction of an Ipopt iteration), and Ipopt as below where it stops short;
-/// ipopt: Ipopt alone; auto: sqp for the velocity cost, ipopt for the torque cost.
+/// ipopt: Ipopt alone; auto: the method measured best for the model's cost, today sqp for both
+/// (README, "The polish").
 enum class PolishMethod { kAuto, kSqp, kIpopt };
 const char* methodName(PolishMethod method);  //!< "auto", "sqp", "ipopt"
 /// Throws std::invalid_argument naming the value and the choices.
@@ -40,10 +41,16 @@ struct PolishOptions {
   /// Ipopt's optimality tolerance of the polish; 0: the model's [problem] tol [0]
   double tol = 0.0;
   /// The SQP's optimality test: its Lagrangian gradient, scaled as Ipopt's dual residual, at
-  /// most this (its feasibility test is the model's [problem] constr_viol_tol) [1e-2]. Measured
-  /// on 40 velocity points: 30 SQP polishes finish at 1e-2, 28 at 1e-4, and their costs are
-  /// the same (within 3e-4 of Ipopt's polish at p90 either way).
-  double sqp_stationarity = 1e-2;
+  /// most this (its feasibility test is the model's [problem] constr_viol_tol); 0: the cost's
+  /// own, 1e-2 for the velocity cost and 3e-3 for the torque cost [0]. Measured on 40 velocity
+  /// points: 30 SQP polishes finish at 1e-2, 28 at 1e-4, and their costs are the same (within
+  /// 3e-4 of Ipopt's polish at p90 either way).
+  double sqp_stationarity = 0.0;
+  /// And the SQP's last step changed the cost by at most this fraction of it; 0: the cost's
+  /// own, no such test for the velocity cost and 1e-4 for the torque cost [0]. Measured on 200
+  /// torque points: without it, 33 SQP polishes stop 0.5–40 % above Ipopt's polish while their
+  /// steps still crawl along the double-support load share; with it (and 3e-3) 15 do.
+  double sqp_cost_change = 0.0;
   /// The SQP's first QP starts from the constraints the nearest training sample's solution
   /// holds at a bound (recorded in the model file; files without them start from the rows the
   /// prediction nearly holds) [true]
