@@ -48,8 +48,9 @@ struct PolishOptions {
   double sqp_stationarity = 0.0;
   /// And the SQP's last step changed the cost by at most this fraction of it; 0: the cost's
   /// own, no such test for the velocity cost and 1e-4 for the torque cost [0]. Measured on 200
-  /// torque points: without it, 33 SQP polishes stop 0.5–40 % above Ipopt's polish while their
-  /// steps still crawl along the double-support load share; with it (and 3e-3) 15 do.
+  /// torque points: without it, 33 SQP polishes end more than 0.5 % above the full solve where
+  /// Ipopt's polish does not (their steps still crawling along the double-support load share);
+  /// with it (and 3e-3), 15.
   double sqp_cost_change = 0.0;
   /// The SQP's first QP starts from the constraints the nearest training sample's solution
   /// holds at a bound (recorded in the model file; files without them start from the rows the
