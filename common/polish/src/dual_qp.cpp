@@ -107,11 +107,7 @@ class DualActiveSet {
     R_.setZero(n_, n_);
     u_.setZero(n_);
     norms_.resize(m_ + n_);
-    for (int r = 0; r < m_; ++r) {
-      double sq = 0.0;
-      for (SparseRows::InnerIterator it(A_, r); it; ++it) sq += it.value() * it.value();
-      norms_[r] = std::max(std::sqrt(sq), 1e-300);
-    }
+    for (int r = 0; r < m_; ++r) norms_[r] = std::max(A_.row(r).norm(), 1e-300);
     for (int i = 0; i < n_; ++i) norms_[m_ + i] = 1.0;
     in_.assign(static_cast<std::size_t>(m_ + n_), 0);
   }

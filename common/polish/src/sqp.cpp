@@ -348,8 +348,10 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
     record.cost = lin.cost();
     record.violation = linf;
     record.stationarity = out.stationarity;
-    const bool settled = it == 0 || std::abs(lin.cost() - f_last) <= options.converged_change * std::abs(lin.cost());
-    if ((it > 0 || warm) && linf <= options.feasibility_tol && out.stationarity <= options.stationarity_tol && settled) {
+    // The last step's change of the cost, relative to it (0 before any step or without one).
+    const double change = it == 0 || lin.cost() == f_last ? 0.0 : std::abs(lin.cost() - f_last) / std::abs(lin.cost());
+    if ((it > 0 || warm) && linf <= options.feasibility_tol && out.stationarity <= options.stationarity_tol &&
+        change <= options.converged_change) {
       out.history.push_back(record);
       out.converged = true;
       out.reason = "converged";
@@ -370,8 +372,7 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
     }
     // Feasible, yet the cost still moves by more than far_change per iteration: x is far from
     // a minimum (a prediction of another shape), where Ipopt's path does better.
-    far = linf <= 10.0 * options.feasibility_tol && it > 0 && std::abs(lin.cost() - f_last) > options.far_change * std::abs(lin.cost()) ? far + 1
-                                                                                                          : 0;
+    far = linf <= 10.0 * options.feasibility_tol && it > 0 && change > options.far_change ? far + 1 : 0;
     f_last = lin.cost();
     if (far >= 2) {
       stop("far_from_minimum");
