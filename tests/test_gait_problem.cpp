@@ -272,6 +272,34 @@ TEST(GaitProblem, SparsityPatternIsIndependentOfX) {
   EXPECT_LT(p.jacobianNonZeros(), p.numConstraints() * p.numVariables() / 4);
 }
 
+/// Row by row, each row's columns strictly ascending: the compressed rows themselves (the
+/// polish's SQP reads the pattern as its Jacobian's storage).
+::testing::AssertionResult inCompressedRowOrder(const GaitProblem& p) {
+  std::vector<int> rows, cols;
+  p.jacobianPattern(rows, cols);
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    if (rows[k] < 0 || rows[k] >= p.numConstraints() || cols[k] < 0 || cols[k] >= p.numVariables())
+      return ::testing::AssertionFailure() << "entry " << k << " (" << rows[k] << ", " << cols[k] << ") is outside";
+    if (k > 0 && (rows[k] < rows[k - 1] || (rows[k] == rows[k - 1] && cols[k] <= cols[k - 1])))
+      return ::testing::AssertionFailure() << "entry " << k << " (" << rows[k] << ", " << cols[k] << ") follows ("
+                                           << rows[k - 1] << ", " << cols[k - 1] << ")";
+  }
+  return ::testing::AssertionSuccess();
+}
+
+TEST(GaitProblem, JacobianPatternIsInCompressedRowOrder) {
+  Fixture s;
+  EXPECT_TRUE(inCompressedRowOrder(GaitProblem(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, Cost::kVelocity)));
+  EXPECT_TRUE(inCompressedRowOrder(
+      GaitProblem(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, Cost::kTorque, std::vector<double>{0.137, 0.5, 0.91})));
+  EXPECT_TRUE(inCompressedRowOrder(GaitProblem(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, Cost::kVelocity, 0.001)));
+  ProblemOptions least = s.options;
+  least.split = Split::kLeastSquares;
+  EXPECT_TRUE(inCompressedRowOrder(GaitProblem(s.m, s.traj, s.cyclic, least, {0.3, 1.0}, Cost::kTorque)));
+  const TransitionCase c;
+  EXPECT_TRUE(inCompressedRowOrder(c.t.problem()));
+}
+
 TEST(GaitProblem, IpoptDerivativeCheckerFindsNoErrors) {
   Fixture s;
   const GaitProblem p(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, Cost::kVelocity);

@@ -287,6 +287,17 @@ TEST(AdaptiveCollocation, RoundsAddKnotsAtThePeaksAndTheRecordedCollocationRebui
     EXPECT_LT(t, 1.0);
   }
   EXPECT_TRUE(violationPeaks(p, dense, before.x, 1e9).empty());
+  // The score's pass over the dense grid gives the same knot violations, and so the same
+  // peaks and the same next round, as a pass of their own.
+  std::vector<double> dense_knots;
+  const Score scored = scoreWith(p, dense, before.x, &dense_knots);
+  EXPECT_EQ(dense_knots, dense.knotViolations(before.x));
+  EXPECT_EQ(scored.max_violation_dense, *std::max_element(dense_knots.begin(), dense_knots.end()));
+  EXPECT_EQ(violationPeaks(p, dense, dense_knots, 1e-3), peaks);
+  const std::unique_ptr<GaitProblem> next = refinedProblem(p, dense, dense_knots, 1e-3);
+  ASSERT_NE(next, nullptr);
+  EXPECT_EQ(next->extraTimes(), refinedProblem(p, dense, before.x, 1e-3)->extraTimes());
+  EXPECT_THROW(violationPeaks(p, dense, std::vector<double>(3, 1.0), 1e-3), std::invalid_argument);
 
   const SolveResult r = solve(p, s.start, 1);
   EXPECT_GE(r.refinements, 1);

@@ -60,7 +60,9 @@ void checkTask(const Task& task) {
 struct GaitProblem::KnotLayout {
   spline::BasisRow basis;                //!< spline basis at the knot (orders 0..2)
   std::array<double, 3> time_scale{};    //!< 1, 1/k_t, 1/k_t²
-  std::vector<int> support;              //!< x indices the knot's rows depend on (sorted)
+  /// x indices the knot's rows depend on (sorted); shared like pmap
+  std::shared_ptr<const std::vector<int>> support_indices;
+  const std::vector<int>& support() const { return *support_indices; }
   /// For joint j and basis function b (index j·(d+1) + b): (position in support, P entry).
   /// Shared by the knots of one spline interval and phase (built once, read only).
   std::shared_ptr<const std::vector<std::vector<std::pair<int, double>>>> pmap;
@@ -169,14 +171,13 @@ void GaitProblem::layoutSupport(const Knot& k, KnotLayout& L, const Eigen::Spars
   const double kt = task_.kt_s;
   const bool shares = options_.split == Split::kLoadShare;
   const int n_share = phases_.shareBasis().size();
-  traj_.spline().basis(k.s, 2, L.basis);
   L.time_scale = {1.0, 1.0 / kt, 1.0 / (kt * kt)};
   const bool ds_shares = shares && k.phase == model::Phase::kDoubleSupport;
   std::vector<int> share_positions;  // position in support of each free load-share control point
   if (like) {
     // The same spline interval and phase: the same support and chain map (only the basis
     // values differ).
-    L.support = like->support;
+    L.support_indices = like->support_indices;
     L.pmap = like->pmap;
     L.columns_by_mask = like->columns_by_mask;
     for (const auto& [pos, value] : like->lambda_map) share_positions.push_back(pos);
@@ -193,11 +194,13 @@ void GaitProblem::layoutSupport(const Knot& k, KnotLayout& L, const Eigen::Spars
       }
     if (ds_shares)
       for (int m = 0; m < n_share - 2; ++m) position[nz_ + m] = 0;
-    L.support.clear();
+    auto support = std::make_shared<std::vector<int>>();
+    support->reserve(position.size());
     for (auto& [index, pos] : position) {
-      pos = static_cast<int>(L.support.size());
-      L.support.push_back(index);
+      pos = static_cast<int>(support->size());
+      support->push_back(index);
     }
+    L.support_indices = std::move(support);
     auto pmap = std::make_shared<std::vector<std::vector<std::pair<int, double>>>>(raw.size());
     for (std::size_t r = 0; r < raw.size(); ++r)
       for (const auto& [col, value] : raw[r]) (*pmap)[r].emplace_back(position[col], value);
@@ -217,7 +220,7 @@ void GaitProblem::layoutSupport(const Knot& k, KnotLayout& L, const Eigen::Spars
   // the same support positions, summed over the basis functions in the same order as a dense
   // B would be; each row's non-zeros in increasing position. (A dense B, 19 × the support, was
   // most of the dense grid's layout time.)
-  const int S = static_cast<int>(L.support.size());
+  const int S = static_cast<int>(L.support().size());
   // Scratch, reused across knots and problems (this runs for every knot of a dense grid).
   thread_local std::vector<double> sum;
   thread_local std::vector<char> seen;
@@ -263,6 +266,11 @@ void GaitProblem::layoutRows(const Knot& k, KnotLayout& L) {
   L.block_rows.clear();
   L.row_columns.clear();
   L.row_scale.clear();
+  L.block_rows.reserve(blocks_.size());
+  int total = 0;
+  for (const auto& block : blocks_) total += block->rows(k);
+  L.row_columns.reserve(static_cast<std::size_t>(total));
+  L.row_scale.reserve(static_cast<std::size_t>(total));
   for (const auto& block : blocks_) {
     const int nr = block->rows(k);
     L.block_rows.push_back(nr);
@@ -271,7 +279,7 @@ void GaitProblem::layoutRows(const Knot& k, KnotLayout& L) {
       const unsigned mask = block->jointMask(k, r);
       auto [it, fresh] = L.columns_by_mask->try_emplace(mask);
       if (fresh) {  // the support columns that the joints of `mask` (and λ with all six) touch
-        std::vector<char> used(L.support.size(), 0);
+        std::vector<char> used(L.support().size(), 0);
         for (int j = 0; j < 6; ++j) {
           if (!(mask & (1u << j))) continue;
           for (int b = 0; b < L.basis.count; ++b)
@@ -315,8 +323,8 @@ void GaitProblem::build(std::vector<Knot> knots) {
   std::map<std::tuple<int, int, bool>, std::size_t> first_of;
   const bool shares = options_.split == Split::kLoadShare;
   for (std::size_t i = 0; i < knots_.size(); ++i) {
-    spline::BasisRow basis;
-    traj_.spline().basis(knots_[i].s, 0, basis);
+    spline::BasisRow& basis = layouts_[i].basis;  // orders 0..2, which layoutSupport() reads
+    traj_.spline().basis(knots_[i].s, 2, basis);
     const auto key = std::make_tuple(basis.first, basis.count, shares && knots_[i].phase == model::Phase::kDoubleSupport);
     const auto [it, fresh] = first_of.try_emplace(key, i);
     layoutSupport(knots_[i], layouts_[i], P, fresh ? nullptr : &layouts_[it->second]);
@@ -333,7 +341,7 @@ void GaitProblem::buildLinearRows() {
   linear_.clear();
   // Load share non-decreasing: w_m − w_{m−1} ≥ 0 (the ends are the bounds 0 ≤ w ≤ 1).
   for (int m = 1; m < nw_; ++m)
-    linear_.push_back({"load_share", 0.0, kInf, {{nz_ + m, 1.0}, {nz_ + m - 1, -1.0}}});
+    linear_.push_back({"load_share", 0.0, kInf, {{nz_ + m - 1, -1.0}, {nz_ + m, 1.0}}});
   if (!limits_on_control_points_) return;
   // Joint limits on the control points: by the convex-hull property of B-splines they then
   // hold at every t, not only at the collocation times. Positions of the free control points
@@ -486,7 +494,7 @@ void GaitProblem::jacobianPattern(std::vector<int>& rows, std::vector<int>& cols
     for (int r = 0; r < L.rows; ++r)
       for (const int c : *L.row_columns[r]) {
         rows.push_back(L.row_begin + r);
-        cols.push_back(L.support[c]);
+        cols.push_back(L.support()[c]);
       }
   for (std::size_t r = 0; r < linear_.size(); ++r)
     for (const auto& [col, v] : linear_[r].entries) {
@@ -586,7 +594,7 @@ namespace {
 /// Chain rule: derivatives over the local inputs → entries over the knot's support.
 template <typename Layout>
 void chain(const Layout& L, const Eigen::Matrix<double, kLocalInputs, 1>& d, double* out) {
-  std::fill(out, out + L.support.size(), 0.0);
+  std::fill(out, out + L.support().size(), 0.0);
   const int count = L.basis.count;
   for (int j = 0; j < 6; ++j) {
     const double dq = d[j] * L.time_scale[0], dv = d[6 + j] * L.time_scale[1],
@@ -634,12 +642,12 @@ void GaitProblem::evaluate(const Eigen::VectorXd& x, bool derivatives, Evaluatio
     const KnotLayout& L = layouts_[i];
     e.knot = &knots_[i];
     fillKnot(L, p, x, e);
-    buffer.resize(L.support.size());
+    buffer.resize(L.support().size());
     const AD19 integrand = costIntegrand(cost_, e);
     out.cost += knots_[i].weight * integrand.value();
     chain(L, integrand.derivatives(), buffer.data());
-    for (std::size_t c = 0; c < L.support.size(); ++c)
-      out.gradient[L.support[c]] += knots_[i].weight * buffer[c];
+    const std::vector<int>& support = L.support();
+    for (std::size_t c = 0; c < support.size(); ++c) out.gradient[support[c]] += knots_[i].weight * buffer[c];
     rows.resize(L.rows);
     knotRows(L, e, rows.data());
     double* jac = out.jacobian.data() + L.jac_begin;
@@ -659,20 +667,28 @@ void GaitProblem::buildHessianPattern() const {
   const std::size_t n = static_cast<std::size_t>(numVariables());
   std::vector<int> index(n * (n + 1) / 2, -1);
   hess_index_.resize(knots_.size());
+  // Knots that share a support (one spline interval and phase) share their entries' slots.
+  std::map<const std::vector<int>*, std::shared_ptr<const std::vector<int>>> by_support;
   for (std::size_t i = 0; i < knots_.size(); ++i) {
-    const std::vector<int>& S = layouts_[i].support;
-    hess_index_[i].reserve(S.size() * (S.size() + 1) / 2);
-    for (std::size_t a = 0; a < S.size(); ++a)
-      for (std::size_t b = 0; b <= a; ++b) {
-        const int r = std::max(S[a], S[b]), c = std::min(S[a], S[b]);
-        int& slot = index[static_cast<std::size_t>(r) * (static_cast<std::size_t>(r) + 1) / 2 + static_cast<std::size_t>(c)];
-        if (slot < 0) {
-          slot = static_cast<int>(hess_rows_.size());
-          hess_rows_.push_back(r);
-          hess_cols_.push_back(c);
+    const std::vector<int>& S = layouts_[i].support();
+    std::shared_ptr<const std::vector<int>>& slots = by_support[&S];
+    if (!slots) {
+      auto fresh = std::make_shared<std::vector<int>>();
+      fresh->reserve(S.size() * (S.size() + 1) / 2);
+      for (std::size_t a = 0; a < S.size(); ++a)
+        for (std::size_t b = 0; b <= a; ++b) {
+          const int r = std::max(S[a], S[b]), c = std::min(S[a], S[b]);
+          int& slot = index[static_cast<std::size_t>(r) * (static_cast<std::size_t>(r) + 1) / 2 + static_cast<std::size_t>(c)];
+          if (slot < 0) {
+            slot = static_cast<int>(hess_rows_.size());
+            hess_rows_.push_back(r);
+            hess_cols_.push_back(c);
+          }
+          fresh->push_back(slot);
         }
-        hess_index_[i].push_back(slot);
-      }
+      slots = std::move(fresh);
+    }
+    hess_index_[i] = slots;
   }
 }
 
@@ -875,17 +891,17 @@ void GaitProblem::addKnotHessian(std::size_t i, const Eigen::Matrix<double, kLoc
                                  Eigen::MatrixXd& T, Eigen::MatrixXd& Hx, Eigen::VectorXd& values) const {
   const KnotLayout& L = layouts_[i];
   // Hx = Bᵀ Hs B with B's sparsity: T = Hs B, then Hx = Bᵀ T.
-  const int ns = static_cast<int>(L.support.size());
+  const int ns = static_cast<int>(L.support().size());
   T.setZero(kLocalInputs, ns);
   for (int l = 0; l < kLocalInputs; ++l)
     for (const auto& [b, coef] : L.bRow(l)) T.col(b) += coef * Hs.col(l);
   Hx.setZero(ns, ns);
   for (int r = 0; r < kLocalInputs; ++r)
     for (const auto& [a, coef] : L.bRow(r)) Hx.row(a) += coef * T.row(r);
-  const std::vector<int>& S = L.support;
+  const std::vector<int>& S = L.support();
   int idx = 0;
   for (std::size_t a = 0; a < S.size(); ++a)
-    for (std::size_t b = 0; b <= a; ++b) values[hess_index_[i][idx++]] += Hx(a, b);
+    for (std::size_t b = 0; b <= a; ++b) values[(*hess_index_[i])[idx++]] += Hx(a, b);
 }
 
 void GaitProblem::linearRows(const Eigen::VectorXd& x, Evaluation& out, bool derivatives) const {
@@ -932,8 +948,9 @@ std::vector<double> GaitProblem::knotViolations(const Eigen::VectorXd& x) const 
   return v;
 }
 
-Violation GaitProblem::violation(const Eigen::VectorXd& x) const {
+Violation GaitProblem::violation(const Eigen::VectorXd& x, std::vector<double>* per_knot) const {
   Violation v;
+  if (per_knot) per_knot->assign(knots_.size(), 0.0);
   // Keeps the largest violation and where it is (NaN counts as infinite).
   const auto consider = [&v](double viol, const std::string& block, double t, int row) {
     if (viol <= v.max) return;
@@ -944,6 +961,7 @@ Violation GaitProblem::violation(const Eigen::VectorXd& x) const {
   };
   forEachKnotViolation(x, [&](int knot, double viol, std::size_t block, int row) {
     consider(viol, blocks_[block]->name(), knots_[knot].t, row);
+    if (per_knot) (*per_knot)[knot] = std::isnan(viol) ? kInf : std::max((*per_knot)[knot], viol);
   });
   Evaluation lin;
   lin.g.resize(num_rows_);

@@ -238,13 +238,14 @@ SolveStatus statusFromIpopt(int code) {
   return SolveStatus::kInternalError;
 }
 
-Score scoreWith(const GaitProblem& problem, const GaitProblem& dense, const Eigen::VectorXd& x) {
+Score scoreWith(const GaitProblem& problem, const GaitProblem& dense, const Eigen::VectorXd& x,
+                std::vector<double>* dense_knots) {
   Score s;
   Evaluation e;
   problem.evaluate(x, false, e);
   s.cost = e.cost;
   s.max_violation = problem.violation(x).max;
-  s.worst = dense.violation(x);
+  s.worst = dense.violation(x, dense_knots);
   s.max_violation_dense = s.worst.max;
   return s;
 }
@@ -298,7 +299,8 @@ namespace {
 /// One Ipopt run, scored with the dense problem `dense`; from the multipliers `warm` when
 /// given (a refinement round), and with the solution's multipliers written to `duals`.
 SolveResult ipoptRun(const GaitProblem& problem, const GaitProblem& dense, const Eigen::VectorXd& x0, double tol,
-                     const FirstRun& first, const Duals* warm = nullptr, Duals* duals = nullptr) {
+                     const FirstRun& first, const Duals* warm = nullptr, Duals* duals = nullptr,
+                     std::vector<double>* dense_knots = nullptr) {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   const ProblemOptions& o = problem.options();
   app->Options()->SetIntegerValue("print_level", o.print_level);
@@ -373,7 +375,7 @@ SolveResult ipoptRun(const GaitProblem& problem, const GaitProblem& dense, const
   r.z = r.x.head(problem.numZ());
   r.w = r.x.tail(problem.numW());
   r.p = problem.splineParameters(r.x);
-  if (r.x.allFinite()) r.score = scoreWith(problem, dense, r.x);
+  if (r.x.allFinite()) r.score = scoreWith(problem, dense, r.x, dense_knots);
   r.collocation = problem.extraTimes();
   if (duals) *duals = nlp->duals();
   return r;
@@ -423,7 +425,12 @@ Eigen::VectorXd carryRows(const GaitProblem& from, const GaitProblem& to, const 
 
 std::unique_ptr<GaitProblem> refinedProblem(const GaitProblem& last, const GaitProblem& dense,
                                             const Eigen::VectorXd& x, double tol) {
-  const std::vector<double> add = violationPeaks(last, dense, x, tol);
+  return refinedProblem(last, dense, dense.knotViolations(x), tol);
+}
+
+std::unique_ptr<GaitProblem> refinedProblem(const GaitProblem& last, const GaitProblem& dense,
+                                            const std::vector<double>& dense_knots, double tol) {
+  const std::vector<double> add = violationPeaks(last, dense, dense_knots, tol);
   if (add.empty()) return nullptr;
   std::vector<double> extra = last.extraTimes();
   extra.insert(extra.end(), add.begin(), add.end());
@@ -434,7 +441,14 @@ std::unique_ptr<GaitProblem> refinedProblem(const GaitProblem& last, const GaitP
 
 std::vector<double> violationPeaks(const GaitProblem& problem, const GaitProblem& dense, const Eigen::VectorXd& x,
                                    double tol) {
-  const std::vector<double> v = dense.knotViolations(x);
+  return violationPeaks(problem, dense, dense.knotViolations(x), tol);
+}
+
+std::vector<double> violationPeaks(const GaitProblem& problem, const GaitProblem& dense,
+                                   const std::vector<double>& v, double tol) {
+  if (v.size() != dense.knots().size())
+    throw std::invalid_argument("violationPeaks: " + std::to_string(v.size()) + " knot violations for a grid of " +
+                                std::to_string(dense.knots().size()) + " knots");
   const std::vector<Knot>& grid = dense.knots();
   std::vector<double> existing;
   for (const Knot& k : problem.knots()) existing.push_back(k.s);
@@ -471,22 +485,29 @@ SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, dou
   const GaitProblem dense(problem.model(), problem.trajectory(), problem.cyclic(), o, problem.task(), problem.cost(),
                           o.dense_dt);
   Duals duals;
-  SolveResult r = ipoptRun(problem, dense, x0, tol, first, nullptr, &duals);
+  std::vector<double> dense_knots;  // the last converged round's, for the next round's knots
+  SolveResult r = ipoptRun(problem, dense, x0, tol, first, nullptr, &duals, &dense_knots);
   std::unique_ptr<GaitProblem> refined;  // the last round's problem
   for (int round = 1; round <= o.max_refinements && r.converged() && r.score.max_violation_dense > o.dense_tol;
        ++round) {
     const GaitProblem& last = refined ? *refined : problem;
-    std::unique_ptr<GaitProblem> next_problem = refinedProblem(last, dense, r.x, o.dense_tol);
+    std::unique_ptr<GaitProblem> next_problem = dense_knots.size() == dense.knots().size()
+                                                    ? refinedProblem(last, dense, dense_knots, o.dense_tol)
+                                                    : refinedProblem(last, dense, r.x, o.dense_tol);
     if (!next_problem) break;
     const Duals warm = carryOver(duals, last, *next_problem);
     refined = std::move(next_problem);
-    const SolveResult next = ipoptRun(*refined, dense, r.x, tol, first, &warm, &duals);
+    std::vector<double> next_knots;
+    const SolveResult next = ipoptRun(*refined, dense, r.x, tol, first, &warm, &duals, &next_knots);
     const int iterations = r.iterations + next.iterations, hessians = r.hessians + next.hessians,
               differences = r.hessian_differences + next.hessian_differences;
     const double seconds = r.seconds + next.seconds;
     // A round that does not converge keeps the last converged solution (and its collocation):
     // a KKT point that misses the dense bound, which a refine can still take further.
-    if (next.converged()) r = next;
+    if (next.converged()) {
+      r = next;
+      dense_knots = std::move(next_knots);
+    }
     r.iterations = iterations;
     r.hessians = hessians;
     r.hessian_differences = differences;

@@ -155,11 +155,12 @@ std::optional<PolishResult> sqpPolish(const gait::GaitProblem& problem, const Ei
   const gait::GaitProblem dense(problem.model(), problem.trajectory(), problem.cyclic(), po, problem.task(),
                                 problem.cost(), po.dense_dt);
   std::unique_ptr<gait::GaitProblem> refined;
-  gait::Score score = gait::scoreWith(problem, dense, r.point.x);
+  std::vector<double> dense_knots;  // the score's, which the next round's knots come from
+  gait::Score score = gait::scoreWith(problem, dense, r.point.x, &dense_knots);
   int rounds = 0;
   for (; score.max_violation_dense > po.dense_tol && rounds < po.max_refinements; ++rounds) {
     const gait::GaitProblem& last = refined ? *refined : problem;
-    std::unique_ptr<gait::GaitProblem> next = gait::refinedProblem(last, dense, r.point.x, po.dense_tol);
+    std::unique_ptr<gait::GaitProblem> next = gait::refinedProblem(last, dense, dense_knots, po.dense_tol);
     if (!next) break;
     const SqpWarm warm{{r.point.x, gait::carryRows(last, *next, r.point.lambda), r.point.nu}, &last, &r.parts, r.augment};
     r = sqp(*next, warm.point.x, so, &warm);
@@ -167,7 +168,7 @@ std::optional<PolishResult> sqpPolish(const gait::GaitProblem& problem, const Ei
     reason = r.reason;
     if (!r.converged) return std::nullopt;
     refined = std::move(next);
-    score = gait::scoreWith(*refined, dense, r.point.x);
+    score = gait::scoreWith(*refined, dense, r.point.x, &dense_knots);
   }
   if (!(score.max_violation_dense <= po.dense_tol)) {
     reason = "dense_infeasible";

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <optional>
 #include <cstdlib>
+#include <optional>
+#include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -33,44 +35,24 @@ class Linearization {
       : problem_(problem), n_(problem.numVariables()), m_(problem.numConstraints()) {
     problem.constraintBounds(gl_, gu_);
     problem.variableBounds(xl_, xu_);
-    problem.jacobianPattern(jac_rows_, jac_cols_);
+    std::vector<int> jac_rows, jac_cols;
+    problem.jacobianPattern(jac_rows, jac_cols);
     problem.hessianPattern(hess_rows_, hess_cols_);
     sigma_ = problem.objectiveScale();
-    J_.resize(m_, n_);
-    slot_.resize(jac_rows_.size());
-    // The Jacobian's compressed rows, and where each pattern entry adds into them. A gait
-    // problem lists its pattern row by row, most rows' columns ascending; the others (a few
-    // list theirs descending, or an entry twice) are sorted here.
-    const std::size_t nnz = jac_rows_.size();
-    bool grouped = true;
-    for (std::size_t k = 1; k < nnz && grouped; ++k) grouped = jac_rows_[k] >= jac_rows_[k - 1];
-    std::vector<int> order(nnz);
-    for (std::size_t k = 0; k < nnz; ++k) order[k] = static_cast<int>(k);
-    if (!grouped)
-      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return jac_rows_[a] < jac_rows_[b]; });
-    J_.reserve(static_cast<Eigen::Index>(nnz));
-    int stored = 0;
-    std::size_t k = 0;
-    for (int r = 0; r < m_; ++r) {
-      J_.startVec(r);
-      const std::size_t begin = k;
-      while (k < nnz && jac_rows_[order[k]] == r) ++k;
-      bool ascending = true;
-      for (std::size_t e = begin + 1; e < k && ascending; ++e) ascending = jac_cols_[order[e]] > jac_cols_[order[e - 1]];
-      if (!ascending)
-        std::stable_sort(order.begin() + static_cast<std::ptrdiff_t>(begin), order.begin() + static_cast<std::ptrdiff_t>(k),
-                         [&](int a, int b) { return jac_cols_[a] < jac_cols_[b]; });
-      for (std::size_t e = begin; e < k; ++e) {
-        const int entry = order[e];
-        if (e > begin && jac_cols_[entry] == jac_cols_[order[e - 1]]) {
-          slot_[entry] = stored - 1;  // the same entry again: its values add up
-          continue;
-        }
-        J_.insertBack(r, jac_cols_[entry]) = 0.0;
-        slot_[entry] = stored++;
-      }
-    }
-    J_.finalize();
+    // The pattern lists the compressed rows themselves (GaitProblem::jacobianPattern), so the
+    // values of an evaluation are the Jacobian's in order.
+    const std::size_t nnz = jac_rows.size();
+    for (std::size_t k = 0; k < nnz; ++k)
+      if (jac_rows[k] < 0 || jac_rows[k] >= m_ || jac_cols[k] < 0 || jac_cols[k] >= n_ ||
+          (k > 0 && (jac_rows[k] < jac_rows[k - 1] ||
+                     (jac_rows[k] == jac_rows[k - 1] && jac_cols[k] <= jac_cols[k - 1]))))
+        throw std::logic_error("sqp: the problem's Jacobian pattern is not in compressed row order at entry " +
+                               std::to_string(k));
+    std::vector<int> outer(static_cast<std::size_t>(m_) + 1, 0);
+    for (const int r : jac_rows) ++outer[static_cast<std::size_t>(r) + 1];
+    for (int r = 0; r < m_; ++r) outer[r + 1] += outer[r];
+    const std::vector<double> zeros(nnz, 0.0);
+    J_ = Eigen::Map<const SparseRows>(m_, n_, static_cast<Eigen::Index>(nnz), outer.data(), jac_cols.data(), zeros.data());
   }
 
   int n() const { return n_; }
@@ -87,9 +69,7 @@ class Linearization {
     x_ = x;
     problem_.evaluate(x, true, eval_);
     grad_ = sigma_ * eval_.gradient;
-    double* values = J_.valuePtr();
-    std::fill(values, values + J_.nonZeros(), 0.0);
-    for (std::size_t k = 0; k < slot_.size(); ++k) values[slot_[k]] += eval_.jacobian[k];
+    std::copy(eval_.jacobian.data(), eval_.jacobian.data() + J_.nonZeros(), J_.valuePtr());
   }
   double cost() const { return sigma_ * eval_.cost; }
   const Eigen::VectorXd& g() const { return eval_.g; }
@@ -267,11 +247,10 @@ class Linearization {
   bool augmented_ = false;
   Members augment_members_;
   Eigen::VectorXd gl_, gu_, xl_, xu_;
-  std::vector<int> jac_rows_, jac_cols_, hess_rows_, hess_cols_;
+  std::vector<int> hess_rows_, hess_cols_;
   gait::Evaluation eval_, trial_;
   Eigen::VectorXd x_, grad_, hess_values_;
   SparseRows J_;
-  std::vector<int> slot_;  //!< per Jacobian pattern entry: its place among J_'s values
   Eigen::MatrixXd B_, shifted_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
 };

@@ -138,7 +138,8 @@ class GaitProblem {
 
   void variableBounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const;
   void constraintBounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const;
-  /// Row and column of every Jacobian entry (fixed; independent of x).
+  /// Row and column of every Jacobian entry (fixed; independent of x): row by row, each row's
+  /// columns strictly ascending (the compressed rows themselves).
   void jacobianPattern(std::vector<int>& rows, std::vector<int>& cols) const;
   int jacobianNonZeros() const { return jac_nnz_; }
   /// Factor Ipopt applies to the cost so that it is of order one.
@@ -177,8 +178,9 @@ class GaitProblem {
   /// multiplier).
   void hessian(const HessianParts& parts, double sigma, const double* multipliers, Eigen::VectorXd& values) const;
 
-  /// Normalized constraint violation at x.
-  Violation violation(const Eigen::VectorXd& x) const;
+  /// Normalized constraint violation at x; `per_knot` (where given) gets knotViolations(x)
+  /// from the same pass.
+  Violation violation(const Eigen::VectorXd& x, std::vector<double>* per_knot = nullptr) const;
   /// The largest normalized violation of each knot's rows at x (the linear rows and the
   /// variable bounds, which are not tied to a time, left out), in knot order.
   std::vector<double> knotViolations(const Eigen::VectorXd& x) const;
@@ -218,6 +220,7 @@ class GaitProblem {
   void makeBlocks();
   /// A knot's support (the x entries it touches) and its map from x to the local inputs;
   /// `like`: the layout of a knot in the same spline interval and phase (the same support).
+  /// L.basis holds the knot's basis row (orders 0..2) already.
   void layoutSupport(const Knot& k, KnotLayout& L, const Eigen::SparseMatrix<double, Eigen::RowMajor>& P,
                      const KnotLayout* like) const;
   /// A knot's constraint rows, their scales and Jacobian columns (appended to the totals).
@@ -272,7 +275,7 @@ class GaitProblem {
   // Hessian of the Lagrangian (built on first use): lower-triangle pattern and, per knot,
   // the value index of each (a ≥ b) pair of its support.
   mutable std::vector<int> hess_rows_, hess_cols_;
-  mutable std::vector<std::vector<int>> hess_index_;
+  mutable std::vector<std::shared_ptr<const std::vector<int>>> hess_index_;  //!< per knot (shared per support)
 };
 
 }  // namespace gaitsweep::gait

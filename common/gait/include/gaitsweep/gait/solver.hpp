@@ -56,8 +56,11 @@ struct Score {
 /// Scores any x with the problem's cost and constraints (at its knots and on a dense grid).
 /// Builds the dense problem each call (about 40 ms); to score many x at one task, use Scorer.
 Score score(const GaitProblem& problem, const Eigen::VectorXd& x);
-/// score() with the dense-grid problem given (built with options().dense_dt for the same task).
-Score scoreWith(const GaitProblem& problem, const GaitProblem& dense, const Eigen::VectorXd& x);
+/// score() with the dense-grid problem given (built with options().dense_dt for the same task);
+/// `dense_knots` (where given) gets dense.knotViolations(x) from the same pass, what a
+/// refinement round reads (refinedProblem()).
+Score scoreWith(const GaitProblem& problem, const GaitProblem& dense, const Eigen::VectorXd& x,
+                std::vector<double>* dense_knots = nullptr);
 
 /// score() at one task for many x: the collocation problem and the dense-grid problem are
 /// built once (building the dense one is 90 % of a one-off score). Scores are identical to
@@ -121,11 +124,17 @@ SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, dou
 /// except where `problem` already has a knot (what one refinement round adds).
 std::vector<double> violationPeaks(const GaitProblem& problem, const GaitProblem& dense, const Eigen::VectorXd& x,
                                    double tol);
+/// The same from dense.knotViolations(x) already evaluated.
+std::vector<double> violationPeaks(const GaitProblem& problem, const GaitProblem& dense,
+                                   const std::vector<double>& dense_knots, double tol);
 
 /// The next refinement round's problem: `last`'s collocation and the times violationPeaks()
 /// adds for x (`dense`: the dense-grid problem of the same task); nullptr when it adds none.
 std::unique_ptr<GaitProblem> refinedProblem(const GaitProblem& last, const GaitProblem& dense,
                                             const Eigen::VectorXd& x, double tol);
+/// The same from dense.knotViolations(x) already evaluated (scoreWith()'s `dense_knots`).
+std::unique_ptr<GaitProblem> refinedProblem(const GaitProblem& last, const GaitProblem& dense,
+                                            const std::vector<double>& dense_knots, double tol);
 
 /// The inequality constraints that x holds at a bound, in the scaled units the solver sees:
 /// rows, then the variables' bounds (as numConstraints() + i), each within `tol` · (1 + |bound|)
