@@ -42,17 +42,20 @@ class Linearization {
     // The pattern lists the compressed rows themselves (GaitProblem::jacobianPattern), so the
     // values of an evaluation are the Jacobian's in order.
     const std::size_t nnz = jac_rows.size();
-    for (std::size_t k = 0; k < nnz; ++k)
-      if (jac_rows[k] < 0 || jac_rows[k] >= m_ || jac_cols[k] < 0 || jac_cols[k] >= n_ ||
-          (k > 0 && (jac_rows[k] < jac_rows[k - 1] ||
-                     (jac_rows[k] == jac_rows[k - 1] && jac_cols[k] <= jac_cols[k - 1]))))
+    J_.resize(m_, n_);
+    J_.resizeNonZeros(static_cast<Eigen::Index>(nnz));
+    int* outer = J_.outerIndexPtr();
+    std::fill(outer, outer + m_ + 1, 0);
+    for (std::size_t k = 0; k < nnz; ++k) {
+      const int r = jac_rows[k], c = jac_cols[k];
+      if (r < 0 || r >= m_ || c < 0 || c >= n_ || (k > 0 && (r < jac_rows[k - 1] || (r == jac_rows[k - 1] && c <= jac_cols[k - 1]))))
         throw std::logic_error("sqp: the problem's Jacobian pattern is not in compressed row order at entry " +
                                std::to_string(k));
-    std::vector<int> outer(static_cast<std::size_t>(m_) + 1, 0);
-    for (const int r : jac_rows) ++outer[static_cast<std::size_t>(r) + 1];
+      ++outer[r + 1];
+    }
     for (int r = 0; r < m_; ++r) outer[r + 1] += outer[r];
-    const std::vector<double> zeros(nnz, 0.0);
-    J_ = Eigen::Map<const SparseRows>(m_, n_, static_cast<Eigen::Index>(nnz), outer.data(), jac_cols.data(), zeros.data());
+    std::copy(jac_cols.begin(), jac_cols.end(), J_.innerIndexPtr());
+    std::fill(J_.valuePtr(), J_.valuePtr() + nnz, 0.0);
   }
 
   int n() const { return n_; }
