@@ -96,8 +96,8 @@ std::string historyOf(const SqpResult& r) {
   std::string out;
   char line[160];
   for (const SqpIterate& h : r.history) {
-    std::snprintf(line, sizeof line, "cost %.9g violation %.3g stationarity %.3g qp steps %d alpha %.3g\n", h.cost,
-                  h.violation, h.stationarity, h.qp_steps, h.alpha);
+    std::snprintf(line, sizeof line, "cost %.9g violation %.3g stationarity %.3g qp steps %d alpha %.3g%s\n", h.cost,
+                  h.violation, h.stationarity, h.qp_steps, h.alpha, h.kept_hessian ? " (kept Hessian)" : "");
     out += line;
   }
   return out + r.reason;
@@ -271,6 +271,55 @@ TEST(Sqp, ConvergesFromAPerturbedSolutionToIpoptsOptimumInAFewIterations) {
   EXPECT_FALSE(cut.converged);
   EXPECT_EQ(cut.reason, "qp_budget");
   EXPECT_EQ(cut.iterations, 1);
+}
+
+TEST(Sqp, KeepsTheLastHessianWhereOnlyFeasibilityIsMissing) {
+  // Near Ipopt's solution with the polish's settings: an iterate that is stationary and only
+  // infeasible takes its step with the last Hessian, and a refinement round that starts at a
+  // stationary point with the last round's; both end where weighting every Hessian anew ends.
+  const IpoptSolution& at = ipoptSolution();
+  ASSERT_TRUE(at.ipopt.converged()) << gait::statusName(at.ipopt.status);
+  const gait::GaitProblem& problem = *at.problem;
+  Eigen::VectorXd x0 = at.ipopt.x;
+  for (int i = 0; i < problem.numZ(); ++i) x0[i] += 3e-4 * std::sin(0.7 * i);
+  SqpOptions options = polishSqpOptions(problem, 0.0, 0.0, 12);
+  options.max_total_qp_steps = 100000;
+  SqpOptions anew = options;
+  anew.reuse_stationary_hessian = false;
+  const SqpResult kept = sqp(problem, x0, options), fresh = sqp(problem, x0, anew);
+  ASSERT_TRUE(kept.converged) << historyOf(kept);
+  ASSERT_TRUE(fresh.converged) << historyOf(fresh);
+  EXPECT_EQ(fresh.hessians, fresh.iterations);
+  EXPECT_LT(kept.hessians, kept.iterations) << historyOf(kept);
+  int kept_steps = 0;
+  for (std::size_t i = 0; i + 1 < kept.history.size(); ++i) {
+    const SqpIterate& h = kept.history[i];
+    if (!h.kept_hessian) continue;
+    ++kept_steps;
+    EXPECT_GT(i, 0u);  // a cold start has no Hessian to keep
+    EXPECT_LE(h.stationarity, options.stationarity_tol) << i;
+    EXPECT_GT(h.violation, options.feasibility_tol) << i;
+  }
+  EXPECT_EQ(kept_steps, kept.iterations - kept.hessians);
+  gait::Evaluation a, b;
+  problem.evaluate(kept.point.x, false, a);
+  problem.evaluate(fresh.point.x, false, b);
+  EXPECT_NEAR(a.cost, b.cost, 1e-6 * std::abs(b.cost));
+  // A round with two more knots, from that point: its first step keeps the given Hessian.
+  std::vector<double> added = at.ipopt.collocation;
+  added.insert(added.end(), {0.37, 0.93});
+  std::sort(added.begin(), added.end());
+  const gait::GaitProblem more(at.s.m, at.s.traj, at.s.cyclic, at.s.options, {0.6, 0.8}, gait::Cost::kVelocity, added);
+  ASSERT_EQ(kept.hessian.rows(), problem.numVariables());
+  const SqpWarm warm{{kept.point.x, gait::carryRows(problem, more, kept.point.lambda), kept.point.nu},
+                     &problem, &kept.parts, kept.augment, &kept.hessian};
+  const SqpResult round = sqp(more, Eigen::VectorXd(), options, &warm);
+  ASSERT_TRUE(round.converged) << historyOf(round);
+  if (round.iterations > 0) {
+    EXPECT_TRUE(round.history.front().kept_hessian) << historyOf(round);
+  }
+  more.evaluate(round.point.x, false, a);
+  EXPECT_NEAR(a.cost, b.cost, 1e-4 * std::abs(b.cost));
 }
 
 TEST(Sqp, ConvergesOnlyOnceItsLastStepChangedTheCostByLittle) {

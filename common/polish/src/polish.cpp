@@ -162,7 +162,8 @@ std::optional<PolishResult> sqpPolish(const gait::GaitProblem& problem, const Ei
     const gait::GaitProblem& last = refined ? *refined : problem;
     std::unique_ptr<gait::GaitProblem> next = gait::refinedProblem(last, dense, dense_knots, po.dense_tol);
     if (!next) break;
-    const SqpWarm warm{{r.point.x, gait::carryRows(last, *next, r.point.lambda), r.point.nu}, &last, &r.parts, r.augment};
+    const SqpWarm warm{{r.point.x, gait::carryRows(last, *next, r.point.lambda), r.point.nu}, &last, &r.parts, r.augment,
+                       r.hessian.size() > 0 ? &r.hessian : nullptr};
     r = sqp(*next, warm.point.x, so, &warm);
     iterations += r.iterations;
     reason = r.reason;

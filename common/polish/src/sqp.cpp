@@ -111,6 +111,13 @@ class Linearization {
     }
     scale_ = std::max(1.0, B_.diagonal().cwiseAbs().maxCoeff());
   }
+  /// B given (another linearization's, of the same unknowns).
+  void setHessian(const Eigen::MatrixXd& B) {
+    B_ = B;
+    scale_ = std::max(1.0, B_.diagonal().cwiseAbs().maxCoeff());
+  }
+  bool hasHessian() const { return B_.rows() == n_; }
+  const Eigen::MatrixXd& hessianMatrix() const { return B_; }
 
   /// Factors B + `proximal` · scale · I, made positive definite for the QP. Where it is not,
   /// first by curvature c Σ â âᵀ along the unit gradients of the working set `W`: that leaves
@@ -361,8 +368,20 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
       break;
     }
     out.iterations = it + 1;
-    problem.completeHessianParts(out.parts, lambda.data());
-    lin.hessian(out.parts, lambda);
+    // Where only feasibility is missing (x stationary, the cost settled), the step corrects
+    // it, which the last Hessian weights as well as a new one: the weighting is skipped.
+    const bool settled = options.reuse_stationary_hessian && out.stationarity <= options.stationarity_tol &&
+                         change <= options.converged_change;
+    if (it == 0 && warm && warm->hessian && settled) {
+      lin.setHessian(*warm->hessian);
+      record.kept_hessian = true;
+    } else if (settled && lin.hasHessian()) {
+      record.kept_hessian = true;
+    } else {
+      problem.completeHessianParts(out.parts, lambda.data());
+      lin.hessian(out.parts, lambda);
+      ++out.hessians;
+    }
     // The step taken: its direction, multipliers and length.
     struct Taken {
       Eigen::VectorXd d, lambda, nu;
@@ -478,6 +497,7 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
   }
   out.point = {x, lambda, nu};
   out.augment = lin.lastAugment();
+  if (lin.hasHessian()) out.hessian = lin.hessianMatrix();
   return out;
 }
 

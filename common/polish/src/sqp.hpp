@@ -48,6 +48,10 @@ struct SqpOptions {
   int realign = 2;
   /// A stop once two feasible iterations in a row changed the cost by more than this fraction
   double far_change = 1e-3;
+  /// An iteration that starts stationary (within stationarity_tol: only feasibility is
+  /// missing) keeps the last Hessian (a warm start's: the last round's) instead of weighting
+  /// the differences with its multipliers anew
+  bool reuse_stationary_hessian = true;
 };
 
 /// Multipliers: ∇f + Jᵀ λ + ν = 0 with λ ≥ 0 at upper bounds, ≤ 0 at lower ones (ν alike).
@@ -64,6 +68,9 @@ struct SqpWarm {
   /// The last round's curvature along its working set (SqpResult::augment): where the search
   /// for this round's starts
   double augment = 0.0;
+  /// The last round's Hessian (SqpResult::hessian; same unknowns), for a first iteration that
+  /// starts stationary (SqpOptions::reuse_stationary_hessian); nullptr: none
+  const Eigen::MatrixXd* hessian = nullptr;
 };
 
 /// One iteration: the state at its start and the step it took.
@@ -81,6 +88,8 @@ struct SqpIterate {
   /// The cost's decrease that the QP's model (the unshifted Hessian) predicts for the full step
   double predicted = 0.0;
   double slope = 0.0;  //!< −∇fᵀd of the step: the decrease along it to first order
+  /// The step kept the last Hessian (SqpOptions::reuse_stationary_hessian)
+  bool kept_hessian = false;
   /// The step's working set: (constraint, side) counted as in DualQpResult::active
   std::vector<std::pair<int, int>> active;
 };
@@ -88,6 +97,7 @@ struct SqpIterate {
 struct SqpResult {
   SqpPoint point;
   gait::HessianParts parts;  //!< the Hessian differences it used
+  Eigen::MatrixXd hessian;   //!< the last Hessian it weighted (empty: none)
   /// The curvature the last factorization added along its working set, relative to the
   /// Hessian's scale (0: none)
   double augment = 0.0;
@@ -95,6 +105,7 @@ struct SqpResult {
   int iterations = 0;
   int qp_steps = 0;          //!< QP steps (working-set solves, constraints added or dropped)
   int corrections = 0;       //!< steps taken with their second-order correction
+  int hessians = 0;          //!< Hessians weighted (the other steps kept the last one)
   double violation = 0.0;    //!< of the scaled rows and bounds at point.x
   double stationarity = 0.0;
   /// "converged", or why it stopped: max_iterations, qp_budget, far_from_minimum, nonconvex,
