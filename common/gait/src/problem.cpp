@@ -895,13 +895,19 @@ void GaitProblem::addKnotHessian(std::size_t i, const Eigen::Matrix<double, kLoc
   T.setZero(kLocalInputs, ns);
   for (int l = 0; l < kLocalInputs; ++l)
     for (const auto& [b, coef] : L.bRow(l)) T.col(b) += coef * Hs.col(l);
+  // Hx is symmetric: built and read by columns (contiguous), column a = Σ_r B(r, a) T(r, :)ᵀ
+  // from T's rows laid out contiguously.
+  thread_local Eigen::Matrix<double, kLocalInputs, Eigen::Dynamic, Eigen::RowMajor> rows;
+  rows = T;
   Hx.setZero(ns, ns);
   for (int r = 0; r < kLocalInputs; ++r)
-    for (const auto& [a, coef] : L.bRow(r)) Hx.row(a) += coef * T.row(r);
+    for (const auto& [a, coef] : L.bRow(r)) Hx.col(a) += coef * rows.row(r).transpose();
   const std::vector<int>& S = L.support();
-  int idx = 0;
-  for (std::size_t a = 0; a < S.size(); ++a)
-    for (std::size_t b = 0; b <= a; ++b) values[(*hess_index_[i])[idx++]] += Hx(a, b);
+  const int* slot = hess_index_[i]->data();
+  for (std::size_t a = 0; a < S.size(); ++a) {
+    const double* column = Hx.col(static_cast<Eigen::Index>(a)).data();
+    for (std::size_t b = 0; b <= a; ++b) values[*slot++] += column[b];
+  }
 }
 
 void GaitProblem::linearRows(const Eigen::VectorXd& x, Evaluation& out, bool derivatives) const {
