@@ -88,8 +88,8 @@ int run(int argc, char** argv) {
   const polish::SqpResult r = polish::sqp(problem, x0, so, nullptr, hint);
   std::printf("k = (%.4f, %.4f), %s cost, %d hinted members\n", ks, kt, predictor.info().cost.c_str(),
               static_cast<int>(hint.size()));
-  std::printf("%4s %14s %10s %10s %6s %10s %5s %6s %10s %10s %10s %10s\n", "it", "cost", "violation", "stationary", "qp",
-              "shift", "aug", "alpha", "|d|", "slope", "predicted", "actual");
+  std::printf("%4s %14s %10s %10s %6s %10s %5s %6s %10s %10s %10s %10s %4s\n", "it", "cost", "violation", "stationary", "qp",
+              "shift", "aug", "alpha", "|d|", "slope", "predicted", "actual", "kept");
   // A member as block@knot.row (or x<i> for a bound) and its side.
   const auto member = [&](const std::pair<int, int>& a) {
     std::string name;
@@ -111,8 +111,9 @@ int run(int argc, char** argv) {
   for (std::size_t i = 0; i < r.history.size(); ++i) {
     const polish::SqpIterate& h = r.history[i];
     const double actual = i + 1 < r.history.size() ? h.cost - r.history[i + 1].cost : 0.0;
-    std::printf("%4zu %14.8g %10.3g %10.3g %6d %10.3g %3.0e %6.3f %10.3g %10.3g %10.3g %10.3g\n", i, h.cost, h.violation,
-                h.stationarity, h.qp_steps, h.shift, h.augment, h.alpha, h.step, h.slope, h.predicted, actual);
+    std::printf("%4zu %14.8g %10.3g %10.3g %6d %10.3g %3.0e %6.3f %10.3g %10.3g %10.3g %10.3g %4s\n", i, h.cost,
+                h.violation, h.stationarity, h.qp_steps, h.shift, h.augment, h.alpha, h.step, h.slope, h.predicted, actual,
+                h.kept_hessian ? "yes" : "");
     if (trace_set) {
       const auto& before = i > 0 ? r.history[i - 1].active : hint;
       std::printf("       %zu members; added%s; dropped%s\n", h.active.size(), missing(h.active, before).c_str(),
@@ -120,8 +121,8 @@ int run(int argc, char** argv) {
     }
   }
   const gait::Score sqp_score = gait::score(problem, r.point.x);
-  std::printf("sqp: %s after %d iterations, cost %.8g, max violation %.3g\n", r.reason.c_str(), r.iterations,
-              sqp_score.cost, sqp_score.max_violation);
+  std::printf("sqp: %s after %d iterations (%d Hessians weighted), cost %.8g, max violation %.3g\n", r.reason.c_str(),
+              r.iterations, r.hessians, sqp_score.cost, sqp_score.max_violation);
   if (probe >= 0) {
     // The cost and violation along iteration `probe`'s step, beyond its length.
     polish::SqpOptions a = so, b = so;

@@ -322,6 +322,31 @@ TEST(Sqp, KeepsTheLastHessianWhereOnlyFeasibilityIsMissing) {
   EXPECT_NEAR(a.cost, b.cost, 1e-4 * std::abs(b.cost));
 }
 
+TEST(Sqp, CorrectsTheCurvatureOfAFullStepFromAStationaryPoint) {
+  // Near Ipopt's solution with the polish's settings: a full step from a stationary iterate
+  // leaves the rows infeasible by their curvature; with its second-order correction the SQP
+  // needs fewer iterations to the same point.
+  const IpoptSolution& at = ipoptSolution();
+  ASSERT_TRUE(at.ipopt.converged()) << gait::statusName(at.ipopt.status);
+  const gait::GaitProblem& problem = *at.problem;
+  Eigen::VectorXd x0 = at.ipopt.x;
+  for (int i = 0; i < problem.numZ(); ++i) x0[i] += 1e-3 * std::sin(0.7 * i);
+  SqpOptions options = polishSqpOptions(problem, 0.0, 0.0, 12);
+  options.max_total_qp_steps = 100000;
+  SqpOptions plain = options;
+  plain.correct_feasibility = false;
+  const SqpResult corrected = sqp(problem, x0, options), uncorrected = sqp(problem, x0, plain);
+  ASSERT_TRUE(corrected.converged) << historyOf(corrected);
+  ASSERT_TRUE(uncorrected.converged) << historyOf(uncorrected);
+  EXPECT_GT(corrected.corrections, uncorrected.corrections) << historyOf(corrected);
+  EXPECT_LT(corrected.iterations, uncorrected.iterations) << historyOf(corrected) << "\n" << historyOf(uncorrected);
+  gait::Evaluation a, b;
+  problem.evaluate(corrected.point.x, false, a);
+  problem.evaluate(uncorrected.point.x, false, b);
+  EXPECT_NEAR(a.cost, b.cost, 1e-5 * std::abs(b.cost));
+  EXPECT_LE(problem.violation(corrected.point.x).max, 1e-5);
+}
+
 TEST(Sqp, ConvergesOnlyOnceItsLastStepChangedTheCostByLittle) {
   // The same perturbed solution at a loose stationarity: the SQP stops while its last step
   // still moved the cost; asked that the last step change it by a tenth of that at most, it

@@ -370,8 +370,8 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
     out.iterations = it + 1;
     // Where only feasibility is missing (x stationary, the cost settled), the step corrects
     // it, which the last Hessian weights as well as a new one: the weighting is skipped.
-    const bool settled = options.reuse_stationary_hessian && out.stationarity <= options.stationarity_tol &&
-                         change <= options.converged_change;
+    const bool settled_at_start = out.stationarity <= options.stationarity_tol && change <= options.converged_change;
+    const bool settled = options.reuse_stationary_hessian && settled_at_start;
     if (it == 0 && warm && warm->hessian && settled) {
       lin.setHessian(*warm->hessian);
       record.kept_hessian = true;
@@ -445,6 +445,23 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
         if (std::isfinite(f) && std::isfinite(v1) &&
             (f + rho * v1 <= phi0 + 1e-4 * alpha * slope || (ls == 0 && vinf <= std::max(linf, options.feasibility_tol)))) {
           if (!taken || alpha > taken->alpha) taken = Taken{step.d, step.lambda, step.nu, alpha};
+          if (ls == 0 && settled_at_start && options.correct_feasibility && vinf > options.feasibility_tol) {
+            // From a stationary x the full step holds the linearized rows, and what it leaves
+            // infeasible is their curvature: its second-order correction (one more QP, from
+            // the step's working set) removes most of that instead of another iteration.
+            const double merit = f + rho * v1, before = vinf;
+            DualQpResult soc = lin.correction(step.d, step.active, budget());
+            out.qp_steps += soc.steps;
+            record.qp_steps += soc.steps;
+            lin.unaugment(soc);
+            if (soc.solved) {
+              lin.trial(x + soc.d, f, v1, vinf);
+              if (std::isfinite(f) && std::isfinite(v1) && vinf < before && f + rho * v1 <= merit + 1e-9 * std::abs(merit)) {
+                taken = Taken{soc.d, soc.lambda, soc.nu, 1.0};
+                ++out.corrections;
+              }
+            }
+          }
           break;
         }
         if (ls == 0 && std::isfinite(f) && std::isfinite(v1)) {

@@ -52,6 +52,9 @@ struct SqpOptions {
   /// missing) keeps the last Hessian (a warm start's: the last round's) instead of weighting
   /// the differences with its multipliers anew
   bool reuse_stationary_hessian = true;
+  /// A full step from such an iterate that leaves the rows infeasible (by their curvature) is
+  /// taken with its second-order correction where that holds them better at no higher merit
+  bool correct_feasibility = true;
 };
 
 /// Multipliers: ∇f + Jᵀ λ + ν = 0 with λ ≥ 0 at upper bounds, ≤ 0 at lower ones (ν alike).
