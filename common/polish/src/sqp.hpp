@@ -7,11 +7,13 @@
 /// rows at x, weights one set of Hessian differences (taken at the start) with the current
 /// multipliers, makes that Hessian positive definite (curvature along the working set's
 /// gradients, which leaves its step unchanged, then a shift) and solves the QP of the step
-/// (dual_qp.hpp) from the last working set. A step is taken in full when it adds no violation,
-/// else on the ℓ1 merit function, with a second-order correction before it is shortened. The
-/// unknowns are few (178), so everything is dense: an iteration whose working set holds costs an
-/// evaluation with derivatives, a Hessian weighting, a Cholesky factor and one Schur-complement
-/// solve, about a fifth of an Ipopt iteration on the same problem.
+/// (dual_qp.hpp) from the last working set. An iterate that only lacks feasibility keeps the
+/// last Hessian, and its full step is taken with its second-order correction where that holds
+/// the rows better. A step is taken in full when it adds no violation, else on the ℓ1 merit
+/// function, with a second-order correction before it is shortened. The unknowns are few (178),
+/// so everything is dense: an iteration whose working set holds costs an evaluation with
+/// derivatives, a Hessian weighting, a Cholesky factor and one Schur-complement solve, about a
+/// fifth of an Ipopt iteration on the same problem.
 ///
 /// There is no globalization beyond the line search: where the guess is far from a minimum it
 /// stops (the reasons below) and the polish hands the guess to Ipopt.
