@@ -273,6 +273,19 @@ TEST(Sqp, ConvergesFromAPerturbedSolutionToIpoptsOptimumInAFewIterations) {
   EXPECT_EQ(cut.iterations, 1);
 }
 
+/// Ipopt's solution with each coordinate moved by up to `amplitude` (as a prediction near it),
+/// and the polish's SQP settings for its problem (without a work budget).
+struct NearSolution {
+  Eigen::VectorXd x0;
+  SqpOptions options;
+};
+NearSolution nearIpoptsSolution(const IpoptSolution& at, double amplitude) {
+  NearSolution near{at.ipopt.x, polishSqpOptions(*at.problem, 0.0, 0.0, 12)};
+  for (int i = 0; i < at.problem->numZ(); ++i) near.x0[i] += amplitude * std::sin(0.7 * i);
+  near.options.max_total_qp_steps = 100000;
+  return near;
+}
+
 TEST(Sqp, KeepsTheLastHessianWhereOnlyFeasibilityIsMissing) {
   // Near Ipopt's solution with the polish's settings: an iterate that is stationary and only
   // infeasible takes its step with the last Hessian, and a refinement round that starts at a
@@ -280,10 +293,7 @@ TEST(Sqp, KeepsTheLastHessianWhereOnlyFeasibilityIsMissing) {
   const IpoptSolution& at = ipoptSolution();
   ASSERT_TRUE(at.ipopt.converged()) << gait::statusName(at.ipopt.status);
   const gait::GaitProblem& problem = *at.problem;
-  Eigen::VectorXd x0 = at.ipopt.x;
-  for (int i = 0; i < problem.numZ(); ++i) x0[i] += 3e-4 * std::sin(0.7 * i);
-  SqpOptions options = polishSqpOptions(problem, 0.0, 0.0, 12);
-  options.max_total_qp_steps = 100000;
+  const auto [x0, options] = nearIpoptsSolution(at, 3e-4);
   SqpOptions anew = options;
   anew.reuse_stationary_hessian = false;
   const SqpResult kept = sqp(problem, x0, options), fresh = sqp(problem, x0, anew);
@@ -329,10 +339,7 @@ TEST(Sqp, CorrectsTheCurvatureOfAFullStepFromAStationaryPoint) {
   const IpoptSolution& at = ipoptSolution();
   ASSERT_TRUE(at.ipopt.converged()) << gait::statusName(at.ipopt.status);
   const gait::GaitProblem& problem = *at.problem;
-  Eigen::VectorXd x0 = at.ipopt.x;
-  for (int i = 0; i < problem.numZ(); ++i) x0[i] += 1e-3 * std::sin(0.7 * i);
-  SqpOptions options = polishSqpOptions(problem, 0.0, 0.0, 12);
-  options.max_total_qp_steps = 100000;
+  const auto [x0, options] = nearIpoptsSolution(at, 1e-3);
   SqpOptions plain = options;
   plain.correct_feasibility = false;
   const SqpResult corrected = sqp(problem, x0, options), uncorrected = sqp(problem, x0, plain);

@@ -437,6 +437,18 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
       // linearization predicts (less than all of it after a relaxation).
       const double phi0 = lin.cost() + rho * l1;
       const double slope = std::min(lin.gradient().dot(step.d) - rho * (l1 - lin.predictedViolation(step.d)), 0.0);
+      // The step's second-order correction (the same QP with the rows' values at x + d, from
+      // its working set), tried at x plus its direction; nothing where its QP or that trial fails.
+      const auto corrected = [&](double& f, double& v1, double& vinf) -> std::optional<DualQpResult> {
+        DualQpResult soc = lin.correction(step.d, step.active, budget());
+        out.qp_steps += soc.steps;
+        record.qp_steps += soc.steps;
+        lin.unaugment(soc);
+        if (!soc.solved) return std::nullopt;
+        lin.trial(x + soc.d, f, v1, vinf);
+        if (!std::isfinite(f) || !std::isfinite(v1)) return std::nullopt;
+        return soc;
+      };
       double alpha = 1.0;
       for (int ls = 0; ls < 10; ++ls, alpha *= 0.5) {
         double f = 0.0, v1 = 0.0, vinf = 0.0;
@@ -450,16 +462,10 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
             // infeasible is their curvature: its second-order correction (one more QP, from
             // the step's working set) removes most of that instead of another iteration.
             const double merit = f + rho * v1, before = vinf;
-            DualQpResult soc = lin.correction(step.d, step.active, budget());
-            out.qp_steps += soc.steps;
-            record.qp_steps += soc.steps;
-            lin.unaugment(soc);
-            if (soc.solved) {
-              lin.trial(x + soc.d, f, v1, vinf);
-              if (std::isfinite(f) && std::isfinite(v1) && vinf < before && f + rho * v1 <= merit + 1e-9 * std::abs(merit)) {
-                taken = Taken{soc.d, soc.lambda, soc.nu, 1.0};
-                ++out.corrections;
-              }
+            const std::optional<DualQpResult> soc = corrected(f, v1, vinf);
+            if (soc && vinf < before && f + rho * v1 <= merit + 1e-9 * std::abs(merit)) {
+              taken = Taken{soc->d, soc->lambda, soc->nu, 1.0};
+              ++out.corrections;
             }
           }
           break;
@@ -467,17 +473,11 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
         if (ls == 0 && std::isfinite(f) && std::isfinite(v1)) {
           // Near a solution the merit function rejects Newton steps that the rows' curvature
           // makes slightly infeasible (the Maratos effect): the second-order correction first.
-          DualQpResult soc = lin.correction(step.d, step.active, budget());
-          out.qp_steps += soc.steps;
-          record.qp_steps += soc.steps;
-          lin.unaugment(soc);
-          if (soc.solved) {
-            lin.trial(x + soc.d, f, v1, vinf);
-            if (std::isfinite(f) && std::isfinite(v1) && f + rho * v1 <= phi0 + 1e-4 * slope) {
-              taken = Taken{soc.d, soc.lambda, soc.nu, 1.0};
-              ++out.corrections;
-              break;
-            }
+          const std::optional<DualQpResult> soc = corrected(f, v1, vinf);
+          if (soc && f + rho * v1 <= phi0 + 1e-4 * slope) {
+            taken = Taken{soc->d, soc->lambda, soc->nu, 1.0};
+            ++out.corrections;
+            break;
           }
         }
       }
