@@ -279,6 +279,13 @@ struct NearSolution {
   Eigen::VectorXd x0;
   SqpOptions options;
 };
+/// The problem's cost at x.
+double costAt(const gait::GaitProblem& problem, const Eigen::VectorXd& x) {
+  gait::Evaluation e;
+  problem.evaluate(x, false, e);
+  return e.cost;
+}
+
 NearSolution nearIpoptsSolution(const IpoptSolution& at, double amplitude) {
   NearSolution near{at.ipopt.x, polishSqpOptions(*at.problem, 0.0, 0.0, 12)};
   for (int i = 0; i < at.problem->numZ(); ++i) near.x0[i] += amplitude * std::sin(0.7 * i);
@@ -311,10 +318,8 @@ TEST(Sqp, KeepsTheLastHessianWhereOnlyFeasibilityIsMissing) {
     EXPECT_GT(h.violation, options.feasibility_tol) << i;
   }
   EXPECT_EQ(kept_steps, kept.iterations - kept.hessians);
-  gait::Evaluation a, b;
-  problem.evaluate(kept.point.x, false, a);
-  problem.evaluate(fresh.point.x, false, b);
-  EXPECT_NEAR(a.cost, b.cost, 1e-6 * std::abs(b.cost));
+  const double fresh_cost = costAt(problem, fresh.point.x);
+  EXPECT_NEAR(costAt(problem, kept.point.x), fresh_cost, 1e-6 * std::abs(fresh_cost));
   // A round with two more knots, from that point: its first step keeps the given Hessian.
   std::vector<double> added = at.ipopt.collocation;
   added.insert(added.end(), {0.37, 0.93});
@@ -328,8 +333,7 @@ TEST(Sqp, KeepsTheLastHessianWhereOnlyFeasibilityIsMissing) {
   if (round.iterations > 0) {
     EXPECT_TRUE(round.history.front().kept_hessian) << historyOf(round);
   }
-  more.evaluate(round.point.x, false, a);
-  EXPECT_NEAR(a.cost, b.cost, 1e-4 * std::abs(b.cost));
+  EXPECT_NEAR(costAt(more, round.point.x), fresh_cost, 1e-4 * std::abs(fresh_cost));
 }
 
 TEST(Sqp, CorrectsTheCurvatureOfAFullStepFromAStationaryPoint) {
@@ -347,10 +351,8 @@ TEST(Sqp, CorrectsTheCurvatureOfAFullStepFromAStationaryPoint) {
   ASSERT_TRUE(uncorrected.converged) << historyOf(uncorrected);
   EXPECT_GT(corrected.corrections, uncorrected.corrections) << historyOf(corrected);
   EXPECT_LT(corrected.iterations, uncorrected.iterations) << historyOf(corrected) << "\n" << historyOf(uncorrected);
-  gait::Evaluation a, b;
-  problem.evaluate(corrected.point.x, false, a);
-  problem.evaluate(uncorrected.point.x, false, b);
-  EXPECT_NEAR(a.cost, b.cost, 1e-5 * std::abs(b.cost));
+  const double uncorrected_cost = costAt(problem, uncorrected.point.x);
+  EXPECT_NEAR(costAt(problem, corrected.point.x), uncorrected_cost, 1e-5 * std::abs(uncorrected_cost));
   EXPECT_LE(problem.violation(corrected.point.x).max, 1e-5);
 }
 

@@ -947,10 +947,8 @@ void GaitProblem::forEachKnotViolation(const Eigen::VectorXd& x, Visit visit) co
 }
 
 std::vector<double> GaitProblem::knotViolations(const Eigen::VectorXd& x) const {
-  std::vector<double> v(knots_.size(), 0.0);
-  forEachKnotViolation(x, [&v](int knot, double viol, std::size_t, int) {
-    v[knot] = std::isnan(viol) ? kInf : std::max(v[knot], viol);
-  });
+  std::vector<double> v;
+  violation(x, &v);
   return v;
 }
 

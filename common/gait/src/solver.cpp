@@ -491,9 +491,8 @@ SolveResult solveFrom(const GaitProblem& problem, const Eigen::VectorXd& x0, dou
   for (int round = 1; round <= o.max_refinements && r.converged() && r.score.max_violation_dense > o.dense_tol;
        ++round) {
     const GaitProblem& last = refined ? *refined : problem;
-    std::unique_ptr<GaitProblem> next_problem = dense_knots.size() == dense.knots().size()
-                                                    ? refinedProblem(last, dense, dense_knots, o.dense_tol)
-                                                    : refinedProblem(last, dense, r.x, o.dense_tol);
+    // A converged round was scored (its x is finite), so its knot violations are there.
+    std::unique_ptr<GaitProblem> next_problem = refinedProblem(last, dense, dense_knots, o.dense_tol);
     if (!next_problem) break;
     const Duals warm = carryOver(duals, last, *next_problem);
     refined = std::move(next_problem);

@@ -370,14 +370,11 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
     out.iterations = it + 1;
     // Where only feasibility is missing (x stationary, the cost settled), the step corrects
     // it, which the last Hessian weights as well as a new one: the weighting is skipped.
-    const bool settled_at_start = out.stationarity <= options.stationarity_tol && change <= options.converged_change;
-    const bool settled = options.reuse_stationary_hessian && settled_at_start;
-    if (it == 0 && warm && warm->hessian && settled) {
-      lin.setHessian(*warm->hessian);
-      record.kept_hessian = true;
-    } else if (settled && lin.hasHessian()) {
-      record.kept_hessian = true;
-    } else {
+    const bool settled = out.stationarity <= options.stationarity_tol && change <= options.converged_change;
+    const bool keep = options.reuse_stationary_hessian && settled;
+    if (keep && it == 0 && warm && warm->hessian) lin.setHessian(*warm->hessian);
+    record.kept_hessian = keep && lin.hasHessian();
+    if (!record.kept_hessian) {
       problem.completeHessianParts(out.parts, lambda.data());
       lin.hessian(out.parts, lambda);
       ++out.hessians;
@@ -457,7 +454,7 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
         if (std::isfinite(f) && std::isfinite(v1) &&
             (f + rho * v1 <= phi0 + 1e-4 * alpha * slope || (ls == 0 && vinf <= std::max(linf, options.feasibility_tol)))) {
           if (!taken || alpha > taken->alpha) taken = Taken{step.d, step.lambda, step.nu, alpha};
-          if (ls == 0 && settled_at_start && options.correct_feasibility && vinf > options.feasibility_tol) {
+          if (ls == 0 && settled && options.correct_feasibility && vinf > options.feasibility_tol) {
             // From a stationary x the full step holds the linearized rows, and what it leaves
             // infeasible is their curvature: its second-order correction (one more QP, from
             // the step's working set) removes most of that instead of another iteration.
