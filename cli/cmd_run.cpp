@@ -70,7 +70,8 @@ void runMainJob(Args& run) {
   };
   Progress learning_bar("learning");
   stages.log = [&](const std::string& line) {
-    if (line.rfind("adaptive", 0) == 0) {  // the rounds belong to the sweep: before its summary
+    // The adaptive and seeding rounds belong to the sweep: before its summary.
+    if (line.rfind("adaptive", 0) == 0 || line.rfind("seeding", 0) == 0) {
       if (!run.json) std::printf("\n%s\n", line.c_str()), std::fflush(stdout);
       return;
     }

@@ -180,6 +180,7 @@ add_test(NAME cli_bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh
 set_tests_properties(cli_bad_input PROPERTIES FIXTURES_REQUIRED run_db ENVIRONMENT "GAITSWEEP_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
                      PASS_REGULAR_EXPRESSION "all bad input refused")
 gaitsweep_add_test(test_pipeline SOURCES test_pipeline.cpp DEPS gaitsweep::pipeline)
+gaitsweep_add_test(test_seeding SOURCES test_seeding.cpp DEPS gaitsweep::pipeline gaitsweep::store)
 add_test(NAME cli_coordinator_learns
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/coordinator_learns.sh $<TARGET_FILE:gaitsweep> ${PROJECT_SOURCE_DIR}/configs/default.toml
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
@@ -310,6 +311,12 @@ add_test(NAME browser_report_adaptive
          COMMAND sh -c "${GSB} report --db adaptive_resume.db --out report_adaptive --json && ${GAITSWEEP_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/browser/check_page.py report file://${CMAKE_CURRENT_BINARY_DIR}/report_adaptive/index.html --shots report_adaptive_shots --expect-text \"#section-adaptive=Rounds\" \"#section-adaptive=ended: rounds\""
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(browser_report_adaptive PROPERTIES FIXTURES_REQUIRED adaptive_db SKIP_RETURN_CODE 77 TIMEOUT 300)
+# Neighbour seeding rounds served by a standalone coordinator to a remote worker.
+add_test(NAME cli_coordinator_seeding
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/coordinator_seeding.sh $<TARGET_FILE:gaitsweep> ${PROJECT_SOURCE_DIR}/configs/default.toml
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli_coordinator_seeding PROPERTIES TIMEOUT 400 PASS_REGULAR_EXPRESSION
+  "shut down \\(sweep complete\\).*worker exit=0.*coordinator exit=0.*seeding round 1: [0-9]+ refine tasks from the best of [0-9]+ points.*seeding rounds ended after round [12]: .*seeded not done\\|0.*seeded tasks\\|some.*own warm starts\\|0.*worse than the grid\\|0")
 # The same rounds served by a standalone coordinator to a remote worker.
 add_test(NAME cli_coordinator_adaptive
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/coordinator_adaptive.sh $<TARGET_FILE:gaitsweep> ${PROJECT_SOURCE_DIR}/configs/default.toml

@@ -3,6 +3,7 @@
 #include <functional>
 
 #include "gaitsweep/adaptive/adaptive.hpp"
+#include "gaitsweep/pipeline/seeding.hpp"
 
 namespace gaitsweep::coordinator {
 namespace {
@@ -76,11 +77,17 @@ bool adapts(const config::Config& config) {
   return config.sweep.adaptive.enabled() && config.sweep.solver != "synthetic";
 }
 
-/// How the grid and its adaptive rounds ended.
+bool seeds(const config::Config& config) {
+  return config.sweep.seeding.enabled() && config.sweep.solver != "synthetic";
+}
+
+/// How the grid, its adaptive rounds and its seeding rounds ended.
 struct Rounds {
   Outcome outcome = Outcome::kStopped;
   int rounds = 0;    //!< rounds that added points
   std::string stop;  //!< why the rounds ended ("" without rounds, or stopped)
+  int seeding_rounds = 0;    //!< seeding rounds planned
+  std::string seeding_stop;  //!< why they ended ("" without them, or stopped)
 };
 
 /// The adaptive rounds after the grid ([sweep.adaptive]), whose serve ended with `outcome`:
@@ -88,7 +95,8 @@ struct Rounds {
 /// after the last planned round.
 Rounds adaptiveRounds(Outcome outcome, store::Store& store, const config::Config& config, const StageOptions& o,
                       const std::function<Outcome()>& serve, const std::function<void()>& pump = {}) {
-  Rounds r{outcome, 0, ""};
+  Rounds r;
+  r.outcome = outcome;
   if (!config.sweep.adaptive.enabled()) return r;
   if (!adapts(config)) {
     r.stop = "the synthetic solver's results are not gaits";
@@ -114,12 +122,42 @@ Rounds adaptiveRounds(Outcome outcome, store::Store& store, const config::Config
   return r;
 }
 
+/// The neighbour seeding rounds after the grid and its adaptive rounds ([sweep.seeding]): each
+/// plans its refine tasks (or ends the rounds) and `serve` solves them. A resumed job
+/// continues after the last planned round.
+void seedingRounds(Rounds& r, store::Store& store, const config::Config& config, const StageOptions& o,
+                   const std::function<Outcome()>& serve) {
+  if (!config.sweep.seeding.enabled()) return;
+  if (!seeds(config)) {
+    r.seeding_stop = "the synthetic solver's results are not gaits";
+    return;
+  }
+  while (r.outcome != Outcome::kStopped) {
+    const pipeline::SeedingRound round = pipeline::planSeedingRound(store, config);
+    r.seeding_rounds = round.round;
+    if (round.tasks == 0) {
+      r.seeding_stop = round.stop.empty() ? "no_gain" : round.stop;
+      if (o.log)
+        o.log("seeding rounds ended after round " + std::to_string(round.round) + ": " + r.seeding_stop +
+              (round.round > 0 ? " (its refines lowered the best of " + std::to_string(round.improved) + " points)" : ""));
+      break;
+    }
+    if (o.log)
+      o.log("seeding round " + std::to_string(round.round) + ": " + std::to_string(round.tasks) +
+            " refine tasks from the best of " + std::to_string(round.sources) + " points" +
+            (round.round > 1 ? " (whose best fell in round " + std::to_string(round.round - 1) + ")" : ""));
+    r.outcome = serve();
+  }
+}
+
 /// The learning stages after the grid and its rounds, with the rounds' count in the report.
 StageReport afterRounds(const Rounds& rounds, store::Store& store, const config::Config& config,
                         const StageOptions& o, const std::function<void()>& pump = {}) {
   StageReport r = afterSweep(rounds.outcome, store, config, o, pump);
   r.adaptive_rounds = rounds.rounds;
   r.adaptive_stop = rounds.stop;
+  r.seeding_rounds = rounds.seeding_rounds;
+  r.seeding_stop = rounds.seeding_stop;
   return r;
 }
 
@@ -136,13 +174,15 @@ StageReport serveStages(Coordinator& coordinator, store::Store& store, const con
                         const std::function<void(const store::Progress&)>& progress) {
   const auto pump = [&] { coordinator.pump(store); };
   const auto serve = [&] { return coordinator.serve(store, stop, progress); };
-  coordinator.setShutdownWhenComplete(!validates(config, options) && !adapts(config));
-  const Rounds rounds = adaptiveRounds(serve(), store, config, options, serve, pump);
+  coordinator.setShutdownWhenComplete(!validates(config, options) && !adapts(config) && !seeds(config));
+  Rounds rounds = adaptiveRounds(serve(), store, config, options, serve, pump);
+  seedingRounds(rounds, store, config, options, serve);
   // The workers wait for the validation: the learning keeps them connected.
   StageReport r = afterRounds(rounds, store, config, options, pump);
   coordinator.setShutdownWhenComplete(true);
   // Without a validation after the rounds, one more turn tells the workers to shut down.
-  if (!r.validation && adapts(config) && rounds.outcome != Outcome::kStopped && !stop.load()) serve();
+  if (!r.validation && (adapts(config) || seeds(config)) && rounds.outcome != Outcome::kStopped && !stop.load())
+    serve();
   if (r.validation) r.validated = coordinator.serve(store, stop, progress);
   writeReport(r, store, options, r.overall() == Outcome::kStopped || stop.load());
   return r;
@@ -152,7 +192,9 @@ StageReport runLocalStages(store::Store& store, const config::Config& config, co
                            const StageOptions& options, const std::atomic<bool>& stop,
                            const std::function<void(const store::Progress&)>& progress) {
   const auto serve = [&] { return runLocalSweep(store, config, local, stop, progress); };
-  StageReport r = afterRounds(adaptiveRounds(serve(), store, config, options, serve), store, config, options);
+  Rounds rounds = adaptiveRounds(serve(), store, config, options, serve);
+  seedingRounds(rounds, store, config, options, serve);
+  StageReport r = afterRounds(rounds, store, config, options);
   if (r.validation) r.validated = runLocalSweep(store, config, local, stop, progress);
   writeReport(r, store, options, r.overall() == Outcome::kStopped || stop.load());
   return r;

@@ -302,6 +302,15 @@ void readAdaptive(Table& sweep, const std::string& source_name, Config& c) {
   t.rejectUnknown();
 }
 
+void readSeeding(Table& sweep, const std::string& source_name, Config& c) {
+  Table t(sweep.subtable("seeding"), "sweep.seeding", source_name);
+  const SeedingOptions d;
+  SeedingOptions& s = c.sweep.seeding;
+  s.rounds = t.integer("rounds", d.rounds, 0, 100);
+  s.min_gain = t.number("min_gain", d.min_gain, 0.0, 0.5, "must be in [0, 0.5] (a fraction of the point's best cost)");
+  t.rejectUnknown();
+}
+
 void readSweep(Table& top, const std::string& source_name, Config& c) {
   Table sweep(top.subtable("sweep"), "sweep", source_name);
   c.sweep.cost = choice(sweep, "cost", "velocity", "velocity, torque", gait::parseCost);
@@ -322,6 +331,7 @@ void readSweep(Table& top, const std::string& source_name, Config& c) {
   c.grid.kt = readAxis(grid, "kt", c.grid.kt, gait::kKtMin, gait::kKtMax, source_name);
   grid.rejectUnknown();
   readAdaptive(sweep, source_name, c);
+  readSeeding(sweep, source_name, c);
   sweep.rejectUnknown();
 }
 

@@ -35,9 +35,10 @@ std::string solveDefinitionText(const std::string& text) {
       const std::size_t b = line.find(']', first);
       std::string name = a != std::string::npos && b != std::string::npos && b > a ? line.substr(a, b - a) : "";
       while (!name.empty() && (name.back() == ' ' || name.back() == '\t')) name.pop_back();
-      // [sweep.adaptive] only adds task points: rounds may be added to (or changed in) a sweep.
+      // [sweep.adaptive] only adds task points and [sweep.seeding] only adds refine tasks:
+      // rounds of either may be added to (or changed in) a sweep.
       skipping = name == "rollout" || name.rfind("rollout.", 0) == 0 || name == "validation" ||
-                 name.rfind("validation.", 0) == 0 || name == "sweep.adaptive";
+                 name.rfind("validation.", 0) == 0 || name == "sweep.adaptive" || name == "sweep.seeding";
     }
     if (!skipping) out += line;
     else removed = true;

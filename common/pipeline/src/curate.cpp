@@ -15,6 +15,7 @@
 
 #include "gaitsweep/learn/gmm.hpp"
 #include "gaitsweep/pipeline/pipeline.hpp"
+#include "neighbours.hpp"
 
 namespace gaitsweep::pipeline {
 
@@ -64,90 +65,6 @@ Candidates gatherCandidates(const store::Store& db, const spline::CyclicSubspace
   return out;
 }
 
-/// Disjoint sets of points (union–find with path halving): the connected components of a
-/// neighbour graph.
-struct DisjointSets {
-  std::vector<int> parent;
-  explicit DisjointSets(int n) : parent(static_cast<std::size_t>(n)) { std::iota(parent.begin(), parent.end(), 0); }
-  int root(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  /// Joins the sets of a and b; false when they were one already.
-  bool join(int a, int b) {
-    a = root(a), b = root(b);
-    if (a == b) return false;
-    parent[a] = b;
-    return true;
-  }
-};
-
-/// Every point's nearest neighbours in standardized k (continuity and branches share them).
-/// On a grid much finer along one axis than the other (22 × 3 on the paper's range), a
-/// point's nearest neighbours all lie on its own line and the lines are islands, which the
-/// branches must not take for branches: `linked` adds the shortest edges that join the
-/// islands (a minimum spanning tree over them, by Prim's algorithm), and the branches and the
-/// main branch's growth use it.
-struct Neighbours {
-  learn::InputScaler scaler;
-  Eigen::MatrixXd K;
-  std::vector<std::vector<int>> of;
-  std::vector<std::vector<int>> linked;  //!< `of`, and the joining edges at both ends
-  int count = 0;
-  double distance(int i, int j) const {
-    return std::max(1e-12, (scaler.apply(K.row(i).transpose()) - scaler.apply(K.row(j).transpose())).norm());
-  }
-};
-
-Neighbours nearestNeighbours(const Eigen::MatrixXd& K, int wanted) {
-  Neighbours nb;
-  nb.K = K;
-  nb.scaler.fit(K);
-  const int n = static_cast<int>(K.rows());
-  nb.count = std::min(wanted, n - 1);
-  nb.of.resize(n);
-  for (int i = 0; i < n; ++i) {
-    std::vector<std::pair<double, int>> d;
-    for (int j = 0; j < n; ++j)
-      if (j != i)
-        d.push_back({(nb.scaler.apply(K.row(j).transpose()) - nb.scaler.apply(K.row(i).transpose())).squaredNorm(), j});
-    std::partial_sort(d.begin(), d.begin() + nb.count, d.end());
-    for (int k = 0; k < nb.count; ++k) nb.of[i].push_back(d[k].second);
-  }
-  DisjointSets sets(n);
-  int islands = n;
-  for (int i = 0; i < n; ++i)
-    for (const int j : nb.of[i]) islands -= sets.join(i, j) ? 1 : 0;
-  nb.linked = nb.of;
-  if (islands > 1) {
-    // Prim's algorithm over the islands: the tree grows by the island of the point nearest
-    // to it, joined by that shortest edge (O(n²) time, O(n) memory).
-    std::vector<double> gap(n, std::numeric_limits<double>::infinity());
-    std::vector<int> from(n, -1);
-    std::vector<bool> in(n, false);
-    const auto grow = [&](int island) {
-      for (int i = 0; i < n; ++i) {
-        if (sets.root(i) != island) continue;
-        in[i] = true;
-        for (int j = 0; j < n; ++j) {
-          if (in[j] || sets.root(j) == island) continue;
-          const double d = nb.distance(i, j);
-          if (d < gap[j]) gap[j] = d, from[j] = i;
-        }
-      }
-    };
-    grow(sets.root(0));
-    for (--islands; islands > 0; --islands) {
-      int next = -1;
-      for (int j = 0; j < n; ++j)
-        if (!in[j] && (next < 0 || gap[j] < gap[next])) next = j;
-      nb.linked[next].push_back(from[next]);
-      nb.linked[from[next]].push_back(next);
-      grow(sets.root(next));
-    }
-  }
-  return nb;
-}
 
 /// Continuity: among the starts of a point within the cost slack, the one whose z is clearly
 /// closer to what its neighbours' current choices predict; a few sweeps, until none changes.

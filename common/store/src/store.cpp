@@ -1323,6 +1323,54 @@ std::vector<CandidateRow> Store::convergedResults() const {
   return rows;
 }
 
+std::vector<StartCost> Store::convergedStarts() const {
+  std::vector<StartCost> rows;
+  Stmt s(db_,
+         "SELECT t.point_id, r.id, t.kind, t.start_index, r.cost FROM result r JOIN task t ON t.id = r.task_id "
+         "WHERE t.kind IN ('optimize', 'refine') AND r.counted = 1 AND r.converged = 1 ORDER BY t.point_id, r.id");
+  while (s.step()) {
+    StartCost c;
+    c.point_id = s.integer(0);
+    c.result_id = s.integer(1);
+    c.kind = s.text(2) == "refine" ? TaskKind::kRefine : TaskKind::kOptimize;
+    c.start_index = static_cast<int>(s.integer(3));
+    c.cost = s.real(4);
+    rows.push_back(c);
+  }
+  return rows;
+}
+
+int Store::maxRefineStart() const {
+  Stmt s(db_, "SELECT COALESCE(MAX(start_index), 0) FROM task WHERE kind = 'refine'");
+  s.step();
+  return static_cast<int>(s.integer(0));
+}
+
+int Store::planRefines(std::int64_t sweep_id, const std::vector<PlannedRefine>& tasks) {
+  Tx tx(*this);
+  int added = 0;
+  for (const PlannedRefine& r : tasks) {
+    if (r.start_index < 1)
+      throw std::invalid_argument("store: refine start index " + std::to_string(r.start_index) +
+                                  " (1 or more; 0 is the point's own refine)");
+    Stmt warm(db_, "SELECT 1 FROM result WHERE id = ?1 AND converged = 1 AND counted = 1");
+    if (!warm.bind(1, r.warm_start_result).step())
+      throw std::invalid_argument("store: refine warm start " + std::to_string(r.warm_start_result) +
+                                  " is no converged result");
+    Stmt insert(db_,
+                "INSERT OR IGNORE INTO task (point_id, kind, start_index, seed, status, warm_start_result) "
+                "VALUES (?1, 'refine', ?2, 0, 'pending', ?3)");
+    insert.bind(1, r.point_id).bind(2, static_cast<std::int64_t>(r.start_index)).bind(3, r.warm_start_result).step();
+    added += sqlite3_changes(db_) > 0 ? 1 : 0;
+  }
+  if (added > 0) {  // the sweep is open again until the new tasks are done
+    Stmt open(db_, "UPDATE sweep SET completed_at = NULL WHERE id = ?1");
+    open.bind(1, sweep_id).step();
+  }
+  tx.commit();
+  return added;
+}
+
 void Store::replaceDataset(const std::vector<DatasetRow>& rows, double now) {
   Tx tx(*this);
   exec("DELETE FROM dataset");

@@ -35,6 +35,8 @@ struct StageReport {
   Outcome sweep = Outcome::kStopped;  //!< of the grid and the adaptive rounds
   int adaptive_rounds = 0;            //!< rounds that added points ([sweep.adaptive])
   std::string adaptive_stop;          //!< why the rounds ended ("" without rounds, or stopped)
+  int seeding_rounds = 0;             //!< neighbour seeding rounds planned ([sweep.seeding])
+  std::string seeding_stop;           //!< why they ended ("" without them, or stopped)
   std::optional<pipeline::LearningReport> learning;  //!< when the learning stages ran
   std::string not_learned;                           //!< why they did not ("" when they did)
   std::optional<pipeline::ValidationPlan> validation;  //!< when the validation ran
@@ -46,7 +48,8 @@ struct StageReport {
   Outcome overall() const;
 };
 
-/// Serves the sweep in `store`, then its adaptive rounds ([sweep.adaptive]) and, when it has finished (complete, or incomplete: the learners
+/// Serves the sweep in `store`, then its adaptive rounds ([sweep.adaptive]), then its neighbour
+/// seeding rounds ([sweep.seeding]) and, when it has finished (complete, or incomplete: the learners
 /// train on what there is) and options.learn is set, runs the learning stages; then, with
 /// options.validate, plans the validation's rollouts and serves them. Neither runs after a
 /// stop, nor for the synthetic solver (its results are not gaits). The workers get their

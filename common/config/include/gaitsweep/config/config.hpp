@@ -56,6 +56,18 @@ struct AdaptiveOptions {
   bool enabled() const { return rounds > 0; }
 };
 
+/// [sweep.seeding]: rounds of neighbour seeding after the grid and its adaptive rounds. Each
+/// round re-solves every point from the best result of each of its neighbours (the 4 nearest
+/// in grid steps) whose best fell in the round before (the first round: from every
+/// neighbour), as refine tasks; a cheaper basin that one point's starts found spreads to the
+/// points whose own starts missed it. The rounds end after `rounds`, or when a round lowers
+/// no point's best by more than `min_gain`.
+struct SeedingOptions {
+  int rounds = 0;          //!< rounds after the grid (0: none)
+  double min_gain = 1e-3;  //!< a point's best counts as fallen when it fell by more than this fraction
+  bool enabled() const { return rounds > 0; }
+};
+
 /// [sweep] (the keys that exist so far).
 struct SweepOptions {
   gait::Cost cost = gait::Cost::kVelocity;  //!< cost of every solve
@@ -67,6 +79,7 @@ struct SweepOptions {
   double heartbeat_seconds = 1.0;           //!< Paranoid Pirate heartbeat interval
   int liveness = 3;                         //!< missed heartbeats before a peer counts as lost
   AdaptiveOptions adaptive;                 //!< [sweep.adaptive]
+  SeedingOptions seeding;                   //!< [sweep.seeding]
 };
 
 /// [validation]: which gaits the validation walks (besides every grid point's optimum).

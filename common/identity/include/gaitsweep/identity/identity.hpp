@@ -14,9 +14,10 @@ std::uint64_t fnv1a64(const std::string& bytes);
 /// a sweep and a model.
 std::string hashHex(const std::string& bytes);
 /// The part of a config text that defines its solves: the text without its `[rollout]`,
-/// `[rollout.*]`, `[validation]` and `[sweep.adaptive]` tables, so that simulation settings and
-/// adaptive rounds (which only add task points) never change a sweep's identity. A text without such tables comes back unchanged (so its hash is the one older
-/// databases hold).
+/// `[rollout.*]`, `[validation]`, `[sweep.adaptive]` and `[sweep.seeding]` tables, so that
+/// simulation settings, adaptive rounds (which only add task points) and seeding rounds (which
+/// only add refine tasks) never change a sweep's identity. A text without such tables comes
+/// back unchanged (so its hash is the one older databases hold).
 std::string solveDefinitionText(const std::string& config_text);
 /// hashHex(solveDefinitionText(config_text)): the problem hash of a sweep and of a model.
 std::string problemHash(const std::string& config_text);

@@ -220,6 +220,24 @@ struct CandidateRow {
   std::vector<double> p, w;
 };
 
+/// A converged, counted result of a point's own task (optimize or refine), by start index:
+/// what neighbour seeding reads to tell which points' best fell in which round.
+struct StartCost {
+  std::int64_t point_id = 0, result_id = 0;
+  TaskKind kind = TaskKind::kOptimize;
+  int start_index = 0;
+  double cost = 0.0;
+};
+
+/// A refine task to plan: solve point_id again, from result warm_start_result (typically
+/// another point's best: neighbour seeding), as its refine start start_index (≥ 1; 0 is the
+/// refine of the point's own best start).
+struct PlannedRefine {
+  std::int64_t point_id = 0;
+  int start_index = 1;
+  std::int64_t warm_start_result = 0;
+};
+
 /// Curation's verdict for a point: the result it chose and whether it trains the learners.
 struct DatasetRow {
   std::int64_t point_id = 0, result_id = 0;
@@ -387,6 +405,15 @@ class Store {
   std::vector<WorkerRow> workers() const;
   /// Every converged, counted result with its point (ordered by point, then result).
   std::vector<CandidateRow> convergedResults() const;
+  /// Every converged, counted optimize or refine result (no p or w), by point and result id.
+  std::vector<StartCost> convergedStarts() const;
+  /// The largest start index of the refine tasks (0 when none has another than the own refine's).
+  int maxRefineStart() const;
+  /// Adds the refine tasks not planned yet (one per point and start index; a planned one is
+  /// kept as it is) and reopens the sweep when any was added. Returns how many were added.
+  /// Throws std::invalid_argument for a start index below 1 or a warm start that is no
+  /// converged result.
+  int planRefines(std::int64_t sweep_id, const std::vector<PlannedRefine>& tasks);
   /// Replaces curation's verdicts (one row per point), in one transaction.
   void replaceDataset(const std::vector<DatasetRow>& rows, double now);
   std::vector<DatasetRow> dataset() const;
