@@ -459,5 +459,22 @@ TEST(RolloutConfig, TheSweepsIdentityLeavesRolloutAndValidationOut) {
   EXPECT_NE(model::problemHash(std::string(kMinimal) + "[sweep]\ncost = \"velocity\"\n"), model::problemHash(base));
 }
 
+TEST(Config, SeedingRoundsAreCheckedAndOutsideTheSweepsIdentity) {
+  const Config off = parseConfig(kMinimal, "/base");
+  EXPECT_FALSE(off.sweep.seeding.enabled());
+  EXPECT_DOUBLE_EQ(off.sweep.seeding.min_gain, 1e-3);
+  const std::string seeded = std::string(kMinimal) + "[sweep.seeding]\nrounds = 3\nmin_gain = 0.01\n";
+  const Config on = parseConfig(seeded, "/base");
+  EXPECT_TRUE(on.sweep.seeding.enabled());
+  EXPECT_EQ(on.sweep.seeding.rounds, 3);
+  EXPECT_DOUBLE_EQ(on.sweep.seeding.min_gain, 0.01);
+  EXPECT_THAT(configError(std::string(kMinimal) + "[sweep.seeding]\nrounds = -1\n"),
+              HasSubstr("[sweep.seeding] rounds = -1"));
+  EXPECT_THAT(configError(std::string(kMinimal) + "[sweep.seeding]\nmin_gain = 0.9\n"),
+              AllOf(HasSubstr("[sweep.seeding] min_gain = 0.9"), HasSubstr("must be in [0, 0.5]")));
+  EXPECT_THAT(configError(std::string(kMinimal) + "[sweep.seeding]\nround = 2\n"), HasSubstr("unknown key"));
+  EXPECT_EQ(model::problemHash(kMinimal), model::problemHash(seeded)) << "seeding only adds refine tasks";
+}
+
 }  // namespace
 }  // namespace gaitsweep
