@@ -9,7 +9,7 @@
 //   nominal  one solve from the nominal start (noise 0), as a sweep's start would be,
 //   full     the multi-start solve of a sweep point (--starts seeds, the best refined).
 // For each: the fraction within the dense bound, median and p90 time, and the cost against
-// the full solve. Release:
+// the full solve and against the cheapest any of them found at the point. Release:
 //   taskset -c 1 build/bench/gaitsweep-polish-bench --model FILE [--points 200] [--seed 1]
 //       [--starts 4] [--no-full] [--no-nominal] [--method auto|sqp|ipopt] [--baseline ipopt|no-active-set|none]
 //       [--tol T] [--mu-init M] [--bound-push B] [--sqp-stationarity S] [--sqp-cost-change C] [--json]
@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -187,6 +188,12 @@ int run(int argc, char** argv) {
                  full ? (" full " + std::to_string(multi.seconds.back()) + " s cost " + std::to_string(multi.cost.back())).c_str()
                       : "");
   }
+  // The cheapest dense-feasible cost any method found at each point: with a cost of many local
+  // minima the full solve's starts miss some too, so each method is also told against this.
+  std::vector<double> cheapest(static_cast<std::size_t>(points), std::numeric_limits<double>::infinity());
+  for (const Method* m : {&predict, &polished, &by_baseline, &nominal, &multi})
+    for (std::size_t i = 0; i < m->cost.size() && i < cheapest.size(); ++i)
+      if (m->feasible[i]) cheapest[i] = std::min(cheapest[i], m->cost[i]);
   nlohmann::json summary = nlohmann::json::array();
   std::printf("polish method %s: the SQP finished %d of %d polishes\n", polish::methodName(options.method), by_sqp,
               points);
@@ -200,6 +207,11 @@ int run(int argc, char** argv) {
     std::vector<double> abs_rel(rel.size());
     std::transform(rel.begin(), rel.end(), abs_rel.begin(), [](double r) { return std::abs(r); });
     const int within = static_cast<int>(std::count_if(rel.begin(), rel.end(), [](double r) { return r <= 0.005; }));
+    std::vector<double> rel_cheapest;  // against the cheapest any method found, where dense-feasible
+    for (std::size_t i = 0; i < m->cost.size(); ++i)
+      if (m->feasible[i] && std::isfinite(cheapest[i])) rel_cheapest.push_back(m->cost[i] / cheapest[i] - 1.0);
+    const int within_cheapest = static_cast<int>(
+        std::count_if(rel_cheapest.begin(), rel_cheapest.end(), [](double r) { return r <= 0.005; }));
     summary.push_back({{"method", m->name},
                        {"points", m->seconds.size()},
                        {"dense_feasible", ok},
@@ -211,13 +223,16 @@ int run(int argc, char** argv) {
                        {"cost_vs_full_median", percentile(rel, 0.5)},
                        {"cost_vs_full_abs_p90", percentile(abs_rel, 0.9)},
                        {"cost_within_0.5pct_of_full", within},
-                       {"cost_compared", rel.size()}});
+                       {"cost_compared", rel.size()},
+                       {"cost_vs_cheapest_median", percentile(rel_cheapest, 0.5)},
+                       {"cost_within_0.5pct_of_cheapest", within_cheapest}});
     std::printf("%-8s %d/%zu dense-feasible; time median %.4g s, p90 %.4g s, mean %.4g s; iterations median %.0f; "
-                "cost vs full median %+.3f %%, |.| p90 %.3f %%, within 0.5 %%: %d of %zu\n",
+                "cost vs full median %+.3f %%, |.| p90 %.3f %%, within 0.5 %%: %d of %zu; "
+                "within 0.5 %% of the cheapest found: %d\n",
                 m->name.c_str(), ok, m->seconds.size(), percentile(m->seconds, 0.5), percentile(m->seconds, 0.9),
                 std::accumulate(m->seconds.begin(), m->seconds.end(), 0.0) / static_cast<double>(m->seconds.size()),
                 percentile(m->iterations, 0.5), 100 * percentile(rel, 0.5), 100 * percentile(abs_rel, 0.9), within,
-                rel.size());
+                rel.size(), within_cheapest);
   }
   if (json)
     std::cout << nlohmann::json{{"model", model_path}, {"baseline", compare ? baseline : "none"}, {"summary", summary}, {"runs", runs}}.dump()

@@ -39,6 +39,7 @@ nlohmann::json rowJson(const store::EvaluationRow& r) {
 
 nlohmann::json curationJson(const pipeline::CurationReport& r) {
   return {{"points", r.points}, {"components", r.components}, {"kept", r.kept}, {"switched", r.switched},
+          {"continuity", r.continuity},
           {"dropped", r.dropped}, {"mse_before", r.mse_before}, {"mse_after", r.mse_after}};
 }
 
@@ -184,6 +185,9 @@ void addCurateCommand(CLI::App& app) {
   cmd->add_option("--cost-slack", a->o.cost_slack, "Relative extra cost allowed to stay on the main branch")
       ->capture_default_str()
       ->check(finiteIn(0, 10));
+  cmd->add_flag("--continuity-when-seeded", a->o.continuity_when_seeded,
+                "Run the continuity step also on a sweep that ran neighbour seeding (off by default: seeding already moved "
+                "points onto their neighbours' cheaper basins)");
   cmd->add_flag("--json", a->json, "Print one JSON object");
   cmd->callback([a] {
     store::Store db(a->db);

@@ -5,21 +5,7 @@
 #   coordinator_seeding.sh GAITSWEEP CONFIG
 set -u
 . "$(dirname "$0")/coordinator_endpoint.sh"
-GS=$1
-SOURCE_CONFIG=$2
-rm -f coord_seeding.db coord_seeding.db-wal coord_seeding.db-shm coord_seeding.err
-CONFIG=coord_seeding.toml
-URDF=$(cd "$(dirname "$SOURCE_CONFIG")" && pwd)/../models/biped6.urdf
-sed -e "s|^urdf = .*|urdf = \"$URDF\"|" -e 's/^starts_per_point = [0-9]*/starts_per_point = 1/' "$SOURCE_CONFIG" > $CONFIG
-printf '\n[sweep.seeding]\nrounds = 2\n' >> $CONFIG
-"$GS" coordinator --config $CONFIG --db coord_seeding.db --bind 'tcp://127.0.0.1:*' --no-learn --no-validate \
-  --no-report 2> coord_seeding.err > /dev/null &
-C=$!
-coordinator_endpoint coord_seeding.err $C
-"$GS" worker --connect "$EP" --give-up 20
-echo "worker exit=$?"
-wait $C
-echo "coordinator exit=$?"
+serve_rounds "$1" "$2" coord_seeding "$(printf '[sweep.seeding]\nrounds = 2')"
 grep 'seeding' coord_seeding.err
 # Every seeded task ran, each from another point's result, and no point's best is worse
 # than its grid starts' best.

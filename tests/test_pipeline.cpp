@@ -18,6 +18,7 @@
 #include "gaitsweep/gait/problem.hpp"
 #include "gaitsweep/gait/solver.hpp"
 #include "gaitsweep/pipeline/pipeline.hpp"
+#include "gaitsweep/pipeline/seeding.hpp"
 #include "gaitsweep/pipeline/status.hpp"
 
 namespace gaitsweep::pipeline {
@@ -29,7 +30,8 @@ using gaitsweep::testing::readFile;
 /// start 1 on a second branch z_A + offset. In a corner (`trap`, 6 points) the second branch
 /// is 3 % cheaper, so the refine starts from it and "best result" picks it; elsewhere it is
 /// 10 % dearer. With `stripes`, every other k_s line (all its starts) is shifted by 0.2: steep
-/// slopes between all lines, no second population of points.
+/// slopes between all lines, no second population of points. With `lone`, the trap is one
+/// interior point (0.4, 0.79): a single point left on the other branch, which continuity re-joins.
 struct Grid {
   int ks_points = 6, kt_points = 5;
   double ks_step = 0.2, kt_step = 0.145;
@@ -38,7 +40,8 @@ struct SyntheticSweep {
   std::string path;
   std::unique_ptr<store::Store> db;
   std::unique_ptr<config::Definition> problem;
-  explicit SyntheticSweep(const std::string& name, bool branches, bool stripes = false, Grid grid = Grid())
+  explicit SyntheticSweep(const std::string& name, bool branches, bool stripes = false, Grid grid = Grid(),
+                          bool lone = false)
       : path((std::filesystem::temp_directory_path() / (std::to_string(getpid()) + "-" + name)).string()) {
     for (const char* suffix : {"", "-wal", "-shm", ".lock"}) std::remove((path + suffix).c_str());
     db = std::make_unique<store::Store>(path);
@@ -56,7 +59,7 @@ struct SyntheticSweep {
       const std::optional<store::Lease> l = db->leaseNext("w", 1.0, 100.0, ++lease_id);
       if (!l) break;
       const bool second = l->kind == store::TaskKind::kOptimize && l->seed == 2;
-      const bool trap = l->ks > 0.5 && l->kt > 0.7;
+      const bool trap = lone ? std::abs(l->ks - 0.4) < 1e-9 && std::abs(l->kt - 0.79) < 1e-9 : l->ks > 0.5 && l->kt > 0.7;
       Eigen::VectorXd z(cyclic.dimension());
       for (int c = 0; c < z.size(); ++c)
         z[c] = 0.05 * std::sin(0.1 * c) * (1.0 + l->ks - 0.5 * l->ks * l->kt + 0.3 * l->kt * l->kt * l->kt) +
@@ -164,6 +167,41 @@ TEST(Pipeline, CurationSwitchesTrappedPointsBackToTheMainBranch) {
   for (const store::DatasetRow& r : s.db->dataset())
     reasons += r.reason.rfind("continuity", 0) == 0 || r.reason.rfind("switched", 0) == 0;
   EXPECT_EQ(reasons, rep.switched);
+}
+
+TEST(Pipeline, CurationOfASeededSweepSkipsTheContinuityStep) {
+  SyntheticSweep plain("pipeline_unseeded.db", true, false, Grid(), true);
+  const CurationReport without = curate(*plain.db, *plain.problem, CurateOptions{});
+  const auto continuityReasons = [](const store::Store& db) {
+    int n = 0;
+    for (const store::DatasetRow& r : db.dataset()) n += r.reason.rfind("continuity", 0) == 0;
+    return n;
+  };
+  ASSERT_TRUE(without.continuity);
+  ASSERT_GT(continuityReasons(*plain.db), 0) << "the unseeded sweep's trap is re-joined by continuity";
+  // The same sweep after a seeding round (one refine task from a neighbour's best).
+  SyntheticSweep s("pipeline_seeded.db", true, false, Grid(), true);
+  const std::vector<store::BestRow> best = s.db->bestPerPoint();
+  ASSERT_EQ(s.db->planRefines(s.db->sweep()->id, {{best[0].point_id, kSeedSlots, best[1].result_id}}), 1);
+  const std::optional<store::Lease> l = s.db->leaseNext("w", 3.0, 100.0, 99);
+  ASSERT_TRUE(l);
+  store::ResultRecord r;
+  r.task_id = l->task_id;
+  r.lease_id = l->lease_id;
+  r.worker_id = "w";
+  r.solver_status = "success";
+  r.cost = 1e3;  // dearer: the point's best stays
+  r.p = l->warm_p;
+  r.w = l->warm_w;
+  s.db->recordResult(r, 4.0);
+  const CurationReport seeded = curate(*s.db, *s.problem, CurateOptions{});
+  EXPECT_FALSE(seeded.continuity);
+  EXPECT_EQ(continuityReasons(*s.db), 0);
+  EXPECT_NE(seeded.summary.find("seeded: no continuity step"), std::string::npos) << seeded.summary;
+  CurateOptions on;
+  on.continuity_when_seeded = true;
+  EXPECT_TRUE(curate(*s.db, *s.problem, on).continuity);
+  EXPECT_EQ(continuityReasons(*s.db), continuityReasons(*plain.db));
 }
 
 TEST(Pipeline, CurationThatWouldShatterTheGridKeepsOneBranch) {

@@ -15,6 +15,7 @@
 
 #include "gaitsweep/learn/gmm.hpp"
 #include "gaitsweep/pipeline/pipeline.hpp"
+#include "gaitsweep/pipeline/seeding.hpp"
 #include "neighbours.hpp"
 
 namespace gaitsweep::pipeline {
@@ -299,7 +300,9 @@ CurationReport curate(store::Store& db, const config::Definition& problem, const
   rep.points = c.size();
   if (rep.points < 2) throw std::invalid_argument("curation needs at least 2 points with a converged result");
   const Neighbours nb = nearestNeighbours(c.K, 4);
-  std::vector<int> pick = chooseForContinuity(c, nb, o.cost_slack, cyclic.dimension());
+  rep.continuity = o.continuity_when_seeded || db.maxRefineStart() < kSeedSlots;
+  std::vector<int> pick = rep.continuity ? chooseForContinuity(c, nb, o.cost_slack, cyclic.dimension())
+                                         : std::vector<int>(static_cast<std::size_t>(c.size()), 0);
   Eigen::MatrixXd Z(rep.points, cyclic.dimension());
   for (int i = 0; i < rep.points; ++i) Z.row(i) = c.z[i][pick[i]].transpose();
   const Branches b = findBranches(Z, nb, o.seed);
@@ -313,7 +316,8 @@ CurationReport curate(store::Store& db, const config::Definition& problem, const
   storeCurationRows(db, before.size(), loadDataset(db, problem, true).size(), rep, now);
   std::ostringstream s;
   s.precision(4);
-  s << "curation: " << rep.points << " points, " << rep.components << " branch(es); kept " << rep.kept << " ("
+  s << "curation: " << rep.points << " points" << (rep.continuity ? "" : " (seeded: no continuity step)") << ", "
+    << rep.components << " branch(es); kept " << rep.kept << " ("
     << rep.switched << " moved to another start), dropped " << rep.dropped << "; kNN CV MSE in p "
     << rep.mse_before << " before, " << rep.mse_after << " after";
   rep.summary = s.str();

@@ -52,6 +52,12 @@ using ProgressFn = std::function<void(int done, int total)>;
 
 struct CurateOptions {
   double cost_slack = 0.05;    //!< a candidate on the main branch may cost this much more (relative)
+  /// Step 1 (continuity) also where the sweep ran neighbour seeding ([sweep.seeding]). Off by
+  /// default: seeding moved points onto their neighbours' cheaper basins, and continuity moved
+  /// them back within cost_slack (the paper's torque grid: 35 points switched, the kNN CV MSE
+  /// 3.75e-4 → 4.88e-4, and the polish from the library's GPR ended within 0.5 % of the full
+  /// solve at 180 of 200 points instead of 188).
+  bool continuity_when_seeded = false;
   std::uint64_t seed = 1;
   int folds = 11;              //!< of the kNN cross-validation that decides whether dropping pays
   double edge = 0.3;           //!< its edge zone (see EvaluateOptions::edge)
@@ -59,6 +65,7 @@ struct CurateOptions {
 
 struct CurationReport {
   int points = 0, components = 1, kept = 0, switched = 0, dropped = 0;
+  bool continuity = true;  //!< whether step 1 ran (not on a seeded sweep, by default)
   double mse_before = 0.0, mse_after = 0.0;  //!< cross-validated kNN MSE in p
   std::string summary;
 };
