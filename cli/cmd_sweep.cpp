@@ -81,7 +81,16 @@ nlohmann::json statusJson(const pipeline::SweepStatus& s) {
     rounds.push_back(row);
   }
   j["adaptive_rounds"] = rounds;
+  j["seeding_rounds"] = s.seeding_rounds;
+  j["points_best_from_seeding"] = s.points_best_from_seeding;
   return j;
+}
+
+/// The neighbour seeding rounds, one line (nothing without them).
+void printSeeding(const nlohmann::json& j) {
+  if (j["seeding_rounds"].get<int>() == 0) return;
+  std::printf("seeding rounds %d: %d of %zu bests from a neighbour's start\n", j["seeding_rounds"].get<int>(),
+              j["points_best_from_seeding"].get<int>(), j["points_with_best"].get<std::size_t>());
 }
 
 /// The adaptive rounds, one line each (nothing for a uniform sweep).
@@ -121,6 +130,7 @@ void printStatus(const nlohmann::json& j) {
     std::printf("best cost range [%g, %g]\n", j["best_cost_range"][0].get<double>(),
                 j["best_cost_range"][1].get<double>());
   printRounds(j);
+  printSeeding(j);
   const nlohmann::json& failed = j["failed_tasks"];
   if (!failed.empty()) {
     std::printf("failed tasks (put them back with `gaitsweep retry`):\n");

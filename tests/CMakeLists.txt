@@ -311,6 +311,12 @@ add_test(NAME browser_report_adaptive
          COMMAND sh -c "${GSB} report --db adaptive_resume.db --out report_adaptive --json && ${GAITSWEEP_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/browser/check_page.py report file://${CMAKE_CURRENT_BINARY_DIR}/report_adaptive/index.html --shots report_adaptive_shots --expect-text \"#section-adaptive=Rounds\" \"#section-adaptive=ended: rounds\""
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(browser_report_adaptive PROPERTIES FIXTURES_REQUIRED adaptive_db SKIP_RETURN_CODE 77 TIMEOUT 300)
+# Neighbour seeding survives a killed `run` in the middle of its first round.
+add_test(NAME seeding_resume_after_a_kill
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/seeding_resume.sh $<TARGET_FILE:gaitsweep> ${PROJECT_SOURCE_DIR}/configs/default.toml
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(seeding_resume_after_a_kill PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION
+  "killed in round 1: yes.*resume exit=0.*seeding round(s ended after round 1| 2).*round 1 tasks: [0-9]+ before the kill, [0-9]+ after: same.*tasks not done: 0.*tasks with more than one counted result: 0.*worse than the grid: 0")
 # Neighbour seeding rounds served by a standalone coordinator to a remote worker.
 add_test(NAME cli_coordinator_seeding
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/coordinator_seeding.sh $<TARGET_FILE:gaitsweep> ${PROJECT_SOURCE_DIR}/configs/default.toml

@@ -335,6 +335,32 @@ TEST(Status, AFinishedSweepHasNoEtaAndItsCounts) {
   EXPECT_EQ(later.eta_seconds, 0.0);
 }
 
+TEST(Status, ASeededSweepCountsItsRoundsAndTheBestsTheyGave) {
+  SyntheticSweep s("pipeline_status_seeded.db", false);
+  EXPECT_EQ(sweepStatus(*s.db, 30.0).seeding_rounds, 0);
+  const std::vector<store::BestRow> best = s.db->bestPerPoint();
+  // Round 1: two refines; the first lowers its point's best, the second does not.
+  ASSERT_EQ(s.db->planRefines(s.db->sweep()->id, {{best[0].point_id, kSeedSlots, best[1].result_id},
+                                                  {best[1].point_id, kSeedSlots, best[0].result_id}}),
+            2);
+  std::uint64_t lease_id = 500;
+  while (const std::optional<store::Lease> l = s.db->leaseNext("w", 3.0, 100.0, ++lease_id)) {
+    store::ResultRecord r;
+    r.task_id = l->task_id;
+    r.lease_id = l->lease_id;
+    r.worker_id = "w";
+    r.solver_status = "success";
+    r.cost = std::abs(l->ks - best[0].ks) < 1e-12 && std::abs(l->kt - best[0].kt) < 1e-12 ? 0.5 * best[0].cost : 1e3;
+    r.p = l->warm_p;
+    r.w = l->warm_w;
+    s.db->recordResult(r, 4.0);
+  }
+  const SweepStatus st = sweepStatus(*s.db, 30.0);
+  EXPECT_EQ(st.seeding_rounds, 1);
+  EXPECT_EQ(st.points_best_from_seeding, 1);
+  EXPECT_TRUE(st.finished);
+}
+
 TEST(Status, AnUnstartedSweepHasAnUnknownEta) {
   const std::string path = (std::filesystem::temp_directory_path() / (std::to_string(getpid()) + "-status.db")).string();
   for (const char* suffix : {"", "-wal", "-shm", ".lock"}) std::remove((path + suffix).c_str());

@@ -26,6 +26,8 @@ struct SweepStatus {
   int points_grid = 0, points_adaptive = 0;           //!< planned points by origin
   std::vector<store::AdaptiveRoundRow> adaptive_rounds;  //!< [sweep.adaptive]: each round's row
   bool adaptive_ended = false;        //!< the rounds ended (the last row says why), or there are none
+  int seeding_rounds = 0;             //!< neighbour seeding rounds planned ([sweep.seeding])
+  int points_best_from_seeding = 0;   //!< points whose best result is a seeding round's refine
   std::vector<store::FailedTask> failed_tasks;
   std::vector<store::DroppedCount> dropped_messages;
   std::string config_hash, urdf_hash;
