@@ -6,6 +6,7 @@
 # grid-plus-rounds database (the density study keeps the grid's lines).
 #   adaptive_resume.sh GAITSWEEP CONFIG
 set -u
+. "$(dirname "$0")/kill_run.sh"
 GS=$1
 SOURCE_CONFIG=$2
 DB=adaptive_resume.db
@@ -24,24 +25,15 @@ q() { [ -s $DB ] && sqlite3 -readonly -cmd ".timeout 5000" $DB "$1" 2>/dev/null;
 
 "$GS" run --config $CONFIG --db $DB --no-learn --no-validate --no-report --workers 2 > adaptive_first.log 2>&1 &
 R=$!
-killed=no
-for i in $(seq 1500); do
+# Round 2 planned and some of its tasks still open.
+round2_open() {
   planned=$(q "SELECT COUNT(*) FROM adaptive_round WHERE round = 2 AND points > 0")
   open=$(q "SELECT COUNT(*) FROM task t JOIN point p ON p.id = t.point_id WHERE p.round = 2 AND t.status != 'done'")
-  if [ "${planned:-0}" = 1 ] && [ "${open:-0}" -gt 0 ]; then
-    kids=$(pgrep -P $R)
-    kill -9 $R
-    killed=yes
-    break
-  fi
-  kill -0 $R 2>/dev/null || break
-  sleep 0.2
-done
-wait $R 2>/dev/null
+  [ "${planned:-0}" = 1 ] && [ "${open:-0}" -gt 0 ]
+}
+kill_run_when $R round2_open
 echo "killed in round 2: $killed (round-2 tasks open: $open)"
 [ "$killed" = yes ] || { cat adaptive_first.log; exit 1; }
-# The orphaned workers of the killed run would give up by themselves; end them now.
-[ -n "${kids:-}" ] && kill -9 $kids 2>/dev/null
 
 "$GS" run --config $CONFIG --db $DB --no-learn --no-validate --no-report --workers 2 > adaptive_second.log 2>&1
 echo "resume exit=$?"

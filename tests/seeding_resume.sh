@@ -6,6 +6,7 @@
 # result, and no point's best is worse than its grid starts'.
 #   seeding_resume.sh GAITSWEEP CONFIG
 set -u
+. "$(dirname "$0")/kill_run.sh"
 GS=$1
 SOURCE_CONFIG=$2
 DB=seeding_resume.db
@@ -18,23 +19,15 @@ q() { [ -s $DB ] && sqlite3 -readonly -cmd ".timeout 5000" $DB "$1" 2>/dev/null;
 
 "$GS" run --config $CONFIG --db $DB --no-learn --no-validate --no-report --workers 2 > seeding_first.log 2>&1 &
 R=$!
-killed=no
-for i in $(seq 1500); do
+# Round 1 under way: some of its tasks done, some open.
+round1_open() {
   open=$(q "SELECT COUNT(*) FROM task WHERE kind = 'refine' AND start_index BETWEEN 64 AND 127 AND status != 'done'")
   done_=$(q "SELECT COUNT(*) FROM task WHERE kind = 'refine' AND start_index BETWEEN 64 AND 127 AND status = 'done'")
-  if [ "${open:-0}" -gt 0 ] && [ "${done_:-0}" -gt 0 ]; then
-    kids=$(pgrep -P $R)
-    kill -9 $R
-    killed=yes
-    break
-  fi
-  kill -0 $R 2>/dev/null || break
-  sleep 0.2
-done
-wait $R 2>/dev/null
+  [ "${open:-0}" -gt 0 ] && [ "${done_:-0}" -gt 0 ]
+}
+kill_run_when $R round1_open
 echo "killed in round 1: $killed (round-1 tasks open: $open)"
 [ "$killed" = yes ] || { cat seeding_first.log; exit 1; }
-[ -n "${kids:-}" ] && kill -9 $kids 2>/dev/null
 planned=$(q "SELECT COUNT(*) FROM task WHERE kind = 'refine' AND start_index BETWEEN 64 AND 127")
 
 "$GS" run --config $CONFIG --db $DB --no-learn --no-validate --no-report --workers 2 > seeding_second.log 2>&1

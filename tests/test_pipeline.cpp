@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <sstream>
 
@@ -82,6 +83,23 @@ struct SyntheticSweep {
         if (!l->warm_p.empty()) r.p = l->warm_p;
       }
       db->recordResult(r, 2.0);
+    }
+  }
+  /// Plans `refines` as a seeding round's tasks and solves each from its warm start at the
+  /// cost `cost(lease)`.
+  void seed(const std::vector<store::PlannedRefine>& refines, const std::function<double(const store::Lease&)>& cost) {
+    ASSERT_EQ(db->planRefines(db->sweep()->id, refines), static_cast<int>(refines.size()));
+    std::uint64_t lease_id = 500;
+    while (const std::optional<store::Lease> l = db->leaseNext("w", 3.0, 100.0, ++lease_id)) {
+      store::ResultRecord r;
+      r.task_id = l->task_id;
+      r.lease_id = l->lease_id;
+      r.worker_id = "w";
+      r.solver_status = "success";
+      r.cost = cost(*l);
+      r.p = l->warm_p;
+      r.w = l->warm_w;
+      db->recordResult(r, 4.0);
     }
   }
   ~SyntheticSweep() {
@@ -182,18 +200,7 @@ TEST(Pipeline, CurationOfASeededSweepSkipsTheContinuityStep) {
   // The same sweep after a seeding round (one refine task from a neighbour's best).
   SyntheticSweep s("pipeline_seeded.db", true, false, Grid(), true);
   const std::vector<store::BestRow> best = s.db->bestPerPoint();
-  ASSERT_EQ(s.db->planRefines(s.db->sweep()->id, {{best[0].point_id, kSeedSlots, best[1].result_id}}), 1);
-  const std::optional<store::Lease> l = s.db->leaseNext("w", 3.0, 100.0, 99);
-  ASSERT_TRUE(l);
-  store::ResultRecord r;
-  r.task_id = l->task_id;
-  r.lease_id = l->lease_id;
-  r.worker_id = "w";
-  r.solver_status = "success";
-  r.cost = 1e3;  // dearer: the point's best stays
-  r.p = l->warm_p;
-  r.w = l->warm_w;
-  s.db->recordResult(r, 4.0);
+  s.seed({{best[0].point_id, kSeedSlots, best[1].result_id}}, [](const store::Lease&) { return 1e3; });  // dearer
   const CurationReport seeded = curate(*s.db, *s.problem, CurateOptions{});
   EXPECT_FALSE(seeded.continuity);
   EXPECT_EQ(continuityReasons(*s.db), 0);
@@ -340,21 +347,10 @@ TEST(Status, ASeededSweepCountsItsRoundsAndTheBestsTheyGave) {
   EXPECT_EQ(sweepStatus(*s.db, 30.0).seeding_rounds, 0);
   const std::vector<store::BestRow> best = s.db->bestPerPoint();
   // Round 1: two refines; the first lowers its point's best, the second does not.
-  ASSERT_EQ(s.db->planRefines(s.db->sweep()->id, {{best[0].point_id, kSeedSlots, best[1].result_id},
-                                                  {best[1].point_id, kSeedSlots, best[0].result_id}}),
-            2);
-  std::uint64_t lease_id = 500;
-  while (const std::optional<store::Lease> l = s.db->leaseNext("w", 3.0, 100.0, ++lease_id)) {
-    store::ResultRecord r;
-    r.task_id = l->task_id;
-    r.lease_id = l->lease_id;
-    r.worker_id = "w";
-    r.solver_status = "success";
-    r.cost = std::abs(l->ks - best[0].ks) < 1e-12 && std::abs(l->kt - best[0].kt) < 1e-12 ? 0.5 * best[0].cost : 1e3;
-    r.p = l->warm_p;
-    r.w = l->warm_w;
-    s.db->recordResult(r, 4.0);
-  }
+  s.seed({{best[0].point_id, kSeedSlots, best[1].result_id}, {best[1].point_id, kSeedSlots, best[0].result_id}},
+         [&](const store::Lease& l) {
+           return std::abs(l.ks - best[0].ks) < 1e-12 && std::abs(l.kt - best[0].kt) < 1e-12 ? 0.5 * best[0].cost : 1e3;
+         });
   const SweepStatus st = sweepStatus(*s.db, 30.0);
   EXPECT_EQ(st.seeding_rounds, 1);
   EXPECT_EQ(st.points_best_from_seeding, 1);

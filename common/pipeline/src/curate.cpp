@@ -300,7 +300,7 @@ CurationReport curate(store::Store& db, const config::Definition& problem, const
   rep.points = c.size();
   if (rep.points < 2) throw std::invalid_argument("curation needs at least 2 points with a converged result");
   const Neighbours nb = nearestNeighbours(c.K, 4);
-  rep.continuity = o.continuity_when_seeded || db.maxRefineStart() < kSeedSlots;
+  rep.continuity = o.continuity_when_seeded || seedingRoundsPlanned(db) == 0;
   std::vector<int> pick = rep.continuity ? chooseForContinuity(c, nb, o.cost_slack, cyclic.dimension())
                                          : std::vector<int>(static_cast<std::size_t>(c.size()), 0);
   Eigen::MatrixXd Z(rep.points, cyclic.dimension());

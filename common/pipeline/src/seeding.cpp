@@ -2,6 +2,7 @@
 
 #include <limits>
 #include <map>
+#include <set>
 #include <stdexcept>
 #include <vector>
 
@@ -10,7 +11,7 @@
 namespace gaitsweep::pipeline {
 namespace {
 
-/// A point's best result (best_per_point's order) among the starts that pass `counts`.
+/// A point's best result (best_per_point's order) among the starts offered to it.
 struct Best {
   std::int64_t result_id = 0;
   double cost = std::numeric_limits<double>::infinity();
@@ -28,11 +29,13 @@ struct Best {
 std::map<std::int64_t, Best> bestBefore(const std::vector<store::StartCost>& starts, int round) {
   std::map<std::int64_t, Best> best;
   for (const store::StartCost& s : starts)
-    if (s.kind == store::TaskKind::kOptimize || s.start_index < round * kSeedSlots) best[s.point_id].offer(s);
+    if (s.kind == store::TaskKind::kOptimize || seedingRoundOf(s.start_index) < round) best[s.point_id].offer(s);
   return best;
 }
 
 }  // namespace
+
+int seedingRoundsPlanned(const store::Store& db) { return seedingRoundOf(db.maxRefineStart()); }
 
 SeedingRound planSeedingRound(store::Store& db, const config::Config& config) {
   const config::SeedingOptions& options = config.sweep.seeding;
@@ -41,28 +44,24 @@ SeedingRound planSeedingRound(store::Store& db, const config::Config& config) {
   if (!db.complete())
     throw std::logic_error("neighbour seeding: the sweep has tasks to do; a round is planned once they are done");
   SeedingRound out;
-  const int last = db.maxRefineStart() / kSeedSlots;  // 0: no seeding round yet
+  const int last = seedingRoundsPlanned(db);  // 0: no seeding round yet
   out.round = last;
   const std::vector<store::StartCost> starts = db.convergedStarts();
   const std::map<std::int64_t, Best> now = bestBefore(starts, last + 1);
-  // Where the last round lowered a point's best (before round 1: every point is a source).
-  std::map<std::int64_t, bool> source;
-  if (last > 0) {
-    const std::map<std::int64_t, Best> before = bestBefore(starts, last);
-    for (const auto& [id, b] : now) {
-      const auto was = before.find(id);
-      const bool fell = was == before.end() || b.cost < was->second.cost * (1.0 - options.min_gain);
-      source[id] = fell;
-      out.improved += fell ? 1 : 0;
-    }
-  } else {
-    for (const auto& entry : now) source[entry.first] = true;
+  // The points the next round starts from: where the last round lowered the best (before
+  // round 1, every point with a best).
+  std::set<std::int64_t> sources;
+  const std::map<std::int64_t, Best> before = bestBefore(starts, last);
+  for (const auto& [id, b] : now) {
+    const auto was = before.find(id);
+    if (last == 0 || was == before.end() || b.cost < was->second.cost * (1.0 - options.min_gain)) sources.insert(id);
   }
+  if (last > 0) out.improved = static_cast<int>(sources.size());
   if (last >= options.rounds) {
     out.stop = "rounds";
     return out;
   }
-  for (const auto& entry : source) out.sources += entry.second ? 1 : 0;
+  out.sources = static_cast<int>(sources.size());
   if (out.sources == 0) {
     out.stop = "no_gain";
     return out;
@@ -85,7 +84,7 @@ SeedingRound planSeedingRound(store::Store& db, const config::Config& config) {
       for (std::size_t slot = 0; slot < of.size() && slot < static_cast<std::size_t>(kSeedSlots); ++slot) {
         const std::int64_t j = points[static_cast<std::size_t>(of[slot])].id;
         const auto b = now.find(j);
-        if (b == now.end() || !source[j]) continue;
+        if (b == now.end() || sources.count(j) == 0) continue;
         tasks.push_back({points[i].id, round * kSeedSlots + static_cast<int>(slot), b->second.result_id});
       }
     }

@@ -39,14 +39,14 @@ SweepStatus sweepStatus(const store::Store& db, double now) {
   for (const store::PointRow& pt : db.points()) ++(pt.origin == "adaptive" ? s.points_adaptive : s.points_grid);
   s.adaptive_rounds = db.adaptiveRounds();
   s.adaptive_ended = s.adaptive_rounds.empty() ? !adaptiveConfigured(db) : !s.adaptive_rounds.back().stop_reason.empty();
-  s.seeding_rounds = db.maxRefineStart() / kSeedSlots;
+  s.seeding_rounds = seedingRoundsPlanned(db);
   if (s.seeding_rounds > 0) {
     std::map<std::int64_t, int> start_of;  // result → its task's start index
     for (const store::StartCost& c : db.convergedStarts())
       if (c.kind == store::TaskKind::kRefine) start_of[c.result_id] = c.start_index;
     for (const store::BestRow& b : best) {
       const auto it = start_of.find(b.result_id);
-      s.points_best_from_seeding += it != start_of.end() && it->second >= kSeedSlots ? 1 : 0;
+      s.points_best_from_seeding += it != start_of.end() && seedingRoundOf(it->second) > 0 ? 1 : 0;
     }
   }
   s.finished = db.complete() && s.adaptive_ended;

@@ -21,6 +21,11 @@ namespace gaitsweep::pipeline {
 
 constexpr int kSeedSlots = 64;  //!< start indexes per round: round r's are [r × 64, r × 64 + 63]
 
+/// The seeding round a refine task's start index belongs to (0: the point's own refine).
+constexpr int seedingRoundOf(int start_index) { return start_index / kSeedSlots; }
+/// The seeding rounds planned in `db` so far (0: none).
+int seedingRoundsPlanned(const store::Store& db);
+
 struct SeedingRound {
   int round = 0;      //!< the round planned, or the last one when the rounds end
   int tasks = 0;      //!< refine tasks planned (0 when the rounds end)
