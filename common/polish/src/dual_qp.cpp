@@ -110,14 +110,13 @@ class DualActiveSet {
     for (int r = 0; r < m_; ++r) norms_[r] = std::max(A_.row(r).norm(), 1e-300);
     for (int i = 0; i < n_; ++i) norms_[m_ + i] = 1.0;
     in_.assign(static_cast<std::size_t>(m_ + n_), 0);
+    solveB(g_, binv_g_);
+    J_.resize(n_, n_);
   }
   bool isActive(int c) const { return in_[static_cast<std::size_t>(c)] != 0; }
 
-  /// From the unconstrained minimum −B⁻¹g with an empty working set (J = L⁻ᵀ).
-  void coldStart() {
-    x_ = -L_.transpose().triangularView<Eigen::Upper>().solve(L_.triangularView<Eigen::Lower>().solve(g_));
-    J_ = L_.transpose().triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(n_, n_));
-  }
+  /// From the unconstrained minimum −B⁻¹g with an empty working set.
+  void coldStart() { x_ = -binv_g_; }
 
   int n() const { return n_; }
   int m() const { return m_; }
@@ -154,16 +153,34 @@ class DualActiveSet {
   bool add(const Side& p, double tol) {
     double s = slack(p);
     double up = 0.0;  // p's multiplier along the way
+    // B⁻¹ n (two substitutions), the same through the drops below.
+    normal_.setZero(n_);
+    if (p.c < m_)
+      for (SparseRows::InnerIterator it(A_, p.c); it; ++it) normal_[it.index()] = p.sign * it.value();
+    else
+      normal_[p.c - m_] = p.sign;
+    solveB(normal_, binv_n_);
+    const double nbn = normal_.dot(binv_n_);  // |n|² in the metric of B⁻¹: |Jᵀn|²
     for (;;) {
+      // J₁ᵀ n over n's few non-zeros, and the step z = J₂ J₂ᵀ n = B⁻¹ n − J₁ J₁ᵀ n, made
+      // B-orthogonal to J₁ once more (the difference loses digits where n nearly lies in the
+      // working set's span).
+      auto J1 = J_.leftCols(q_);
       if (p.c < m_) {
-        // Jᵀ n over n's few non-zeros.
-        dv_.setZero(n_);
-        for (SparseRows::InnerIterator it(A_, p.c); it; ++it) dv_.noalias() += (p.sign * it.value()) * J_.row(it.index()).transpose();
+        dv_.setZero(q_);
+        for (SparseRows::InnerIterator it(A_, p.c); it; ++it) dv_.noalias() += (p.sign * it.value()) * J1.row(it.index()).transpose();
       } else {
-        dv_ = p.sign * J_.row(p.c - m_).transpose();
+        dv_ = p.sign * J1.row(p.c - m_).transpose();
       }
-      z_.noalias() = J_.rightCols(n_ - q_) * dv_.tail(n_ - q_);
-      r_ = R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solve(dv_.head(q_));
+      z_ = binv_n_;
+      z_.noalias() -= J1 * dv_;
+      if (q_ > 0) {
+        bz_.noalias() = L_.transpose().triangularView<Eigen::Upper>() * z_;
+        bz_ = L_.triangularView<Eigen::Lower>() * bz_;
+        tmp_.noalias() = J1.transpose() * bz_;
+        z_.noalias() -= J1 * tmp_;
+      }
+      r_ = R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solve(dv_);
       double t1 = kInf;
       int k = -1;
       const double rmin = 1e-14 * r_.lpNorm<Eigen::Infinity>();
@@ -175,7 +192,7 @@ class DualActiveSet {
       t1 = std::max(t1, 0.0);  // a multiplier a rounding below zero: no step back
       // Dependent on the working set where (almost) none of its normal lies outside their span.
       const double zn = p.sign * value(p.c, z_);
-      const double t2 = zn > 1e-14 * dv_.squaredNorm() ? -s / zn : kInf;
+      const double t2 = zn > 1e-14 * nbn ? -s / zn : kInf;
       const double t = std::min(t1, t2);
       // Dependent and nothing to drop: skipped if consistent (and nothing moved yet).
       if (!(t < kInf)) return p.equality && up == 0.0 && std::abs(s) <= tolOf(p.c, tol);
@@ -206,11 +223,13 @@ class DualActiveSet {
     for (const Side& p : active_) in_[static_cast<std::size_t>(p.c)] = 1;
     q_ = q;
   }
-  /// J = L⁻ᵀ Q and R from the adopted set's QR of L⁻¹ N (this method's normals n = sign · a
+  /// J₁ = L⁻ᵀ Q₁ and R from the adopted set's QR of L⁻¹ N (this method's normals n = sign · a
   /// differ from its columns by their signs only).
   void factor(const EqualityQp& e) {
-    const Eigen::MatrixXd Q = e.qr.householderQ();
-    J_ = L_.transpose().triangularView<Eigen::Upper>().solve(Q);
+    auto J1 = J_.leftCols(q_);
+    J1.setIdentity();
+    J1.applyOnTheLeft(e.qr.householderQ());
+    L_.transpose().triangularView<Eigen::Upper>().solveInPlace(J1);
     R_.setZero();
     R_.topLeftCorner(q_, q_) = e.qr.matrixQR().topLeftCorner(q_, q_).triangularView<Eigen::Upper>();
     for (int j = 0; j < q_; ++j) R_.col(j).head(q_) *= active_[static_cast<std::size_t>(j)].sign;
@@ -273,7 +292,13 @@ class DualActiveSet {
   }
 
  private:
-  /// The equality QP of the working set from J = L⁻ᵀ Q and R: with b the members' targets
+  /// out = B⁻¹ v = L⁻ᵀ L⁻¹ v.
+  void solveB(const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
+    out = L_.triangularView<Eigen::Lower>().solve(v);
+    L_.transpose().triangularView<Eigen::Upper>().solveInPlace(out);
+  }
+
+  /// The equality QP of the working set from J₁ = L⁻ᵀ Q₁ and R: with b the members' targets
   /// (nᵀd = b), d = J₁ R⁻ᵀ b − J₂ J₂ᵀ g and u = R⁻¹ (R⁻ᵀ b + J₁ᵀ g).
   void solveHeld() {
     Eigen::VectorXd b(q_);
@@ -282,29 +307,23 @@ class DualActiveSet {
       b[j] = p.sign > 0 ? lowerOf(p.c) : -upperOf(p.c);
     }
     const auto R = R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>();
+    // J₂ J₂ᵀ g = B⁻¹ g − J₁ J₁ᵀ g: d = J₁ (R⁻ᵀ b + J₁ᵀ g) − B⁻¹ g.
     const Eigen::VectorXd rb = R.transpose().solve(b);
-    const Eigen::VectorXd tail = J_.rightCols(n_ - q_).transpose() * g_;
-    x_.noalias() = J_.leftCols(q_) * rb;
-    x_.noalias() -= J_.rightCols(n_ - q_) * tail;
     const Eigen::VectorXd head = J_.leftCols(q_).transpose() * g_;
-    u_.head(q_) = R.solve(rb + head);
+    const Eigen::VectorXd sum = rb + head;
+    x_.noalias() = J_.leftCols(q_) * sum;
+    x_ -= binv_g_;
+    u_.head(q_) = R.solve(sum);
   }
 
-  /// Appends p to the working set: rotations zero dv below q, and dv's head is R's new column.
+  /// Appends p to the working set: J₁'s new column the step z normalized in the metric of B
+  /// (J₁ᵀ B J₁ = I), R's new column J₁ᵀ n below which that column's own nᵀ j.
   void push(const Side& p, double multiplier) {
-    // One Householder reflection H of the trailing coordinates: H dv[q:] = β e₀, J[:, q:] ← J[:, q:] H
-    // (a rank-one update, where a sequence of Givens rotations would touch J column by column).
-    const int tail = n_ - q_;
-    if (tail > 1) {
-      double tau = 0.0, beta = 0.0;
-      essential_.resize(tail - 1);
-      dv_.tail(tail).makeHouseholder(essential_, tau, beta);
-      work_.resize(n_);
-      J_.rightCols(tail).applyHouseholderOnTheRight(essential_, tau, work_.data());
-      dv_[q_] = beta;
-      dv_.tail(tail - 1).setZero();
-    }
-    R_.col(q_).head(q_ + 1) = dv_.head(q_ + 1);
+    bz_.noalias() = L_.transpose().triangularView<Eigen::Upper>() * z_;
+    const double beta = bz_.norm();
+    J_.col(q_) = z_ / beta;
+    R_.col(q_).head(q_) = dv_;
+    R_(q_, q_) = p.sign * value(p.c, J_.col(q_));
     u_[q_] = multiplier;
     active_.push_back(p);
     in_[static_cast<std::size_t>(p.c)] = 1;
@@ -347,7 +366,9 @@ class DualActiveSet {
   const SparseRows& A_;
   const Eigen::VectorXd &lower_, &upper_, &xl_, &xu_;
   int n_, m_, q_ = 0, steps_ = 0;
-  Eigen::VectorXd x_, u_, norms_, dv_, z_, r_, v_, tmp_, essential_, work_;
+  Eigen::VectorXd x_, u_, norms_, dv_, z_, r_, v_, tmp_, normal_, binv_n_, binv_g_, bz_;
+  /// J₁ = L⁻ᵀ Q₁ in the first q columns (J₂, the rest of J = L⁻ᵀ Q, is only ever needed as
+  /// J₂ J₂ᵀ = B⁻¹ − J₁ J₁ᵀ)
   Eigen::MatrixXd J_, R_;
   std::vector<Side> active_;
   std::vector<char> in_;  //!< per constraint: in the working set

@@ -9,8 +9,11 @@
 /// violated constraint at a time and drops those whose multipliers would change sign, so every
 /// iterate is dual feasible and it ends at the optimum or proves the QP infeasible in finitely
 /// many steps; equalities (lower = upper) are added first. The working set is kept as
-/// J = L⁻ᵀ Q and the triangular R of Q R = L⁻¹ N, updated by a Householder reflection on adding
-/// and Givens rotations on dropping (O(n²) a step).
+/// J₁ = L⁻ᵀ Q₁ (the first q columns of L⁻ᵀ Q) and the triangular R of Q R = L⁻¹ N: the rest of
+/// L⁻ᵀ Q is only ever read as J₂ J₂ᵀ = B⁻¹ − J₁ J₁ᵀ, so a step costs two triangular solves
+/// instead of the update of an n × n matrix, and starting from a hint's working set forms the
+/// n × q block alone (forming the n × n one was half the polish's QP time). Adding a member
+/// appends a column, dropping one is Givens rotations (O(n²) a step).
 /// A hint (a working set: the last QP's, or a nearby solution's active set) is solved first as
 /// equalities, by one QR of L⁻¹ N: where its multipliers have the right signs and it holds
 /// every other constraint, that is the answer; otherwise its members of the wrong sign leave
