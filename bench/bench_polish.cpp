@@ -12,8 +12,8 @@
 // the full solve and against the cheapest any of them found at the point. Release:
 //   taskset -c 1 build/bench/gaitsweep-polish-bench --model FILE [--points 200] [--seed 1]
 //       [--starts 4] [--no-full] [--no-nominal] [--method auto|sqp|ipopt] [--baseline ipopt|no-active-set|none]
-//       [--tol T] [--mu-init M] [--bound-push B] [--sqp-stationarity S] [--sqp-cost-change C] [--json]
-// (--tol, --mu-init, --bound-push, --sqp-stationarity, --sqp-cost-change: the polish's PolishOptions, to study
+//       [--tol T] [--mu-init M] [--bound-push B] [--sqp-stationarity S] [--sqp-cost-change C] [--sqp-cost-rise R] [--json]
+// (--tol, --mu-init, --bound-push, --sqp-stationarity, --sqp-cost-change, --sqp-cost-rise: the polish's PolishOptions, to study
 // them side by side).
 
 #include <algorithm>
@@ -69,7 +69,7 @@ struct Method {
 int usage(const char* argv0) {
   std::fprintf(stderr,
                "usage: %s --model FILE [--points N] [--seed S] [--starts N] [--no-full] [--no-nominal] [--method auto|sqp|ipopt] "
-               "[--baseline ipopt|no-active-set|none] [--tol T] [--mu-init M] [--bound-push B] [--sqp-stationarity S] [--sqp-cost-change C] [--json]\n",
+               "[--baseline ipopt|no-active-set|none] [--tol T] [--mu-init M] [--bound-push B] [--sqp-stationarity S] [--sqp-cost-change C] [--sqp-cost-rise R] [--json]\n",
                argv0);
   return 2;
 }
@@ -97,6 +97,7 @@ int run(int argc, char** argv) {
     else if (a == "--bound-push" && has) options.bound_push = std::atof(argv[++i]);
     else if (a == "--sqp-stationarity" && has) options.sqp_stationarity = std::atof(argv[++i]);
     else if (a == "--sqp-cost-change" && has) options.sqp_cost_change = std::atof(argv[++i]);
+    else if (a == "--sqp-cost-rise" && has) options.sqp_cost_rise = std::atof(argv[++i]);
     else if (a == "--method" && has) options.method = polish::parseMethod(argv[++i]);
     else if (a == "--baseline" && has) baseline = argv[++i];
     else if (a == "--json") json = true;

@@ -368,6 +368,11 @@ void addPredictCommand(CLI::App& app) {
                   "measured best for the model's cost: today sqp for both)")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "sqp", "ipopt"}));
+  cmd->add_option("--polish-cost-rise", a->o.polish_options.sqp_cost_rise,
+                  "With --polish: an SQP polish whose cost ends more than this fraction above the prediction's is "
+                  "polished by Ipopt too, and the cheaper kept (-1: always)")
+      ->capture_default_str()
+      ->check(CLI::Range(-1.0, 1e9));
   cmd->callback([a] {
     if (a->fallback && !a->o.polish) throw UsageError("--fallback needs --polish");
     if (a->no_second_try && !a->o.polish) throw UsageError("--no-second-try needs --polish");

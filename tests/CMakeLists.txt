@@ -218,6 +218,11 @@ learn_test(cli_predict_polish_ipopt
 learn_test(cli_predict_polish_method_bad
   "${GSB} predict --model gaitsweep.model --ks 0.5 --kt 0.7 --polish --polish-method newton 2>&1; echo exit=$?"
   "--polish-method: newton not in \\\\{auto,sqp,ipopt\\\\}.*exit=2")
+# An SQP polish whose cost rose far above the prediction's is polished by Ipopt too, the cheaper kept.
+add_test(NAME cli_predict_polish_cost_rise COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/predict_cost_rise.sh ${GSB} gaitsweep.model
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli_predict_polish_cost_rise PROPERTIES FIXTURES_REQUIRED run_db RESOURCE_LOCK run_default_db
+                     PASS_REGULAR_EXPRESSION "the cheaper polish kept")
 learn_test(cli_predict_fallback_needs_polish
   "${GSB} predict --model gaitsweep.model --ks 0.5 --kt 0.7 --fallback 2>&1; echo exit=$?" "--fallback needs --polish.*exit=2")
 

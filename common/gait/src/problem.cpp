@@ -867,6 +867,8 @@ void GaitProblem::hessian(const HessianParts& parts, double sigma, const double*
       weights[1 + r] = multipliers[L.row_begin + r] * L.row_scale[r];
       active_rows += weights[1 + r] != 0.0;
     }
+    // Nothing weights this knot (σ = 0 and no multiplier on its rows): it adds nothing.
+    if (weights[0] == 0.0 && active_rows == 0) continue;
     // Near a solution most rows are inactive (no multiplier): only the others' differences.
     if (2 * active_rows < L.rows) {
       columns.noalias() = weights[0] * part.differences.row(0).transpose();

@@ -143,7 +143,7 @@ PolishResult resultOf(const gait::SolveResult& r, const gait::GaitProblem& probl
 std::optional<PolishResult> sqpPolish(const gait::GaitProblem& problem, const Eigen::VectorXd& x0,
                                       const std::vector<std::pair<int, int>>& hint,
                                       const PolishOptions& options, Clock::time_point t0, int& iterations,
-                                      std::string& reason) {
+                                      std::string& reason, double& rise) {
   const gait::ProblemOptions& po = problem.options();
   const SqpOptions so =
       polishSqpOptions(problem, options.sqp_stationarity, options.sqp_cost_change, options.max_iterations);
@@ -151,6 +151,8 @@ std::optional<PolishResult> sqpPolish(const gait::GaitProblem& problem, const Ei
   iterations = r.iterations;
   reason = r.reason;
   if (!r.converged) return std::nullopt;
+  // How far the cost rose from the prediction's own, on the same collocation.
+  rise = r.history.size() > 1 && r.history.front().cost > 0.0 ? r.history.back().cost / r.history.front().cost - 1.0 : 0.0;
   // The dense grid only once there is a point to check (Ipopt, where the SQP stops, builds its own).
   const gait::GaitProblem dense(problem.model(), problem.trajectory(), problem.cyclic(), po, problem.task(),
                                 problem.cost(), po.dense_dt);
@@ -201,14 +203,20 @@ PolishResult Polisher::polish(const Eigen::Vector2d& k, const Eigen::VectorXd& x
                                   sample ? sample->times : kNoTimes);
   int sqp_iterations = 0;
   std::string sqp_reason;
+  std::optional<PolishResult> quick;  // the SQP's polish, where its cost rose too far to take it at once
   if (usesSqp(m.options.method)) {
     // The first QP starts from the rows that sample's solution holds at a bound (the same rows
     // here: the same collocation); without them, from the rows the prediction nearly holds.
     const std::vector<std::pair<int, int>> hint =
         sample && m.options.sample_active_set ? gait::workingSetOf(sample->active, problem)
                                               : std::vector<std::pair<int, int>>{};
-    std::optional<PolishResult> quick = sqpPolish(problem, x0, hint, m.options, t0, sqp_iterations, sqp_reason);
-    if (quick) return *quick;
+    double rise = 0.0;
+    quick = sqpPolish(problem, x0, hint, m.options, t0, sqp_iterations, sqp_reason, rise);
+    // A prediction's cost lies near the optimum it predicts (the median polish ends within
+    // 0.2 % of it): one whose SQP ended far above it met another, dearer minimum, and Ipopt's
+    // path from the prediction is tried too.
+    if (quick && !(rise > m.options.sqp_cost_rise)) return *quick;
+    if (quick) sqp_reason = "cost_rise";
   }
   gait::FirstRun first;
   first.monotone = true;
@@ -226,6 +234,12 @@ PolishResult Polisher::polish(const Eigen::Vector2d& k, const Eigen::VectorXd& x
     gait::SolveResult again = gait::solveFrom(problem, x0, tol);
     again.iterations += r.iterations;
     r = std::move(again);
+  }
+  if (quick && (!r.converged() || quick->cost <= r.score.cost)) {
+    quick->polish_iterations += r.iterations;
+    quick->polish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    quick->sqp_stop = sqp_reason;
+    return *quick;
   }
   if (r.converged() || !m.options.fallback) {
     PolishResult out = resultOf(r, problem, t0);

@@ -100,16 +100,31 @@ class Linearization {
     }
   }
 
-  /// B = ∇²(σ f + λᵀ g) from the parts.
+  /// B = ∇²(σ f + λᵀ g) from the parts: the cost's part σ ∇²f (which the parts alone fix:
+  /// every knot's, for the torque cost) kept while the parts stay, plus the rows' part, which
+  /// reads only the knots that carry a multiplier (near a solution a few of them).
   void hessian(const gait::HessianParts& parts, const Eigen::VectorXd& lambda) {
-    problem_.hessian(parts, sigma_, lambda.data(), hess_values_);
-    B_.setZero(n_, n_);
+    const auto differenced = static_cast<std::size_t>(
+        std::count_if(parts.knots.begin(), parts.knots.end(), [](const auto& k) { return k.differences.size() > 0; }));
+    if (cost_part_knots_ != differenced || cost_part_.rows() != n_) {
+      const Eigen::VectorXd none = Eigen::VectorXd::Zero(m_);
+      problem_.hessian(parts, sigma_, none.data(), hess_values_);
+      cost_part_.setZero(n_, n_);
+      scatter(cost_part_);
+      cost_part_knots_ = differenced;
+    }
+    problem_.hessian(parts, 0.0, lambda.data(), hess_values_);
+    B_ = cost_part_;
+    scatter(B_);
+    scale_ = std::max(1.0, B_.diagonal().cwiseAbs().maxCoeff());
+  }
+  /// Adds the Hessian values (the pattern's lower triangle) to the symmetric M.
+  void scatter(Eigen::MatrixXd& M) const {
     for (std::size_t k = 0; k < hess_rows_.size(); ++k) {
       const int r = hess_rows_[k], c = hess_cols_[k];
-      B_(r, c) += hess_values_[k];
-      if (r != c) B_(c, r) += hess_values_[k];
+      M(r, c) += hess_values_[k];
+      if (r != c) M(c, r) += hess_values_[k];
     }
-    scale_ = std::max(1.0, B_.diagonal().cwiseAbs().maxCoeff());
   }
   /// B given (another linearization's, of the same unknowns).
   void setHessian(const Eigen::MatrixXd& B) {
@@ -262,6 +277,9 @@ class Linearization {
   Eigen::VectorXd x_, grad_, hess_values_;
   SparseRows J_;
   Eigen::MatrixXd B_, shifted_;
+  /// σ ∇²f from the parts of cost_part_knots_ differenced knots
+  Eigen::MatrixXd cost_part_;
+  std::size_t cost_part_knots_ = 0;
   Eigen::LLT<Eigen::MatrixXd> llt_;
 };
 

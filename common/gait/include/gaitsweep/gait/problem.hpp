@@ -175,7 +175,8 @@ class GaitProblem {
   /// The missing differences of the knots that `multipliers` weights, taken at parts.x.
   void completeHessianParts(HessianParts& parts, const double* multipliers) const;
   /// Weights the parts (a knot without differences: its cost's exact Hessian; it must carry no
-  /// multiplier).
+  /// multiplier). The result is linear in (σ, multipliers), and a knot that neither weights
+  /// is skipped: σ = 0 gives the rows' part alone, at the cost of the knots they reach.
   void hessian(const HessianParts& parts, double sigma, const double* multipliers, Eigen::VectorXd& values) const;
 
   /// Normalized constraint violation at x; `per_knot` (where given) gets knotViolations(x)

@@ -52,6 +52,12 @@ struct PolishOptions {
   /// Ipopt's polish does not (their steps still crawling along the double-support load share);
   /// with it (and 3e-3), 15.
   double sqp_cost_change = 0.0;
+  /// An SQP polish whose cost ended more than this fraction above the cost at the prediction
+  /// (on the same collocation) is also polished by Ipopt from the prediction, and the cheaper
+  /// of the two kept (PolishResult::sqp_stop "cost_rise"); ∞: never [0.1]. Measured on 200
+  /// torque points: the median polish ends 0.1 % above the prediction's cost, and the three
+  /// that ended more than 10 % above it were 47–68 % above the full solve.
+  double sqp_cost_rise = 0.1;
   /// The SQP's first QP starts from the constraints the nearest training sample's solution
   /// holds at a bound (recorded in the model file; files without them start from the rows the
   /// prediction nearly holds) [true]
@@ -81,7 +87,9 @@ struct PolishResult {
   int tries = 1;                        //!< 1, or 2 when the second try ran
   bool fell_back = false;               //!< the result is the fallback's full solve
   std::string method = "ipopt";         //!< what produced x: "sqp" or "ipopt" (with fell_back: the full solve)
-  std::string sqp_stop;                 //!< where the SQP ran and Ipopt took over: why it stopped
+  /// Where the SQP ran and Ipopt took over, why it stopped; "cost_rise": it finished, but far
+  /// above the prediction's cost (PolishOptions::sqp_cost_rise), so Ipopt ran too
+  std::string sqp_stop;
 };
 
 /// Polishes a model's predictions with the model's own problem (robot, config, cost), which it
