@@ -20,6 +20,15 @@ struct Side {
   bool equality = false;  //!< never dropped; its multiplier has either sign
 };
 
+}  // namespace
+
+struct WorkingSetFactors {
+  std::vector<Side> members;
+  Eigen::MatrixXd J1, R;  //!< n × q and q × q
+};
+
+namespace {
+
 /// The equality-constrained QP of a working set W (members (c, side), side 0 for equalities),
 /// factored once and read by every stage of a solve: with y = Lᵀd it is min ½|y|² + hᵀy
 /// s.t. Gᵀy = b, h = L⁻¹g, G = L⁻¹ A_Wᵀ = Q₁ R, so y = Q₁ R⁻ᵀ b − (I − Q₁Q₁ᵀ) h and the signed
@@ -116,7 +125,10 @@ class DualActiveSet {
   bool isActive(int c) const { return in_[static_cast<std::size_t>(c)] != 0; }
 
   /// From the unconstrained minimum −B⁻¹g with an empty working set.
-  void coldStart() { x_ = -binv_g_; }
+  void coldStart() {
+    x_ = -binv_g_;
+    factored_ = true;
+  }
 
   int n() const { return n_; }
   int m() const { return m_; }
@@ -230,6 +242,7 @@ class DualActiveSet {
     J1.setIdentity();
     J1.applyOnTheLeft(e.qr.householderQ());
     L_.transpose().triangularView<Eigen::Upper>().solveInPlace(J1);
+    factored_ = true;
     R_.setZero();
     R_.topLeftCorner(q_, q_) = e.qr.matrixQR().topLeftCorner(q_, q_).triangularView<Eigen::Upper>();
     for (int j = 0; j < q_; ++j) R_.col(j).head(q_) *= active_[static_cast<std::size_t>(j)].sign;
@@ -274,6 +287,30 @@ class DualActiveSet {
     out.clear();
     for (const auto& [dist, p] : scored_) out.push_back(p);
   }
+
+  /// Starts from the factors another solve (same L, g, A) ended with: its working set held
+  /// at this QP's bounds, its members of the wrong sign dropped one at a time.
+  void adopt(const WorkingSetFactors& f) {
+    active_ = f.members;
+    q_ = static_cast<int>(active_.size());
+    std::fill(in_.begin(), in_.end(), 0);
+    for (const Side& p : active_) in_[static_cast<std::size_t>(p.c)] = 1;
+    J_.leftCols(q_) = f.J1;
+    factored_ = true;
+    R_.setZero();
+    R_.topLeftCorner(q_, q_) = f.R;
+    solveHeld();
+    dropWrongSigns();
+  }
+  std::shared_ptr<const WorkingSetFactors> factors() const {
+    auto f = std::make_shared<WorkingSetFactors>();
+    f->members = active_;
+    f->J1 = J_.leftCols(q_);
+    f->R = R_.topLeftCorner(q_, q_);
+    return f;
+  }
+  bool factored() const { return factored_; }
+  void setFactored() { factored_ = true; }
 
   void result(DualQpResult& out) const {
     out.d = x_;
@@ -366,6 +403,7 @@ class DualActiveSet {
   const SparseRows& A_;
   const Eigen::VectorXd &lower_, &upper_, &xl_, &xu_;
   int n_, m_, q_ = 0, steps_ = 0;
+  bool factored_ = false;  //!< J₁ and R hold the working set (after coldStart, factor or adopt(factors))
   Eigen::VectorXd x_, u_, norms_, dv_, z_, r_, v_, tmp_, normal_, binv_n_, binv_g_, bz_;
   /// J₁ = L⁻ᵀ Q₁ in the first q columns (J₂, the rest of J = L⁻ᵀ Q, is only ever needed as
   /// J₂ J₂ᵀ = B⁻¹ − J₁ J₁ᵀ)
@@ -383,7 +421,7 @@ bool wrongSign(int side, double mu) { return (side > 0 && mu < 0.0) || (side < 0
 DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const SparseRows& A,
                          const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, const Eigen::VectorXd& xl,
                          const Eigen::VectorXd& xu, const std::vector<std::pair<int, int>>& hint, double tol,
-                         int max_steps) {
+                         int max_steps, const WorkingSetFactors* from) {
   DualQpResult out;
   const int n = static_cast<int>(g.size()), m = static_cast<int>(A.rows());
   // The working set of the hint (with every equality).
@@ -400,6 +438,7 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, con
     qp.result(out);
     out.steps += solves;
     out.infeasible = infeasible;
+    if (qp.factored()) out.factors = qp.factors();
     return out;
   };
   // The dual method from a dual-feasible part of the hint's working set: the set held as
@@ -411,7 +450,8 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, con
   bool warm = false, wrong = false;
   std::vector<Side> batch;
   EqualityQp e;
-  if (!W.empty()) {
+  const bool reuse = from && from->J1.rows() == n && from->R.rows() == static_cast<Eigen::Index>(from->members.size());
+  if (!reuse && !W.empty()) {
     const Eigen::VectorXd h = L.triangularView<Eigen::Lower>().solve(g);
     const auto solve = [&](std::vector<std::pair<int, int>> set) {
       ++solves;
@@ -424,7 +464,12 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, con
         if (wrongSign(e.W[j].second, e.mu[static_cast<Eigen::Index>(j)])) wrong = true;
     }
   }
-  if (warm && wrong) {
+  if (reuse) {
+    // Another solve's factors: its working set at this QP's bounds, no factorization.
+    warm = true;
+    qp.adopt(*from);
+    qp.violated(tol, batch);
+  } else if (warm && wrong) {
     qp.adopt(e);
     qp.factor(e);
     qp.dropWrongSigns();
@@ -468,6 +513,7 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, con
   qp.result(out);
   out.steps += solves;
   out.solved = true;
+  out.factors = qp.factors();
   return out;
 }
 

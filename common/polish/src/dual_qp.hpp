@@ -21,6 +21,7 @@
 /// part of it first, where it is dependent), and the dual method starts from what is left
 /// instead of from the unconstrained minimum.
 
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -34,6 +35,10 @@ namespace gaitsweep::polish {
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using SparseRows = Eigen::SparseMatrix<double, Eigen::RowMajor>;
 
+/// The factors of a working set (J₁ and R), as a solve ended with them: valid for QPs with the
+/// same L, g and A (bounds may differ).
+struct WorkingSetFactors;
+
 struct DualQpResult {
   bool solved = false;
   bool infeasible = false;
@@ -44,15 +49,19 @@ struct DualQpResult {
   /// The working set at the end: constraint c (rows, then bounds as m + i) and its side
   /// (−1 lower, +1 upper, 0 equality).
   std::vector<std::pair<int, int>> active;
+  /// The factors of `active` (none where the hint was the answer at once, with no factors formed)
+  std::shared_ptr<const WorkingSetFactors> factors;
 };
 
 /// Solves the QP above. `L` lower triangular (n × n); A (m × n, compressed rows); bounds may be
 /// infinite. `hint`: constraints (as in DualQpResult::active) tried before the scans. `tol`:
 /// how far a row may lie outside its bounds at the end, relative to the norm of its gradient.
+/// `from`: the factors of a solve with the same L, g and A (another right-hand side: a second-
+/// order correction), whose working set starts this one in place of the hint's factorization.
 DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const SparseRows& A,
                          const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, const Eigen::VectorXd& xl,
                          const Eigen::VectorXd& xu, const std::vector<std::pair<int, int>>& hint, double tol,
-                         int max_steps);
+                         int max_steps, const WorkingSetFactors* from = nullptr);
 /// The same with A dense.
 DualQpResult solveDualQp(const Eigen::MatrixXd& L, const Eigen::VectorXd& g, const RowMatrix& A,
                          const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, const Eigen::VectorXd& xl,

@@ -232,20 +232,22 @@ class Linearization {
   double relativeShift() const { return shift_ / scale_; }
 
   /// The QP of the step from the linearization, with working set `hint` tried first.
-  DualQpResult step(const Members& hint, int max_steps) const { return stepWith(eval_.g, hint, max_steps); }
+  DualQpResult step(const Members& hint, int max_steps) const { return stepWith(eval_.g, hint, max_steps, nullptr); }
   /// The second-order correction of step d (after a trial() at x + d): the same QP with the
   /// rows' values g(x + d) − J d in place of g(x), which bends the step along their curvature.
-  DualQpResult correction(const Eigen::VectorXd& d, const Members& hint, int max_steps) const {
-    return stepWith(trial_.g - J_ * d, hint, max_steps);
+  /// `step`: that step's QP, whose factors (the same Hessian and rows) start this one.
+  DualQpResult correction(const Eigen::VectorXd& d, const DualQpResult& step, int max_steps) const {
+    return stepWith(trial_.g - J_ * d, step.active, max_steps, step.factors.get());
   }
 
  private:
   /// Where the linearized rows contradict each other (far from feasible, or a narrow band
   /// among them), the QP asks only half, then a tenth, of each violated row's way back
   /// (Powell's relaxation); the rows that hold keep their bounds.
-  DualQpResult stepWith(const Eigen::VectorXd& g, const Members& hint, int max_steps) const {
+  DualQpResult stepWith(const Eigen::VectorXd& g, const Members& hint, int max_steps,
+                        const WorkingSetFactors* factors) const {
     const Eigen::MatrixXd L = llt_.matrixL();
-    DualQpResult r = solveDualQp(L, grad_, J_, gl_ - g, gu_ - g, xl_ - x_, xu_ - x_, hint, 1e-10, max_steps);
+    DualQpResult r = solveDualQp(L, grad_, J_, gl_ - g, gu_ - g, xl_ - x_, xu_ - x_, hint, 1e-10, max_steps, factors);
     for (const double keep : {0.5, 0.9}) {
       if (r.solved || !r.infeasible) break;
       const Eigen::VectorXd lo = gl_ - g, hi = gu_ - g;
@@ -262,6 +264,7 @@ class Linearization {
       const int spent = r.steps;
       r = solveDualQp(L, grad_, J_, relaxed_lo, relaxed_hi, xl_ - x_, xu_ - x_, from, 1e-10, max_steps);
       r.steps += spent;
+      r.factors.reset();  // of the relaxed rows (its equalities held as inequalities)
     }
     return r;
   }
@@ -455,7 +458,7 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
       // The step's second-order correction (the same QP with the rows' values at x + d, from
       // its working set), tried at x plus its direction; nothing where its QP or that trial fails.
       const auto corrected = [&](double& f, double& v1, double& vinf) -> std::optional<DualQpResult> {
-        DualQpResult soc = lin.correction(step.d, step.active, budget());
+        DualQpResult soc = lin.correction(step.d, step, budget());
         out.qp_steps += soc.steps;
         record.qp_steps += soc.steps;
         lin.unaugment(soc);
