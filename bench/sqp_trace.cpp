@@ -44,7 +44,7 @@ int run(int argc, char** argv) {
   // The polish's own settings unless told otherwise (its SQP solves each step once: realign 0).
   const polish::PolishOptions polish_defaults;
   double ks = -1.0, kt = -1.0, stationarity = polish_defaults.sqp_stationarity,
-         cost_change = polish_defaults.sqp_cost_change, far_change = polish::SqpOptions().far_change;
+         cost_change = polish_defaults.sqp_cost_change, far_change = 0.0;
   int max_iterations = 12, realign = 0, probe = -1;
   bool active_set = true, trace_set = false;
   for (int i = 1; i < argc; ++i) {
@@ -84,7 +84,7 @@ int run(int argc, char** argv) {
   polish::SqpOptions so = polish::polishSqpOptions(problem, stationarity, cost_change, max_iterations);
   so.max_iterations = max_iterations;
   so.realign = realign;
-  so.far_change = far_change;
+  if (far_change > 0.0) so.far_change = far_change;  // else the polish's own
   const polish::SqpResult r = polish::sqp(problem, x0, so, nullptr, hint);
   std::printf("k = (%.4f, %.4f), %s cost, %d hinted members\n", ks, kt, predictor.info().cost.c_str(),
               static_cast<int>(hint.size()));

@@ -399,6 +399,8 @@ TEST(Sqp, ThePolishsSettingsAreEachCostsOwnUnlessGiven) {
   EXPECT_EQ(t.stationarity_tol, 3e-3);
   EXPECT_EQ(t.converged_change, 1e-4);
   EXPECT_EQ(t.max_iterations, 5);
+  EXPECT_EQ(t.far_change, 3e-3);
+  EXPECT_EQ(v.far_change, SqpOptions().far_change);
   const SqpOptions given = polishSqpOptions(torque, 1e-5, 1e-7, 60);
   EXPECT_EQ(given.stationarity_tol, 1e-5);
   EXPECT_EQ(given.converged_change, 1e-7);

@@ -300,6 +300,11 @@ SqpOptions polishSqpOptions(const gait::GaitProblem& problem, double stationarit
   if (cost_change > 0.0) so.converged_change = cost_change;
   else if (torque) so.converged_change = 1e-4;
   so.max_iterations = std::min(so.max_iterations, max_iterations);
+  // The torque cost's polishes that still move the cost by 1e-3–3e-3 an iteration once feasible
+  // mostly finish: on 200 points 119 finished in the SQP instead of 113, 6 % sooner at the
+  // median, the same 190 within 0.5 % of the full solve (with PolishOptions::sqp_cost_rise
+  // to catch the dearer minima; 188 of 189 within 0.5 % of the cheapest found).
+  if (torque) so.far_change = 3e-3;
   // No second solve of a step along its own working set: from a prediction (unlike from a
   // harsher start, tests/test_polish.cpp) it was measured to cost 15 % of the median polish,
   // and to change the polished cost by 1e-10 at the median and 0.24 % at most (60 velocity
