@@ -81,11 +81,11 @@ PolishMethod parseMethod(const std::string& name) {
 
 namespace {
 
-/// auto: the SQP for both costs (measured on 200 points per cost, README "The polish"). For
-/// the torque cost that trades cost for time: Ipopt alone ends within 0.5 % of the full solve
-/// at 162 of them, the SQP (with Ipopt where it stops) at 147, but 6× sooner, 12× sooner than
-/// the nominal solve; without its test of the cost's change it stopped early in the torque
-/// cost's flat valleys (129 of 200).
+/// auto: the SQP for both costs (measured on 200 points per cost from the seeded paper
+/// libraries, README "The polish"). For the torque cost that trades a little cost for time:
+/// Ipopt alone ends within 0.5 % of the full solve at 192 of them, the SQP (with Ipopt where
+/// it stops) at 190, but 9.6× sooner (16.5 against 158 ms), 19× sooner than the nominal solve;
+/// without its test of the cost's change it stopped early in the torque cost's flat valleys.
 bool usesSqp(PolishMethod method) { return method != PolishMethod::kIpopt; }
 
 }  // namespace
