@@ -385,12 +385,57 @@ TEST(Sqp, ConvergesOnlyOnceItsLastStepChangedTheCostByLittle) {
   EXPECT_LE(lastChange(settled), options.converged_change) << historyOf(settled);
 }
 
+TEST(Sqp, EndsAtTheLastIterateThatMetItsLooserTestWhenItStopsShortOfTheTightOne) {
+  // The perturbed solution with a test it cannot meet in 6 iterations (1e-14): it stops at its
+  // iteration limit, unless it may accept a looser one (1e-1), which it then ends at: the last
+  // iterate that met it, feasible, its record last in the history.
+  const IpoptSolution& at = ipoptSolution();
+  const Fixture& s = at.s;
+  ASSERT_TRUE(at.ipopt.converged()) << gait::statusName(at.ipopt.status);
+  const gait::GaitProblem& problem = *at.problem;
+  Eigen::VectorXd x0 = at.ipopt.x;
+  for (int i = 0; i < problem.numZ(); ++i) x0[i] += 2e-3 * std::sin(0.7 * i);
+  SqpOptions options;
+  options.feasibility_tol = s.options.constr_viol_tol;
+  options.stationarity_tol = 1e-14;
+  options.max_iterations = 6;
+  options.max_total_qp_steps = 100000;
+  const SqpResult strict = sqp(problem, x0, options);
+  ASSERT_FALSE(strict.converged) << historyOf(strict);
+  EXPECT_EQ(strict.reason, "max_iterations");
+  options.accept_stationarity = 1e-1;
+  const SqpResult r = sqp(problem, x0, options);
+  ASSERT_TRUE(r.converged) << historyOf(r);
+  EXPECT_TRUE(r.loose);
+  EXPECT_EQ(r.reason, "converged");
+  EXPECT_EQ(r.iterations, options.max_iterations);
+  EXPECT_LE(r.stationarity, options.accept_stationarity);
+  EXPECT_LE(r.violation, options.feasibility_tol);
+  EXPECT_LE(problem.violation(r.point.x).max, 1e-5);
+  // Its iterates' records, then the one it ended at: the last iterate that met the looser test.
+  ASSERT_EQ(static_cast<int>(r.history.size()), r.iterations + 2) << historyOf(r);
+  std::size_t last = 0;
+  for (std::size_t i = 1; i + 1 < r.history.size(); ++i)
+    if (r.history[i].stationarity <= options.accept_stationarity && r.history[i].violation <= options.feasibility_tol)
+      last = i;
+  ASSERT_GT(last, 0u) << historyOf(r);
+  EXPECT_EQ(r.history.back().cost, r.history[last].cost);
+  EXPECT_NEAR(costAt(problem, r.point.x), r.history[last].cost / problem.objectiveScale(),
+              1e-9 * std::abs(r.history[last].cost / problem.objectiveScale()));
+  // A tight test the SQP meets: no looser ending.
+  options.stationarity_tol = 1e-1;
+  const SqpResult tight = sqp(problem, x0, options);
+  ASSERT_TRUE(tight.converged);
+  EXPECT_FALSE(tight.loose);
+}
+
 TEST(Sqp, ThePolishsSettingsAreEachCostsOwnUnlessGiven) {
   Fixture s;
   const gait::GaitProblem velocity(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, gait::Cost::kVelocity);
   const gait::GaitProblem torque(s.m, s.traj, s.cyclic, s.options, {0.6, 0.8}, gait::Cost::kTorque);
   const SqpOptions v = polishSqpOptions(velocity, 0.0, 0.0, 60);
   EXPECT_EQ(v.stationarity_tol, 1e-2);
+  EXPECT_EQ(v.accept_stationarity, 0.0);
   EXPECT_EQ(v.converged_change, std::numeric_limits<double>::infinity());
   EXPECT_EQ(v.feasibility_tol, s.options.constr_viol_tol);
   EXPECT_EQ(v.max_iterations, SqpOptions().max_iterations);  // its own cap, below 60
@@ -400,10 +445,12 @@ TEST(Sqp, ThePolishsSettingsAreEachCostsOwnUnlessGiven) {
   EXPECT_EQ(t.converged_change, 1e-4);
   EXPECT_EQ(t.max_iterations, 5);
   EXPECT_EQ(t.far_change, 3e-3);
+  EXPECT_EQ(t.accept_stationarity, 0.0);
   EXPECT_EQ(v.far_change, SqpOptions().far_change);
   const SqpOptions given = polishSqpOptions(torque, 1e-5, 1e-7, 60);
   EXPECT_EQ(given.stationarity_tol, 1e-5);
   EXPECT_EQ(given.converged_change, 1e-7);
+  EXPECT_EQ(given.accept_stationarity, 3e-3);  // tighter than the torque cost's own
 }
 
 TEST(Sqp, StartsItsFirstQpFromASolutionsActiveSet) {

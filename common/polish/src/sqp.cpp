@@ -296,7 +296,16 @@ SqpOptions polishSqpOptions(const gait::GaitProblem& problem, double stationarit
   // Measured on 200 points per cost (README, "The polish"): the velocity cost's polishes end
   // as well at 1e-2 without a test of the cost's change, which would cost them iterations
   // (median 23 -> 29 ms); the torque cost's crawl (SqpOptions::converged_change) needs both.
-  so.stationarity_tol = stationarity > 0.0 ? stationarity : torque ? 3e-3 : 1e-2;
+  // A test tighter than the cost's own is aimed at, and where the SQP stops short of it, it
+  // ends at the last iterate that met the cost's own (instead of handing the polish to Ipopt).
+  // Measured on 200 velocity points: aiming at 1e-3, 195 end within 0.5 % of the full solve
+  // instead of 192 (the SQP hands over 23 instead of 19; at 3e-3 without the looser ending,
+  // 194 and 33), but the median rises 2 % and the p90 from 64 to 120 ms, so the default stays
+  // the cost's own. For the torque cost a tighter aim changed no polish's standing (190 within
+  // 0.5 % at 1e-3 and at 5e-4).
+  const double own = torque ? 3e-3 : 1e-2;
+  so.stationarity_tol = stationarity > 0.0 ? stationarity : own;
+  if (so.stationarity_tol < own) so.accept_stationarity = own;
   if (cost_change > 0.0) so.converged_change = cost_change;
   else if (torque) so.converged_change = 1e-4;
   so.max_iterations = std::min(so.max_iterations, max_iterations);
@@ -351,6 +360,14 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
   else problem.neededHessianParts(x, out.parts, lambda.data());
   double rho = 1.0, f_last = 0.0;
   int nonconvex = 0, short_steps = 0, far = 0;
+  // The last iterate that met SqpOptions::accept_stationarity, and what it ends with there.
+  struct Accepted {
+    SqpPoint point;
+    Eigen::MatrixXd hessian;
+    double augment = 0.0;
+    SqpIterate record;
+  };
+  std::optional<Accepted> accepted;
   for (int it = 0;; ++it) {
     // Convergence at x with the multipliers of the last step (Ipopt's scaled dual residual).
     double l1 = 0.0, linf = 0.0;
@@ -365,8 +382,11 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
     record.stationarity = out.stationarity;
     // The last step's change of the cost, relative to it (0 before any step or without one).
     const double change = it == 0 || lin.cost() == f_last ? 0.0 : std::abs(lin.cost() - f_last) / std::abs(lin.cost());
-    if ((it > 0 || warm) && linf <= options.feasibility_tol && out.stationarity <= options.stationarity_tol &&
-        change <= options.converged_change) {
+    const bool settled_here = (it > 0 || warm) && linf <= options.feasibility_tol && change <= options.converged_change;
+    if (settled_here && out.stationarity <= options.accept_stationarity) {
+      accepted = Accepted{{x, lambda, nu}, lin.hasHessian() ? lin.hessianMatrix() : Eigen::MatrixXd(), lin.lastAugment(), record};
+    }
+    if (settled_here && out.stationarity <= options.stationarity_tol) {
       out.history.push_back(record);
       out.converged = true;
       out.reason = "converged";
@@ -538,6 +558,17 @@ SqpResult sqp(const gait::GaitProblem& problem, const Eigen::VectorXd& x0, const
   out.point = {x, lambda, nu};
   out.augment = lin.lastAugment();
   if (lin.hasHessian()) out.hessian = lin.hessianMatrix();
+  if (!out.converged && accepted) {
+    // Stopped short of the tight test after meeting the looser one: the last iterate that did.
+    out.point = std::move(accepted->point);
+    out.hessian = std::move(accepted->hessian);
+    out.augment = accepted->augment;
+    out.violation = accepted->record.violation;
+    out.stationarity = accepted->record.stationarity;
+    out.history.push_back(accepted->record);
+    out.converged = out.loose = true;
+    out.reason = "converged";
+  }
   return out;
 }
 

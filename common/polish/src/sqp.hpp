@@ -35,6 +35,10 @@ struct SqpOptions {
   int max_total_qp_steps = 1500;
   double feasibility_tol = 1e-6;  //!< max violation of the scaled rows and bounds
   double stationarity_tol = 1e-6; //!< ∞-norm of the Lagrangian gradient, scaled as Ipopt's dual residual
+  /// A looser test that an iterate may meet on the way (with the others): where the SQP then
+  /// stops before stationarity_tol, it ends converged at the last iterate that met this one
+  /// (SqpResult::loose) instead of stopping short; 0: none
+  double accept_stationarity = 0.0;
   /// Converged also asks that the last step changed the cost by at most this fraction of it
   /// (off by default). Where a convexified Hessian makes the steps crawl along a flat valley
   /// (the torque cost's double-support load share, whose curvature lies orders of magnitude
@@ -107,6 +111,9 @@ struct SqpResult {
   /// Hessian's scale (0: none)
   double augment = 0.0;
   bool converged = false;
+  /// Converged by SqpOptions::accept_stationarity: at the last iterate that met it, the SQP
+  /// having stopped (reason) before the tighter test
+  bool loose = false;
   int iterations = 0;
   int qp_steps = 0;          //!< QP steps (working-set solves, constraints added or dropped)
   int corrections = 0;       //!< steps taken with their second-order correction

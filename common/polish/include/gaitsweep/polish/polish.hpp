@@ -44,7 +44,8 @@ struct PolishOptions {
   /// most this (its feasibility test is the model's [problem] constr_viol_tol); 0: the cost's
   /// own, 1e-2 for the velocity cost and 3e-3 for the torque cost [0]. Measured on 40 velocity
   /// points: 30 SQP polishes finish at 1e-2, 28 at 1e-4, and their costs are the same (within
-  /// 3e-4 of Ipopt's polish at p90 either way).
+  /// 3e-4 of Ipopt's polish at p90 either way). A test tighter than the cost's own is aimed
+  /// at: where the SQP stops short of it, it ends at the last iterate that met the cost's own.
   double sqp_stationarity = 0.0;
   /// And the SQP's last step changed the cost by at most this fraction of it; 0: the cost's
   /// own, no such test for the velocity cost and 1e-4 for the torque cost [0]. Measured on 200
