@@ -310,7 +310,6 @@ class DualActiveSet {
     return f;
   }
   bool factored() const { return factored_; }
-  void setFactored() { factored_ = true; }
 
   void result(DualQpResult& out) const {
     out.d = x_;
