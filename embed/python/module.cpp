@@ -51,9 +51,11 @@ class Model {
     return gait(x, p);
   }
 
-  py::dict polish(double ks, double kt, bool fallback, int max_iterations, bool second_try, const std::string& method) {
+  py::dict polish(double ks, double kt, bool fallback, int max_iterations, bool second_try, const std::string& method,
+                  double cost_rise) {
     checkTask(ks, kt);
     if (max_iterations < 1) throw py::value_error("max_iterations must be at least 1, got " + std::to_string(max_iterations));
+    if (!(cost_rise >= -1.0)) throw py::value_error("cost_rise must be at least -1, got " + std::to_string(cost_rise));
     PolishOptions o;
     try {
       o.method = gaitsweep::polish::parseMethod(method);
@@ -66,6 +68,7 @@ class Model {
       o.fallback = fallback;
       o.max_iterations = max_iterations;
       o.second_try = second_try;
+      o.sqp_cost_rise = cost_rise;
       r = polisher(o).polish({ks, kt});
     }
     py::dict d = gait(r.x, r.p);
@@ -186,7 +189,7 @@ class Model {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!polisher_ || polisher_->options().fallback != o.fallback ||
         polisher_->options().max_iterations != o.max_iterations || polisher_->options().second_try != o.second_try ||
-        polisher_->options().method != o.method)
+        polisher_->options().method != o.method || polisher_->options().sqp_cost_rise != o.sqp_cost_rise)
       polisher_ = std::make_unique<Polisher>(predictor_, o);
     return *polisher_;
   }
@@ -207,10 +210,11 @@ PYBIND11_MODULE(gaitsweep, m) {
            "The predicted gait at stride ks (m) and step time kt (s): a dict of numpy arrays p, z, w")
       .def("polish", &Model::polish, py::arg("ks"), py::arg("kt"), py::arg("fallback") = false,
            py::arg("max_iterations") = PolishOptions{}.max_iterations, py::arg("second_try") = true,
-           py::arg("method") = "auto",
+           py::arg("method") = "auto", py::arg("cost_rise") = PolishOptions{}.sqp_cost_rise,
            "The prediction polished into a dense-feasible optimum (method: sqp, ipopt, or auto: the method measured "
-           "best for the model's cost, today sqp for both): p, z, w, success, status, method (what produced it: sqp, ipopt, "
-           "full_solve), sqp_stop (why the SQP handed over, or empty), cost, max_violation, max_violation_dense, "
+           "best for the model's cost, today sqp for both; cost_rise: an SQP polish whose cost ends more than this "
+           "fraction above the prediction's is polished by Ipopt too, the cheaper kept, -1: always): p, z, w, success, "
+           "status, method (what produced it: sqp, ipopt, full_solve), sqp_stop (why the SQP handed over, or empty), cost, max_violation, max_violation_dense, "
            "polish_iterations, polish_seconds, refinements, tries, fell_back")
       .def("walk", &Model::walk, py::arg("steps"), py::arg("blend") = true, py::arg("strict") = false,
            "The planned walk of a sequence of (ks, kt) steps, the switches blended (eq. 10): numpy arrays t, step, "

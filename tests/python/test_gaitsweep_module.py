@@ -97,6 +97,14 @@ class ModuleTest(unittest.TestCase):
         with self.assertRaises(ValueError) as e:
             self.model.polish(0.5, 0.7, method="newton")
         self.assertIn("newton", str(e.exception))
+        # cost_rise=-1: Ipopt polishes every SQP polish too, and the cheaper of the two is kept.
+        both = self.model.polish(0.5, 0.7, method="sqp", cost_rise=-1)
+        self.assertEqual(both["sqp_stop"], "cost_rise")
+        self.assertTrue(both["success"], both["status"])
+        self.assertAlmostEqual(both["cost"], min(s["cost"], i["cost"]), places=9)
+        with self.assertRaises(ValueError) as e:
+            self.model.polish(0.5, 0.7, cost_rise=-2)
+        self.assertIn("cost_rise", str(e.exception))
 
     def test_bad_input_raises_named_errors(self):
         with self.assertRaises(gaitsweep.ModelFileError) as e:
