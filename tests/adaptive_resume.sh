@@ -8,12 +8,7 @@
 set -u
 . "$(dirname "$0")/kill_run.sh"
 GS=$1
-SOURCE_CONFIG=$2
-DB=adaptive_resume.db
-CONFIG=adaptive_resume.toml
-rm -f $DB $DB-wal $DB-shm $DB.lock adaptive_first.log adaptive_second.log
-URDF=$(cd "$(dirname "$SOURCE_CONFIG")" && pwd)/../models/biped6.urdf
-sed -e "s|^urdf = .*|urdf = \"$URDF\"|" -e 's/^starts_per_point = [0-9]*/starts_per_point = 1/' "$SOURCE_CONFIG" > $CONFIG
+resume_setup "$2" adaptive_resume.toml adaptive_resume.db adaptive_first.log adaptive_second.log
 cat >> $CONFIG <<'TOML'
 
 [sweep.adaptive]
@@ -21,7 +16,6 @@ rounds = 3
 points_per_round = 2
 candidates = 12
 TOML
-q() { [ -s $DB ] && sqlite3 -readonly -cmd ".timeout 5000" $DB "$1" 2>/dev/null; }
 
 "$GS" run --config $CONFIG --db $DB --no-learn --no-validate --no-report --workers 2 > adaptive_first.log 2>&1 &
 R=$!

@@ -1,4 +1,19 @@
-# Sourced by the resume tests: kill_run_when PID CONDITION waits (up to 5 min) until the shell
+# Sourced by the resume tests.
+#
+# resume_setup SOURCE_CONFIG CONFIG DB LOG...: a fresh DB (and its LOGs removed), CONFIG from
+# SOURCE_CONFIG with the robot's absolute path and one start per point; q SQL reads DB.
+resume_setup() {
+  src=$1
+  CONFIG=$2
+  DB=$3
+  shift 3
+  rm -f "$DB" "$DB-wal" "$DB-shm" "$DB.lock" "$@"
+  urdf=$(cd "$(dirname "$src")" && pwd)/../models/biped6.urdf
+  sed -e "s|^urdf = .*|urdf = \"$urdf\"|" -e 's/^starts_per_point = [0-9]*/starts_per_point = 1/' "$src" > "$CONFIG"
+}
+q() { [ -s "$DB" ] && sqlite3 -readonly -cmd ".timeout 5000" "$DB" "$1" 2>/dev/null; }
+
+# kill_run_when PID CONDITION waits (up to 5 min) until the shell
 # function CONDITION succeeds while PID (a `gaitsweep run`) is alive, then kills PID and its
 # worker processes with SIGKILL. Sets killed=yes, or killed=no when PID ended first.
 kill_run_when() {

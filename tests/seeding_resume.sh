@@ -8,14 +8,8 @@
 set -u
 . "$(dirname "$0")/kill_run.sh"
 GS=$1
-SOURCE_CONFIG=$2
-DB=seeding_resume.db
-CONFIG=seeding_resume.toml
-rm -f $DB $DB-wal $DB-shm $DB.lock seeding_first.log seeding_second.log
-URDF=$(cd "$(dirname "$SOURCE_CONFIG")" && pwd)/../models/biped6.urdf
-sed -e "s|^urdf = .*|urdf = \"$URDF\"|" -e 's/^starts_per_point = [0-9]*/starts_per_point = 1/' "$SOURCE_CONFIG" > $CONFIG
+resume_setup "$2" seeding_resume.toml seeding_resume.db seeding_first.log seeding_second.log
 printf '\n[sweep.seeding]\nrounds = 2\n' >> $CONFIG
-q() { [ -s $DB ] && sqlite3 -readonly -cmd ".timeout 5000" $DB "$1" 2>/dev/null; }
 
 "$GS" run --config $CONFIG --db $DB --no-learn --no-validate --no-report --workers 2 > seeding_first.log 2>&1 &
 R=$!

@@ -218,6 +218,22 @@ const IpoptSolution& ipoptSolution() {
   return solved;
 }
 
+/// Ipopt's solution with each coordinate moved by up to 2 mrad: infeasible, at another cost.
+Eigen::VectorXd perturbedSolution(const IpoptSolution& at) {
+  Eigen::VectorXd x0 = at.ipopt.x;
+  for (int i = 0; i < at.problem->numZ(); ++i) x0[i] += 2e-3 * std::sin(0.7 * i);
+  return x0;
+}
+/// The SQP's feasibility test the problem's, the given stationarity test, no work budget (a
+/// harsher start than a prediction).
+SqpOptions unbudgeted(const Fixture& s, double stationarity) {
+  SqpOptions options;
+  options.feasibility_tol = s.options.constr_viol_tol;
+  options.stationarity_tol = stationarity;
+  options.max_total_qp_steps = 100000;
+  return options;
+}
+
 TEST(Sqp, ConvergesFromAPerturbedSolutionToIpoptsOptimumInAFewIterations) {
   // Ipopt's solution at (0.6 m, 0.8 s), each coordinate moved by up to 2 mrad:
   // infeasible, at another cost; the SQP finds the same KKT point again.
@@ -226,13 +242,9 @@ TEST(Sqp, ConvergesFromAPerturbedSolutionToIpoptsOptimumInAFewIterations) {
   const gait::SolveResult& ipopt = at.ipopt;
   ASSERT_TRUE(ipopt.converged()) << gait::statusName(ipopt.status);
   const gait::GaitProblem& problem = *at.problem;
-  Eigen::VectorXd x0 = ipopt.x;
-  for (int i = 0; i < problem.numZ(); ++i) x0[i] += 2e-3 * std::sin(0.7 * i);
+  const Eigen::VectorXd x0 = perturbedSolution(at);
   ASSERT_GT(problem.violation(x0).max, 1e-2);
-  SqpOptions options;
-  options.feasibility_tol = s.options.constr_viol_tol;
-  options.stationarity_tol = s.options.tol;
-  options.max_total_qp_steps = 100000;  // a harsher start than a prediction: no work budget
+  SqpOptions options = unbudgeted(s, s.options.tol);
   const SqpResult r = sqp(problem, x0, options);
   ASSERT_TRUE(r.converged) << historyOf(r);
   EXPECT_LE(r.violation, 1e-6);
@@ -364,12 +376,8 @@ TEST(Sqp, ConvergesOnlyOnceItsLastStepChangedTheCostByLittle) {
   const Fixture& s = at.s;
   ASSERT_TRUE(at.ipopt.converged()) << gait::statusName(at.ipopt.status);
   const gait::GaitProblem& problem = *at.problem;
-  Eigen::VectorXd x0 = at.ipopt.x;
-  for (int i = 0; i < problem.numZ(); ++i) x0[i] += 2e-3 * std::sin(0.7 * i);
-  SqpOptions options;
-  options.feasibility_tol = s.options.constr_viol_tol;
-  options.stationarity_tol = 1e-1;
-  options.max_total_qp_steps = 100000;
+  const Eigen::VectorXd x0 = perturbedSolution(at);
+  SqpOptions options = unbudgeted(s, 1e-1);
   const auto lastChange = [](const SqpResult& r) {
     const std::size_t n = r.history.size();
     return n < 2 ? 0.0 : std::abs(r.history[n - 1].cost - r.history[n - 2].cost) / std::abs(r.history[n - 1].cost);
@@ -393,13 +401,9 @@ TEST(Sqp, EndsAtTheLastIterateThatMetItsLooserTestWhenItStopsShortOfTheTightOne)
   const Fixture& s = at.s;
   ASSERT_TRUE(at.ipopt.converged()) << gait::statusName(at.ipopt.status);
   const gait::GaitProblem& problem = *at.problem;
-  Eigen::VectorXd x0 = at.ipopt.x;
-  for (int i = 0; i < problem.numZ(); ++i) x0[i] += 2e-3 * std::sin(0.7 * i);
-  SqpOptions options;
-  options.feasibility_tol = s.options.constr_viol_tol;
-  options.stationarity_tol = 1e-14;
+  const Eigen::VectorXd x0 = perturbedSolution(at);
+  SqpOptions options = unbudgeted(s, 1e-14);
   options.max_iterations = 6;
-  options.max_total_qp_steps = 100000;
   const SqpResult strict = sqp(problem, x0, options);
   ASSERT_FALSE(strict.converged) << historyOf(strict);
   EXPECT_EQ(strict.reason, "max_iterations");
